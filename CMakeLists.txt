@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.16)
+project(sterling LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+
+# Debian's /usr/bin/python3 is the interpreter with rospy, torch and numpy; never the one first on
+# PATH. scripts/setup.sh passes these too; the defaults here protect a hand-run cmake.
+set(PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python used by catkin")
+set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python used for the pybind11 module")
+
+# 1. The ROS-free core, before anything of catkin's (see src/core/CMakeLists.txt).
+add_subdirectory(src/core)
+
+# 2. catkin glue.
+find_package(catkin REQUIRED)
+catkin_python_setup()
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES sterling_core)
+set_target_properties(sterling_core PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_LIB_DESTINATION})
+
+# 3. The pybind11 module sterling._core, from the same core library. pluginlib's CMake (once the
+#    nodelets are built) asks for Python3's Interpreter only; ask for Development first.
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development)
+find_package(pybind11 REQUIRED)
+pybind11_add_module(sterling_core_python MODULE src/python/core_module.cpp)
+target_link_libraries(sterling_core_python PRIVATE sterling_core)
+set_target_properties(sterling_core_python PROPERTIES
+  OUTPUT_NAME _core
+  LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_PYTHON_DESTINATION}/sterling)
+
+# 4. Install rules (devel space is the supported way; these make `make install` usable too).
+install(TARGETS sterling_core LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(TARGETS sterling_core_python LIBRARY DESTINATION ${CATKIN_GLOBAL_PYTHON_DESTINATION}/sterling)
+install(DIRECTORY include/sterling/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION}/sterling)
+install(FILES nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+# 5. Tests: one gtest per core class (no roscore needed).
+if(CATKIN_ENABLE_TESTING)
+  set(STERLING_CORE_GTESTS
+    test_se2 test_camera_model test_bev_projector test_ground_renderer test_viewpoint_buffer
+    test_spectral_window test_periodogram)
+  foreach(t ${STERLING_CORE_GTESTS})
+    catkin_add_gtest(${t} test/core/${t}.cpp)
+    target_link_libraries(${t} sterling_core gtest_main)
+  endforeach()
+endif()

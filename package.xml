@@ -1,0 +1,38 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>sterling</name>
+  <version>0.1.0</version>
+  <description>
+    STERLING (Karnan et al., CoRL 2023): self-supervised terrain representation learning from
+    unconstrained robot experience, and preference-aligned navigation with it. A ROS-free C++
+    featurization core (BEV homography, viewpoint patches, IPT spectra) shared by the nodelets and
+    by the Python training package through pybind11.
+  </description>
+  <maintainer email="sterling@example.com">sterling developers</maintainer>
+  <license>MIT</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+
+  <depend>roscpp</depend>
+  <depend>nodelet</depend>
+  <depend>pluginlib</depend>
+  <depend>libopencv-dev</depend>
+  <depend>eigen</depend>
+  <build_depend>pybind11-dev</build_depend>
+
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-opencv</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
+  <exec_depend>python3-torch</exec_depend>
+
+  <test_depend>rosunit</test_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>gtest</test_depend>
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <nodelet plugin="${prefix}/nodelets.xml"/>
+  </export>
+</package>
