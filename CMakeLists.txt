@@ -50,4 +50,11 @@ if(CATKIN_ENABLE_TESTING)
     catkin_add_gtest(${t} test/core/${t}.cpp)
     target_link_libraries(${t} sterling_core gtest_main)
   endforeach()
+
+  # scripts/test.sh reads how many result files each suite must produce, so that a suite that
+  # silently did not run counts as a failure.
+  list(LENGTH STERLING_CORE_GTESTS n_gtests)
+  set(STERLING_ROSTESTS)
+  list(LENGTH STERLING_ROSTESTS n_rostests)
+  file(WRITE ${CMAKE_BINARY_DIR}/expected_tests.txt "gtest=${n_gtests}\nrostest=${n_rostests}\n")
 endif()

@@ -31,7 +31,8 @@ packages=(
 )
 
 if [ -z "${STERLING_SKIP_APT:-}" ]; then
-  installed=$(dpkg-query -W -f='${db:Status-Abbrev} ${Package}\n' "${packages[@]}" 2>/dev/null \
+  # dpkg-query exits 1 when some package is unknown to it: that is the case we handle below.
+  installed=$( { dpkg-query -W -f='${db:Status-Abbrev} ${Package}\n' "${packages[@]}" 2>/dev/null || true; } \
               | awk '$1 == "ii" {print $2}' | sed 's/:.*//' | sort -u)
   missing=()
   for p in "${packages[@]}"; do

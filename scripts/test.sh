@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Installs and builds (scripts/setup.sh), then runs every test suite: gtest (core, no roscore),
+# rostest (nodelets and pipeline, each with its own master on loopback) and pytest (training
+# package). Prints one summary line per suite and exits non-zero if anything failed or did not run.
+#
+#   scripts/test.sh                 everything
+#   scripts/test.sh -k periodogram  extra arguments go to pytest
+set -eo pipefail
+export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH   # Debian's python3 first
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build="$root/build"
+t_start=$(date +%s)
+
+bash "$root/scripts/setup.sh"
+
+# shellcheck disable=SC1091
+source "$build/devel/setup.bash"   # not under `set -u`: catkin's setup.bash reads unset variables
+export ROS_IP=127.0.0.1 ROS_HOSTNAME=127.0.0.1
+export ROS_HOME="$build/ros_home" ROS_LOG_DIR="$build/ros_home/log"
+export PYTHONDONTWRITEBYTECODE=1
+results="$build/test_results"
+rm -rf "$results"
+mkdir -p "$results/sterling"
+
+jobs=${STERLING_JOBS:-$(nproc)}
+echo "== building tests"
+cmake --build "$build" --target tests -j "$jobs"
+
+echo "== gtest and rostest (catkin run_tests)"
+# run_tests exits 0 even when tests fail; the summary below reads the result files instead.
+cmake --build "$build" --target run_tests -j 1 || true
+
+echo "== pytest"
+pytest_rc=0
+/usr/bin/python3 -m pytest "$root/training/tests" -q -p no:cacheprovider \
+  --junitxml="$results/sterling/pytest-training.xml" "$@" || pytest_rc=$?
+if [ "$pytest_rc" != 0 ] && [ "$pytest_rc" != 1 ]; then
+  echo "pytest exited with $pytest_rc (5 = no tests collected, 2-4 = usage or internal error)"
+fi
+
+# Result files each suite must produce, as registered by CMakeLists.txt.
+expect=(--expect pytest=1)
+while IFS= read -r line; do expect+=(--expect "$line"); done < "$build/expected_tests.txt"
+
+echo
+echo "== summary ($(( $(date +%s) - t_start )) s including set-up)"
+rc=0
+/usr/bin/python3 "$root/scripts/test_summary.py" "$results" "${expect[@]}" || rc=1
+catkin_test_results "$results" >/dev/null 2>&1 || rc=1
+[ "$pytest_rc" = 0 ] || rc=1
+if [ "$rc" = 0 ]; then echo "ALL TESTS PASSED"; else echo "TESTS FAILED"; fi
+exit "$rc"

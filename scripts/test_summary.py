@@ -1,0 +1,89 @@
+#!/usr/bin/python3
+"""Summarises the JUnit XML results of every test suite and sets the exit code.
+
+Usage: test_summary.py RESULTS_DIR --expect SUITE=N ...
+
+Suites are told apart by file name, as catkin and scripts/test.sh write them: gtest-*.xml,
+rostest-*.xml, pytest-*.xml. --expect SUITE=N requires at least N result files for SUITE (a suite
+that should have run but wrote nothing is a failure, not a pass). Prints one line per suite and a
+final "total: N passed, N failed" line; exits 1 on any failure, error or missing suite.
+"""
+import argparse
+import collections
+import glob
+import os
+import sys
+import xml.etree.ElementTree as ET
+
+
+def count(path):
+    """(tests, failures, errors, skipped) of one JUnit file; an unreadable file is one error."""
+    try:
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, OSError) as exc:
+        print(f"  {path}: unreadable result file ({exc})")
+        return 0, 0, 1, 0
+    suites = [root] if root.tag == "testsuite" else root.findall("testsuite")
+    if root.tag == "testsuites" and not suites:
+        suites = [root]
+    t = f = e = s = 0
+    for suite in suites:
+        cases = suite.findall(".//testcase")
+        if cases:
+            t += len(cases)
+            for c in cases:
+                f += len(c.findall("failure"))
+                e += len(c.findall("error"))
+                s += len(c.findall("skipped"))
+        else:
+            t += int(suite.get("tests", 0))
+            f += int(suite.get("failures", 0))
+            e += int(suite.get("errors", 0))
+            s += int(suite.get("skipped", 0))
+    return t, f, e, s
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("results")
+    ap.add_argument("--expect", action="append", default=[], help="SUITE=N: at least N result files")
+    args = ap.parse_args()
+    expected = {}
+    for item in args.expect:
+        name, _, n = item.partition("=")
+        expected[name] = int(n or 1)
+
+    files = collections.defaultdict(list)
+    for path in sorted(glob.glob(os.path.join(args.results, "**", "*.xml"), recursive=True)):
+        suite = os.path.basename(path).split("-", 1)[0]
+        files[suite].append(path)
+
+    ok = True
+    tot_p = tot_f = tot_s = 0
+    for suite in sorted(set(files) | set(expected)):
+        paths = files.get(suite, [])
+        t = f = e = s = 0
+        for p in paths:
+            ct, cf, ce, cs = count(p)
+            t, f, e, s = t + ct, f + cf, e + ce, s + cs
+            if cf or ce:
+                print(f"  FAILED: {os.path.relpath(p, args.results)}")
+        passed = t - f - e - s
+        note = ""
+        need = expected.get(suite, 0)
+        if len(paths) < need:
+            note = f"  <-- expected {need} result files, found {len(paths)}"
+            ok = False
+        if t == 0 and need:
+            note += "  <-- no test ran"
+            ok = False
+        if f or e:
+            ok = False
+        print(f"{suite}: {passed} passed, {f + e} failed, {s} skipped ({len(paths)} files){note}")
+        tot_p, tot_f, tot_s = tot_p + passed, tot_f + f + e, tot_s + s
+    print(f"total: {tot_p} passed, {tot_f} failed, {tot_s} skipped")
+    return 0 if ok and tot_p > 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
