@@ -15,12 +15,15 @@ set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python used for the pybi
 # 1. The ROS-free core, before anything of catkin's (see src/core/CMakeLists.txt).
 add_subdirectory(src/core)
 
-# 2. catkin glue.
-find_package(catkin REQUIRED)
+# 2. catkin glue: messages of this package, Python package, exported core.
+find_package(catkin REQUIRED COMPONENTS message_generation std_msgs geometry_msgs)
 catkin_python_setup()
+add_message_files(FILES FootStates.msg TerrainLabel.msg TerrainMap.msg)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES sterling_core)
+  LIBRARIES sterling_core
+  CATKIN_DEPENDS message_runtime std_msgs geometry_msgs)
 set_target_properties(sterling_core PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_LIB_DESTINATION})
 

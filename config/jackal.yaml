@@ -1,0 +1,77 @@
+# Jackal-like wheeled robot: IMU and wheel odometry only (no joints, no feet), a lower camera.
+robot:
+  name: jackal
+  kind: wheeled
+  footprint: [0.51, 0.43]
+  base_frame: base_link
+  odom_frame: odom
+  world_frame: world
+
+camera:
+  topic: /camera/image_raw
+  info_topic: /camera/camera_info
+  frame: camera_optical
+  width: 640
+  height: 480
+  rate: 10.0
+  # Zed2-like, 640x480 crop
+  fx: 350.0
+  fy: 350.0
+  cx: 320.0
+  cy: 240.0
+  position: [0.18, 0.0, 0.45]
+  pitch_deg: 20.0
+  yaw_deg: 0.0
+  jpeg_quality: 90
+
+bev:
+  resolution: 128.0
+  x_min: 0.0
+  x_max: 4.0
+  half_width: 2.0
+
+patch:
+  px: 64
+  m: 0.5
+  min_valid_fraction: 0.5
+
+viewpoints:
+  min_travel: 0.1
+  max_frames: 20
+  max_distance: 2.0
+
+ipt:
+  window: 2.0
+  streams:
+    imu: {topic: /imu/data, rate: 100.0, bins: 0}       # angular velocity x, y and linear acceleration z: 101 x 3
+
+odometry:
+  topic: /odom
+  rate: 50.0
+
+sim:
+  max_speed: 2.0
+  max_yaw_rate: 2.0
+  max_accel: 1.5
+  max_decel: 2.0
+  max_yaw_accel: 4.0
+  odom_scale_std: 0.01
+  odom_yaw_bias_std: 0.02
+  odom_noise: [0.01, 0.03]
+  imu_noise: [0.05, 0.006]
+  body_resonance: 14.0          # Hz, chassis on its tyres
+  gait_frequency: [0.0, 0.0]    # wheeled: no gait
+  lighting:
+    exposure_std: 0.12
+    white_balance_std: 0.03
+    cloud_shadow: 0.35
+    cloud_speed: 0.8
+    sensor_noise: 2.5
+    vignetting: 0.25
+  scan:
+    topic: /scan
+    frame: laser
+    rate: 10.0
+    range_max: 8.0
+    fov_deg: 270.0
+    beams: 271

@@ -1,0 +1,132 @@
+"""YAML configuration loading with errors that name the file, the key and the problem."""
+import os
+
+import yaml
+
+# The package's shared config folder: <repo>/config (source tree) — found relative to this file.
+CONFIG_DIR = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config"))
+
+
+class ConfigError(ValueError):
+    """A configuration file is missing, unreadable or has a wrong value.
+
+    The message always has the form ``<file>: <key>: <problem>``.
+    """
+
+    def __init__(self, path, key, problem):
+        self.path, self.key, self.problem = path, key, problem
+        super().__init__(f"{path}: {key or '<top level>'}: {problem}")
+
+
+def load_yaml(path):
+    """Reads a YAML mapping; raises ConfigError for a missing file, bad YAML or a non-mapping."""
+    if not os.path.isfile(path):
+        raise ConfigError(path, None, "file not found")
+    try:
+        with open(path, "r", encoding="utf-8") as f:
+            data = yaml.safe_load(f)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        raise ConfigError(path, None, f"invalid YAML{where}: {getattr(exc, 'problem', exc)}") from None
+    if not isinstance(data, dict):
+        raise ConfigError(path, None, f"expected a mapping, got {type(data).__name__}")
+    return data
+
+
+def resolve_config(name, folder="", suffix=".yaml"):
+    """A config given by path, or by name inside config/<folder> (e.g. 'campus' -> config/worlds/campus.yaml)."""
+    if os.path.sep in name or name.endswith(suffix) or os.path.exists(name):
+        return name
+    return os.path.join(CONFIG_DIR, folder, name + suffix)
+
+
+class Section:
+    """Typed access to one mapping of a config file, naming `file: a.b.c: problem` on errors."""
+
+    _MISSING = object()
+
+    def __init__(self, data, path, prefix=""):
+        if not isinstance(data, dict):
+            raise ConfigError(path, prefix or None, f"expected a mapping, got {type(data).__name__}")
+        self.data, self.path, self.prefix = data, path, prefix
+        self.used = set()
+
+    def key(self, name):
+        if self.prefix and name:
+            return f"{self.prefix}.{name}"
+        return self.prefix or name
+
+    def error(self, name, problem):
+        return ConfigError(self.path, self.key(name), problem)
+
+    def has(self, name):
+        return name in self.data
+
+    def raw(self, name, default=_MISSING):
+        self.used.add(name)
+        if name not in self.data:
+            if default is Section._MISSING:
+                raise self.error(name, "missing (required)")
+            return default
+        return self.data[name]
+
+    def number(self, name, default=_MISSING, lo=None, hi=None, integer=False):
+        v = self.raw(name, default)
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise self.error(name, f"expected a number, got {v!r}")
+        if integer and int(v) != v:
+            raise self.error(name, f"expected an integer, got {v!r}")
+        v = int(v) if integer else float(v)
+        if v != v or v in (float("inf"), float("-inf")):
+            raise self.error(name, f"must be finite, got {v!r}")
+        if lo is not None and v < lo:
+            raise self.error(name, f"must be >= {lo}, got {v}")
+        if hi is not None and v > hi:
+            raise self.error(name, f"must be <= {hi}, got {v}")
+        return v
+
+    def string(self, name, default=_MISSING, choices=None):
+        v = self.raw(name, default)
+        if not isinstance(v, str):
+            raise self.error(name, f"expected a string, got {v!r}")
+        if choices is not None and v not in choices:
+            raise self.error(name, f"must be one of {sorted(choices)}, got {v!r}")
+        return v
+
+    def boolean(self, name, default=_MISSING):
+        v = self.raw(name, default)
+        if not isinstance(v, bool):
+            raise self.error(name, f"expected true or false, got {v!r}")
+        return v
+
+    def vector(self, name, length=None, default=_MISSING, lo=None, hi=None):
+        v = self.raw(name, default)
+        if not isinstance(v, (list, tuple)) or not all(
+            isinstance(x, (int, float)) and not isinstance(x, bool) for x in v
+        ):
+            raise self.error(name, f"expected a list of numbers, got {v!r}")
+        if length is not None and len(v) != length:
+            raise self.error(name, f"expected {length} numbers, got {len(v)}")
+        for x in v:
+            if x != x or abs(x) == float("inf"):
+                raise self.error(name, f"must be finite, got {v!r}")
+            if (lo is not None and x < lo) or (hi is not None and x > hi):
+                raise self.error(name, f"values must be in [{lo}, {hi}], got {v!r}")
+        return [float(x) for x in v]
+
+    def section(self, name, default=_MISSING):
+        v = self.raw(name, default)
+        return Section(v if v is not None else {}, self.path, self.key(name))
+
+    def list(self, name, default=_MISSING):
+        v = self.raw(name, default)
+        if not isinstance(v, list):
+            raise self.error(name, f"expected a list, got {type(v).__name__}")
+        return v
+
+    def reject_unknown(self):
+        """Unknown keys are typos more often than not: refuse them."""
+        unknown = sorted(set(self.data) - self.used)
+        if unknown:
+            raise self.error(unknown[0], f"unknown key (known: {', '.join(sorted(self.used))})")

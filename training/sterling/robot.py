@@ -1,0 +1,177 @@
+"""Robot configuration (config/spot.yaml, config/jackal.yaml), shared by simulation and training."""
+import dataclasses
+from typing import Dict
+
+import numpy as np
+
+import sterling._core as core
+
+from .config import Section, load_yaml, resolve_config
+
+# Channels of each IPT stream as the published STERLING code selects them.
+LEG_JOINTS = [f"{leg}_{j}" for leg in ("fl", "fr", "hl", "hr") for j in ("hip_x", "hip_y", "knee")]
+FEET = ["front_left", "front_right", "rear_left", "rear_right"]
+STREAM_CHANNELS = {"imu": 3, "legs": 3 * len(LEG_JOINTS), "feet": 5 * len(FEET)}
+
+
+@dataclasses.dataclass
+class CameraConfig:
+    topic: str
+    info_topic: str
+    frame: str
+    width: int
+    height: int
+    rate: float
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    position: np.ndarray
+    pitch: float  # rad
+    yaw: float  # rad
+    jpeg_quality: int
+
+    @property
+    def K(self):
+        return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
+
+    def T_base_camera(self, roll=0.0, pitch=0.0, dz=0.0):
+        """Optical frame -> base_link; roll/pitch/dz perturb the body (simulated gait motion)."""
+        level = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+        T = np.eye(4)
+        T[:3, :3] = _rz(self.yaw) @ _ry(self.pitch) @ level
+        T[:3, 3] = self.position
+        if roll or pitch or dz:
+            B = np.eye(4)
+            B[:3, :3] = _ry(pitch) @ _rx(roll)
+            B[2, 3] = dz
+            T = B @ T
+        return T
+
+    def model(self, **perturbation):
+        return core.GroundPlaneCamera(self.K, self.T_base_camera(**perturbation), self.width, self.height)
+
+
+def _rx(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def _ry(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+
+
+def _rz(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+@dataclasses.dataclass
+class StreamConfig:
+    name: str
+    topic: str
+    rate: float
+    bins: int
+    channels: int
+
+
+@dataclasses.dataclass
+class RobotConfig:
+    path: str
+    name: str
+    kind: str
+    footprint: np.ndarray
+    base_frame: str
+    odom_frame: str
+    world_frame: str
+    camera: CameraConfig
+    bev: dict
+    patch: dict
+    viewpoints: dict
+    ipt_window: float
+    streams: Dict[str, StreamConfig]
+    odom_topic: str
+    odom_rate: float
+    sim: dict
+
+    @property
+    def legged(self):
+        return self.kind == "legged"
+
+    def bev_spec(self):
+        return core.BevSpec(**self.bev)
+
+    def spectral_window(self):
+        return core.SpectralWindow(
+            [dict(name=s.name, rate=s.rate, channels=s.channels, bins=s.bins) for s in self.streams.values()],
+            window=self.ipt_window)
+
+    def viewpoint_buffer(self):
+        return core.ViewpointBuffer(self.bev_spec(), min_travel=self.viewpoints["min_travel"],
+                                    max_frames=self.viewpoints["max_frames"],
+                                    max_distance=self.viewpoints["max_distance"], patch_px=self.patch["px"],
+                                    patch_m=self.patch["m"], min_valid_fraction=self.patch["min_valid_fraction"])
+
+
+def load_robot(name_or_path):
+    path = resolve_config(name_or_path)
+    d = Section(load_yaml(path), path)
+    r = d.section("robot")
+    kind = r.string("kind", choices={"legged", "wheeled"})
+    robot = dict(name=r.string("name"), kind=kind, footprint=np.array(r.vector("footprint", 2, lo=0.05)),
+                 base_frame=r.string("base_frame", "base_link"), odom_frame=r.string("odom_frame", "odom"),
+                 world_frame=r.string("world_frame", "world"))
+    r.reject_unknown()
+    c = d.section("camera")
+    cam = CameraConfig(
+        topic=c.string("topic"), info_topic=c.string("info_topic"), frame=c.string("frame"),
+        width=c.number("width", lo=16, hi=8192, integer=True), height=c.number("height", lo=16, hi=8192, integer=True),
+        rate=c.number("rate", lo=0.1, hi=120.0), fx=c.number("fx", lo=1.0), fy=c.number("fy", lo=1.0),
+        cx=c.number("cx"), cy=c.number("cy"), position=np.array(c.vector("position", 3)),
+        pitch=np.deg2rad(c.number("pitch_deg", lo=-90.0, hi=90.0)), yaw=np.deg2rad(c.number("yaw_deg", 0.0)),
+        jpeg_quality=c.number("jpeg_quality", 90, lo=1, hi=100, integer=True))
+    c.reject_unknown()
+    if cam.position[2] <= 0:
+        raise c.error("position", "the camera must be above the ground (z > 0)")
+    b = d.section("bev")
+    bev = dict(resolution=b.number("resolution", lo=1.0, hi=1000.0), x_min=b.number("x_min"),
+               x_max=b.number("x_max"), half_width=b.number("half_width", lo=0.1))
+    b.reject_unknown()
+    p = d.section("patch")
+    patch = dict(px=p.number("px", lo=2, hi=1024, integer=True), m=p.number("m", lo=0.01, hi=10.0),
+                 min_valid_fraction=p.number("min_valid_fraction", lo=0.0, hi=1.0))
+    p.reject_unknown()
+    v = d.section("viewpoints")
+    vp = dict(min_travel=v.number("min_travel", lo=0.0), max_frames=v.number("max_frames", lo=1, integer=True),
+              max_distance=v.number("max_distance", lo=0.01))
+    v.reject_unknown()
+    ipt = d.section("ipt")
+    window = ipt.number("window", lo=0.1, hi=60.0)
+    streams_sec = ipt.section("streams")
+    streams = {}
+    allowed = {"imu"} | ({"legs", "feet"} if kind == "legged" else set())
+    for name in streams_sec.data:
+        s = streams_sec.section(name)
+        if name not in allowed:
+            raise s.error("", f"unknown stream for a {kind} robot (known: {', '.join(sorted(allowed))})")
+        streams[name] = StreamConfig(name, s.string("topic"), s.number("rate", lo=0.5, hi=10000.0),
+                                     s.number("bins", 0, lo=0, integer=True), STREAM_CHANNELS[name])
+        s.reject_unknown()
+    streams_sec.used.update(streams)
+    ipt.reject_unknown()
+    o = d.section("odometry")
+    odom_topic, odom_rate = o.string("topic"), o.number("rate", lo=1.0, hi=1000.0)
+    o.reject_unknown()
+    sim = d.raw("sim", {})
+    d.reject_unknown()
+    cfg = RobotConfig(path=path, camera=cam, bev=bev, patch=patch, viewpoints=vp, ipt_window=window,
+                      streams=streams, odom_topic=odom_topic, odom_rate=odom_rate, sim=sim, **robot)
+    try:  # the core validates what it will be given: fail here, naming the file
+        cfg.bev_spec()
+        cfg.spectral_window()
+        cfg.viewpoint_buffer()
+        core.BevProjector(cam.model(), cfg.bev_spec())
+    except ValueError as exc:
+        raise d.error("", str(exc)) from None
+    return cfg

@@ -1,0 +1,209 @@
+"""Simulator events -> ROS 1 messages, and the rosbag writer of `python3 -m sterling simulate`."""
+import concurrent.futures
+import math
+
+import numpy as np
+import rospy
+from geometry_msgs.msg import Point, PoseStamped, Quaternion, TransformStamped
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import CameraInfo, CompressedImage, Imu, JointState, LaserScan
+from tf2_msgs.msg import TFMessage
+
+from sterling.msg import FootStates, TerrainLabel, TerrainMap
+
+from .ipt import _quat
+
+TERRAIN_TOPIC = "/sim/terrain"
+TERRAIN_MAP_TOPIC = "/sim/terrain_map"
+POSE_TOPIC = "/sim/pose"
+
+
+def stamp(t):
+    return rospy.Time.from_sec(t)
+
+
+def yaw_quat(yaw):
+    x, y, z, w = _quat(0.0, 0.0, yaw)
+    return Quaternion(x, y, z, w)
+
+
+class MessageFactory:
+    """Builds the ROS messages of one robot's simulated sensors."""
+
+    def __init__(self, robot):
+        self.robot = robot
+        self.base, self.odom_frame, self.world_frame = robot.base_frame, robot.odom_frame, robot.world_frame
+        cam = robot.camera
+        info = CameraInfo()
+        info.header.frame_id = cam.frame
+        info.width, info.height = cam.width, cam.height
+        info.distortion_model = "plumb_bob"
+        info.D = [0.0] * 5
+        info.K = cam.K.ravel().tolist()
+        info.R = np.eye(3).ravel().tolist()
+        info.P = np.hstack([cam.K, np.zeros((3, 1))]).ravel().tolist()
+        self.camera_info = info
+        self.topics = {
+            "imu": robot.streams["imu"].topic,
+            "legs": robot.streams["legs"].topic if "legs" in robot.streams else None,
+            "feet": robot.streams["feet"].topic if "feet" in robot.streams else None,
+            "odom": robot.odom_topic,
+            "camera": cam.topic + "/compressed",
+            "camera_info": cam.info_topic,
+            "terrain": TERRAIN_TOPIC,
+            "pose": POSE_TOPIC,
+            "scan": robot.sim.get("scan", {}).get("topic", "/scan"),
+        }
+
+    def static_tf(self, t):
+        T = self.robot.camera.T_base_camera()
+        tf = TransformStamped()
+        tf.header.stamp = stamp(t)
+        tf.header.frame_id = self.base
+        tf.child_frame_id = self.robot.camera.frame
+        tf.transform.translation.x, tf.transform.translation.y, tf.transform.translation.z = T[:3, 3]
+        tf.transform.rotation = _rot_quat(T[:3, :3])
+        return TFMessage([tf])
+
+    def terrain_map(self, world, t):
+        labels, res = world.label_map()
+        m = TerrainMap()
+        m.header.stamp = stamp(t)
+        m.header.frame_id = self.world_frame
+        m.resolution = res
+        m.origin_x, m.origin_y = world.x_min, world.y_min
+        m.height, m.width = labels.shape
+        m.labels = labels.tobytes()
+        m.names = world.library.names
+        return m
+
+    def convert(self, ev, jpeg=None):
+        """[(topic, message)] for one simulator event."""
+        t = stamp(ev.stamp)
+        k = ev.kind
+        if k == "imu":
+            _, acc, gyro, q = ev.data
+            m = Imu()
+            m.header.stamp, m.header.frame_id = t, self.base
+            m.orientation = Quaternion(*q)
+            m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z = gyro
+            m.linear_acceleration.x, m.linear_acceleration.y, m.linear_acceleration.z = acc
+            m.orientation_covariance[0] = m.orientation_covariance[4] = m.orientation_covariance[8] = 1e-4
+            m.angular_velocity_covariance[0] = m.angular_velocity_covariance[4] = m.angular_velocity_covariance[8] = 1.6e-5
+            m.linear_acceleration_covariance[0] = m.linear_acceleration_covariance[4] = m.linear_acceleration_covariance[8] = 1e-3
+            return [(self.topics["imu"], m)]
+        if k == "legs":
+            _, names, pos, vel, eff = ev.data
+            m = JointState()
+            m.header.stamp = t
+            m.name, m.position, m.velocity, m.effort = list(names), pos, vel, eff
+            return [(self.topics["legs"], m)]
+        if k == "feet":
+            _, names, contact, fpos, pm, ps = ev.data
+            m = FootStates()
+            m.header.stamp, m.header.frame_id = t, self.base
+            m.names, m.contact = list(names), contact
+            m.position = [Point(*p) for p in fpos]
+            m.penetration_mean, m.penetration_std = pm, ps
+            return [(self.topics["feet"], m)]
+        if k == "odom":
+            pose, (vm, wm) = ev.data
+            m = Odometry()
+            m.header.stamp, m.header.frame_id, m.child_frame_id = t, self.odom_frame, self.base
+            m.pose.pose.position.x, m.pose.pose.position.y = pose[0], pose[1]
+            m.pose.pose.orientation = yaw_quat(pose[2])
+            m.twist.twist.linear.x, m.twist.twist.angular.z = vm, wm
+            tf = TransformStamped()
+            tf.header.stamp, tf.header.frame_id, tf.child_frame_id = t, self.odom_frame, self.base
+            tf.transform.translation.x, tf.transform.translation.y = pose[0], pose[1]
+            tf.transform.rotation = m.pose.pose.orientation
+            return [(self.topics["odom"], m), ("/tf", TFMessage([tf]))]
+        if k == "pose":
+            p = PoseStamped()
+            p.header.stamp, p.header.frame_id = t, self.world_frame
+            p.pose.position.x, p.pose.position.y = ev.data[0], ev.data[1]
+            p.pose.orientation = yaw_quat(ev.data[2])
+            return [(self.topics["pose"], p)]
+        if k == "terrain":
+            tid, name, overlay = ev.data
+            m = TerrainLabel()
+            m.header.stamp, m.header.frame_id = t, self.base
+            m.id, m.name, m.overlay = tid, name, overlay
+            return [(self.topics["terrain"], m)]
+        if k == "camera":
+            img = CompressedImage()
+            img.header.stamp, img.header.frame_id = t, self.robot.camera.frame
+            img.format = "jpeg"
+            img.data = jpeg
+            info = CameraInfo()
+            info.header.stamp, info.header.frame_id = t, self.robot.camera.frame
+            for f in ("width", "height", "distortion_model", "D", "K", "R", "P"):
+                setattr(info, f, getattr(self.camera_info, f))
+            return [(self.topics["camera"], img), (self.topics["camera_info"], info)]
+        if k == "scan":
+            s = ev.data
+            m = LaserScan()
+            m.header.stamp = t
+            m.header.frame_id = self.robot.sim.get("scan", {}).get("frame", "laser")
+            m.angle_min, m.angle_max, m.angle_increment = s["angle_min"], s["angle_max"], s["angle_increment"]
+            m.range_min, m.range_max = 0.05, s["range_max"]
+            m.scan_time = 1.0 / 10.0
+            m.ranges = s["ranges"].astype(float).tolist()
+            return [(self.topics["scan"], m)]
+        raise ValueError(f"unknown simulator event kind {k!r}")
+
+
+def _rot_quat(R):
+    w = math.sqrt(max(0.0, 1.0 + R[0, 0] + R[1, 1] + R[2, 2])) / 2.0
+    x = math.copysign(math.sqrt(max(0.0, 1.0 + R[0, 0] - R[1, 1] - R[2, 2])) / 2.0, R[2, 1] - R[1, 2])
+    y = math.copysign(math.sqrt(max(0.0, 1.0 - R[0, 0] + R[1, 1] - R[2, 2])) / 2.0, R[0, 2] - R[2, 0])
+    z = math.copysign(math.sqrt(max(0.0, 1.0 - R[0, 0] - R[1, 1] + R[2, 2])) / 2.0, R[1, 0] - R[0, 1])
+    return Quaternion(x, y, z, w)
+
+
+def write_bag(path, sim, policy, duration, progress=None, description=""):
+    """Drives `sim` with `policy` for `duration` s and writes every topic to the bag at `path`.
+
+    The camera frames render in a worker thread (the renderer releases the GIL); they are written
+    one camera period late, in a fixed order, so a seed always gives the same bytes."""
+    import rosbag
+
+    from ..io import atomic_path
+
+    factory = MessageFactory(sim.robot)
+    steps = int(round(duration * sim.rate))
+    t0 = sim.t
+    with atomic_path(path) as tmp:
+        bag = rosbag.Bag(tmp, "w")
+        try:
+            bag.write("/tf_static", factory.static_tf(t0), stamp(t0))
+            bag.write(TERRAIN_MAP_TOPIC, factory.terrain_map(sim.world, t0), stamp(t0))
+            pending = []
+            with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
+                def render_job(ev):
+                    pose, body = ev.data
+                    img = sim.camera.render(sim.world, pose, body, ev.stamp, 1.0 / sim.cam_rate)
+                    return sim.camera.encode(img)
+
+                def flush(upto):
+                    while pending and pending[0][0].stamp <= upto:
+                        ev, fut = pending.pop(0)
+                        for topic, msg in factory.convert(ev, jpeg=fut.result()):
+                            bag.write(topic, msg, stamp(ev.stamp))
+
+                for i in range(steps):
+                    v, w = policy(sim.pose, sim.dt)
+                    for ev in sim.step(v, w, render=False):
+                        if ev.kind == "camera_job":
+                            ev.kind = "camera"
+                            pending.append((ev, pool.submit(render_job, ev)))
+                            continue
+                        for topic, msg in factory.convert(ev):
+                            bag.write(topic, msg, stamp(ev.stamp))
+                    flush(sim.t - 1.0 / sim.cam_rate)
+                    if progress is not None:
+                        progress(i + 1, steps)
+                flush(float("inf"))
+        finally:
+            bag.close()
+    return {"path": path, "duration": steps * sim.dt, "distance": sim.distance, "collisions": sim.collisions}
