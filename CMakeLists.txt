@@ -16,14 +16,22 @@ set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python used for the pybi
 add_subdirectory(src/core)
 
 # 2. catkin glue: messages of this package, Python package, exported core.
-find_package(catkin REQUIRED COMPONENTS message_generation std_msgs geometry_msgs)
+find_package(catkin REQUIRED COMPONENTS
+  message_generation std_msgs geometry_msgs sensor_msgs nav_msgs tf2_msgs rosbag roscpp)
 catkin_python_setup()
 add_message_files(FILES FootStates.msg TerrainLabel.msg TerrainMap.msg)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES sterling_core
-  CATKIN_DEPENDS message_runtime std_msgs geometry_msgs)
+  CATKIN_DEPENDS message_runtime std_msgs geometry_msgs sensor_msgs nav_msgs tf2_msgs)
+
+# ROS-side tools (not part of the core).
+catkin_install_python(PROGRAMS scripts/sim_node DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+add_executable(bag_check src/tools/bag_check.cpp)
+target_include_directories(bag_check SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(bag_check ${catkin_LIBRARIES})
+add_dependencies(bag_check ${PROJECT_NAME}_generate_messages_cpp)
 set_target_properties(sterling_core PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_LIB_DESTINATION})
 
@@ -39,6 +47,7 @@ set_target_properties(sterling_core_python PROPERTIES
 
 # 4. Install rules (devel space is the supported way; these make `make install` usable too).
 install(TARGETS sterling_core LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(TARGETS bag_check RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS sterling_core_python LIBRARY DESTINATION ${CATKIN_GLOBAL_PYTHON_DESTINATION}/sterling)
 install(DIRECTORY include/sterling/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION}/sterling)
 install(FILES nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
@@ -54,10 +63,16 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(${t} sterling_core gtest_main)
   endforeach()
 
+  # rostests: each .test starts its own master (loopback) and the nodes it tests.
+  find_package(rostest REQUIRED)
+  set(STERLING_ROSTESTS test/rostest/sim_node.test)
+  foreach(t ${STERLING_ROSTESTS})
+    add_rostest(${t})
+  endforeach()
+
   # scripts/test.sh reads how many result files each suite must produce, so that a suite that
   # silently did not run counts as a failure.
   list(LENGTH STERLING_CORE_GTESTS n_gtests)
-  set(STERLING_ROSTESTS)
   list(LENGTH STERLING_ROSTESTS n_rostests)
   file(WRITE ${CMAKE_BINARY_DIR}/expected_tests.txt "gtest=${n_gtests}\nrostest=${n_rostests}\n")
 endif()

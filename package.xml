@@ -19,7 +19,7 @@
   <depend>sensor_msgs</depend>
   <depend>nav_msgs</depend>
   <depend>tf2_msgs</depend>
-  <exec_depend>rosbag</exec_depend>
+  <depend>rosbag</depend>
   <exec_depend>rospy</exec_depend>
 
   <depend>roscpp</depend>

@@ -136,7 +136,7 @@ terrains:
       drag: 0.15
       wheel_slip: 0.08
   bush:
-    appearance: {pattern: foliage, colors: [[35, 100, 55], [25, 75, 40], [50, 130, 80], [30, 85, 65]], scale: 0.06, contrast: 1.1, image: grass, image_weight: 0.25}
+    appearance: {pattern: foliage, colors: [[42, 125, 72], [32, 100, 55], [58, 150, 92], [38, 110, 80]], scale: 0.06, contrast: 1.0, image: grass, image_weight: 0.25}
     feel:
       vibration: [[6.0, 4.0, 0.18]]
       impulse_rate: 0.8

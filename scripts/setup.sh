@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs what sterling needs from Debian 12's own packages, then builds the catkin package in
-# Release into build/ (git-ignored). Idempotent: a second run installs nothing and only runs an
-# incremental build. Prints the one `source` line that puts the package on ROS and Python paths.
+# Release into _build/ (git-ignored; not "build/": rosrun ignores executables below
+# <package>/build/). Idempotent: a second run installs nothing and only runs an incremental build. Prints the one `source` line that puts the package on ROS and Python paths.
 #
 #   scripts/setup.sh            install (if needed) + build
 #   STERLING_SKIP_APT=1 ...     build only (no package check)
@@ -9,7 +9,7 @@
 set -eo pipefail
 export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH   # Debian's python3 first: see README "Platform"
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-build="$root/build"
+build="$root/_build"
 
 # Debian packages (names verified on Debian 12; ROS 1 comes from Debian, not /opt/ros).
 packages=(
@@ -69,6 +69,7 @@ if [ ! -f "$build/CMakeCache.txt" ]; then
     -DPYTHON_EXECUTABLE=/usr/bin/python3 -DPython3_EXECUTABLE=/usr/bin/python3 \
     -DCATKIN_ENABLE_TESTING=ON
 fi
+touch "$build/CATKIN_IGNORE"   # keeps rospack from crawling the build tree
 cmake --build "$build" -j "$jobs"
 echo "setup.sh: build finished in $(( $(date +%s) - t0 )) s"
 echo

@@ -8,7 +8,7 @@
 set -eo pipefail
 export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH   # Debian's python3 first
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-build="$root/build"
+build="$root/_build"
 t_start=$(date +%s)
 
 bash "$root/scripts/setup.sh"

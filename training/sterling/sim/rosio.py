@@ -19,7 +19,8 @@ POSE_TOPIC = "/sim/pose"
 
 
 def stamp(t):
-    return rospy.Time.from_sec(t)
+    """rospy.Time of t seconds, rounded to the nanosecond (from_sec truncates: 1000.04 -> ...039999999)."""
+    return rospy.Time(0, int(round(t * 1e9)))
 
 
 def yaw_quat(yaw):

@@ -168,9 +168,18 @@ def cache_dir():
     return os.environ.get("STERLING_CACHE", os.path.join(os.path.expanduser("~"), ".cache", "sterling"))
 
 
+def _generator_version():
+    """Hash of the texture generators' source: a changed generator never reuses old tiles."""
+    with open(textures.__file__, "rb") as f:
+        return hashlib.sha1(f.read()).hexdigest()[:12]
+
+
+_VERSION = _generator_version()
+
+
 def _cached(key, make):
     """Texture tiles are deterministic in their key: keep them in memory and on disk."""
-    digest = hashlib.sha1(json.dumps(key, sort_keys=True, default=str).encode()).hexdigest()[:20]
+    digest = hashlib.sha1(json.dumps([_VERSION, key], sort_keys=True, default=str).encode()).hexdigest()[:20]
     if digest in _MEMORY_CACHE:
         return _MEMORY_CACHE[digest]
     path = os.path.join(cache_dir(), "textures", f"{digest}.npz")

@@ -192,7 +192,7 @@ def foliage(rng, size, res, a):
     img = _cell_colors(rng, idx, a["colors"], 0.2)
     leaf = np.clip((d2 - d1) / max(1.0, 0.2 * a["scale"] * res), 0, 1)
     depth = fft_noise(rng, size, 0.25 * res)  # clumps and deep gaps between branches
-    shade = np.clip(0.6 + 0.35 * depth, 0.12, 1.3) * (0.5 + 0.5 * leaf)
+    shade = np.clip(0.85 + 0.25 * depth, 0.35, 1.25) * (0.75 + 0.25 * leaf)
     img *= shade[..., None] * a["contrast"]
     return img
 

@@ -87,12 +87,15 @@ class World:
         self.tile_size = d.number("tile_size", 1024, lo=64, hi=4096, integer=True)
         self.seed = d.number("seed", 0, lo=0, integer=True)
         self.boundary_noise = d.number("boundary_noise", 0.05, lo=0.0, hi=2.0)
+        # The default terrain continues this far beyond the extent in the camera's view, so the robot
+        # never looks into a void near the world's edge (the label map covers the extent only).
+        self.margin = d.number("margin", 8.0, lo=0.0, hi=100.0)
         default = d.string("default_terrain")
         if default not in self.library:
             raise d.error("default_terrain", f"unknown terrain {default!r} (known: {', '.join(self.library.names)})")
         self.default_terrain = default
-        w = (self.x_max - self.x_min) * self.texture_resolution
-        h = (self.y_max - self.y_min) * self.texture_resolution
+        w = (self.x_max - self.x_min + 2 * self.margin) * self.texture_resolution
+        h = (self.y_max - self.y_min + 2 * self.margin) * self.texture_resolution
         if max(w, h) > 32000:
             raise d.error("texture_resolution", f"the texture would be {w:.0f} x {h:.0f} px; at most 32000 per side")
         self.regions = [self._region(d, i, r) for i, r in enumerate(d.list("regions", []))]
@@ -180,17 +183,26 @@ class World:
         return [n for n in self.library.names if n in names]
 
     # --- rasters ---------------------------------------------------------------------------------
+    @property
+    def tex_x_min(self):
+        return self.x_min - self.margin
+
+    @property
+    def tex_y_max(self):
+        return self.y_max + self.margin
+
     def _world_to_px(self, pts, res):
+        """World points -> pixels of the texture raster (which includes the margin)."""
         pts = np.asarray(pts, float)
-        return np.stack([(pts[:, 0] - self.x_min) * res, (self.y_max - pts[:, 1]) * res], axis=1)
+        return np.stack([(pts[:, 0] - self.tex_x_min) * res, (self.tex_y_max - pts[:, 1]) * res], axis=1)
 
     def _fine_regions(self):
         """Region index per texture pixel (0 = background, k + 1 = regions[k]), edges roughened."""
         if self._fine is not None:
             return self._fine
         res = self.texture_resolution
-        h = int(round((self.y_max - self.y_min) * res))
-        w = int(round((self.x_max - self.x_min) * res))
+        h = int(round((self.y_max - self.y_min + 2 * self.margin) * res))
+        w = int(round((self.x_max - self.x_min + 2 * self.margin) * res))
         idx = np.zeros((h, w), np.uint8)
         for k, r in enumerate(self.regions):
             px = np.round(self._world_to_px(r.polygon, res) * 16).astype(np.int32)  # 4 fractional bits
@@ -216,16 +228,16 @@ class World:
     def label_at(self, x, y):
         """Terrain id under a world point (the default terrain outside the world)."""
         fine = self._fine_regions()
-        c = int((x - self.x_min) * self.texture_resolution)
-        r = int((self.y_max - y) * self.texture_resolution)
+        c = int((x - self.tex_x_min) * self.texture_resolution)
+        r = int((self.tex_y_max - y) * self.texture_resolution)
         if 0 <= r < fine.shape[0] and 0 <= c < fine.shape[1]:
             return int(self._region_terrain_lut()[fine[r, c]])
         return self.library[self.default_terrain].id
 
     def region_at(self, x, y):
         fine = self._fine_regions()
-        c = int((x - self.x_min) * self.texture_resolution)
-        r = int((self.y_max - y) * self.texture_resolution)
+        c = int((x - self.tex_x_min) * self.texture_resolution)
+        r = int((self.tex_y_max - y) * self.texture_resolution)
         if 0 <= r < fine.shape[0] and 0 <= c < fine.shape[1] and fine[r, c] > 0:
             return self.regions[fine[r, c] - 1]
         return None
@@ -237,8 +249,9 @@ class World:
         step = self.texture_resolution / res
         h = int(round((self.y_max - self.y_min) * res))
         w = int(round((self.x_max - self.x_min) * res))
-        rows = np.minimum(((np.arange(h) + 0.5) * step).astype(int), fine.shape[0] - 1)
-        cols = np.minimum(((np.arange(w) + 0.5) * step).astype(int), fine.shape[1] - 1)
+        off = int(round(self.margin * self.texture_resolution))
+        rows = np.minimum(off + ((np.arange(h) + 0.5) * step).astype(int), fine.shape[0] - 1)
+        cols = np.minimum(off + ((np.arange(w) + 0.5) * step).astype(int), fine.shape[1] - 1)
         return self._region_terrain_lut()[fine[np.ix_(rows, cols)]], 1.0 / res
 
     def texture(self):
@@ -246,10 +259,11 @@ class World:
         if self._texture is not None:
             return self._texture
         img = self.texture_image()
-        self._texture = core.GroundTexture(img, self.texture_resolution, self.x_min, self.y_max)
+        self._texture = core.GroundTexture(img, self.texture_resolution, self.tex_x_min, self.tex_y_max)
         return self._texture
 
     def texture_image(self):
+        """The ground texture (uint8 BGR) of the extent plus the margin, north-up."""
         res, T = self.texture_resolution, self.tile_size
         fine = self._fine_regions()
         h, w = fine.shape
@@ -266,6 +280,7 @@ class World:
         leaf_density = np.array([0.0] + [r.leaves for r in self.regions] + [0.0] * (255 - len(self.regions)), np.float32)
         shadow_density = np.array([0.0] + [r.shadows for r in self.regions] + [0.0] * (255 - len(self.regions)), np.float32)
         # Low-frequency albedo variation (wear, moisture) and static tree shadows, at low resolution.
+        # (texture pixels are offset by the margin: tiles line up with world coordinates anyway)
         lo_w, lo_h = max(2, int(w / res * 2)), max(2, int(h / res * 2))
         n = 1 << int(np.ceil(np.log2(max(lo_w, lo_h, 8))))
         wear = cv2.resize(fft_noise(rng, n, n / 8)[:lo_h, :lo_w], (w, h), interpolation=cv2.INTER_LINEAR)

@@ -1,0 +1,125 @@
+"""Closed-loop simulator node: `cmd_vel` in, the robot's sensor topics out (same as the bags).
+
+    rosrun sterling sim_node _world:=env1 _robot:=spot _speed:=1.0
+
+Parameters (private):
+  ~world (str, campus)      world name in config/worlds or a YAML path
+  ~robot (str, spot)        spot, jackal or a robot YAML path
+  ~seed (int, 0)            random seed (sensor noise, lighting, odometry error)
+  ~start (list, [])         start pose [x m, y m, yaw deg]; default: the world's evaluation start
+  ~speed (float, 1.0)       simulated seconds per wall-clock second (> 1: faster than real time;
+                            then set /use_sim_time true: this node publishes /clock)
+  ~publish_clock (bool)     publish /clock (default: true when ~speed != 1)
+  ~cmd_timeout (float, 0.5) s; without a new cmd_vel for this long the robot is told to stop
+  ~scan (bool, true)        publish the laser scan of the obstacles
+  ~duration (float, 0)      s of simulated time after which the node exits (0 = run until shutdown)
+Topics: subscribes cmd_vel (geometry_msgs/Twist); publishes the camera (JPEG + camera_info), IMU,
+joint and foot states (legged), odometry + /tf, /tf_static, the laser scan, /sim/pose,
+/sim/terrain, /sim/terrain_map (latched) and /sim/status (std_msgs/String, key=value pairs).
+"""
+import math
+import threading
+import time
+
+import rospy
+from geometry_msgs.msg import Twist
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import String
+
+from ..robot import load_robot
+from .rosio import POSE_TOPIC, TERRAIN_MAP_TOPIC, MessageFactory, stamp
+from .simulator import Simulator, world_start
+from .world import World
+
+
+class SimNode:
+    def __init__(self):
+        world = World(rospy.get_param("~world", "campus"))
+        robot = load_robot(rospy.get_param("~robot", "spot"))
+        start = rospy.get_param("~start", [])
+        if start:
+            if len(start) != 3 or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in start):
+                raise ValueError(f"~start must be [x m, y m, yaw deg], got {start!r}")
+            start = (float(start[0]), float(start[1]), math.radians(float(start[2])))
+        else:
+            start = tuple(world_start(world))
+        self.speed = float(rospy.get_param("~speed", 1.0))
+        if not (math.isfinite(self.speed) and 0.01 <= self.speed <= 100.0):
+            raise ValueError(f"~speed must be in [0.01, 100], got {self.speed}")
+        self.publish_clock = bool(rospy.get_param("~publish_clock", self.speed != 1.0))
+        self.cmd_timeout = float(rospy.get_param("~cmd_timeout", 0.5))
+        self.duration = float(rospy.get_param("~duration", 0.0))
+        self.sim = Simulator(world, robot, seed=int(rospy.get_param("~seed", 0)), start=start,
+                             t0=_start_time(self.publish_clock), scan=bool(rospy.get_param("~scan", True)))
+        self.factory = MessageFactory(robot)
+        self.pubs = {}
+        self.lock = threading.Lock()
+        self.cmd = (0.0, 0.0)
+        self.cmd_stamp = -1e9
+        self.bad_cmds = 0
+        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10) if self.publish_clock else None
+        self.status_pub = rospy.Publisher("/sim/status", String, queue_size=1, latch=True)
+        rospy.Subscriber("cmd_vel", Twist, self.on_cmd, queue_size=1)
+        t0 = self.sim.t
+        self._publish("/tf_static", self.factory.static_tf(t0), latch=True)
+        self._publish(TERRAIN_MAP_TOPIC, self.factory.terrain_map(world, t0), latch=True)
+        rospy.loginfo("sim_node: world %s, robot %s, start (%.2f, %.2f, %.0f deg), %.2fx real time",
+                      world.name, robot.name, start[0], start[1], math.degrees(start[2]), self.speed)
+
+    def _publish(self, topic, msg, latch=False):
+        pub = self.pubs.get(topic)
+        if pub is None:
+            pub = self.pubs[topic] = rospy.Publisher(topic, type(msg), queue_size=50, latch=latch)
+        pub.publish(msg)
+
+    def on_cmd(self, msg):
+        v, w = msg.linear.x, msg.angular.z
+        if not (math.isfinite(v) and math.isfinite(w)):
+            self.bad_cmds += 1
+            rospy.logerr_throttle(5.0, "sim_node: cmd_vel with a non-finite velocity (%r, %r) ignored" % (v, w))
+            return
+        with self.lock:
+            self.cmd = (v, w)
+            self.cmd_stamp = self.sim.t
+
+    def run(self):
+        sim = self.sim
+        t_wall0, t_sim0 = time.monotonic(), sim.t
+        steps = 0
+        while not rospy.is_shutdown():
+            with self.lock:
+                v, w = self.cmd if sim.t - self.cmd_stamp <= self.cmd_timeout else (0.0, 0.0)
+            events = sim.step(v, w)
+            if self.clock_pub is not None:
+                self.clock_pub.publish(Clock(stamp(sim.t)))
+            for ev in events:
+                jpeg = sim.camera.encode(ev.data) if ev.kind == "camera" else None
+                for topic, msg in self.factory.convert(ev, jpeg=jpeg):
+                    self._publish(topic, msg)
+            steps += 1
+            if steps % int(sim.rate) == 0:
+                self.status_pub.publish(String(
+                    f"t={sim.t:.2f} x={sim.pose[0]:.3f} y={sim.pose[1]:.3f} yaw={sim.pose[2]:.3f} "
+                    f"terrain={sim.library[sim.terrain_id].name} distance={sim.distance:.2f} "
+                    f"collisions={sim.collisions} bad_cmds={self.bad_cmds}"))
+            if self.duration > 0 and sim.t - t_sim0 >= self.duration:
+                rospy.loginfo("sim_node: %.1f s simulated, exiting", sim.t - t_sim0)
+                break
+            lag = (t_wall0 + (sim.t - t_sim0) / self.speed) - time.monotonic()
+            if lag > 0:
+                time.sleep(lag)
+
+
+def _start_time(sim_clock):
+    # With our own /clock, simulated time starts at 1000 s; otherwise stamps follow the wall clock.
+    return 1000.0 if sim_clock else math.floor(time.time() * 50.0) / 50.0
+
+
+def main():
+    rospy.init_node("sterling_sim")
+    try:
+        node = SimNode()
+    except (ValueError, OSError) as exc:
+        rospy.logfatal("sim_node: %s", exc)
+        raise SystemExit(1)
+    node.run()

@@ -1,0 +1,283 @@
+"""Simulator: determinism, geometry, configured feel, look-alikes, bag contents, bad world files."""
+import hashlib
+import os
+import subprocess
+import textwrap
+
+import cv2
+import numpy as np
+import pytest
+
+import sterling._core as core
+from sterling.config import ConfigError
+from sterling.robot import load_robot
+from sterling.sim.simulator import Simulator, TeleopPolicy
+from sterling.sim.world import World
+
+SPOT = load_robot("spot")
+
+
+def write_world(tmp_path, body, name="w"):
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(textwrap.dedent(body))
+    return str(path)
+
+
+def simulate(tmp_path, seed, name, minutes=0.05, robot="spot"):
+    out = str(tmp_path / name)
+    subprocess.run(["/usr/bin/python3", "-m", "sterling", "simulate", "--world", "test_small", "--robot", robot,
+                    "--minutes", str(minutes), "--seed", str(seed), "--out", out],
+                   check=True, capture_output=True, text=True)
+    return out
+
+
+def sha(path):
+    return hashlib.sha256(open(path, "rb").read()).hexdigest()
+
+
+def test_same_seed_gives_byte_identical_bags(tmp_path):
+    a = simulate(tmp_path, 5, "a.bag")
+    b = simulate(tmp_path, 5, "b.bag")
+    c = simulate(tmp_path, 6, "c.bag")
+    assert sha(a) == sha(b)
+    assert sha(a) != sha(c)
+    assert not [f for f in os.listdir(tmp_path) if f.endswith(".part")]  # no temporary left behind
+
+
+def test_bag_topics_rates_frames_and_stamps_in_python_and_cpp(tmp_path):
+    import rosbag
+
+    path = simulate(tmp_path, 1, "spot.bag", minutes=0.2)
+    expected = {  # topic: (type, rate Hz, frame_id)
+        "/imu/data": ("sensor_msgs/Imu", 200.0, "base_link"),
+        "/joint_states": ("sensor_msgs/JointState", 25.0, ""),
+        "/foot_states": ("sterling/FootStates", 25.0, "base_link"),
+        "/odom": ("nav_msgs/Odometry", 50.0, "odom"),
+        "/tf": ("tf2_msgs/TFMessage", 50.0, None),
+        "/camera/image_raw/compressed": ("sensor_msgs/CompressedImage", 10.0, "camera_optical"),
+        "/camera/camera_info": ("sensor_msgs/CameraInfo", 10.0, "camera_optical"),
+        "/sim/terrain": ("sterling/TerrainLabel", 25.0, "base_link"),
+        "/sim/pose": ("geometry_msgs/PoseStamped", 50.0, "world"),
+    }
+    duration = 0.2 * 60.0
+    with rosbag.Bag(path) as bag:
+        info = bag.get_type_and_topic_info().topics
+        for topic, (typ, rate, frame) in expected.items():
+            assert info[topic].msg_type == typ
+            assert abs(info[topic].message_count - rate * duration) <= 1, topic
+        assert info["/tf_static"].message_count == 1 and info["/sim/terrain_map"].message_count == 1
+        last = {}
+        for topic, msg, t in bag.read_messages():
+            h = msg.transforms[0].header if topic.startswith("/tf") else msg.header
+            if topic in expected and expected[topic][2] is not None:
+                assert h.frame_id == expected[topic][2], topic
+            assert h.stamp.to_sec() >= last.get(topic, 0.0), topic
+            last[topic] = h.stamp.to_sec()
+            if topic == "/camera/image_raw/compressed":
+                assert msg.format == "jpeg"
+            if topic == "/joint_states":
+                assert len(msg.name) == 12 and len(msg.position) == len(msg.velocity) == len(msg.effort) == 12
+            if topic == "/foot_states":
+                assert len(msg.contact) == len(msg.position) == 4
+                for c, pm in zip(msg.contact, msg.penetration_mean):
+                    assert (pm == -1.0) != c  # -1 exactly when not in contact
+    # The same bag through the C++ rosbag API.
+    out = subprocess.run(["rosrun", "sterling", "bag_check", path], capture_output=True, text=True, check=True).stdout
+    rows = {}
+    for line in out.splitlines():
+        f = line.split()
+        rows[f[1]] = dict(zip(f[2::2], f[3::2]))
+    for topic, (typ, rate, frame) in expected.items():
+        assert rows[topic]["type"] == typ
+        assert int(rows[topic]["count"]) == info[topic].message_count
+        assert rows[topic]["monotonic"] == "1"
+        if frame:
+            assert rows[topic]["frames"] == frame
+    assert rows["/tf"]["frames"] == "odom>base_link"
+    assert rows["/tf_static"]["frames"] == "base_link>camera_optical"
+
+
+def test_jackal_bag_has_imu_and_wheel_odometry_only(tmp_path):
+    import rosbag
+
+    path = simulate(tmp_path, 2, "jackal.bag", robot="jackal")
+    with rosbag.Bag(path) as bag:
+        topics = set(bag.get_type_and_topic_info().topics)
+    assert "/imu/data" in topics and "/odom" in topics and "/camera/image_raw/compressed" in topics
+    assert "/joint_states" not in topics and "/foot_states" not in topics
+
+
+def test_ground_marker_appears_at_its_projected_pixel(tmp_path):
+    # A dark 0.2 m box footprint on a shadow-free sidewalk, 3 m ahead and 0.5 m left of the robot.
+    path = write_world(tmp_path, """
+        name: marker
+        extent: [0, 0, 10, 10]
+        texture_resolution: 100
+        tile_size: 256
+        default_terrain: cement_sidewalk
+        obstacles:
+          - {name: marker, center: [5.0, 5.5], size: [0.2, 0.2]}
+    """)
+    world = World(path)
+    from sterling.sim.camera import CameraSim
+
+    cam = CameraSim(SPOT, np.random.default_rng(0))
+    img = cam.render(world, (2.0, 5.0, 0.0), (0.0, 0.0, 0.0), 0.0, 0.1)
+    gray = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
+    dark = (gray < 70).astype(np.uint8)  # the footprint (45, 50, 55); slab joints stay above
+    dark[:200] = 0  # ignore the sky and the far field
+    n, labels, stats, centroids = cv2.connectedComponentsWithStats(dark)
+    big = 1 + np.argmax(stats[1:, cv2.CC_STAT_AREA])
+    expected = SPOT.camera.model().project(np.array([3.0, 0.5, 0.0]))
+    assert np.linalg.norm(centroids[big] - expected) < 1.5, (centroids[big], expected)
+
+
+def run_on(world, terrain, seconds=30.0, seed=1, robot=SPOT):
+    """(IMU (n, 3) [gyro x, gyro y, acc z], knee efforts, penetrations) driving on one terrain."""
+    reg = max(world.regions_of(terrain), key=lambda r: r.area)
+    c = reg.polygon.mean(axis=0)
+    sim = Simulator(world, robot, seed=seed, start=(c[0], c[1], 0.3), camera=False)
+    policy = TeleopPolicy(world, np.random.default_rng(seed), region=reg)
+    imu, eff, pen = [], [], []
+    for _ in range(int(seconds * sim.rate)):
+        for e in sim.step(*policy(sim.pose, sim.dt)):
+            if e.kind == "imu":
+                imu.append([e.data[2][0], e.data[2][1], e.data[1][2]])
+            elif e.kind == "legs":
+                eff.append(e.data[4][2::3])
+            elif e.kind == "feet":
+                pen += [p for p in e.data[4] if p >= 0]
+    return np.array(imu), np.array(eff), np.array(pen)
+
+
+def band_power(imu, fs, lo, hi, channel):
+    n = int(2 * fs)
+    f, _ = core.periodogram(imu[:n], fs)
+    ps = np.mean([core.periodogram(imu[k:k + n], fs)[1] for k in range(0, len(imu) - n, n // 2)], axis=0)
+    return ps[(f >= lo) & (f < hi), channel].sum() * fs / n
+
+
+@pytest.fixture(scope="module")
+def feel_world(tmp_path_factory):
+    path = tmp_path_factory.mktemp("w") / "feel.yaml"
+    regions = ["cement_sidewalk", "pebble_sidewalk", "red_bricks", "yellow_bricks", "grass", "bush", "marble_rocks"]
+    lines = [f"  - {{name: {t}, terrain: {t}, polygon: [[{12 * i}, 0], [{12 * i + 10}, 0], [{12 * i + 10}, 10], [{12 * i}, 10]]}}"
+             for i, t in enumerate(regions)]
+    path.write_text("name: feel\nextent: [0, 0, 84, 10]\ntexture_resolution: 20\ntile_size: 64\n"
+                    "default_terrain: dirt\nregions:\n" + "\n".join(lines) + "\n")
+    return World(str(path))
+
+
+def test_configured_feel_differences_show_in_the_spectra(feel_world):
+    fs = SPOT.streams["imu"].rate
+    runs = {t: run_on(feel_world, t) for t in ["cement_sidewalk", "pebble_sidewalk", "red_bricks", "yellow_bricks",
+                                               "grass", "bush", "marble_rocks"]}
+    # Pebble sidewalk has a 60 Hz vibration band that cement sidewalk lacks.
+    assert band_power(runs["pebble_sidewalk"][0], fs, 50, 100, 2) > 3 * band_power(runs["cement_sidewalk"][0], fs, 50, 100, 2)
+    # Marble rocks: impacts and unevenness (roll rate power) far above sidewalk.
+    assert band_power(runs["marble_rocks"][0], fs, 0, 100, 0) > 3 * band_power(runs["cement_sidewalk"][0], fs, 0, 100, 0)
+    # Grass vs bush (they look alike): bush sinks the feet much deeper and damps the impacts.
+    assert np.mean(runs["bush"][2]) > 3 * np.mean(runs["grass"][2])
+    assert band_power(runs["grass"][0], fs, 10, 30, 2) > 2 * band_power(runs["bush"][0], fs, 10, 30, 2)
+    # Red and yellow bricks feel alike (they differ in look only).
+    r = band_power(runs["red_bricks"][0], fs, 0, 100, 2) / band_power(runs["yellow_bricks"][0], fs, 0, 100, 2)
+    assert 0.7 < r < 1.4
+
+
+def test_vibration_grows_with_speed(feel_world):
+    fs = SPOT.streams["imu"].rate
+    powers = []
+    for v in (0.4, 1.4):
+        reg = feel_world.regions_of("pebble_sidewalk")[0]
+        sim = Simulator(feel_world, SPOT, seed=3, start=(reg.polygon[0][0] + 1, 1.0, np.pi / 2), camera=False)
+        imu = []
+        for _ in range(int(8 * sim.rate)):
+            for e in sim.step(v, 0.0):
+                if e.kind == "imu":
+                    imu.append([e.data[2][0], e.data[2][1], e.data[1][2]])
+        powers.append(band_power(np.array(imu[400:]), fs, 50, 100, 2))
+    assert powers[1] > 3 * powers[0]
+
+
+def test_look_alike_pairs_render_alike():
+    lib = World("test_small").library
+    res, size = 50, 256
+
+    def mean_lab(img):
+        return cv2.cvtColor(img, cv2.COLOR_BGR2LAB).reshape(-1, 3).astype(float).mean(axis=0)
+
+    tile = {t: lib.tile(t, size, res, seed=1) for t in ("cement_sidewalk", "grass", "bush")}
+    leaf_c, leaf_rank = lib.overlay_tile("leaves", size, res, seed=2)
+
+    def leafy(img, d=0.75):
+        out = img.copy()
+        on = leaf_rank < d
+        out[on] = leaf_c[on]
+        return out
+
+    d = lambda a, b: np.linalg.norm(mean_lab(a) - mean_lab(b))
+    # Under dense leaves, sidewalk and grass look far more alike than bare sidewalk and grass.
+    assert d(leafy(tile["cement_sidewalk"]), leafy(tile["grass"])) < 0.35 * d(tile["cement_sidewalk"], tile["grass"])
+    # Grass and bush are both green foliage: closer to each other than grass is to sidewalk.
+    assert d(tile["grass"], tile["bush"]) < 0.5 * d(tile["grass"], tile["cement_sidewalk"])
+
+
+def test_sidewalk_look_varies_with_light():
+    world = World("test_small")
+    from sterling.sim.camera import CameraSim
+
+    cam = CameraSim(SPOT, np.random.default_rng(4))
+    means = []
+    for k in range(30):  # the same place, over five minutes: clouds drift, exposure wanders
+        img = cam.render(world, (1.0, 1.2, 0.0), (0.0, 0.0, 0.0), 10.0 * k, 10.0)
+        means.append(img[300:, 200:440].mean())
+    assert np.std(means) / np.mean(means) > 0.05
+
+
+@pytest.mark.parametrize("body, match", [
+    ("name: x\nextent: [0, 0, 10]\ndefault_terrain: grass\n", "extent: expected 4 numbers"),
+    ("name: x\nextent: [0, 0, 10, 10]\ndefault_terrain: lava\n", "default_terrain: unknown terrain 'lava'"),
+    ("name: x\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\nregions:\n  - {terrain: mud, polygon: [[0,0],[1,0],[1,1]]}\n",
+     r"regions\[0\].terrain: unknown terrain 'mud'"),
+    ("name: x\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\nregions:\n  - {terrain: grass, polygon: [[0,0],[1,0]]}\n",
+     r"regions\[0\].polygon: expected a list of at least 3"),
+    ("name: x\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\nregoins: []\n", "regoins: unknown key"),
+    ("name: x\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\nevaluation: {start: [1, 1, 0], goal: [20, 1], preferences: [grass]}\n",
+     "evaluation.goal: .* outside"),
+    ("name: x\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\nevaluation: {start: [1, 1, 0], goal: [2, 1], preferences: [grass, grass]}\n",
+     "ranked twice"),
+    ("name: [unclosed\n", "invalid YAML at line"),
+])
+def test_malformed_world_names_file_key_and_problem(tmp_path, body, match):
+    path = write_world(tmp_path, body, "bad")
+    with pytest.raises(ConfigError, match=match) as err:
+        World(path)
+    assert str(err.value).startswith(path)
+
+
+def test_simulate_cli_reports_a_bad_world_and_writes_nothing(tmp_path):
+    path = write_world(tmp_path, "name: x\nextent: [0, 0, 10, 10]\ndefault_terrain: lava\n", "bad")
+    out = tmp_path / "x.bag"
+    p = subprocess.run(["/usr/bin/python3", "-m", "sterling", "simulate", "--world", path, "--minutes", "0.1",
+                        "--out", str(out)], capture_output=True, text=True)
+    assert p.returncode == 2
+    assert f"{path}: default_terrain: unknown terrain 'lava'" in p.stderr
+    assert not out.exists() and not list(tmp_path.glob("*.part"))
+
+
+def test_all_shipped_worlds_load():
+    names = sorted(f[:-5] for f in os.listdir(os.path.join(os.path.dirname(load_robot("spot").path), "worlds")))
+    assert {"campus", "env1", "env2", "env3", "env4", "env5", "env6", "trail"} <= set(names)
+    for name in names:
+        w = World(name)
+        labels, _ = w.label_map(resolution=2.0)
+        assert labels.shape == (int(round(w.size[1] * 2)), int(round(w.size[0] * 2)))
+        if name.startswith("env") or name == "trail":
+            assert w.evaluation is not None
+            ev = w.evaluation
+            # The straight segment from start to goal crosses terrain less preferred than the best one.
+            rank = ev.rank(next(iter(ev.preferences)))
+            xs = np.linspace(ev.start[0], ev.goal[0], 200)
+            ys = np.linspace(ev.start[1], ev.goal[1], 200)
+            crossed = {w.library[w.label_at(x, y)].name for x, y in zip(xs, ys)}
+            assert max(rank.get(t, len(rank)) for t in crossed) > 0, (name, crossed)
