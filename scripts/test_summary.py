@@ -53,14 +53,21 @@ def main():
         name, _, n = item.partition("=")
         expected[name] = int(n or 1)
 
+    # rostest writes two files per .test: rostest-*.xml (the launch as one case, which fails when a
+    # test node crashed or timed out) and rosunit-*.xml (the test node's own cases). Both belong to
+    # the rostest suite; the launch case is counted only when it failed.
     files = collections.defaultdict(list)
+    launches = collections.defaultdict(list)
     for path in sorted(glob.glob(os.path.join(args.results, "**", "*.xml"), recursive=True)):
-        suite = os.path.basename(path).split("-", 1)[0]
-        files[suite].append(path)
+        prefix = os.path.basename(path).split("-", 1)[0]
+        if prefix == "rostest":
+            launches["rostest"].append(path)
+        else:
+            files["rostest" if prefix == "rosunit" else prefix].append(path)
 
     ok = True
     tot_p = tot_f = tot_s = 0
-    for suite in sorted(set(files) | set(expected)):
+    for suite in sorted(set(files) | set(expected) | set(launches)):
         paths = files.get(suite, [])
         t = f = e = s = 0
         for p in paths:
@@ -68,18 +75,24 @@ def main():
             t, f, e, s = t + ct, f + cf, e + ce, s + cs
             if cf or ce:
                 print(f"  FAILED: {os.path.relpath(p, args.results)}")
+        for p in launches.get(suite, []):
+            ct, cf, ce, cs = count(p)
+            if cf or ce:
+                t, f, e = t + cf + ce, f + cf, e + ce
+                print(f"  FAILED: {os.path.relpath(p, args.results)}")
+        n_files = len(launches.get(suite, [])) or len(paths)
         passed = t - f - e - s
         note = ""
         need = expected.get(suite, 0)
-        if len(paths) < need:
-            note = f"  <-- expected {need} result files, found {len(paths)}"
+        if n_files < need:
+            note = f"  <-- expected {need} result files, found {n_files}"
             ok = False
         if t == 0 and need:
             note += "  <-- no test ran"
             ok = False
         if f or e:
             ok = False
-        print(f"{suite}: {passed} passed, {f + e} failed, {s} skipped ({len(paths)} files){note}")
+        print(f"{suite}: {passed} passed, {f + e} failed, {s} skipped ({n_files} files){note}")
         tot_p, tot_f, tot_s = tot_p + passed, tot_f + f + e, tot_s + s
     print(f"total: {tot_p} passed, {tot_f} failed, {tot_s} skipped")
     return 0 if ok and tot_p > 0 else 1

@@ -48,27 +48,49 @@ GroundRenderer::GroundRenderer(RenderOptions options) : options_(options) {
     throw std::invalid_argument("RenderOptions.max_range must be finite and >= 0 (0 = no limit)");
 }
 
+namespace {
+
+// The base-frame ray of pixel (u, v) is d0 + u * du + v * dv: linear in the pixel, so every per-pixel
+// quantity below is a few multiply-adds on scalars (this loop runs over every pixel of every frame).
+struct RayPlane {
+  Eigen::Vector3d d0, du, dv;
+  explicit RayPlane(const GroundPlaneCamera& camera)
+      : d0(camera.rayInBase(0.0, 0.0)),
+        du(camera.rayInBase(1.0, 0.0) - d0),
+        dv(camera.rayInBase(0.0, 1.0) - d0) {}
+};
+
+// 255 where the pixel's ray hits the ground within max_range (0 = unlimited); returns the first
+// row that has any ground pixel (camera.height() if none).
+int computeGroundMask(const GroundPlaneCamera& camera, double max_range, cv::Mat& mask) {
+  mask.create(camera.height(), camera.width(), CV_8UC1);
+  const RayPlane rp(camera);
+  const double h2 = camera.height_above_ground() * camera.height_above_ground();
+  const double r2 = max_range * max_range;
+  int first = camera.height();
+  for (int v = 0; v < camera.height(); ++v) {
+    uint8_t* m = mask.ptr<uint8_t>(v);
+    const double x0 = rp.d0.x() + v * rp.dv.x(), y0 = rp.d0.y() + v * rp.dv.y(), z0 = rp.d0.z() + v * rp.dv.z();
+    bool any = false;
+    for (int u = 0; u < camera.width(); ++u) {
+      const double x = x0 + u * rp.du.x(), y = y0 + u * rp.du.y(), z = z0 + u * rp.du.z();
+      // Hit distance h * |d| / -z <= max_range, squared to avoid the root.
+      const bool ground = z < -1e-12 && (max_range <= 0.0 || h2 * (x * x + y * y + z * z) <= r2 * z * z);
+      m[u] = ground ? 255 : 0;
+      any |= ground;
+    }
+    if (any && first == camera.height()) first = v;
+  }
+  return first;
+}
+
+}  // namespace
+
 cv::Mat GroundRenderer::groundMask(const GroundPlaneCamera& camera) const {
   if (!camera.hasImageSize())
     throw std::invalid_argument("GroundRenderer needs the camera image size (width and height > 0)");
-  cv::Mat mask(camera.height(), camera.width(), CV_8UC1);
-  const double h = camera.height_above_ground();
-  const double max_r = options_.max_range;
-  // The base-frame ray of pixel (u, v) is d = d0 + u * du + v * dv.
-  const Eigen::Vector3d d0 = camera.rayInBase(0.0, 0.0);
-  const Eigen::Vector3d du = camera.rayInBase(1.0, 0.0) - d0;
-  const Eigen::Vector3d dv = camera.rayInBase(0.0, 1.0) - d0;
-  for (int v = 0; v < camera.height(); ++v) {
-    uint8_t* m = mask.ptr<uint8_t>(v);
-    const Eigen::Vector3d row = d0 + v * dv;
-    for (int u = 0; u < camera.width(); ++u) {
-      const Eigen::Vector3d d = row + u * du;
-      bool ground = d.z() < -1e-12;
-      // Distance to the hit point: h * |d| / -d.z; compare squared to avoid sqrt.
-      if (ground && max_r > 0.0) ground = h * h * d.squaredNorm() <= max_r * max_r * d.z() * d.z();
-      m[u] = ground ? 255 : 0;
-    }
-  }
+  cv::Mat mask;
+  computeGroundMask(camera, options_.max_range, mask);
   return mask;
 }
 
@@ -76,32 +98,37 @@ cv::Mat GroundRenderer::render(const GroundPlaneCamera& camera, const GroundText
                                const Pose2D& world_from_base) const {
   texture.validate();
   if (!world_from_base.isFinite()) throw std::invalid_argument("GroundRenderer: the pose is not finite");
-  const cv::Mat mask = groundMask(camera);
+  if (!camera.hasImageSize())
+    throw std::invalid_argument("GroundRenderer needs the camera image size (width and height > 0)");
+  cv::Mat mask;
+  const int first_ground_row = computeGroundMask(camera, options_.max_range, mask);
 
-  const Eigen::Matrix3d camera_to_texture =
-      texture.worldToTexture() * world_from_base.matrix() * camera.pixelToGround();
-  const cv::Vec3b& o = options_.outside;
-  cv::Mat out;
-  cv::warpPerspective(texture.image, out, detail::toCv(camera_to_texture),
-                      cv::Size(camera.width(), camera.height()), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                      cv::BORDER_CONSTANT, cv::Scalar(o[0], o[1], o[2]));
+  cv::Mat out(camera.height(), camera.width(), CV_8UC3);
+  if (first_ground_row < camera.height()) {
+    // Warp only the rows that show ground: dst (u, v') of the ROI is (u, v' + first) of the image.
+    Eigen::Matrix3d shift = Eigen::Matrix3d::Identity();
+    shift(1, 2) = first_ground_row;
+    const Eigen::Matrix3d camera_to_texture =
+        texture.worldToTexture() * world_from_base.matrix() * camera.pixelToGround() * shift;
+    const cv::Vec3b& o = options_.outside;
+    cv::Mat roi = out.rowRange(first_ground_row, camera.height());
+    cv::warpPerspective(texture.image, roi, detail::toCv(camera_to_texture), roi.size(),
+                        cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT, cv::Scalar(o[0], o[1], o[2]));
+  }
 
   // Sky: blend horizon -> zenith colour by the ray's elevation (sqrt for a brighter horizon band).
-  const Eigen::Vector3d d0 = camera.rayInBase(0.0, 0.0);
-  const Eigen::Vector3d du = camera.rayInBase(1.0, 0.0) - d0;
-  const Eigen::Vector3d dv = camera.rayInBase(0.0, 1.0) - d0;
-  const cv::Vec3f zen(options_.sky_zenith), hor(options_.sky_horizon);
+  const RayPlane rp(camera);
+  const float zen[3] = {float(options_.sky_zenith[0]), float(options_.sky_zenith[1]), float(options_.sky_zenith[2])};
+  const float hor[3] = {float(options_.sky_horizon[0]), float(options_.sky_horizon[1]), float(options_.sky_horizon[2])};
   for (int v = 0; v < camera.height(); ++v) {
     const uint8_t* m = mask.ptr<uint8_t>(v);
     cv::Vec3b* px = out.ptr<cv::Vec3b>(v);
-    const Eigen::Vector3d row = d0 + v * dv;
+    const double x0 = rp.d0.x() + v * rp.dv.x(), y0 = rp.d0.y() + v * rp.dv.y(), z0 = rp.d0.z() + v * rp.dv.z();
     for (int u = 0; u < camera.width(); ++u) {
       if (m[u]) continue;
-      const Eigen::Vector3d d = row + u * du;
-      const double s = d.z() > 0.0 ? std::sqrt(d.z() / d.norm()) : 0.0;  // sin(elevation)^0.5
-      const cv::Vec3f c = hor + (zen - hor) * static_cast<float>(s);
-      px[u] = cv::Vec3b(cv::saturate_cast<uint8_t>(c[0]), cv::saturate_cast<uint8_t>(c[1]),
-                        cv::saturate_cast<uint8_t>(c[2]));
+      const double x = x0 + u * rp.du.x(), y = y0 + u * rp.du.y(), z = z0 + u * rp.du.z();
+      const float s = z > 0.0 ? static_cast<float>(std::sqrt(z / std::sqrt(x * x + y * y + z * z))) : 0.0f;
+      for (int c = 0; c < 3; ++c) px[u][c] = cv::saturate_cast<uint8_t>(hor[c] + (zen[c] - hor[c]) * s);
     }
   }
   return out;

@@ -103,6 +103,14 @@ def cmd_simulate(args):
     return 0
 
 
+def cmd_gallery(args):
+    from .sim.gallery import make_gallery
+
+    for path in make_gallery(args.out, args.world, args.robot, args.seed):
+        print(path)
+    return 0
+
+
 def _random_start(world, region, rng):
     import math
 
@@ -134,6 +142,13 @@ def build_parser():
     s.add_argument("--terrains", help="with --recipe: comma-separated subset of terrains")
     s.add_argument("--overwrite", action="store_true", help="with --recipe: redo bags that exist")
     s.set_defaults(func=cmd_simulate)
+
+    g = sub.add_parser("gallery", help="pictures of the simulator: a camera frame per terrain, a BEV, the world map")
+    g.add_argument("--world", default="campus")
+    g.add_argument("--robot", default="spot")
+    g.add_argument("--seed", type=int, default=0)
+    g.add_argument("--out", default="docs/sim", help="output folder (default docs/sim)")
+    g.set_defaults(func=cmd_gallery)
     return p
 
 
