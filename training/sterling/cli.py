@@ -103,6 +103,112 @@ def cmd_simulate(args):
     return 0
 
 
+def _section(args, name):
+    """The `name` section of --config (default config/training.yaml)."""
+    from .config import CONFIG_DIR, ConfigError, load_yaml
+
+    path = args.config or os.path.join(CONFIG_DIR, "training.yaml")
+    data = load_yaml(path)
+    sec = data.get(name, {}) or {}
+    if not isinstance(sec, dict):
+        raise ConfigError(path, name, "expected a mapping")
+    return path, dict(sec)
+
+
+def _find_bags(paths):
+    bags = []
+    for p in paths:
+        if os.path.isdir(p):
+            for root, _, files in os.walk(p):
+                bags += [os.path.join(root, f) for f in sorted(files) if f.endswith(".bag")]
+        else:
+            bags.append(p)
+    return sorted(bags)
+
+
+def cmd_extract(args):
+    from .config import ConfigError
+    from .data.extract import ExtractOptions, extract_bags
+    from .robot import load_robot
+
+    path, sec = _section(args, "extract")
+    for key in ("sample_spacing", "skip_start", "min_patches", "max_patches"):
+        if getattr(args, key) is not None:
+            sec[key] = getattr(args, key)
+    try:
+        options = ExtractOptions.from_dict(sec)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(path, "extract", str(exc)) from None
+    robot = load_robot(args.robot)
+    bags = _find_bags(args.bags)
+    if not bags:
+        log.error("extract: no .bag files in %s", ", ".join(args.bags))
+        return 1
+    missing = [b for b in bags if not os.path.isfile(b)]
+    if missing:
+        log.error("extract: no such bag: %s", ", ".join(missing))
+        return 1
+
+    def progress_factory(i, bag):
+        try:
+            from tqdm import tqdm
+        except ImportError:
+            return None
+        bar = tqdm(total=100, desc=f"[{i + 1}/{len(bags)}] {os.path.basename(bag)}", unit="%", file=sys.stderr,
+                   leave=False, disable=None)
+
+        class P:
+            def __call__(self, done, total):
+                bar.n = int(100 * done / max(total, 1))
+                bar.refresh()
+
+            def close(self):
+                bar.close()
+
+        return P()
+
+    done, failed = extract_bags(bags, robot, args.out, options, overwrite=args.overwrite,
+                                progress_factory=progress_factory)
+    log.info("extract: %d shard(s) in %s, %d bag(s) failed", len(done), args.out, len(failed))
+    for bag, why in failed:
+        log.error("failed: %s", why)
+    return 1 if failed else 0
+
+
+def cmd_train(args):
+    from .config import ConfigError
+    from .train import TrainConfig, train
+
+    path, sec = _section(args, "train")
+    for key in ("objective", "method", "epochs", "batch_size", "seed", "lr", "device", "threads"):
+        v = getattr(args, key, None)
+        if v is not None:
+            sec[key] = v
+    if args.no_augment:
+        sec["augment"] = False
+    try:
+        cfg = TrainConfig.from_dict(sec)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(path, "train", str(exc)) from None
+    out = train(args.data, args.out, cfg, resume=args.resume, val_paths=args.val)
+    log.info("train: wrote %s", out)
+    return 0
+
+
+def cmd_evaluate(args):
+    from .evaluate import METHODS, evaluate
+
+    _, sec = _section(args, "train")
+    if args.epochs is not None:
+        sec["epochs"] = args.epochs
+    if args.batch_size is not None:
+        sec["batch_size"] = args.batch_size
+    methods = args.methods.split(",") if args.methods else list(METHODS)
+    rows = evaluate(args.train, args.val, args.out, methods, sec, seed=args.seed, tsne=not args.no_tsne)
+    print(open(os.path.join(args.out, "evaluate.md")).read())
+    return 0 if rows else 1
+
+
 def cmd_gallery(args):
     from .sim.gallery import make_gallery
 
@@ -142,6 +248,54 @@ def build_parser():
     s.add_argument("--terrains", help="with --recipe: comma-separated subset of terrains")
     s.add_argument("--overwrite", action="store_true", help="with --recipe: redo bags that exist")
     s.set_defaults(func=cmd_simulate)
+
+    e = sub.add_parser("extract", help="rosbags -> dataset shards of multi-viewpoint patches and IPT spectra",
+                       description="Extracts one shard per bag (resumable: finished shards are skipped) with the "
+                                   "C++ core's BEV warp, viewpoint buffer and spectral window.")
+    e.add_argument("bags", nargs="+", help="bag files or folders (searched recursively)")
+    e.add_argument("--robot", default="spot", help="robot config (default spot)")
+    e.add_argument("--out", required=True, help="output folder for the shards")
+    e.add_argument("--config", help="training YAML (default config/training.yaml), section extract")
+    e.add_argument("--sample-spacing", dest="sample_spacing", type=float, help="m between samples")
+    e.add_argument("--skip-start", dest="skip_start", type=float, help="s skipped at the start of a bag")
+    e.add_argument("--min-patches", dest="min_patches", type=int)
+    e.add_argument("--max-patches", dest="max_patches", type=int)
+    e.add_argument("--overwrite", action="store_true", help="redo shards that exist")
+    e.set_defaults(func=cmd_extract)
+
+    t = sub.add_parser("train", help="train STERLING (or a self-supervised baseline) on shards",
+                       description="Visual encoder + IPT encoder + projector with the VICReg-based STERLING "
+                                   "objective (paper Eq. 1). A checkpoint after every epoch; --resume continues.")
+    t.add_argument("data", nargs="+", help="training shards or folders of shards")
+    t.add_argument("--val", nargs="+", help="validation shards (for the validation loss curve)")
+    t.add_argument("--out", required=True, help="run folder")
+    t.add_argument("--config", help="training YAML (default config/training.yaml), section train")
+    t.add_argument("--objective", choices=["vi+mm", "vi", "mm"])
+    t.add_argument("--method", choices=["sterling", "rae", "ser", "random"])
+    t.add_argument("--epochs", type=int)
+    t.add_argument("--batch-size", dest="batch_size", type=int)
+    t.add_argument("--lr", type=float)
+    t.add_argument("--seed", type=int)
+    t.add_argument("--device", choices=["auto", "cpu", "cuda"])
+    t.add_argument("--threads", type=int)
+    t.add_argument("--no-augment", action="store_true")
+    t.add_argument("--resume", action="store_true", help="continue from the run folder's checkpoint")
+    t.set_defaults(func=cmd_train)
+
+    ev = sub.add_parser("evaluate", help="unsupervised classification study: STERLING vs ablations and baselines",
+                        description="Trains (or reuses, in OUT/runs) every method on the training shards, then "
+                                    "k-means on the validation encodings, accuracy after Hungarian matching; writes "
+                                    "evaluate.md, evaluate.csv and tsne.png.")
+    ev.add_argument("--train", nargs="+", required=True, help="training shards or folders")
+    ev.add_argument("--val", nargs="+", required=True, help="validation shards or folders (with ground truth)")
+    ev.add_argument("--out", required=True)
+    ev.add_argument("--config", help="training YAML (default config/training.yaml), section train")
+    ev.add_argument("--methods", help="comma-separated subset of sterling,vi,mm,rae,ser,random")
+    ev.add_argument("--epochs", type=int)
+    ev.add_argument("--batch-size", dest="batch_size", type=int)
+    ev.add_argument("--seed", type=int, default=0)
+    ev.add_argument("--no-tsne", action="store_true")
+    ev.set_defaults(func=cmd_evaluate)
 
     g = sub.add_parser("gallery", help="pictures of the simulator: a camera frame per terrain, a BEV, the world map")
     g.add_argument("--world", default="campus")

@@ -1,0 +1,314 @@
+"""`train`: STERLING (and the self-supervised baselines) on dataset shards.
+
+One run folder holds: config.yaml, checkpoint.pt (after every epoch; `--resume` continues from it),
+model.pt (the final weights and everything needed to use them), losses.csv and losses.png, and
+train.log. CPU by default here; CUDA when present. Deterministic on CPU for a seed.
+"""
+import csv
+import dataclasses
+import logging
+import math
+import os
+import time
+
+import numpy as np
+import torch
+import yaml
+
+from .augment import augment
+from .data.dataset import Dataset, normalise_ipt
+from .io import atomic_path, atomic_write_text
+from .losses import sterling_loss
+from .models import Decoder, IptEncoder, Projector, VisualEncoder, conv_mflops, count_parameters
+
+log = logging.getLogger("sterling.train")
+
+METHODS = ("sterling", "rae", "ser", "random")
+OBJECTIVES = ("vi+mm", "vi", "mm")
+
+
+@dataclasses.dataclass
+class TrainConfig:
+    method: str = "sterling"  # sterling | rae | ser | random
+    objective: str = "vi+mm"  # STERLING's objective: vi+mm | vi | mm
+    loss_weights: str = "paper"  # paper: L_VI + L_MM (Eq. 1); code: 0.5 L_VI + 0.5 L_MM
+    epochs: int = 50
+    batch_size: int = 128
+    lr: float = 3e-4
+    weight_decay: float = 5e-5
+    optimizer: str = "adam"  # adam (paper) | adamw (authors' code)
+    seed: int = 0
+    augment: bool = True
+    ipt_log: bool = False  # log-compress PSDs before min-max (not in the paper or the code)
+    activation: str = "relu"  # relu (paper's table) | mish (authors' code)
+    threads: int = 0  # torch intra-op threads, 0 = all cores
+    device: str = "auto"  # auto | cpu | cuda
+    rae_beta: float = 1e-3  # RAE: weight of the latent L2 penalty
+    ser_clusters: int = 0  # SE-R: IPT pseudo-label clusters, 0 = by silhouette over 2..12
+
+    def validate(self):
+        if self.method not in METHODS:
+            raise ValueError(f"train.method must be one of {METHODS}, got {self.method!r}")
+        if self.objective not in OBJECTIVES:
+            raise ValueError(f"train.objective must be one of {OBJECTIVES}, got {self.objective!r}")
+        if self.loss_weights not in ("paper", "code"):
+            raise ValueError("train.loss_weights must be paper or code")
+        if self.optimizer not in ("adam", "adamw"):
+            raise ValueError("train.optimizer must be adam or adamw")
+        if self.epochs < 0 or self.batch_size < 4:
+            raise ValueError("train.epochs must be >= 0 and train.batch_size >= 4")
+        if not (self.lr > 0):
+            raise ValueError("train.lr must be > 0")
+
+    @classmethod
+    def from_dict(cls, d):
+        known = {f.name for f in dataclasses.fields(cls)}
+        bad = set(d) - known
+        if bad:
+            raise ValueError(f"unknown train option(s): {', '.join(sorted(bad))} (known: {', '.join(sorted(known))})")
+        cfg = cls(**d)
+        cfg.validate()
+        return cfg
+
+    @property
+    def name(self):
+        return f"sterling_{self.objective}" if self.method == "sterling" else self.method
+
+
+def pick_device(name):
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    return torch.device(name)
+
+
+def to_tensor(patches_uint8, device):
+    """(B, h, w, 3) uint8 RGB -> (B, 3, h, w) float in [0, 1]."""
+    return torch.from_numpy(np.ascontiguousarray(patches_uint8)).to(device).permute(0, 3, 1, 2).float().div_(255.0)
+
+
+class Model(torch.nn.Module):
+    """Everything a method trains, plus what is needed to use it (IPT statistics)."""
+
+    def __init__(self, cfg, patch_px, ipt_dims):
+        super().__init__()
+        self.visual = VisualEncoder(patch_px, activation=cfg.activation)
+        self.ipt = IptEncoder(ipt_dims) if cfg.method == "sterling" and "mm" in cfg.objective else None
+        self.projector = Projector() if cfg.method == "sterling" else None
+        self.decoder = Decoder(patch_px=patch_px) if cfg.method == "rae" else None
+
+
+def ser_pseudo_labels(features, k, seed):
+    """SE-R: cluster the IPT features (as Zurn et al. cluster acoustic features) into pseudo-labels."""
+    from sklearn.cluster import KMeans
+    from sklearn.metrics import silhouette_score
+
+    rng = np.random.default_rng(seed)
+    sub = features if len(features) <= 4000 else features[rng.choice(len(features), 4000, replace=False)]
+    if k <= 0:
+        best = None
+        for kk in range(2, min(12, len(sub) - 1) + 1):
+            km = KMeans(kk, n_init=5, random_state=seed).fit(sub)
+            score = silhouette_score(sub, km.labels_, sample_size=min(2000, len(sub)), random_state=seed)
+            if best is None or score > best[0]:
+                best = (score, kk)
+        k = best[1]
+    km = KMeans(k, n_init=10, random_state=seed).fit(sub)
+    return km.predict(features), k
+
+
+def soft_triplet_loss(z, labels, generator):
+    """Soft-margin triplet loss log(1 + exp(d(a, p) - d(a, n))) with in-batch positives/negatives."""
+    n = len(z)
+    d = torch.cdist(z, z)
+    same = labels[:, None] == labels[None, :]
+    eye = torch.eye(n, dtype=torch.bool, device=z.device)
+    pos_mask, neg_mask = same & ~eye, ~same
+    valid = pos_mask.any(1) & neg_mask.any(1)
+    if not valid.any():
+        return z.sum() * 0.0
+    r = torch.rand(n, n, generator=generator, device=z.device)
+    pos = torch.where(pos_mask, r, -1.0).argmax(1)
+    neg = torch.where(neg_mask, r, -1.0).argmax(1)
+    idx = torch.arange(n, device=z.device)
+    return torch.nn.functional.softplus(d[idx, pos] - d[idx, neg])[valid].mean()
+
+
+def train(dataset_paths, run_dir, cfg: TrainConfig, resume=False, val_paths=None, progress=True):
+    cfg.validate()
+    device = pick_device(cfg.device)
+    if cfg.threads > 0:
+        torch.set_num_threads(cfg.threads)
+    elif device.type == "cpu":
+        torch.set_num_threads(os.cpu_count() or 1)  # Debian's torch starts with 1 thread here
+    torch.use_deterministic_algorithms(True, warn_only=True)
+    os.makedirs(run_dir, exist_ok=True)
+    data = Dataset.load(dataset_paths)
+    val = Dataset.load(val_paths) if val_paths else None
+    stats = data.ipt_stats()
+    ipt_all = normalise_ipt(data.psd, stats, cfg.ipt_log)
+    ipt_dims = {k: int(np.prod(data.psd[k].shape[1:])) for k in data.streams}
+    torch.manual_seed(cfg.seed)
+    model = Model(cfg, data.patch_px, ipt_dims).to(device)
+    n_vis = count_parameters(model.visual)
+    mflops = conv_mflops(model.visual, data.patch_px)
+    log.info("%s on %d samples (%d patches) from %d shards; visual encoder %d parameters, %.1f MFLOPs per %dx%d patch%s",
+             cfg.name, len(data), int(data.n_patches.sum()), len(data.shards), n_vis, mflops, data.patch_px, data.patch_px,
+             f"; IPT encoder {count_parameters(model.ipt)} parameters" if model.ipt is not None else "")
+    extra = {}
+    if cfg.method == "ser":
+        labels, k = ser_pseudo_labels(ipt_all, cfg.ser_clusters, cfg.seed)
+        extra["ser_clusters"] = int(k)
+        pseudo = torch.from_numpy(labels.astype(np.int64))
+        log.info("SE-R pseudo-labels: %d IPT clusters", k)
+    params = [p for p in model.parameters()]
+    opt_cls = torch.optim.Adam if cfg.optimizer == "adam" else torch.optim.AdamW
+    optimizer = opt_cls(params, lr=cfg.lr, weight_decay=cfg.weight_decay)
+    ckpt_path = os.path.join(run_dir, "checkpoint.pt")
+    start_epoch, history = 0, []
+    if resume and os.path.exists(ckpt_path):
+        ck = torch.load(ckpt_path, map_location=device)
+        if ck["config"] != dataclasses.asdict(cfg):
+            raise ValueError(f"{ckpt_path}: the checkpoint was trained with another configuration; "
+                             "use a new run folder or the same options")
+        model.load_state_dict(ck["model"])
+        optimizer.load_state_dict(ck["optimizer"])
+        start_epoch, history = ck["epoch"], ck["history"]
+        log.info("resumed %s after epoch %d", ckpt_path, start_epoch)
+    atomic_write_text(os.path.join(run_dir, "config.yaml"), yaml.safe_dump(
+        {"train": dataclasses.asdict(cfg), "data": [os.path.abspath(p) for p in dataset_paths],
+         "val": [os.path.abspath(p) for p in (val_paths or [])]}, sort_keys=False))
+
+    n = len(data)
+    steps = max(1, n // cfg.batch_size) if cfg.method != "random" else 0
+    for epoch in range(start_epoch, cfg.epochs if cfg.method != "random" else 0):
+        t0 = time.time()
+        model.train()
+        rng = np.random.default_rng([cfg.seed, epoch])
+        gen = torch.Generator(device=device).manual_seed(cfg.seed * 1000 + epoch)
+        order = rng.permutation(n)
+        sums = {}
+        bar = _bar(steps, f"epoch {epoch + 1}/{cfg.epochs}") if progress else None
+        for s in range(steps):
+            idx = order[s * cfg.batch_size:(s + 1) * cfg.batch_size]
+            pair = data.two_patches(idx, rng)
+            v1, v2 = to_tensor(pair[0], device), to_tensor(pair[1], device)
+            if cfg.augment:
+                v1, v2 = augment(v1, gen), augment(v2, gen)
+            if cfg.method == "sterling":
+                z1, z2 = model.projector(model.visual(v1)), model.projector(model.visual(v2))
+                zi = model.projector(model.ipt(torch.from_numpy(ipt_all[idx]).to(device))) if model.ipt is not None else None
+                loss, parts = sterling_loss(z1, z2, zi, cfg.objective, cfg.loss_weights)
+            elif cfg.method == "rae":
+                code = model.visual.fc(torch.flatten(model.visual.features(v1), 1))
+                rec = model.decoder(code)
+                l_rec = torch.nn.functional.mse_loss(rec, v1)
+                loss = l_rec + cfg.rae_beta * code.pow(2).sum(1).mean()
+                parts = {"reconstruction": l_rec.detach()}
+            else:  # ser
+                z = torch.cat([model.visual(v1), model.visual(v2)])
+                lab = torch.cat([pseudo[idx], pseudo[idx]]).to(device)
+                loss = soft_triplet_loss(z, lab, gen)
+                parts = {}
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            optimizer.step()
+            sums["loss"] = sums.get("loss", 0.0) + float(loss)
+            for k, v in parts.items():
+                sums[k] = sums.get(k, 0.0) + float(v)
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix(loss=f"{sums['loss'] / (s + 1):.3f}")
+        if bar is not None:
+            bar.close()
+        row = {"epoch": epoch + 1, **{k: v / steps for k, v in sums.items()}, "seconds": time.time() - t0}
+        if val is not None and cfg.method == "sterling":
+            row["val_loss"] = validation_loss(model, val, stats, cfg, device)
+        history.append(row)
+        log.info("epoch %d/%d: %s", epoch + 1, cfg.epochs, ", ".join(f"{k} {v:.4g}" for k, v in row.items() if k != "epoch"))
+        with atomic_path(ckpt_path) as tmp:
+            torch.save({"config": dataclasses.asdict(cfg), "model": model.state_dict(), "optimizer": optimizer.state_dict(),
+                        "epoch": epoch + 1, "history": history}, tmp)
+        write_curves(run_dir, history)
+    result = {"config": dataclasses.asdict(cfg), "patch_px": data.patch_px, "patch_m": data.patch_m,
+              "streams": data.streams, "ipt_dims": ipt_dims, "ipt_stats": {k: (lo.tolist(), hi.tolist()) for k, (lo, hi) in stats.items()},
+              "terrain_names": data.terrain_names, "visual_parameters": n_vis, "visual_mflops": mflops,
+              "model": model.state_dict(), "history": history, **extra}
+    with atomic_path(os.path.join(run_dir, "model.pt")) as tmp:
+        torch.save(result, tmp)
+    write_curves(run_dir, history)
+    return os.path.join(run_dir, "model.pt")
+
+
+@torch.no_grad()
+def validation_loss(model, val, stats, cfg, device, max_samples=1024):
+    model.eval()
+    rng = np.random.default_rng(12345)
+    idx = rng.permutation(len(val))[:max_samples]
+    ipt = normalise_ipt({k: v[idx] for k, v in val.psd.items()}, stats, cfg.ipt_log)
+    pair = val.two_patches(idx, rng)
+    z1 = model.projector(model.visual(to_tensor(pair[0], device)))
+    z2 = model.projector(model.visual(to_tensor(pair[1], device)))
+    zi = model.projector(model.ipt(torch.from_numpy(ipt).to(device))) if model.ipt is not None else None
+    loss, _ = sterling_loss(z1, z2, zi, cfg.objective, cfg.loss_weights)
+    return float(loss)
+
+
+def write_curves(run_dir, history):
+    if not history:
+        return
+    keys = list(dict.fromkeys(k for row in history for k in row))
+    with atomic_path(os.path.join(run_dir, "losses.csv")) as tmp:
+        with open(tmp, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=keys)
+            w.writeheader()
+            w.writerows(history)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    ep = [r["epoch"] for r in history]
+    for k in keys:
+        if k in ("epoch", "seconds"):
+            continue
+        ax.plot(ep, [r.get(k, math.nan) for r in history], label=k)
+    ax.set_xlabel("epoch")
+    ax.set_ylabel("loss")
+    ax.set_yscale("log")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    with atomic_path(os.path.join(run_dir, "losses.png")) as tmp:
+        fig.savefig(tmp, format="png", dpi=100)
+    plt.close(fig)
+
+
+def _bar(total, desc):
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return None
+    import sys
+
+    return tqdm(total=total, desc=desc, leave=False, dynamic_ncols=True, file=sys.stderr, disable=None)
+
+
+def load_model(path, device="cpu"):
+    """(Model, info dict) from a run's model.pt."""
+    info = torch.load(path, map_location=device)
+    cfg = TrainConfig.from_dict(info["config"])
+    model = Model(cfg, info["patch_px"], info["ipt_dims"])
+    model.load_state_dict(info["model"])
+    model.eval()
+    info["stats"] = {k: (np.array(lo, np.float32), np.array(hi, np.float32)) for k, (lo, hi) in info["ipt_stats"].items()}
+    return model, info
+
+
+@torch.no_grad()
+def encode(model, patches_uint8, batch=512, device="cpu"):
+    model.eval()
+    out = []
+    for i in range(0, len(patches_uint8), batch):
+        out.append(model.visual(to_tensor(patches_uint8[i:i + batch], device)).cpu().numpy())
+    return np.concatenate(out) if out else np.zeros((0, 64), np.float32)
