@@ -209,6 +209,74 @@ def cmd_evaluate(args):
     return 0 if rows else 1
 
 
+def cmd_cluster(args):
+    from .cluster import run_cluster
+
+    _, sec = _section(args, "cluster")
+    k_max = args.k_max or sec.get("k_max", 19)
+    res = run_cluster(args.model, args.data, args.out, k_max=k_max, n_init=sec.get("n_init", 20),
+                      examples=sec.get("examples", 16), seed=sec.get("seed", 0))
+    print(f"k = {res['k']} clusters (silhouette {res['silhouette']:.3f}); grids: {args.out}/cluster_*.png, "
+          f"{args.out}/clusters.png")
+    return 0
+
+
+def cmd_rank(args):
+    from .cluster import load_clusters
+    from .rank import RankError, order_from_terrains, parse_order, save_preferences, serve
+
+    clusters = load_clusters(args.clusters)
+    out = args.out or os.path.join(os.path.dirname(clusters["path"]), "preferences.yaml")
+    try:
+        if args.order:
+            tiers = parse_order(args.order, clusters["k"])
+            data = save_preferences(out, clusters, tiers, "cli")
+        elif args.order_terrains:
+            tiers = order_from_terrains(clusters, args.order_terrains)
+            data = save_preferences(out, clusters, tiers, f"simulated operator: {args.order_terrains}")
+        else:
+            data = serve(clusters, out, port=args.port)
+    except RankError as exc:
+        log.error("rank: %s", exc)
+        return 2
+    print(f"saved {out}: {data['order']}")
+    return 0
+
+
+def cmd_fit_utility(args):
+    from .utility import run_fit_utility
+
+    _, sec = _section(args, "utility")
+    report = run_fit_utility(args.model, args.clusters, args.preferences, args.data, args.out, val_paths=args.val,
+                             epochs=sec.get("epochs", 300), lr=sec.get("lr", 1e-3), margin=sec.get("margin", 1.0),
+                             seed=sec.get("seed", 0))
+    for k, v in report.items():
+        print(f"{k}: {v:.3f}")
+    return 0
+
+
+def cmd_export(args):
+    import numpy as np
+
+    from .data.dataset import Dataset
+    from .export import export_model
+    from .train import load_model
+    from .utility import load_utility
+
+    model, info = load_model(args.model)
+    head, udata = load_utility(args.utility)
+    data = Dataset.load(args.data)
+    rng = np.random.default_rng(0)
+    samples = data.first_patch(np.sort(rng.permutation(len(data))[:64]))
+    meta = {"patch_px": info["patch_px"], "patch_m": info["patch_m"], "method": info["config"]["method"],
+            "objective": info["config"]["objective"], "training": info["config"], "preference_order": udata["order"],
+            "preference_terrains": udata.get("tiers_majority_terrain"), "utility_report": udata["report"],
+            "streams": info["streams"]}
+    diff = export_model(model.visual, head, args.out, meta, samples)
+    print(f"wrote {args.out} (TorchScript matches eager to {diff:.1e})")
+    return 0
+
+
 def cmd_gallery(args):
     from .sim.gallery import make_gallery
 
@@ -296,6 +364,44 @@ def build_parser():
     ev.add_argument("--seed", type=int, default=0)
     ev.add_argument("--no-tsne", action="store_true")
     ev.set_defaults(func=cmd_evaluate)
+
+    c = sub.add_parser("cluster", help="k-means on the learned features (k by silhouette) + example grids",
+                       description="Clusters the training patches' features for k = 2..k_max, picks k by "
+                                   "silhouette score, writes clusters.yaml and one PNG grid per cluster.")
+    c.add_argument("--model", required=True, help="a run's model.pt")
+    c.add_argument("--data", nargs="+", required=True, help="training shards or folders")
+    c.add_argument("--out", required=True, help="output folder")
+    c.add_argument("--k-max", dest="k_max", type=int)
+    c.add_argument("--config", help="training YAML (default config/training.yaml), section cluster")
+    c.set_defaults(func=cmd_cluster)
+
+    r = sub.add_parser("rank", help="the operator ranks the clusters (web page on 127.0.0.1, or --order)",
+                       description="Without --order, serves a page on 127.0.0.1 that shows each cluster's examples "
+                                   "and saves the ranking (ties allowed) to preferences.yaml.")
+    r.add_argument("--clusters", required=True, help="clusters.yaml or its folder")
+    r.add_argument("--order", help='e.g. "2>0=3>1": 2 preferred over 0 and 3 (tied), over 1')
+    r.add_argument("--order-terrains", dest="order_terrains",
+                   help='simulated operator: rank clusters by their true majority terrain, e.g. "cement_sidewalk>grass>bush"')
+    r.add_argument("--port", type=int, default=0, help="web page port on 127.0.0.1 (0 = any free port)")
+    r.add_argument("--out", help="preferences YAML (default: next to clusters.yaml)")
+    r.set_defaults(func=cmd_rank)
+
+    u = sub.add_parser("fit-utility", help="fit the utility u >= 0 (2-layer MLP) to the ranking; cost = exp(-u)")
+    u.add_argument("--model", required=True)
+    u.add_argument("--clusters", required=True)
+    u.add_argument("--preferences", required=True)
+    u.add_argument("--data", nargs="+", required=True, help="training shards")
+    u.add_argument("--val", nargs="+", help="held-out shards: report pairwise order agreement")
+    u.add_argument("--out", required=True, help="utility.pt")
+    u.add_argument("--config", help="training YAML (default config/training.yaml), section utility")
+    u.set_defaults(func=cmd_fit_utility)
+
+    x = sub.add_parser("export", help="one TorchScript file for the costmap nodelet (verified against eager)")
+    x.add_argument("--model", required=True)
+    x.add_argument("--utility", required=True)
+    x.add_argument("--data", nargs="+", required=True, help="shards for the verification patches")
+    x.add_argument("--out", required=True, help="model file, e.g. sterling.pt")
+    x.set_defaults(func=cmd_export)
 
     g = sub.add_parser("gallery", help="pictures of the simulator: a camera frame per terrain, a BEV, the world map")
     g.add_argument("--world", default="campus")

@@ -1,0 +1,117 @@
+"""`cluster`: k-means on STERLING features of the training patches, k = 2..k_max by silhouette, and
+a PNG grid of example patches per cluster for the operator to rank (the paper's Sec. 3.3)."""
+import logging
+import os
+
+import cv2
+import numpy as np
+import yaml
+
+from .data.dataset import Dataset
+from .io import atomic_path, atomic_write_text
+from .train import encode, load_model
+
+log = logging.getLogger("sterling.cluster")
+
+
+def run_cluster(model_path, data_paths, out_dir, k_max=19, n_init=20, examples=16, seed=0, max_samples=20000):
+    from sklearn.cluster import KMeans
+    from sklearn.metrics import silhouette_score
+
+    os.makedirs(out_dir, exist_ok=True)
+    model, info = load_model(model_path)
+    data = Dataset.load(data_paths)
+    rng = np.random.default_rng(seed)
+    idx = np.sort(rng.permutation(len(data))[:max_samples])
+    patches = data.first_patch(idx)
+    feats = encode(model, patches)
+    scores = {}
+    best = None
+    for k in range(2, min(k_max, len(feats) - 1) + 1):
+        km = KMeans(k, n_init=n_init, random_state=seed).fit(feats)
+        s = float(silhouette_score(feats, km.labels_, sample_size=min(5000, len(feats)), random_state=seed))
+        scores[k] = s
+        log.info("k=%d silhouette %.4f", k, s)
+        if best is None or s > best[0]:
+            best = (s, k, km)
+    score, k, km = best
+    assign = km.labels_
+    clusters = []
+    grid_rows = []
+    for c in range(k):
+        members = np.nonzero(assign == c)[0]
+        # Examples: the members nearest the centre first (typical), then random ones (variety).
+        d = np.linalg.norm(feats[members] - km.cluster_centers_[c], axis=1)
+        near = members[np.argsort(d)[: examples // 2]]
+        rest = np.setdiff1d(members, near)
+        far = rng.choice(rest, size=min(len(rest), examples - len(near)), replace=False) if len(rest) else np.array([], int)
+        ex = np.concatenate([near, far]).astype(int)
+        grid = make_grid(patches[ex], cols=examples // 2 if examples >= 4 else examples)
+        path = os.path.join(out_dir, f"cluster_{c}.png")
+        write_png(path, grid)
+        entry = {"id": c, "size": int(len(members)), "image": os.path.basename(path),
+                 "examples": [int(idx[e]) for e in ex]}
+        labels = data.label[idx[members]]
+        if (labels >= 0).any() and data.terrain_names:  # simulated data: what the cluster really is
+            counts = np.bincount(labels[labels >= 0], minlength=len(data.terrain_names))
+            entry["ground_truth"] = {data.terrain_names[i]: int(n) for i, n in enumerate(counts) if n}
+            entry["majority_terrain"] = data.terrain_names[int(np.argmax(counts))]
+        clusters.append(entry)
+        grid_rows.append(_labelled(grid, f"cluster {c} ({len(members)})"))
+    width = max(g.shape[1] for g in grid_rows)
+    overview = np.vstack([np.pad(g, ((0, 0), (0, width - g.shape[1]), (0, 0))) for g in grid_rows])
+    write_png(os.path.join(out_dir, "clusters.png"), overview)
+    result = {"model": os.path.abspath(model_path), "data": [os.path.abspath(p) for p in data_paths], "k": int(k),
+              "silhouette": score, "silhouette_by_k": {int(a): b for a, b in scores.items()},
+              "centers": km.cluster_centers_.astype(float).tolist(), "clusters": clusters, "seed": seed}
+    atomic_write_text(os.path.join(out_dir, "clusters.yaml"), yaml.safe_dump(result, sort_keys=False))
+    log.info("chose k=%d (silhouette %.3f); grids in %s", k, score, out_dir)
+    return result
+
+
+def assign_clusters(feats, centers):
+    centers = np.asarray(centers, np.float32)
+    d = ((feats[:, None, :] - centers[None]) ** 2).sum(-1)
+    return d.argmin(1)
+
+
+def make_grid(patches_rgb, cols=8, pad=2):
+    n = len(patches_rgb)
+    rows = max(1, int(np.ceil(n / cols)))
+    px = patches_rgb.shape[1] if n else 64
+    grid = np.full((rows * (px + pad) + pad, cols * (px + pad) + pad, 3), 255, np.uint8)
+    for i, p in enumerate(patches_rgb):
+        r, c = divmod(i, cols)
+        grid[pad + r * (px + pad): pad + r * (px + pad) + px, pad + c * (px + pad): pad + c * (px + pad) + px] = p
+    return grid
+
+
+def _labelled(grid_rgb, text):
+    bar = np.full((22, grid_rgb.shape[1], 3), 255, np.uint8)
+    cv2.putText(bar, text, (4, 16), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (0, 0, 0), 1, cv2.LINE_AA)
+    return np.vstack([bar, grid_rgb])
+
+
+def write_png(path, rgb):
+    ok, buf = cv2.imencode(".png", cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
+    if not ok:
+        raise OSError(f"{path}: PNG encoding failed")
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as f:
+            f.write(buf.tobytes())
+
+
+def load_clusters(path):
+    from .config import ConfigError
+
+    if os.path.isdir(path):
+        path = os.path.join(path, "clusters.yaml")
+    if not os.path.isfile(path):
+        raise ConfigError(path, None, "file not found (run `python3 -m sterling cluster` first)")
+    with open(path) as f:
+        c = yaml.safe_load(f)
+    for key in ("k", "centers", "clusters"):
+        if key not in c:
+            raise ConfigError(path, key, "missing: not a clusters file")
+    c["path"] = path
+    return c
