@@ -15,6 +15,16 @@ set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python used for the pybi
 # 1. The ROS-free core, before anything of catkin's (see src/core/CMakeLists.txt).
 add_subdirectory(src/core)
 
+# 1b. The TorchScript cost model loader: ROS-free too (libtorch + nlohmann-json), shared by the
+#     costmap nodelet and the tools.
+find_package(Torch REQUIRED)
+find_package(nlohmann_json REQUIRED)
+add_library(sterling_model SHARED src/model/torch_cost_model.cpp)
+target_include_directories(sterling_model BEFORE PRIVATE ${CMAKE_BINARY_DIR}/src/core/ros_poison_include)
+target_include_directories(sterling_model PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
+target_link_libraries(sterling_model PUBLIC ${TORCH_LIBRARIES} PRIVATE nlohmann_json::nlohmann_json)
+target_compile_options(sterling_model PRIVATE -Wall -Wextra)
+
 # 2. catkin glue: messages of this package, Python package, exported core.
 find_package(catkin REQUIRED COMPONENTS
   message_generation std_msgs geometry_msgs sensor_msgs nav_msgs tf2_msgs rosbag roscpp)
@@ -23,7 +33,7 @@ add_message_files(FILES FootStates.msg TerrainLabel.msg TerrainMap.msg)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES sterling_core
+  LIBRARIES sterling_core sterling_model
   CATKIN_DEPENDS message_runtime std_msgs geometry_msgs sensor_msgs nav_msgs tf2_msgs)
 
 # ROS-side tools (not part of the core).
@@ -32,7 +42,9 @@ add_executable(bag_check src/tools/bag_check.cpp)
 target_include_directories(bag_check SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(bag_check ${catkin_LIBRARIES})
 add_dependencies(bag_check ${PROJECT_NAME}_generate_messages_cpp)
-set_target_properties(sterling_core PROPERTIES
+add_executable(model_check src/tools/model_check.cpp)
+target_link_libraries(model_check sterling_model)
+set_target_properties(sterling_core sterling_model PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_LIB_DESTINATION})
 
 # 3. The pybind11 module sterling._core, from the same core library. pluginlib's CMake (once the
@@ -47,7 +59,8 @@ set_target_properties(sterling_core_python PROPERTIES
 
 # 4. Install rules (devel space is the supported way; these make `make install` usable too).
 install(TARGETS sterling_core LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
-install(TARGETS bag_check RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS bag_check model_check RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS sterling_model LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS sterling_core_python LIBRARY DESTINATION ${CATKIN_GLOBAL_PYTHON_DESTINATION}/sterling)
 install(DIRECTORY include/sterling/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION}/sterling)
 install(FILES nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

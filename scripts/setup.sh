@@ -24,10 +24,12 @@ packages=(
   libvisualization-msgs-dev python3-visualization-msgs libstd-srvs-dev python3-std-srvs
   libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
   # C++ libraries
-  libopencv-dev libeigen3-dev pybind11-dev libtorch-dev libgtest-dev
+  libopencv-dev libeigen3-dev pybind11-dev libtorch-dev libgtest-dev nlohmann-json3-dev
   # Python (Debian's /usr/bin/python3)
   python3-pybind11 python3-torch python3-numpy python3-scipy python3-opencv python3-yaml python3-tqdm
   python3-sklearn python3-matplotlib python3-skimage python3-pytest
+  # the ranking page's end-to-end test (headless Chromium through Selenium)
+  chromium chromium-driver python3-selenium
 )
 
 if [ -z "${STERLING_SKIP_APT:-}" ]; then

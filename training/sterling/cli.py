@@ -277,6 +277,24 @@ def cmd_export(args):
     return 0
 
 
+def cmd_train_cost(args):
+    from .baselines import train_cost_baseline
+    from .config import ConfigError
+    from .train import TrainConfig
+
+    path, sec = _section(args, "train")
+    for key in ("epochs", "seed"):
+        if getattr(args, key) is not None:
+            sec[key] = getattr(args, key)
+    try:
+        cfg = TrainConfig.from_dict(sec)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(path, "train", str(exc)) from None
+    diff = train_cost_baseline(args.data, args.out, args.method, args.order_terrains or "", cfg)
+    print(f"wrote {args.out} (TorchScript matches eager to {diff:.1e})")
+    return 0
+
+
 def cmd_gallery(args):
     from .sim.gallery import make_gallery
 
@@ -403,6 +421,18 @@ def build_parser():
     x.add_argument("--out", required=True, help="model file, e.g. sterling.pt")
     x.set_defaults(func=cmd_export)
 
+    tc = sub.add_parser("train-cost", help="cost-model baselines: fully-supervised (ground truth) or RCA-like (IMU roughness)",
+                        description="Trains a visual cost regressor end to end and exports it in the costmap contract.")
+    tc.add_argument("data", nargs="+", help="training shards")
+    tc.add_argument("--method", required=True, choices=["supervised", "rca"])
+    tc.add_argument("--order-terrains", dest="order_terrains",
+                    help='supervised: terrain preference, e.g. "cement_sidewalk>grass>bush" (costs linear in the tier)')
+    tc.add_argument("--out", required=True, help="exported model file")
+    tc.add_argument("--epochs", type=int)
+    tc.add_argument("--seed", type=int)
+    tc.add_argument("--config", help="training YAML (default config/training.yaml), section train")
+    tc.set_defaults(func=cmd_train_cost)
+
     g = sub.add_parser("gallery", help="pictures of the simulator: a camera frame per terrain, a BEV, the world map")
     g.add_argument("--world", default="campus")
     g.add_argument("--robot", default="spot")
@@ -426,6 +456,9 @@ def main(argv=None):
         return args.func(args)
     except ConfigError as exc:
         log.error("%s", exc)
+        return 2
+    except ValueError as exc:  # bad inputs the commands check (shards, options, checkpoints)
+        log.error("%s: %s", args.command, exc)
         return 2
     except KeyboardInterrupt:
         log.error("interrupted")

@@ -95,10 +95,10 @@ img{{image-rendering:pixelated;border:1px solid #ccc;max-width:70vw}} select{{fo
 <h2>Rank the terrain clusters</h2>
 <p>Give each cluster a tier: 1 = most preferred (the robot should drive there), {k} = least preferred.
 Clusters with the same tier are ties. Then press <b>Save</b>.</p>
-<form id="f">{rows}<button id="save" type="button" onclick="save()">Save</button></form>
+<form id="f">{rows}<button id="save" type="button" onclick="saveRanking()">Save</button></form>
 <p id="status"></p>
 <script>
-function save() {{
+function saveRanking() {{
   const tiers = {{}};
   document.querySelectorAll("select").forEach(s => tiers[s.dataset.cluster] = parseInt(s.value));
   fetch("/save", {{method: "POST", headers: {{"Content-Type": "application/json"}}, body: JSON.stringify(tiers)}})

@@ -183,8 +183,11 @@ def train(dataset_paths, run_dir, cfg: TrainConfig, resume=False, val_paths=None
     for epoch in range(start_epoch, cfg.epochs if cfg.method != "random" else 0):
         t0 = time.time()
         model.train()
+        # Every random stream is seeded by (seed, epoch), so a resumed run continues exactly as an
+        # uninterrupted one (batches, patch draws, augmentations, dropout).
         rng = np.random.default_rng([cfg.seed, epoch])
         gen = torch.Generator(device=device).manual_seed(cfg.seed * 1000 + epoch)
+        torch.manual_seed(cfg.seed * 7919 + epoch)
         order = rng.permutation(n)
         sums = {}
         bar = _bar(steps, f"epoch {epoch + 1}/{cfg.epochs}") if progress else None

@@ -1,0 +1,104 @@
+#include "sterling/model/torch_cost_model.hpp"
+
+#include <ATen/Parallel.h>
+#include <torch/script.h>
+
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+namespace sterling {
+namespace model {
+
+struct TorchCostModel::Impl {
+  mutable torch::jit::Module module;
+};
+
+namespace {
+
+[[noreturn]] void fail(const std::string& path, const std::string& what) {
+  throw std::runtime_error(path + ": " + what);
+}
+
+}  // namespace
+
+TorchCostModel::TorchCostModel(const std::string& path, int threads) : impl_(new Impl), path_(path) {
+  if (threads > 0) at::set_num_threads(threads);
+  torch::jit::ExtraFilesMap extra{{"metadata.json", ""}};
+  try {
+    impl_->module = torch::jit::load(path, torch::kCPU, extra);
+  } catch (const c10::Error& e) {
+    fail(path, std::string("cannot load the TorchScript model: ") + e.what_without_backtrace());
+  }
+  impl_->module.eval();
+  const std::string& meta = extra["metadata.json"];
+  if (meta.empty()) fail(path, "no metadata.json in the archive (export it with `python3 -m sterling export`)");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(meta);
+    info_.format_version = j.at("format_version").get<int>();
+    info_.patch_px = j.at("patch_px").get<int>();
+    info_.patch_m = j.at("patch_m").get<double>();
+    info_.px_per_m = j.value("px_per_m", info_.patch_px / info_.patch_m);
+    info_.embedding_dim = j.value("embedding_dim", 64);
+    info_.preference_order = j.value("preference_order", std::string());
+    info_.method = j.value("method", std::string());
+  } catch (const std::exception& e) {
+    fail(path, std::string("bad metadata.json: ") + e.what());
+  }
+  info_.metadata_json = meta;
+  if (info_.format_version != 1)
+    fail(path, "metadata format_version " + std::to_string(info_.format_version) + " (this build reads 1)");
+  if (info_.patch_px < 8 || info_.patch_px > 512) fail(path, "patch_px " + std::to_string(info_.patch_px) + " out of [8, 512]");
+  if (!(info_.patch_m > 0.0)) fail(path, "patch_m must be > 0");
+  if (!impl_->module.find_method("embed")) fail(path, "the model has no `embed` method");
+  // Probe: two patches (black and white) must give two finite costs in [0, 1] and [2, D] features.
+  std::vector<uint8_t> probe(2 * 3 * info_.patch_px * info_.patch_px, 0);
+  std::fill(probe.begin() + probe.size() / 2, probe.end(), 255);
+  std::vector<float> c;
+  std::vector<float> e;
+  try {
+    c = cost(probe.data(), 2);
+    e = embed(probe.data(), 2);
+  } catch (const c10::Error& err) {
+    fail(path, std::string("the model fails on a probe batch: ") + err.what_without_backtrace());
+  } catch (const std::exception& err) {
+    fail(path, std::string("the model fails on a probe batch: ") + err.what());
+  }
+  for (float v : c)
+    if (!(v >= 0.0f && v <= 1.0f)) fail(path, "forward returned a cost outside [0, 1] on the probe batch");
+  if (e.size() != static_cast<std::size_t>(2 * info_.embedding_dim))
+    fail(path, "embed returned " + std::to_string(e.size() / 2) + " features per patch, metadata says " +
+                   std::to_string(info_.embedding_dim));
+}
+
+TorchCostModel::~TorchCostModel() = default;
+
+static torch::Tensor wrap(const uint8_t* chw, int batch, int px) {
+  if (batch < 0) throw std::invalid_argument("batch must be >= 0");
+  return torch::from_blob(const_cast<uint8_t*>(chw), {batch, 3, px, px}, torch::kUInt8);
+}
+
+std::vector<float> TorchCostModel::cost(const uint8_t* chw, int batch) const {
+  if (batch == 0) return {};
+  torch::NoGradGuard no_grad;
+  const torch::Tensor out = impl_->module.forward({wrap(chw, batch, info_.patch_px)}).toTensor().contiguous();
+  if (out.dim() != 1 || out.size(0) != batch) {
+    std::ostringstream os;
+    os << path_ << ": forward returned shape " << out.sizes() << ", expected [" << batch << "]";
+    throw std::runtime_error(os.str());
+  }
+  const torch::Tensor f = out.to(torch::kFloat32);
+  return std::vector<float>(f.data_ptr<float>(), f.data_ptr<float>() + batch);
+}
+
+std::vector<float> TorchCostModel::embed(const uint8_t* chw, int batch) const {
+  if (batch == 0) return {};
+  torch::NoGradGuard no_grad;
+  const torch::Tensor out =
+      impl_->module.get_method("embed")({wrap(chw, batch, info_.patch_px)}).toTensor().to(torch::kFloat32).contiguous();
+  return std::vector<float>(out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
+}
+
+}  // namespace model
+}  // namespace sterling

@@ -1,0 +1,99 @@
+"""Cost-model baselines for the closed-loop benchmark, exported in the same TorchScript contract.
+
+- supervised: the visual encoder and a cost head trained end to end on ground-truth terrain labels,
+  with costs linearly extrapolated from the preference order (tier i of n -> i / (n - 1)), as the
+  paper's fully-supervised baseline.
+- rca: cost regressed from the IMU spectrum's roughness (the log power of vertical acceleration
+  above 5 Hz, min-max scaled over the training set), so it ignores the operator's ranking (RCA-like).
+The SE-R-like baseline needs no code here: its encoder (train --method ser) goes through the same
+cluster -> rank -> fit-utility -> export path as STERLING.
+"""
+import dataclasses
+import logging
+import os
+
+import numpy as np
+import torch
+
+from .augment import augment
+from .data.dataset import Dataset
+from .export import ConstantHead, export_model
+from .models import VisualEncoder
+from .train import TrainConfig, _bar, pick_device, to_tensor
+
+log = logging.getLogger("sterling.baselines")
+
+
+def terrain_tiers(order):
+    """'a=b>c>d' -> {a: 0, b: 0, c: 1, d: 2}, number of tiers."""
+    tiers = [[t.strip() for t in tier.split("=")] for tier in order.split(">")]
+    return {t: i for i, tier in enumerate(tiers) for t in tier}, len(tiers)
+
+
+def imu_roughness(psd_imu, rate=200.0):
+    """Log power of the vertical acceleration (channel 2) above 5 Hz, per sample."""
+    n_bins = psd_imu.shape[1]
+    freqs = np.arange(n_bins) * rate / (2 * (n_bins - 1))
+    return np.log10(psd_imu[:, freqs > 5.0, 2].sum(axis=1) + 1e-9)
+
+
+def targets(data, method, order):
+    if method == "supervised":
+        if data.terrain_names is None or not (data.label >= 0).any():
+            raise ValueError("supervised: the shards carry no ground-truth labels")
+        rank, n = terrain_tiers(order)
+        missing = sorted({data.terrain_names[l] for l in data.label if l >= 0} - set(rank))
+        if missing:
+            raise ValueError(f"supervised: terrains {missing} are not in the preference order {order!r}")
+        y = np.array([rank[data.terrain_names[l]] / max(n - 1, 1) if l >= 0 else np.nan for l in data.label], np.float32)
+        return y
+    if method == "rca":
+        r = imu_roughness(data.psd["imu"], float(data.shards[0].meta["streams"]["imu"]["rate"]))
+        lo, hi = np.percentile(r, 1), np.percentile(r, 99)
+        return np.clip((r - lo) / max(hi - lo, 1e-9), 0, 1).astype(np.float32)
+    raise ValueError(f"unknown baseline {method!r} (supervised, rca)")
+
+
+def train_cost_baseline(data_paths, out_model, method, order, cfg: TrainConfig, run_dir=None):
+    device = pick_device(cfg.device)
+    torch.set_num_threads(cfg.threads or os.cpu_count() or 1)
+    torch.use_deterministic_algorithms(True, warn_only=True)
+    data = Dataset.load(data_paths)
+    y_all = targets(data, method, order)
+    keep = np.nonzero(np.isfinite(y_all))[0]
+    torch.manual_seed(cfg.seed)
+    visual = VisualEncoder(data.patch_px, activation=cfg.activation).to(device)
+    head = ConstantHead().to(device)
+    opt = torch.optim.Adam(list(visual.parameters()) + list(head.parameters()), lr=cfg.lr, weight_decay=cfg.weight_decay)
+    steps = max(1, len(keep) // cfg.batch_size)
+    for epoch in range(cfg.epochs):
+        visual.train()
+        rng = np.random.default_rng([cfg.seed, epoch])
+        gen = torch.Generator(device=device).manual_seed(cfg.seed * 1000 + epoch)
+        order_idx = keep[rng.permutation(len(keep))]
+        total = 0.0
+        bar = _bar(steps, f"{method} epoch {epoch + 1}/{cfg.epochs}")
+        for s in range(steps):
+            idx = order_idx[s * cfg.batch_size:(s + 1) * cfg.batch_size]
+            pair = data.two_patches(idx, rng)
+            x = torch.cat([to_tensor(pair[0], device), to_tensor(pair[1], device)])
+            if cfg.augment:
+                x = augment(x, gen)
+            y = torch.from_numpy(np.concatenate([y_all[idx], y_all[idx]])).to(device)
+            loss = torch.nn.functional.mse_loss(head(visual(x)), y)
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+            total += float(loss)
+            if bar is not None:
+                bar.update(1)
+        if bar is not None:
+            bar.close()
+        log.info("%s epoch %d/%d: mse %.4f", method, epoch + 1, cfg.epochs, total / steps)
+    visual.eval()
+    head.eval()
+    samples = data.first_patch(keep[:64])
+    meta = {"patch_px": data.patch_px, "patch_m": data.patch_m, "method": method, "objective": "",
+            "training": dataclasses.asdict(cfg), "preference_order": order if method == "supervised" else "",
+            "preference_terrains": None, "streams": data.streams}
+    return export_model(visual.cpu(), head.cpu(), out_model, meta, samples)

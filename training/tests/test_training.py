@@ -1,0 +1,285 @@
+"""Offline training commands on tiny simulated bags: each runs and its output loads."""
+import json
+import os
+import shutil
+import subprocess
+import threading
+
+import numpy as np
+import pytest
+import torch
+
+import sterling._core as core
+from sterling.data.dataset import Dataset
+from sterling.losses import sterling_loss, vicreg
+from sterling.robot import load_robot
+
+PY = "/usr/bin/python3"
+PREF = "cement_sidewalk>grass>bush"
+
+
+def run(*args, check=True):
+    p = subprocess.run([PY, "-m", "sterling", *args], capture_output=True, text=True)
+    if check and p.returncode != 0:
+        raise AssertionError(f"sterling {' '.join(args)} exited {p.returncode}:\n{p.stderr[-3000:]}")
+    return p
+
+
+@pytest.fixture(scope="module")
+def data(tmp_path_factory):
+    """Bags (one train + one val trajectory per terrain, 40 s each) and their shards."""
+    root = tmp_path_factory.mktemp("train")
+    run("simulate", "--recipe", "paper", "--world", "test_terrains", "--trajectories", "2", "--scale", str(40 / 300),
+        "--seed", "3", "--out", str(root / "bags"))
+    run("extract", str(root / "bags" / "train"), "--out", str(root / "train"))
+    run("extract", str(root / "bags" / "val"), "--out", str(root / "val"))
+    return root
+
+
+# --- the loss --------------------------------------------------------------------------------------
+
+def reference_vicreg(a, b):
+    """VICReg written out in numpy from the paper's definitions."""
+    a, b = np.asarray(a, np.float64), np.asarray(b, np.float64)
+    n, d = a.shape
+    inv = np.mean((a - b) ** 2)
+
+    def v(z):
+        return np.mean(np.maximum(0.0, 1.0 - np.sqrt(z.var(axis=0, ddof=1) + 1e-4)))
+
+    def c(z):
+        zc = z - z.mean(axis=0)
+        cov = zc.T @ zc / (n - 1)
+        return (np.sum(cov ** 2) - np.sum(np.diag(cov) ** 2)) / d
+
+    return 25.0 * inv + 25.0 * (v(a) + v(b)) + 1.0 * (c(a) + c(b))
+
+
+def test_vicreg_equals_an_independent_computation():
+    g = torch.Generator().manual_seed(0)
+    a = torch.randn(32, 16, generator=g) * 0.7
+    b = a + 0.3 * torch.randn(32, 16, generator=g)
+    i = torch.randn(32, 16, generator=g) * 1.5
+    total, parts = vicreg(a, b)
+    assert abs(float(total) - reference_vicreg(a, b)) < 1e-4 * reference_vicreg(a, b)
+    full, p = sterling_loss(a, b, i, "vi+mm", "paper")
+    expect = reference_vicreg(a, b) + 0.5 * (reference_vicreg(a, i) + reference_vicreg(b, i))
+    assert abs(float(full) - expect) < 1e-4 * expect
+    assert abs(float(sterling_loss(a, b, i, "vi+mm", "code")[0]) - 0.5 * expect) < 1e-4 * expect
+    assert abs(float(sterling_loss(a, b, None, "vi")[0]) - reference_vicreg(a, b)) < 1e-3
+    assert set(p) == {"vi", "mm"}
+
+
+# --- extraction -------------------------------------------------------------------------------------
+
+def test_extraction_matches_the_core_on_the_same_messages(data):
+    import rosbag
+
+    shard = sorted((data / "train").glob("grass_*.shard"))[0]
+    meta = json.loads((shard / "meta.json").read_text())
+    ds = Dataset.load([str(shard)])
+    assert len(ds) > 20 and ds.n_patches.min() >= 2 and ds.n_patches.max() <= 20
+    robot = load_robot("spot")
+    k = len(ds) // 2
+    t = float(np.load(shard / "stamp.npy")[k])
+    imu, frames = [], []
+    with rosbag.Bag(meta["bag"]) as bag:
+        for topic, msg, _ in bag.read_messages(topics=["/imu/data"]):
+            if msg.header.stamp.to_sec() <= t + 1e-9:
+                imu.append((msg.angular_velocity.x, msg.angular_velocity.y, msg.linear_acceleration.z))
+    # IPT: the stored spectrum is the core's periodogram of the last 2 s of IMU messages.
+    _, psd = core.periodogram(np.array(imu[-400:]), 200.0)
+    np.testing.assert_allclose(ds.psd["imu"][k], psd, rtol=1e-5, atol=1e-7 * psd.max())
+    # Label: the ground truth under the robot.
+    assert ds.terrain_names[ds.label[k]] == "grass"
+    # Patches: RGB, 64 x 64, partly valid (invalid pixels are black), newest viewpoint first.
+    p = ds.patches(k)
+    assert p.shape[1:] == (64, 64, 3) and p.dtype == np.uint8
+    assert (p.reshape(len(p), -1, 3).any(axis=2).mean(axis=1) >= 0.5).all()
+    assert robot.patch["px"] == 64
+
+
+def test_extract_is_resumable_and_reports_bad_bags(data, tmp_path):
+    bags = data / "bags" / "train"
+    out = tmp_path / "shards"
+    good = sorted(bags.glob("*.bag"))[0]
+    truncated = tmp_path / "truncated.bag"
+    truncated.write_bytes(good.read_bytes()[: 200000])
+    empty = tmp_path / "empty.bag"
+    import rosbag
+
+    rosbag.Bag(str(empty), "w").close()
+    jackal = tmp_path / "jackal.bag"
+    run("simulate", "--world", "test_small", "--robot", "jackal", "--minutes", "0.05", "--out", str(jackal))
+    p = run("extract", str(good), str(truncated), str(empty), str(jackal), "--out", str(out), check=False)
+    assert p.returncode == 1
+    assert f"{truncated}:" in p.stderr
+    assert f"{empty}: no messages for camera" in p.stderr
+    assert f"{jackal}: no messages for" in p.stderr and "IPT stream 'legs' (/joint_states)" in p.stderr
+    assert (out / (good.stem + ".shard") / "meta.json").exists()  # the good bag still finished
+    assert not list(out.glob(".*.part"))
+    p = run("extract", str(good), "--out", str(out))
+    assert "shard exists, skipped" in p.stderr
+
+
+def test_wrong_config_key_names_the_file_and_key(data, tmp_path):
+    cfg = tmp_path / "training.yaml"
+    cfg.write_text("train:\n  epochz: 3\n")
+    p = run("train", str(data / "train"), "--out", str(tmp_path / "run"), "--config", str(cfg), check=False)
+    assert p.returncode == 2
+    assert f"{cfg}: train: unknown train option(s): epochz" in p.stderr
+    from sterling.data.dataset import ShardError
+
+    with pytest.raises(ShardError, match="nothing: no such shard or folder"):
+        Dataset.load([str(tmp_path / "nothing")])
+    p = run("train", str(tmp_path / "nothing"), "--out", str(tmp_path / "run"), check=False)
+    assert p.returncode == 2 and "no such shard or folder" in p.stderr
+
+
+# --- training, evaluation and the preference pipeline --------------------------------------------------
+
+def test_training_is_deterministic_and_resumable_after_a_kill(data, tmp_path):
+    import signal
+    import time
+
+    args = [str(data / "train"), "--epochs", "3", "--batch-size", "32", "--seed", "4"]
+    a, b = tmp_path / "a", tmp_path / "b"
+    run("train", *args, "--out", str(a))
+    assert (a / "losses.csv").exists() and (a / "losses.png").exists() and (a / "checkpoint.pt").exists()
+    # Kill a second run as soon as its first checkpoint exists, then resume it.
+    proc = subprocess.Popen([PY, "-m", "sterling", "train", *args, "--out", str(b)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 300
+    while not (b / "checkpoint.pt").exists() and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    done = torch.load(b / "checkpoint.pt")["epoch"]
+    assert 1 <= done <= 3
+    p = run("train", *args, "--out", str(b), "--resume")
+    assert f"after epoch {done}" in p.stderr or done == 3
+    ha = torch.load(a / "model.pt")["history"]
+    hb = torch.load(b / "model.pt")["history"]
+    assert len(ha) == len(hb) == 3
+    assert [r["loss"] for r in ha] == [r["loss"] for r in hb]  # seeded: identical to the uninterrupted run
+    # Resuming with another configuration is refused.
+    p = run("train", str(data / "train"), "--epochs", "4", "--batch-size", "32", "--seed", "4", "--out", str(b),
+            "--resume", check=False)
+    assert p.returncode != 0 and "another configuration" in p.stderr
+
+
+def test_short_training_clusters_terrains_well_above_chance(data, tmp_path):
+    out = tmp_path / "eval"
+    run("evaluate", "--train", str(data / "train"), "--val", str(data / "val"), "--out", str(out),
+        "--methods", "sterling,random", "--epochs", "8", "--batch-size", "32", "--no-tsne")
+    rows = {r.split(",")[0]: r.split(",") for r in (out / "evaluate.csv").read_text().splitlines()[1:]}
+    acc = float(rows["STERLING (vi+mm)"][1])
+    assert acc > 0.6, acc  # 3 terrains: chance is about 0.33
+    assert (out / "evaluate.md").read_text().count("|") > 10
+
+
+def test_cluster_rank_utility_export_and_cpp_load(data, tmp_path):
+    run_dir = tmp_path / "run"
+    run("train", str(data / "train"), "--out", str(run_dir), "--epochs", "4", "--batch-size", "32")
+    model = str(run_dir / "model.pt")
+    run("cluster", "--model", model, "--data", str(data / "train"), "--out", str(tmp_path / "cl"), "--k-max", "6")
+    import yaml
+
+    cl = yaml.safe_load((tmp_path / "cl" / "clusters.yaml").read_text())
+    assert 2 <= cl["k"] <= 6 and (tmp_path / "cl" / "cluster_0.png").exists()
+    k = cl["k"]
+    bad = run("rank", "--clusters", str(tmp_path / "cl"), "--order", "0>0", check=False)
+    assert bad.returncode == 2 and "appears twice" in bad.stderr
+    run("rank", "--clusters", str(tmp_path / "cl"), "--order-terrains", PREF)
+    prefs = yaml.safe_load((tmp_path / "cl" / "preferences.yaml").read_text())
+    assert sorted(c for t in prefs["tiers"] for c in t) == list(range(k))
+    p = run("fit-utility", "--model", model, "--clusters", str(tmp_path / "cl"), "--preferences",
+            str(tmp_path / "cl" / "preferences.yaml"), "--data", str(data / "train"), "--val", str(data / "val"),
+            "--out", str(tmp_path / "u.pt"))
+    agreement = float([l for l in p.stdout.splitlines() if l.startswith("heldout_agreement_true_terrain")][0].split()[-1])
+    assert agreement > 0.7, p.stdout
+    run("export", "--model", model, "--utility", str(tmp_path / "u.pt"), "--data", str(data / "val"),
+        "--out", str(tmp_path / "sterling.pt"))
+    from sterling.export import load_exported
+
+    m, meta = load_exported(str(tmp_path / "sterling.pt"))
+    assert meta["patch_px"] == 64 and meta["patch_m"] == 0.5 and meta["px_per_m"] == 128.0
+    assert meta["preference_order"] == prefs["order"]
+    val = Dataset.load([str(data / "val")])
+    x = torch.from_numpy(np.ascontiguousarray(val.first_patch(np.arange(12)))).permute(0, 3, 1, 2).contiguous()
+    with torch.no_grad():
+        costs = m(x).numpy()
+        emb = m.embed(x).numpy()
+    assert costs.shape == (12,) and ((costs >= 0) & (costs <= 1)).all()
+    np.testing.assert_allclose(np.linalg.norm(emb, axis=1), 1.0, rtol=1e-5)
+    # The same model through libtorch in C++ (the costmap nodelet's loader).
+    x.numpy().tofile(tmp_path / "p.bin")
+    out = subprocess.run(["rosrun", "sterling", "model_check", str(tmp_path / "sterling.pt"), str(tmp_path / "p.bin")],
+                         capture_output=True, text=True, check=True).stdout
+    cpp = np.array([float(l.split()[1]) for l in out.splitlines() if l.startswith("cost ")])
+    np.testing.assert_allclose(cpp, costs, atol=1e-5)
+    # A file that is not a model is refused with its name.
+    (tmp_path / "junk.pt").write_bytes(b"not a model")
+    p = subprocess.run(["rosrun", "sterling", "model_check", str(tmp_path / "junk.pt")], capture_output=True, text=True)
+    assert p.returncode == 1 and str(tmp_path / "junk.pt") in p.stderr
+
+
+def test_baselines_export_in_the_same_contract(data, tmp_path):
+    for method in ("supervised", "rca"):
+        out = tmp_path / f"{method}.pt"
+        run("train-cost", str(data / "train"), "--method", method, "--order-terrains", PREF, "--epochs", "2", "--out", str(out))
+        o = subprocess.run(["rosrun", "sterling", "model_check", str(out)], capture_output=True, text=True, check=True).stdout
+        assert f"method {method}" in o
+
+
+def test_ranking_page_in_headless_chromium(data, tmp_path):
+    pytest.importorskip("selenium")
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.support.ui import Select
+
+    from sterling.rank import serve
+    import yaml
+
+    # A clusters file with three clusters and their grid images (as `cluster` writes them).
+    from sterling.cluster import make_grid, write_png
+
+    folder = tmp_path / "cl"
+    folder.mkdir()
+    ds = Dataset.load([str(data / "val")])
+    clusters = []
+    for c in range(3):
+        write_png(str(folder / f"cluster_{c}.png"), make_grid(ds.first_patch(np.arange(c * 4, c * 4 + 4)), cols=4))
+        clusters.append({"id": c, "size": 4, "image": f"cluster_{c}.png", "examples": []})
+    (folder / "clusters.yaml").write_text(yaml.safe_dump({"k": 3, "centers": [[0.0]] * 3, "clusters": clusters}))
+    from sterling.cluster import load_clusters
+
+    cl = load_clusters(str(folder))
+    url = {}
+    ready = threading.Event()
+    result = {}
+    t = threading.Thread(target=lambda: result.update(serve(cl, str(folder / "prefs.yaml"), 0,
+                                                            ready=lambda u: (url.update(u=u), ready.set()))), daemon=True)
+    t.start()
+    assert ready.wait(10)
+    assert url["u"].startswith("http://127.0.0.1:")
+    opts = webdriver.ChromeOptions()
+    for a in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"):
+        opts.add_argument(a)
+    opts.binary_location = "/usr/bin/chromium"
+    driver = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
+    try:
+        driver.get(url["u"])
+        assert len(driver.find_elements(By.TAG_NAME, "img")) == 3
+        Select(driver.find_element(By.ID, "tier_0")).select_by_value("2")  # cluster 0: second tier
+        Select(driver.find_element(By.ID, "tier_1")).select_by_value("1")  # cluster 1: most preferred
+        Select(driver.find_element(By.ID, "tier_2")).select_by_value("2")  # cluster 2: tied with 0
+        driver.find_element(By.ID, "save").click()
+        t.join(15)
+        assert not t.is_alive(), "the page did not save"
+    finally:
+        driver.quit()
+    saved = yaml.safe_load((folder / "prefs.yaml").read_text())
+    assert saved["order"] == "1>0=2" and saved["source"] == "web"
+    assert result["order"] == "1>0=2"
