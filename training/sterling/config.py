@@ -41,6 +41,17 @@ def resolve_config(name, folder="", suffix=".yaml"):
     return os.path.join(CONFIG_DIR, folder, name + suffix)
 
 
+def dataclass_from_dict(cls, d, what):
+    """cls(**d), refusing keys that are not fields (typos), e.g. what = "train" -> "unknown train option(s)"."""
+    import dataclasses
+
+    known = {f.name for f in dataclasses.fields(cls)}
+    unknown = set(d) - known
+    if unknown:
+        raise ValueError(f"unknown {what} option(s): {', '.join(sorted(unknown))} (known: {', '.join(sorted(known))})")
+    return cls(**d)
+
+
 class Section:
     """Typed access to one mapping of a config file, naming `file: a.b.c: problem` on errors."""
 

@@ -10,7 +10,10 @@ import glob
 import logging
 import os
 
+import dataclasses
+
 import numpy as np
+import torch
 
 from .data.dataset import Dataset
 from .io import atomic_path, atomic_write_text
@@ -81,11 +84,11 @@ def evaluate(train_paths, val_paths, out_dir, methods, base_cfg: dict, seed=0, t
         cfg = TrainConfig.from_dict({**base_cfg, **METHODS[m], "seed": seed})
         run = os.path.join(out_dir, "runs", m)
         model_path = os.path.join(run, "model.pt")
-        if os.path.exists(model_path):
-            _, info = load_model(model_path)
-            if info["config"] != TrainConfig.from_dict({**base_cfg, **METHODS[m], "seed": seed}).__dict__:
-                log.info("%s: configuration changed, retraining", model_path)
-                os.remove(model_path)
+        for path in (model_path, os.path.join(run, "checkpoint.pt")):
+            # A run trained with other options is redone, not reused or resumed.
+            if os.path.exists(path) and torch.load(path, map_location="cpu")["config"] != dataclasses.asdict(cfg):
+                log.info("%s: configuration changed, retraining", path)
+                os.remove(path)
         if not os.path.exists(model_path):
             log.info("training %s -> %s", LABELS[m], run)
             train(train_paths, run, cfg, resume=True, val_paths=None)

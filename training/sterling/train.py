@@ -16,6 +16,7 @@ import torch
 import yaml
 
 from .augment import augment
+from .config import dataclass_from_dict
 from .data.dataset import Dataset, normalise_ipt
 from .io import atomic_path, atomic_write_text
 from .losses import sterling_loss
@@ -62,11 +63,7 @@ class TrainConfig:
 
     @classmethod
     def from_dict(cls, d):
-        known = {f.name for f in dataclasses.fields(cls)}
-        bad = set(d) - known
-        if bad:
-            raise ValueError(f"unknown train option(s): {', '.join(sorted(bad))} (known: {', '.join(sorted(known))})")
-        cfg = cls(**d)
+        cfg = dataclass_from_dict(cls, d, "train")
         cfg.validate()
         return cfg
 

@@ -25,6 +25,7 @@ import numpy as np
 
 import sterling._core as core
 
+from ..config import dataclass_from_dict
 from ..robot import FEET, LEG_JOINTS
 
 log = logging.getLogger("sterling.extract")
@@ -47,11 +48,7 @@ class ExtractOptions:
 
     @classmethod
     def from_dict(cls, d):
-        known = {f.name for f in dataclasses.fields(cls)}
-        unknown = set(d) - known
-        if unknown:
-            raise ValueError(f"unknown extraction option(s): {', '.join(sorted(unknown))} (known: {', '.join(sorted(known))})")
-        return cls(**d)
+        return dataclass_from_dict(cls, d, "extraction")
 
 
 def imu_channels(msg):
