@@ -43,7 +43,9 @@ add_library(sterling_core SHARED
   bev_projector.cpp
   ground_renderer.cpp
   viewpoint_buffer.cpp
-  spectral_window.cpp)
+  spectral_window.cpp
+  costmap_tiler.cpp
+  arc_planner.cpp)
 target_include_directories(sterling_core BEFORE PRIVATE ${poison_dir})
 target_include_directories(sterling_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

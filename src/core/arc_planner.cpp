@@ -1,0 +1,201 @@
+#include "sterling/core/arc_planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace sterling {
+namespace core {
+namespace {
+
+[[noreturn]] void fail(const char* field, const char* range) {
+  throw std::invalid_argument(std::string("ArcPlannerParams.") + field + " must be " + range);
+}
+
+constexpr double kStraight = 1e-6;  // 1/m: below this an arc is a straight line
+
+// Distance from point p (in the footprint's frame) to the footprint box; 0 inside.
+double boxDistance(const Eigen::Vector2d& p, double half_l, double half_w) {
+  const double dx = std::max(std::abs(p.x()) - half_l, 0.0), dy = std::max(std::abs(p.y()) - half_w, 0.0);
+  return std::hypot(dx, dy);
+}
+
+}  // namespace
+
+void ArcPlannerParams::validate() const {
+  if (num_arcs < 1 || num_arcs > 1001) fail("num_arcs", "in [1, 1001]");
+  if (!(max_curvature >= 0.0 && max_curvature <= 20.0)) fail("max_curvature", "in [0, 20] 1/m");
+  if (!(max_free_path_length > 0.0 && max_free_path_length <= 50.0)) fail("max_free_path_length", "in (0, 50] m");
+  if (!(robot_length > 0.0) || !(robot_width > 0.0)) fail("robot_length/robot_width", "> 0 m");
+  if (!(obstacle_margin >= 0.0)) fail("obstacle_margin", ">= 0 m");
+  if (!(max_clearance > 0.0)) fail("max_clearance", "> 0 m");
+  if (!(clearance_fraction > 0.0 && clearance_fraction <= 1.0)) fail("clearance_fraction", "in (0, 1]");
+  if (!(collision_step > 0.001 && collision_step <= 0.5)) fail("collision_step", "in (0.001, 0.5] m");
+  if (!(alpha >= 0.0 && alpha <= 1.0)) fail("alpha", "in [0, 1]");
+  if (!std::isfinite(distance_weight) || !std::isfinite(free_path_weight) || !std::isfinite(clearance_weight) ||
+      !std::isfinite(terrain_weight))
+    fail("the weights", "finite");
+  if (!(gamma > 0.0 && gamma <= 1.0)) fail("gamma", "in (0, 1]");
+  if (terrain_samples < 1 || terrain_samples > 1000) fail("terrain_samples", "in [1, 1000]");
+  if (!(unseen_cost >= 0.0 && std::isfinite(unseen_cost))) fail("unseen_cost", ">= 0 and finite");
+  if (!(max_speed > 0.0) || !(max_accel > 0.0) || !(max_decel > 0.0)) fail("max_speed/max_accel/max_decel", "> 0");
+  if (!(dt > 0.0 && dt <= 1.0)) fail("dt", "in (0, 1] s");
+  if (!(latency >= 0.0 && latency <= 2.0)) fail("latency", "in [0, 2] s");
+  if (!(max_yaw_rate > 0.0)) fail("max_yaw_rate", "> 0 rad/s");
+}
+
+Pose2D Arc::poseAt(double s) const {
+  if (std::abs(curvature) < kStraight) return {s, 0.0, 0.0};
+  const double th = s * curvature, r = 1.0 / curvature;
+  return {r * std::sin(th), r * (1.0 - std::cos(th)), wrapAngle(th)};
+}
+
+ArcPlanner::ArcPlanner(const ArcPlannerParams& params) : params_(params) { params_.validate(); }
+
+void ArcPlanner::setParams(const ArcPlannerParams& params) {
+  params.validate();
+  params_ = params;
+}
+
+double ArcPlanner::stoppingDistance(double speed) const {
+  return speed > 0.0 ? speed * speed / (2.0 * params_.max_decel) : 0.0;
+}
+
+Arc ArcPlanner::evaluateGeometry(double k, const Eigen::Vector2d& goal, const std::vector<Eigen::Vector2d>& obstacles,
+                                 double v) const {
+  const ArcPlannerParams& p = params_;
+  Arc a;
+  a.curvature = k;
+  // Planned length: straight arcs to the goal (or the longest free path); curved arcs at most a
+  // quarter circle and up to the point of the circle closest to the goal.
+  if (std::abs(k) < kStraight) {
+    a.length = std::min(p.max_free_path_length, std::max(goal.x(), 0.0));
+  } else {
+    const double r = 1.0 / k;
+    const Eigen::Vector2d centre(0.0, r);
+    const Eigen::Vector2d from_c = goal - centre;
+    // Angle travelled (in the direction of motion) from the start point to the closest point.
+    // Left turn (k > 0): p(t) = centre + r (sin t, -cos t); right turn: centre + |r| (sin t, cos t).
+    double phi = k > 0 ? std::atan2(from_c.x(), -from_c.y()) : std::atan2(from_c.x(), from_c.y());
+    if (phi < 0.0) phi += 2.0 * M_PI;
+    const double quarter = 0.5 * M_PI;
+    a.length = std::min({quarter, phi}) / std::abs(k);
+    a.length = std::min(a.length, p.max_free_path_length);
+  }
+  a.length = std::max(a.length, std::min(stoppingDistance(v), p.max_free_path_length));
+  // Free path: walk along the arc until the inflated footprint contains an obstacle point.
+  const double half_l = 0.5 * p.robot_length + p.obstacle_margin, half_w = 0.5 * p.robot_width + p.obstacle_margin;
+  const double raw_half_l = 0.5 * p.robot_length, raw_half_w = 0.5 * p.robot_width;
+  a.free_length = a.length;
+  double clearance = p.max_clearance;
+  // Only points that can matter: within reach of the arc.
+  const double reach = a.length + std::hypot(half_l, half_w) + p.max_clearance;
+  std::vector<Eigen::Vector2d> near;
+  near.reserve(obstacles.size());
+  for (const auto& o : obstacles)
+    if (std::isfinite(o.x()) && std::isfinite(o.y()) && o.squaredNorm() <= reach * reach) near.push_back(o);
+  const int steps = std::max(1, static_cast<int>(std::ceil(a.length / p.collision_step)));
+  for (int i = 0; i <= steps && !near.empty(); ++i) {
+    const double s = a.length * i / steps;
+    const Pose2D q = a.poseAt(s);
+    const double c = std::cos(q.theta), sn = std::sin(q.theta);
+    bool hit = false;
+    for (const auto& o : near) {
+      const double dx = o.x() - q.x, dy = o.y() - q.y;
+      const Eigen::Vector2d local(c * dx + sn * dy, -sn * dx + c * dy);
+      if (std::abs(local.x()) <= half_l && std::abs(local.y()) <= half_w) {
+        hit = true;
+        break;
+      }
+    }
+    if (hit) {
+      a.free_length = std::max(0.0, s - p.collision_step);
+      break;
+    }
+  }
+  // Clearance over the first part of the free path.
+  const double clear_len = p.clearance_fraction * a.free_length;
+  const int csteps = std::max(1, static_cast<int>(std::ceil(clear_len / (5.0 * p.collision_step))));
+  for (int i = 0; i <= csteps && !near.empty(); ++i) {
+    const Pose2D q = a.poseAt(clear_len * i / csteps);
+    const double c = std::cos(q.theta), sn = std::sin(q.theta);
+    for (const auto& o : near) {
+      const double dx = o.x() - q.x, dy = o.y() - q.y;
+      clearance = std::min(clearance, boxDistance({c * dx + sn * dy, -sn * dx + c * dy}, raw_half_l, raw_half_w));
+    }
+  }
+  a.clearance = clearance;
+  const Pose2D end = a.poseAt(a.free_length);
+  a.goal_distance = std::hypot(goal.x() - end.x, goal.y() - end.y);
+  // Usable when the robot can move along it and still stop before the first obstacle.
+  a.feasible = a.free_length > 1e-3 && a.free_length + 1e-9 >= std::min(stoppingDistance(v), a.length);
+  return a;
+}
+
+double ArcPlanner::terrainCost(const Arc& arc, const TerrainQuery& terrain) const {
+  const ArcPlannerParams& p = params_;
+  if (!terrain) return 0.0;
+  const int n = p.terrain_samples;  // N + 1 states s_0 .. s_N
+  double sum = 0.0, g = 1.0;
+  for (int i = 0; i < n; ++i) {
+    const double s = n > 1 ? arc.free_length * i / (n - 1) : 0.0;
+    const Pose2D q = arc.poseAt(s);
+    double c = terrain(q.x, q.y);
+    if (!(c >= 0.0) || !std::isfinite(c)) c = p.unseen_cost;
+    sum += g * c;
+    g *= p.gamma;
+  }
+  return sum / n;
+}
+
+PlanResult ArcPlanner::plan(const Eigen::Vector2d& goal, const std::vector<Eigen::Vector2d>& obstacles,
+                            const TerrainQuery& terrain, double v) const {
+  const ArcPlannerParams& p = params_;
+  PlanResult out;
+  out.arcs.reserve(static_cast<std::size_t>(p.num_arcs));
+  double best = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < p.num_arcs; ++i) {
+    const double k = p.num_arcs == 1 ? 0.0 : -p.max_curvature + 2.0 * p.max_curvature * i / (p.num_arcs - 1);
+    Arc a = evaluateGeometry(k, goal, obstacles, v);
+    a.j_geom = p.distance_weight * a.goal_distance + p.free_path_weight * a.free_length + p.clearance_weight * a.clearance;
+    a.j_terrain = p.terrain_weight * terrainCost(a, terrain);
+    a.j = p.alpha * a.j_geom + (1.0 - p.alpha) * a.j_terrain;
+    if (a.feasible && a.j < best) {
+      best = a.j;
+      out.best = i;
+    }
+    out.arcs.push_back(a);
+  }
+  if (out.best >= 0) {
+    const Arc& a = out.arcs[static_cast<std::size_t>(out.best)];
+    double vmax = p.max_speed;
+    if (std::abs(a.curvature) > 1e-9) vmax = std::min(vmax, p.max_yaw_rate / std::abs(a.curvature));
+    ArcPlanner limited(p);
+    limited.params_.max_speed = vmax;
+    out.speed = limited.timeOptimalSpeed(v, a.free_length);
+    out.yaw_rate = out.speed * a.curvature;
+  } else {
+    out.speed = std::max(0.0, v - p.max_decel * p.dt);  // brake: nothing is free
+    out.yaw_rate = 0.0;
+  }
+  return out;
+}
+
+double ArcPlanner::timeOptimalSpeed(double v, double distance) const {
+  const ArcPlannerParams& p = params_;
+  v = std::max(0.0, v);
+  // Distance left after the latency (the robot keeps its speed until a command takes effect).
+  const double left = distance - v * p.latency;
+  const double accel = std::min(p.max_speed, v + p.max_accel * p.dt);
+  // Accelerate only if, one period later, the robot could still stop in time.
+  const double after = left - 0.5 * (v + accel) * p.dt;
+  if (v < p.max_speed && after > stoppingDistance(accel)) return accel;
+  const double cruise = std::min(v, p.max_speed);
+  if (left - cruise * p.dt > stoppingDistance(cruise)) return cruise;
+  return std::max(0.0, v - p.max_decel * p.dt);
+}
+
+}  // namespace core
+}  // namespace sterling

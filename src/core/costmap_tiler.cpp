@@ -1,0 +1,89 @@
+#include "sterling/core/costmap_tiler.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace sterling {
+namespace core {
+
+bool TerrainCostmap::contains(double x, double y) const {
+  const double r = (bev.x_max - x) / cell_m, c = (bev.half_width - y) / cell_m;
+  return r >= 0.0 && c >= 0.0 && r < rows && c < cols;
+}
+
+float TerrainCostmap::at(double x, double y) const {
+  if (!contains(x, y)) return kUnseen;
+  const int r = static_cast<int>((bev.x_max - x) / cell_m), c = static_cast<int>((bev.half_width - y) / cell_m);
+  return cost[static_cast<std::size_t>(r) * cols + c];
+}
+
+void TerrainCostmap::cellCentre(int row, int col, double& x, double& y) const {
+  x = bev.x_max - (row + 0.5) * cell_m;
+  y = bev.half_width - (col + 0.5) * cell_m;
+}
+
+void TilerParams::validate() const {
+  if (patch_px < 2 || patch_px > 1024) throw std::invalid_argument("TilerParams.patch_px must be in [2, 1024]");
+  if (!(min_valid_fraction >= 0.0 && min_valid_fraction <= 1.0))
+    throw std::invalid_argument("TilerParams.min_valid_fraction must be in [0, 1]");
+}
+
+CostmapTiler::CostmapTiler(const BevSpec& bev, const TilerParams& params) : bev_(bev), params_(params) {
+  bev_.validate();
+  params_.validate();
+  rows_ = bev_.height() / params_.patch_px;
+  cols_ = bev_.width() / params_.patch_px;
+  if (rows_ < 1 || cols_ < 1 || rows_ * params_.patch_px != bev_.height() || cols_ * params_.patch_px != bev_.width()) {
+    std::ostringstream os;
+    os << "CostmapTiler: a " << bev_.width() << " x " << bev_.height() << " px BEV does not split into whole "
+       << params_.patch_px << " px patches (choose x_max - x_min and 2 half_width as multiples of "
+       << params_.patch_px / bev_.resolution << " m)";
+    throw std::invalid_argument(os.str());
+  }
+}
+
+TileBatch CostmapTiler::tile(const cv::Mat& bev, const cv::Mat& valid, bool bgr) const {
+  if (bev.type() != CV_8UC3 || bev.cols != bev_.width() || bev.rows != bev_.height())
+    throw std::invalid_argument("CostmapTiler::tile: the BEV must be CV_8UC3 of the BEV spec's size");
+  if (valid.type() != CV_8UC1 || valid.size() != bev.size())
+    throw std::invalid_argument("CostmapTiler::tile: the validity mask must be CV_8UC1 of the BEV's size");
+  const int px = params_.patch_px;
+  const std::size_t plane = static_cast<std::size_t>(px) * px;
+  const int need = static_cast<int>(std::ceil(params_.min_valid_fraction * plane));
+  TileBatch out;
+  out.chw.reserve(static_cast<std::size_t>(rows_) * cols_ * 3 * plane);
+  for (int r = 0; r < rows_; ++r)
+    for (int c = 0; c < cols_; ++c) {
+      const cv::Rect roi(c * px, r * px, px, px);
+      if (cv::countNonZero(valid(roi)) < need) continue;
+      const std::size_t base = out.chw.size();
+      out.chw.resize(base + 3 * plane);
+      uint8_t* ch[3] = {&out.chw[base], &out.chw[base + plane], &out.chw[base + 2 * plane]};
+      if (bgr) std::swap(ch[0], ch[2]);  // the model takes RGB planes
+      for (int y = 0; y < px; ++y) {
+        const cv::Vec3b* row = bev.ptr<cv::Vec3b>(r * px + y) + c * px;
+        for (int x = 0; x < px; ++x)
+          for (int k = 0; k < 3; ++k) ch[k][y * px + x] = row[x][k];
+      }
+      out.cells.push_back(r * cols_ + c);
+    }
+  return out;
+}
+
+TerrainCostmap CostmapTiler::assemble(const TileBatch& batch, const std::vector<float>& costs) const {
+  if (costs.size() != batch.cells.size())
+    throw std::invalid_argument("CostmapTiler::assemble: " + std::to_string(costs.size()) + " costs for " +
+                                std::to_string(batch.cells.size()) + " cells");
+  TerrainCostmap m;
+  m.bev = bev_;
+  m.rows = rows_;
+  m.cols = cols_;
+  m.cell_m = cellMetres();
+  m.cost.assign(static_cast<std::size_t>(rows_) * cols_, TerrainCostmap::kUnseen);
+  for (std::size_t i = 0; i < costs.size(); ++i) m.cost[static_cast<std::size_t>(batch.cells[i])] = costs[i];
+  return m;
+}
+
+}  // namespace core
+}  // namespace sterling

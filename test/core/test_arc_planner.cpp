@@ -1,0 +1,164 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sterling/core/arc_planner.hpp"
+
+using namespace sterling::core;
+
+namespace {
+
+ArcPlannerParams params() {
+  ArcPlannerParams p;
+  p.robot_length = 0.6;
+  p.robot_width = 0.4;
+  p.obstacle_margin = 0.1;
+  return p;
+}
+
+}  // namespace
+
+TEST(Arc, PosesLieOnTheCircle) {
+  Arc a;
+  a.curvature = 0.5;  // radius 2 m, centre (0, 2)
+  for (double s : {0.0, 1.0, 2.5, M_PI}) {
+    const Pose2D q = a.poseAt(s);
+    EXPECT_NEAR(std::hypot(q.x, q.y - 2.0), 2.0, 1e-12);
+    EXPECT_NEAR(q.theta, wrapAngle(0.5 * s), 1e-12);
+  }
+  a.curvature = -1.0;
+  const Pose2D q = a.poseAt(M_PI / 2);  // quarter circle to the right
+  EXPECT_NEAR(q.x, 1.0, 1e-12);
+  EXPECT_NEAR(q.y, -1.0, 1e-12);
+  a.curvature = 0.0;
+  EXPECT_NEAR(a.poseAt(1.7).x, 1.7, 1e-12);
+}
+
+TEST(ArcPlanner, ArcLengthsFollowTheGoalAndTheQuarterCircle) {
+  const ArcPlanner planner(params());
+  const Eigen::Vector2d goal(3.0, 0.0);
+  const Arc straight = planner.evaluateGeometry(0.0, goal, {}, 0.0);
+  EXPECT_NEAR(straight.length, 3.0, 1e-9);
+  EXPECT_NEAR(straight.goal_distance, 0.0, 1e-9);
+  const Arc far = planner.evaluateGeometry(0.0, Eigen::Vector2d(20.0, 0.0), {}, 0.0);
+  EXPECT_NEAR(far.length, 6.0, 1e-9);  // max_free_path_length
+  const Arc left = planner.evaluateGeometry(1.0, Eigen::Vector2d(0.0, 10.0), {}, 0.0);
+  EXPECT_NEAR(left.length, M_PI / 2, 1e-9);  // a quarter circle of radius 1
+  // Goal on the circle itself (radius 2 around (0, 2), at 60 deg): the arc ends there.
+  const Eigen::Vector2d on(2.0 * std::sin(M_PI / 3), 2.0 - 2.0 * std::cos(M_PI / 3));
+  const Arc to_goal = planner.evaluateGeometry(0.5, on, {}, 0.0);
+  EXPECT_NEAR(to_goal.length, 2.0 * M_PI / 3, 1e-9);
+  EXPECT_NEAR(to_goal.goal_distance, 0.0, 1e-9);
+  const Arc right = planner.evaluateGeometry(-0.5, Eigen::Vector2d(on.x(), -on.y()), {}, 0.0);
+  EXPECT_NEAR(right.length, 2.0 * M_PI / 3, 1e-9);
+  // Never shorter than the stopping distance at the current speed (v^2 / 2a = 1 m at 1 m/s, 0.5 m/s^2).
+  const Arc stop = planner.evaluateGeometry(0.0, Eigen::Vector2d(0.3, 0.0), {}, 1.0);
+  EXPECT_NEAR(stop.length, 1.0, 1e-9);
+}
+
+TEST(ArcPlanner, FreePathAndClearanceAgainstObstacles) {
+  const ArcPlanner planner(params());
+  // A wall point 2 m ahead: the inflated box (half length 0.3 + 0.1) touches it after 1.6 m.
+  const Arc a = planner.evaluateGeometry(0.0, Eigen::Vector2d(5.0, 0.0), {Eigen::Vector2d(2.0, 0.0)}, 0.0);
+  EXPECT_NEAR(a.free_length, 1.6, 0.03);
+  EXPECT_LT(a.free_length, 1.6 + 1e-9);
+  // A point 0.6 m to the side of a straight path: clearance 0.6 - 0.2 (half width) = 0.4 m.
+  const Arc side = planner.evaluateGeometry(0.0, Eigen::Vector2d(4.0, 0.0), {Eigen::Vector2d(1.5, 0.6)}, 0.0);
+  EXPECT_NEAR(side.free_length, side.length, 1e-9);
+  EXPECT_NEAR(side.clearance, 0.4, 1e-6);
+  // Far points: clearance capped at max_clearance.
+  const Arc open = planner.evaluateGeometry(0.0, Eigen::Vector2d(4.0, 0.0), {Eigen::Vector2d(1.0, 5.0)}, 0.0);
+  EXPECT_NEAR(open.clearance, 1.0, 1e-12);
+  // Blocked right away: infeasible.
+  const Arc blocked = planner.evaluateGeometry(0.0, Eigen::Vector2d(4.0, 0.0), {Eigen::Vector2d(0.35, 0.0)}, 0.0);
+  EXPECT_FALSE(blocked.feasible);
+}
+
+TEST(ArcPlanner, ChosenArcFollowsTheCheapLaneAndIgnoresTerrainAtAlphaOne) {
+  ArcPlannerParams p = params();
+  // Eq. 2's J_terrain is at most sum(gamma^i) / (N + 1) ~ 0.25 for costs in [0, 1], while J_geom is
+  // in metres: a small alpha and a terrain weight let the terrain decide (the paper's trade-off).
+  p.alpha = 0.1;
+  p.terrain_weight = 20.0;
+  p.free_path_weight = 0.0;
+  // An expensive patch (a bush) straight ahead between the robot and the goal; cheap all around.
+  const TerrainQuery terrain = [](double x, double y) { return (x > 1.0 && std::abs(y) < 0.8) ? 1.0 : 0.0; };
+  const Eigen::Vector2d goal(5.0, 0.0);
+  const PlanResult r = ArcPlanner(p).plan(goal, {}, terrain, 0.5);
+  ASSERT_GE(r.best, 0);
+  const Arc& straight = r.arcs[p.num_arcs / 2];
+  EXPECT_NEAR(straight.curvature, 0.0, 1e-12);
+  EXPECT_GT(std::abs(r.arcs[r.best].curvature), 0.2) << "should curve around the expensive patch";
+  EXPECT_LT(r.arcs[r.best].j_terrain, 0.5 * straight.j_terrain);
+  EXPECT_NEAR(r.yaw_rate, r.speed * r.arcs[r.best].curvature, 1e-12);
+  p.alpha = 1.0;  // geometry only: straight to the goal
+  const PlanResult g = ArcPlanner(p).plan(goal, {}, terrain, 0.5);
+  EXPECT_NEAR(g.arcs[g.best].curvature, 0.0, 1e-9);
+  EXPECT_NEAR(g.yaw_rate, 0.0, 1e-9);
+}
+
+TEST(ArcPlanner, TerrainCostIsTheDiscountedMeanAndUnseenUsesItsParameter) {
+  ArcPlannerParams p = params();
+  p.terrain_samples = 3;
+  p.gamma = 0.5;
+  p.unseen_cost = 0.9;
+  const ArcPlanner planner(p);
+  Arc a;
+  a.free_length = 2.0;  // states at 0, 1, 2 m
+  const double c = planner.terrainCost(a, [](double x, double) { return x < 1.5 ? 0.2 : -1.0; });
+  EXPECT_NEAR(c, (0.2 + 0.5 * 0.2 + 0.25 * 0.9) / 3.0, 1e-12);
+}
+
+TEST(ArcPlanner, NoFreeArcMeansBraking) {
+  ArcPlannerParams p = params();
+  p.num_arcs = 5;
+  std::vector<Eigen::Vector2d> ring;
+  for (int i = 0; i < 360; ++i) ring.emplace_back(0.32 * std::cos(i * M_PI / 180), 0.32 * std::sin(i * M_PI / 180));
+  const PlanResult r = ArcPlanner(p).plan(Eigen::Vector2d(3, 0), ring, nullptr, 0.4);
+  EXPECT_EQ(r.best, -1);
+  EXPECT_NEAR(r.speed, 0.4 - p.max_decel * p.dt, 1e-12);
+}
+
+TEST(ArcPlanner, TimeOptimalProfileAcceleratesCruisesAndStopsAtTheEnd) {
+  ArcPlannerParams p = params();
+  p.max_speed = 1.0;
+  p.max_accel = 0.5;
+  p.max_decel = 0.5;
+  p.dt = 0.05;
+  p.latency = 0.0;
+  const ArcPlanner planner(p);
+  // Follow a 4 m arc from rest: the profile must reach max speed, never overshoot the end, and stop.
+  double v = 0.0, s = 0.0, vmax = 0.0;
+  int steps = 0;
+  while (steps < 2000) {
+    const double nv = planner.timeOptimalSpeed(v, 4.0 - s);
+    EXPECT_LE(nv - v, p.max_accel * p.dt + 1e-12);
+    EXPECT_GE(nv - v, -p.max_decel * p.dt - 1e-12);
+    s += 0.5 * (v + nv) * p.dt;
+    v = nv;
+    vmax = std::max(vmax, v);
+    ++steps;
+    if (v == 0.0 && s > 0.1) break;
+  }
+  EXPECT_NEAR(vmax, 1.0, 1e-9);
+  EXPECT_LE(s, 4.0 + 1e-6);
+  EXPECT_GT(s, 3.8);
+  EXPECT_EQ(v, 0.0);
+  // Too close to stop from speed: decelerate.
+  EXPECT_NEAR(planner.timeOptimalSpeed(1.0, 0.5), 1.0 - p.max_decel * p.dt, 1e-12);
+}
+
+TEST(ArcPlanner, RejectsBadParameters) {
+  ArcPlannerParams p;
+  p.alpha = 1.5;
+  EXPECT_THROW(ArcPlanner{p}, std::invalid_argument);
+  p = ArcPlannerParams{};
+  p.gamma = 0.0;
+  EXPECT_THROW(ArcPlanner{p}, std::invalid_argument);
+  p = ArcPlannerParams{};
+  p.num_arcs = 0;
+  EXPECT_THROW(ArcPlanner{p}, std::invalid_argument);
+  p = ArcPlannerParams{};
+  p.max_decel = -1.0;
+  EXPECT_THROW(ArcPlanner{p}, std::invalid_argument);
+}
