@@ -27,14 +27,24 @@ target_compile_options(sterling_model PRIVATE -Wall -Wextra)
 
 # 2. catkin glue: messages of this package, Python package, exported core.
 find_package(catkin REQUIRED COMPONENTS
-  message_generation std_msgs geometry_msgs sensor_msgs nav_msgs tf2_msgs rosbag roscpp)
+  message_generation std_msgs geometry_msgs sensor_msgs nav_msgs tf2_msgs std_srvs rosbag roscpp
+  nodelet pluginlib image_transport cv_bridge tf2 tf2_ros tf2_eigen tf2_geometry_msgs)
 catkin_python_setup()
-add_message_files(FILES FootStates.msg TerrainLabel.msg TerrainMap.msg)
-generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+add_message_files(FILES Bev.msg FootStates.msg IptFeatures.msg TerrainLabel.msg TerrainMap.msg)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs sensor_msgs)
+
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES sterling_core sterling_model
   CATKIN_DEPENDS message_runtime std_msgs geometry_msgs sensor_msgs nav_msgs tf2_msgs)
+
+# The nodelets: thin ROS glue over the core (one library, one class per .cpp).
+add_library(sterling_nodelets src/nodelets/bev_nodelet.cpp src/nodelets/costmap_nodelet.cpp)
+target_include_directories(sterling_nodelets SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(sterling_nodelets sterling_core sterling_model ${catkin_LIBRARIES})
+add_dependencies(sterling_nodelets ${PROJECT_NAME}_generate_messages_cpp)
+set_target_properties(sterling_nodelets PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_LIB_DESTINATION})
 
 # ROS-side tools (not part of the core).
 catkin_install_python(PROGRAMS scripts/sim_node DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -60,7 +70,7 @@ set_target_properties(sterling_core_python PROPERTIES
 # 4. Install rules (devel space is the supported way; these make `make install` usable too).
 install(TARGETS sterling_core LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS bag_check model_check RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(TARGETS sterling_model LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(TARGETS sterling_model sterling_nodelets LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS sterling_core_python LIBRARY DESTINATION ${CATKIN_GLOBAL_PYTHON_DESTINATION}/sterling)
 install(DIRECTORY include/sterling/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION}/sterling)
 install(FILES nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
@@ -78,7 +88,7 @@ if(CATKIN_ENABLE_TESTING)
 
   # rostests: each .test starts its own master (loopback) and the nodes it tests.
   find_package(rostest REQUIRED)
-  set(STERLING_ROSTESTS test/rostest/sim_node.test)
+  set(STERLING_ROSTESTS test/rostest/sim_node.test test/rostest/bev_costmap.test)
   foreach(t ${STERLING_ROSTESTS})
     add_rostest(${t})
   endforeach()

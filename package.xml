@@ -20,6 +20,13 @@
   <depend>nav_msgs</depend>
   <depend>tf2_msgs</depend>
   <depend>rosbag</depend>
+  <depend>std_srvs</depend>
+  <depend>image_transport</depend>
+  <depend>cv_bridge</depend>
+  <depend>tf2</depend>
+  <depend>tf2_ros</depend>
+  <depend>tf2_eigen</depend>
+  <depend>tf2_geometry_msgs</depend>
   <exec_depend>rospy</exec_depend>
 
   <depend>roscpp</depend>

@@ -1,0 +1,238 @@
+// sterling/BevNodelet: camera image + camera_info + the camera pose from tf2 -> bird's-eye view.
+// Thin ROS glue over core::BevProjector (one precomputed remap per frame). Raw images come through
+// image_transport; JPEG/PNG sensor_msgs/CompressedImage (~image_transport: compressed) is decoded
+// here, because Debian ships no compressed image_transport plugin.
+#include <cv_bridge/cv_bridge.h>
+#include <image_transport/image_transport.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/CompressedImage.h>
+#include <sensor_msgs/image_encodings.h>
+#include <tf2_eigen/tf2_eigen.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <memory>
+#include <mutex>
+#include <set>
+
+#include "sterling/Bev.h"
+#include "sterling/core/bev_projector.hpp"
+#include "sterling/ros/params.hpp"
+
+namespace sterling {
+
+class BevNodelet : public nodelet::Nodelet {
+ private:
+  void onInit() override {
+    nh_ = getNodeHandle();
+    pnh_ = getPrivateNodeHandle();
+    try {
+      spec_ = ros_glue::loadBevSpec(pnh_);
+      tf_tolerance_ = ros_glue::paramInRange(pnh_, "tf_tolerance", 0.5, 0.0, 60.0);
+    } catch (const std::exception& e) {
+      NODELET_FATAL("BevNodelet: %s; the nodelet stays idle", e.what());
+      return;
+    }
+    pnh_.param<std::string>("base_frame", base_frame_, "base_link");
+    pnh_.param<std::string>("image_transport", transport_, "raw");
+    if (transport_ != "raw" && transport_ != "compressed") {
+      NODELET_FATAL("BevNodelet: ~image_transport must be raw or compressed, got '%s'; the nodelet stays idle",
+                    transport_.c_str());
+      return;
+    }
+    tf_buffer_ = std::make_shared<tf2_ros::Buffer>();
+    tf_listener_ = std::make_shared<tf2_ros::TransformListener>(*tf_buffer_);
+    it_ = std::make_shared<image_transport::ImageTransport>(nh_);
+    std::lock_guard<std::mutex> lock(connect_mutex_);
+    const ros::SubscriberStatusCallback cb = boost::bind(&BevNodelet::connectCb, this);
+    pub_bev_ = nh_.advertise<sterling::Bev>("bev/bev", 2, cb, cb);
+    pub_image_ = nh_.advertise<sensor_msgs::Image>("bev/image", 2, cb, cb);
+    NODELET_INFO("BevNodelet: %d x %d px BEV, %.1f px/m, x in [%.2f, %.2f] m, |y| <= %.2f m, frame %s",
+                 spec_.width(), spec_.height(), spec_.resolution, spec_.x_min, spec_.x_max, spec_.half_width,
+                 base_frame_.c_str());
+  }
+
+  // Lazy subscription: only while someone listens to an output.
+  void connectCb() {
+    std::lock_guard<std::mutex> lock(connect_mutex_);
+    const bool wanted = pub_bev_.getNumSubscribers() > 0 || pub_image_.getNumSubscribers() > 0;
+    if (!wanted && subscribed_) {
+      sub_image_.shutdown();
+      sub_compressed_.shutdown();
+      sub_info_.shutdown();
+      subscribed_ = false;
+    } else if (wanted && !subscribed_) {
+      if (transport_ == "compressed")
+        sub_compressed_ = nh_.subscribe(nh_.resolveName("camera/image") + "/compressed", 2, &BevNodelet::compressedCb, this);
+      else
+        sub_image_ = it_->subscribe("camera/image", 2, &BevNodelet::imageCb, this);
+      sub_info_ = nh_.subscribe("camera/camera_info", 2, &BevNodelet::infoCb, this);
+      subscribed_ = true;
+    }
+  }
+
+  void infoCb(const sensor_msgs::CameraInfoConstPtr& msg) {
+    Eigen::Matrix3d K;
+    for (int i = 0; i < 9; ++i) K(i / 3, i % 3) = msg->K[static_cast<std::size_t>(i)];
+    if (!K.allFinite() || !(K(0, 0) > 0.0) || !(K(1, 1) > 0.0) || msg->width == 0 || msg->height == 0) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: camera_info with unusable intrinsics (fx %.3g, fy %.3g, %u x %u px) ignored",
+                             sub_info_.getTopic().c_str(), K(0, 0), K(1, 1), msg->width, msg->height);
+      return;
+    }
+    std::lock_guard<std::mutex> lock(info_mutex_);
+    K_ = K;
+    width_ = static_cast<int>(msg->width);
+    height_ = static_cast<int>(msg->height);
+    have_info_ = true;
+  }
+
+  void compressedCb(const sensor_msgs::CompressedImageConstPtr& msg) {
+    const std::string topic = sub_compressed_.getTopic();
+    cv::Mat img;
+    try {
+      img = cv::imdecode(msg->data, cv::IMREAD_COLOR);
+    } catch (const cv::Exception& e) {
+      img.release();
+    }
+    if (img.empty()) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: cannot decode the compressed image (format '%s', %zu bytes)", topic.c_str(),
+                             msg->format.c_str(), msg->data.size());
+      return;
+    }
+    process(msg->header, img, sensor_msgs::image_encodings::BGR8, topic);
+  }
+
+  void imageCb(const sensor_msgs::ImageConstPtr& msg) {
+    namespace enc = sensor_msgs::image_encodings;
+    static const std::set<std::string> kAccepted{enc::BGR8, enc::RGB8, enc::MONO8, enc::BGRA8, enc::RGBA8};
+    const std::string topic = sub_image_.getTopic();
+    if (!kAccepted.count(msg->encoding)) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: unsupported image encoding '%s' (accepted: bgr8, rgb8, mono8, bgra8, rgba8)",
+                             topic.c_str(), msg->encoding.c_str());
+      return;
+    }
+    if (msg->step < msg->width * enc::numChannels(msg->encoding) || msg->data.size() < msg->step * msg->height) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: image data (%zu bytes, step %u) is shorter than %u rows of %u px", topic.c_str(),
+                             msg->data.size(), msg->step, msg->height, msg->width);
+      return;
+    }
+    cv_bridge::CvImageConstPtr cv;
+    try {
+      cv = cv_bridge::toCvShare(msg);
+    } catch (const cv_bridge::Exception& e) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: cannot read the image: %s", topic.c_str(), e.what());
+      return;
+    }
+    cv::Mat img = cv->image;
+    std::string encoding = msg->encoding;
+    if (encoding == enc::BGRA8 || encoding == enc::RGBA8) {  // drop alpha
+      cv::cvtColor(cv->image, img, cv::COLOR_BGRA2BGR);
+      encoding = encoding == enc::BGRA8 ? enc::BGR8 : enc::RGB8;
+    }
+    process(msg->header, img, encoding, topic);
+  }
+
+  // Both transports end here with an 8-bit image in `encoding` (bgr8, rgb8 or mono8).
+  void process(const std_msgs::Header& in_header, const cv::Mat& img, const std::string& out_encoding,
+               const std::string& topic) {
+    namespace enc = sensor_msgs::image_encodings;
+    Eigen::Matrix3d K;
+    int width, height;
+    {
+      std::lock_guard<std::mutex> lock(info_mutex_);
+      if (!have_info_) {
+        NODELET_INFO_THROTTLE(5.0, "%s: waiting for camera_info on %s", topic.c_str(), sub_info_.getTopic().c_str());
+        return;
+      }
+      K = K_;
+      width = width_;
+      height = height_;
+    }
+    if (img.cols != width || img.rows != height) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: image is %d x %d px but camera_info says %d x %d px", topic.c_str(), img.cols,
+                             img.rows, width, height);
+      return;
+    }
+    geometry_msgs::TransformStamped tf;
+    try {
+      tf = tf_buffer_->lookupTransform(base_frame_, in_header.frame_id, in_header.stamp, ros::Duration(0.05));
+    } catch (const tf2::TransformException& e) {
+      if (!have_tf_)
+        NODELET_INFO_THROTTLE(5.0, "%s: waiting for transform %s <- %s", topic.c_str(), base_frame_.c_str(),
+                              in_header.frame_id.c_str());
+      else
+        NODELET_ERROR_THROTTLE(5.0, "%s: no transform %s <- %s at %.3f: %s", topic.c_str(), base_frame_.c_str(),
+                               in_header.frame_id.c_str(), in_header.stamp.toSec(), e.what());
+      return;
+    }
+    have_tf_ = true;
+    // A static transform has stamp 0; a dynamic one must be close to the image.
+    if (!tf.header.stamp.isZero() && std::abs((in_header.stamp - tf.header.stamp).toSec()) > tf_tolerance_) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: transform %s <- %s is stale: stamp %.3f, image stamp %.3f (tolerance %.2f s)",
+                             topic.c_str(), base_frame_.c_str(), in_header.frame_id.c_str(), tf.header.stamp.toSec(),
+                             in_header.stamp.toSec(), tf_tolerance_);
+      return;
+    }
+    const Eigen::Matrix4d T = tf2::transformToEigen(tf).matrix();
+    try {
+      if (!projector_ || !projector_->camera().K().isApprox(K, 1e-12) ||
+          !projector_->camera().baseFromCamera().isApprox(T, 1e-9) || projector_->camera().width() != width ||
+          projector_->camera().height() != height) {
+        projector_ = std::make_unique<core::BevProjector>(core::GroundPlaneCamera(K, T, width, height), spec_);
+        NODELET_INFO("BevNodelet: camera model (re)built, the camera sees %.0f %% of the BEV",
+                     100.0 * projector_->visibleFraction());
+      }
+    } catch (const std::exception& e) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: cannot build the camera model: %s", topic.c_str(), e.what());
+      return;
+    }
+    core::BevImage bev;
+    try {
+      bev = projector_->warp(img);
+    } catch (const std::exception& e) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: BEV warp failed: %s", topic.c_str(), e.what());
+      return;
+    }
+    std_msgs::Header header = in_header;
+    header.frame_id = base_frame_;
+    if (pub_bev_.getNumSubscribers() > 0) {
+      sterling::BevPtr out(new sterling::Bev);
+      out->header = header;
+      cv_bridge::CvImage(header, out_encoding, bev.image).toImageMsg(out->image);
+      cv_bridge::CvImage(header, enc::MONO8, bev.valid).toImageMsg(out->valid);
+      out->resolution = spec_.resolution;
+      out->x_min = spec_.x_min;
+      out->x_max = spec_.x_max;
+      out->half_width = spec_.half_width;
+      pub_bev_.publish(sterling::BevConstPtr(out));  // shared with in-process subscribers; never touched again
+    }
+    if (pub_image_.getNumSubscribers() > 0)
+      pub_image_.publish(cv_bridge::CvImage(header, out_encoding, bev.image).toImageMsg());
+  }
+
+  ros::NodeHandle nh_, pnh_;
+  core::BevSpec spec_;
+  std::string base_frame_, transport_;
+  double tf_tolerance_ = 0.5;
+  std::shared_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::shared_ptr<tf2_ros::TransformListener> tf_listener_;
+  std::shared_ptr<image_transport::ImageTransport> it_;
+  std::mutex connect_mutex_, info_mutex_;
+  image_transport::Subscriber sub_image_;
+  ros::Subscriber sub_compressed_, sub_info_;
+  bool subscribed_ = false;
+  ros::Publisher pub_bev_, pub_image_;
+  bool have_info_ = false, have_tf_ = false;
+  Eigen::Matrix3d K_;
+  int width_ = 0, height_ = 0;
+  std::unique_ptr<core::BevProjector> projector_;
+};
+
+}  // namespace sterling
+
+PLUGINLIB_EXPORT_CLASS(sterling::BevNodelet, nodelet::Nodelet)

@@ -1,0 +1,223 @@
+// sterling/CostmapNodelet: BEV -> tiles of the model's patch size -> one batched TorchScript forward
+// -> nav_msgs/OccupancyGrid (0-100, -1 unseen) and a cost image for inspection.
+#include <cv_bridge/cv_bridge.h>
+#include <nav_msgs/OccupancyGrid.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+#include <sensor_msgs/image_encodings.h>
+#include <std_srvs/Trigger.h>
+#include <tf2/utils.h>
+#include <tf2_geometry_msgs/tf2_geometry_msgs.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <opencv2/imgproc.hpp>
+#include <chrono>
+#include <memory>
+#include <mutex>
+
+#include "sterling/Bev.h"
+#include "sterling/core/costmap_tiler.hpp"
+#include "sterling/model/torch_cost_model.hpp"
+#include "sterling/ros/params.hpp"
+
+namespace sterling {
+
+class CostmapNodelet : public nodelet::Nodelet {
+ private:
+  void onInit() override {
+    nh_ = getNodeHandle();
+    pnh_ = getPrivateNodeHandle();
+    try {
+      threads_ = ros_glue::paramInRange(pnh_, "threads", 2, 0, 64);
+      min_valid_ = ros_glue::paramInRange(pnh_, "min_valid_fraction", core::TilerParams{}.min_valid_fraction, 0.0, 1.0);
+    } catch (const std::exception& e) {
+      NODELET_FATAL("CostmapNodelet: %s; the nodelet stays idle", e.what());
+      return;
+    }
+    pnh_.param<std::string>("model", model_path_, "");
+    pnh_.param<std::string>("frame", frame_, "base_link");
+    loadModel();
+    tf_buffer_ = std::make_shared<tf2_ros::Buffer>();
+    tf_listener_ = std::make_shared<tf2_ros::TransformListener>(*tf_buffer_);
+    reload_srv_ = pnh_.advertiseService("reload_model", &CostmapNodelet::reloadCb, this);
+    std::lock_guard<std::mutex> lock(connect_mutex_);
+    const ros::SubscriberStatusCallback cb = boost::bind(&CostmapNodelet::connectCb, this);
+    pub_grid_ = nh_.advertise<nav_msgs::OccupancyGrid>("costmap", 2, cb, cb);
+    pub_image_ = nh_.advertise<sensor_msgs::Image>("costmap/image", 2, cb, cb);
+  }
+
+  // Loads and contract-checks the model; on failure keeps none (and says so on every frame).
+  bool loadModel() {
+    std::lock_guard<std::mutex> lock(model_mutex_);
+    model_.reset();
+    tiler_.reset();
+    if (model_path_.empty()) {
+      model_error_ = "no model: set the ~model parameter to an exported TorchScript file";
+    } else {
+      try {
+        model_ = std::make_unique<model::TorchCostModel>(model_path_, threads_);
+        model_error_.clear();
+        NODELET_INFO("CostmapNodelet: model %s (%s, %d px patches of %.3f m, %.1f px/m, order %s), %d threads",
+                     model_path_.c_str(), model_->info().method.c_str(), model_->info().patch_px,
+                     model_->info().patch_m, model_->info().px_per_m, model_->info().preference_order.c_str(), threads_);
+        return true;
+      } catch (const std::exception& e) {
+        model_error_ = e.what();
+      }
+    }
+    NODELET_ERROR("CostmapNodelet: %s; publishing nothing until ~reload_model succeeds", model_error_.c_str());
+    return false;
+  }
+
+  bool reloadCb(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+    pnh_.param<std::string>("model", model_path_, model_path_);
+    res.success = loadModel();
+    res.message = res.success ? "loaded " + model_path_ : model_error_;
+    return true;
+  }
+
+  void connectCb() {
+    std::lock_guard<std::mutex> lock(connect_mutex_);
+    const bool wanted = pub_grid_.getNumSubscribers() > 0 || pub_image_.getNumSubscribers() > 0;
+    if (!wanted && sub_bev_)
+      sub_bev_.shutdown();
+    else if (wanted && !sub_bev_)
+      sub_bev_ = nh_.subscribe("bev/bev", 2, &CostmapNodelet::bevCb, this);
+  }
+
+  void bevCb(const sterling::BevConstPtr& msg) {
+    const std::string topic = sub_bev_.getTopic();
+    std::lock_guard<std::mutex> lock(model_mutex_);
+    if (!model_) {
+      NODELET_ERROR_THROTTLE(5.0, "CostmapNodelet: %s", model_error_.c_str());
+      return;
+    }
+    const auto& info = model_->info();
+    core::BevSpec spec{msg->resolution, msg->x_min, msg->x_max, msg->half_width};
+    try {
+      spec.validate();
+    } catch (const std::exception& e) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: bad BEV geometry: %s", topic.c_str(), e.what());
+      return;
+    }
+    if (std::abs(spec.resolution - info.px_per_m) > 1e-6 * info.px_per_m) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: the BEV has %.3f px/m but the model %s expects %.3f px/m (patch %d px = %.3f m)",
+                             topic.c_str(), spec.resolution, model_path_.c_str(), info.px_per_m, info.patch_px, info.patch_m);
+      return;
+    }
+    namespace enc = sensor_msgs::image_encodings;
+    const std::string& e = msg->image.encoding;
+    if ((e != enc::BGR8 && e != enc::RGB8) || msg->valid.encoding != enc::MONO8) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: BEV encodings '%s' / '%s' (accepted: bgr8 or rgb8, and a mono8 mask)",
+                             topic.c_str(), e.c_str(), msg->valid.encoding.c_str());
+      return;
+    }
+    if (!tiler_ || tiler_bev_.resolution != spec.resolution || tiler_bev_.x_min != spec.x_min ||
+        tiler_bev_.x_max != spec.x_max || tiler_bev_.half_width != spec.half_width) {
+      try {
+        tiler_ = std::make_unique<core::CostmapTiler>(spec, core::TilerParams{info.patch_px, min_valid_});
+        tiler_bev_ = spec;
+      } catch (const std::exception& ex) {
+        NODELET_ERROR_THROTTLE(5.0, "%s: %s", topic.c_str(), ex.what());
+        return;
+      }
+    }
+    cv::Mat image, valid;
+    try {
+      image = cv_bridge::toCvShare(msg->image, msg)->image;
+      valid = cv_bridge::toCvShare(msg->valid, msg)->image;
+    } catch (const cv_bridge::Exception& ex) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: cannot read the BEV: %s", topic.c_str(), ex.what());
+      return;
+    }
+    if (image.cols != spec.width() || image.rows != spec.height() || valid.size() != image.size()) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: BEV image %d x %d px and mask %d x %d px do not match the geometry (%d x %d px)",
+                             topic.c_str(), image.cols, image.rows, valid.cols, valid.rows, spec.width(), spec.height());
+      return;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    core::TerrainCostmap costmap;
+    try {
+      const core::TileBatch batch = tiler_->tile(image, valid, e == enc::BGR8);
+      costmap = tiler_->assemble(batch, model_->cost(batch.chw.data(), batch.count()));
+    } catch (const std::exception& ex) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: cost inference failed: %s", topic.c_str(), ex.what());
+      return;
+    }
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    NODELET_DEBUG_THROTTLE(5.0, "CostmapNodelet: %d cells in %.1f ms", costmap.rows * costmap.cols, ms);
+    if (pub_grid_.getNumSubscribers() > 0) publishGrid(*msg, costmap);
+    if (pub_image_.getNumSubscribers() > 0) publishImage(*msg, image, costmap, e);
+  }
+
+  void publishGrid(const sterling::Bev& bev, const core::TerrainCostmap& m) {
+    nav_msgs::OccupancyGridPtr grid(new nav_msgs::OccupancyGrid);
+    grid->header = bev.header;
+    grid->info.map_load_time = bev.header.stamp;
+    grid->info.resolution = static_cast<float>(m.cell_m);
+    grid->info.width = static_cast<uint32_t>(m.rows);   // along +x
+    grid->info.height = static_cast<uint32_t>(m.cols);  // along +y
+    geometry_msgs::Pose origin;  // the corner at (x_min, -half_width) in the BEV's frame
+    origin.position.x = m.bev.x_max - m.rows * m.cell_m;
+    origin.position.y = m.bev.half_width - m.cols * m.cell_m;
+    origin.orientation.w = 1.0;
+    if (frame_ != bev.header.frame_id) {
+      try {
+        const auto tf = tf_buffer_->lookupTransform(frame_, bev.header.frame_id, bev.header.stamp, ros::Duration(0.05));
+        tf2::doTransform(origin, origin, tf);
+        grid->header.frame_id = frame_;
+      } catch (const tf2::TransformException& ex) {
+        NODELET_ERROR_THROTTLE(5.0, "CostmapNodelet: no transform %s <- %s at %.3f: %s; costmap not published",
+                               frame_.c_str(), bev.header.frame_id.c_str(), bev.header.stamp.toSec(), ex.what());
+        return;
+      }
+    }
+    grid->info.origin = origin;
+    grid->data.assign(static_cast<std::size_t>(m.rows) * m.cols, -1);
+    for (int iy = 0; iy < m.cols; ++iy)
+      for (int ix = 0; ix < m.rows; ++ix) {
+        const float c = m.cost[static_cast<std::size_t>(m.rows - 1 - ix) * m.cols + (m.cols - 1 - iy)];
+        if (c >= 0.0f) grid->data[static_cast<std::size_t>(iy) * m.rows + ix] = static_cast<int8_t>(std::lround(100.0f * c));
+      }
+    pub_grid_.publish(nav_msgs::OccupancyGridConstPtr(grid));
+  }
+
+  void publishImage(const sterling::Bev& bev, const cv::Mat& image, const core::TerrainCostmap& m, const std::string& e) {
+    cv::Mat cost(m.rows, m.cols, CV_8UC1), seen(m.rows, m.cols, CV_8UC1);
+    for (int r = 0; r < m.rows; ++r)
+      for (int c = 0; c < m.cols; ++c) {
+        const float v = m.cost[static_cast<std::size_t>(r) * m.cols + c];
+        cost.at<uint8_t>(r, c) = v >= 0.0f ? static_cast<uint8_t>(std::lround(255.0f * v)) : 0;
+        seen.at<uint8_t>(r, c) = v >= 0.0f ? 255 : 0;
+      }
+    cv::Mat big, seen_big, colour, bgr;
+    cv::resize(cost, big, image.size(), 0, 0, cv::INTER_NEAREST);
+    cv::resize(seen, seen_big, image.size(), 0, 0, cv::INTER_NEAREST);
+    cv::applyColorMap(big, colour, cv::COLORMAP_JET);  // blue = cheap, red = expensive
+    if (e == sensor_msgs::image_encodings::RGB8) cv::cvtColor(image, bgr, cv::COLOR_RGB2BGR); else bgr = image;
+    cv::Mat out;
+    cv::addWeighted(bgr, 0.5, colour, 0.5, 0.0, out);
+    out.setTo(cv::Scalar(60, 60, 60), seen_big == 0);
+    pub_image_.publish(cv_bridge::CvImage(bev.header, sensor_msgs::image_encodings::BGR8, out).toImageMsg());
+  }
+
+  ros::NodeHandle nh_, pnh_;
+  std::string model_path_, frame_, model_error_;
+  int threads_ = 2;
+  double min_valid_ = 0.5;
+  std::mutex connect_mutex_, model_mutex_;
+  std::unique_ptr<model::TorchCostModel> model_;
+  std::unique_ptr<core::CostmapTiler> tiler_;
+  core::BevSpec tiler_bev_;
+  std::shared_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::shared_ptr<tf2_ros::TransformListener> tf_listener_;
+  ros::ServiceServer reload_srv_;
+  ros::Subscriber sub_bev_;
+  ros::Publisher pub_grid_, pub_image_;
+};
+
+}  // namespace sterling
+
+PLUGINLIB_EXPORT_CLASS(sterling::CostmapNodelet, nodelet::Nodelet)

@@ -1,0 +1,150 @@
+#!/usr/bin/python3
+"""rostest for sterling/BevNodelet and sterling/CostmapNodelet (launched by bev_costmap.test)."""
+import os
+import time
+import unittest
+
+import cv2
+import numpy as np
+import rospy
+import rostest
+from geometry_msgs.msg import TransformStamped
+from nav_msgs.msg import OccupancyGrid
+from rosgraph_msgs.msg import Log
+from sensor_msgs.msg import CameraInfo, CompressedImage, Image
+from std_srvs.srv import Trigger
+from tf2_msgs.msg import TFMessage
+
+from sterling.msg import Bev
+from sterling.robot import load_robot
+from sterling.sim.camera import CameraSim
+from sterling.sim.rosio import MessageFactory
+from sterling.sim.world import World
+
+
+def export_random_model(path):
+    """A valid (untrained) model in the exported contract, as `python3 -m sterling export` writes it."""
+    import torch
+
+    from sterling.export import export_model
+    from sterling.models import UtilityHead, VisualEncoder
+
+    torch.manual_seed(0)
+    samples = np.random.default_rng(0).integers(0, 255, (4, 64, 64, 3), dtype=np.uint8)
+    export_model(VisualEncoder().eval(), UtilityHead().eval(), path,
+                 {"patch_px": 64, "patch_m": 0.5, "method": "rostest", "preference_order": "0>1"}, samples)
+
+
+class TestBevCostmap(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("test_bev_costmap")
+        cls.model = rospy.get_param("~model")
+        if os.path.exists(cls.model):
+            os.remove(cls.model)
+        cls.robot = load_robot("spot")
+        cls.factory = MessageFactory(cls.robot)
+        world = World("test_small")
+        cam = CameraSim(cls.robot, np.random.default_rng(1))
+        cls.frame = cam.render(world, (1.0, 1.2, 0.0), (0.0, 0.0, 0.0), 0.0, 0.1)
+        cls.logs = []
+        rospy.Subscriber("/rosout", Log, cls.logs.append, queue_size=100)
+        cls.bevs, cls.grids = [], []
+        rospy.Subscriber("bev/bev", Bev, cls.bevs.append, queue_size=10)
+        rospy.Subscriber("costmap", OccupancyGrid, cls.grids.append, queue_size=10)
+        cls.pub_img = rospy.Publisher("camera/image", Image, queue_size=2)
+        cls.pub_info = rospy.Publisher("camera/camera_info", CameraInfo, queue_size=2, latch=True)
+        cls.pub_tf = rospy.Publisher("/tf_static", TFMessage, queue_size=1, latch=True)
+        cls.pub_tf.publish(cls.factory.static_tf(0.0))
+        info = cls.factory.camera_info
+        info.header.stamp = rospy.Time.now()
+        cls.pub_info.publish(info)
+        time.sleep(1.0)
+
+    def image(self, encoding="bgr8", data=None, width=640, height=480):
+        m = Image()
+        m.header.stamp = rospy.Time.now()
+        m.header.frame_id = self.robot.camera.frame
+        m.height, m.width, m.encoding = height, width, encoding
+        m.step = width * 3 if encoding in ("bgr8", "rgb8") else width * 4
+        m.data = self.frame.tobytes() if data is None else data
+        return m
+
+    def wait(self, what, n, timeout=10.0):
+        deadline = time.time() + timeout
+        while len(what) < n and time.time() < deadline and not rospy.is_shutdown():
+            time.sleep(0.05)
+        return len(what) >= n
+
+    def error_logged(self, *needles, timeout=5.0):
+        deadline = time.time() + timeout
+        while time.time() < deadline:
+            if any(m.level >= Log.ERROR and all(n in m.msg for n in needles) for m in self.logs):
+                return True
+            time.sleep(0.05)
+        return False
+
+    def test_pipeline(self):
+        # 1. A valid image -> a BEV with the configured geometry and a plausible validity mask.
+        self.pub_img.publish(self.image())
+        self.assertTrue(self.wait(self.bevs, 1), "no BEV for a valid image")
+        b = self.bevs[-1]
+        self.assertEqual((b.image.width, b.image.height), (640, 640))
+        self.assertEqual(b.header.frame_id, "base_link")
+        self.assertEqual((b.resolution, b.x_min, b.x_max, b.half_width), (128.0, 0.0, 5.0, 2.5))
+        valid = np.frombuffer(b.valid.data, np.uint8).reshape(640, 640)
+        self.assertTrue(0.2 < (valid > 0).mean() < 0.95)
+        self.assertEqual(valid[-1, 320], 0)  # under the robot: never seen
+        self.assertEqual(valid[200, 320], 255)  # 3.4 m ahead: seen
+
+        # 2. Invalid inputs: an error naming the topic and the problem; then a valid frame still works.
+        n = len(self.bevs)
+        self.pub_img.publish(self.image(encoding="32FC1", data=b"\0" * (640 * 480 * 4)))
+        self.assertTrue(self.error_logged("camera/image", "32FC1"), "no error for a bad encoding")
+        self.pub_img.publish(self.image(data=self.frame[:240].tobytes(), height=240))
+        self.assertTrue(self.error_logged("camera/image", "camera_info says 640 x 480"), "no error for a bad size")
+        self.pub_img.publish(self.image(data=b"\0" * 100))
+        self.assertTrue(self.error_logged("camera/image", "shorter than"), "no error for truncated data")
+        wrong = self.image()
+        wrong.header.frame_id = "no_such_frame"
+        self.pub_img.publish(wrong)
+        time.sleep(0.5)
+        self.pub_img.publish(self.image())
+        self.assertTrue(self.wait(self.bevs, n + 1), "the BEV nodelet stopped after bad input")
+        self.assertEqual(len(self.bevs), n + 1)
+
+        # 3. Costmap without a model: nothing published, and the reason is logged.
+        time.sleep(1.0)
+        self.assertEqual(len(self.grids), 0)
+        self.assertTrue(self.error_logged("CostmapNodelet", self.model), "no error naming the missing model")
+
+        # 4. A model appears: ~reload_model loads it and costmaps flow; unseen cells are -1.
+        export_random_model(self.model)
+        rospy.wait_for_service("costmap/reload_model", 10)
+        res = rospy.ServiceProxy("costmap/reload_model", Trigger)()
+        self.assertTrue(res.success, res.message)
+        self.pub_img.publish(self.image())
+        self.assertTrue(self.wait(self.grids, 1), "no costmap after the model loaded")
+        g = self.grids[-1]
+        self.assertEqual((g.info.width, g.info.height), (10, 10))
+        self.assertAlmostEqual(g.info.resolution, 0.5, places=6)
+        data = np.array(g.data, np.int8).reshape(10, 10)  # [y cell, x cell]
+        self.assertTrue((data[:, 0] == -1).all(), "the nearest row (under the robot) must be unseen")
+        seen = data[data >= 0]
+        self.assertGreater(seen.size, 20)
+        self.assertTrue(((seen >= 0) & (seen <= 100)).all())
+
+        # 5. A broken model file: reload reports it and keeps publishing nothing.
+        with open(self.model, "wb") as f:
+            f.write(b"broken")
+        res = rospy.ServiceProxy("costmap/reload_model", Trigger)()
+        self.assertFalse(res.success)
+        self.assertIn(self.model, res.message)
+        n = len(self.grids)
+        self.pub_img.publish(self.image())
+        time.sleep(1.5)
+        self.assertEqual(len(self.grids), n)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("sterling", "test_bev_costmap", TestBevCostmap)
