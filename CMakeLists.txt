@@ -28,10 +28,12 @@ target_compile_options(sterling_model PRIVATE -Wall -Wextra)
 # 2. catkin glue: messages of this package, Python package, exported core.
 find_package(catkin REQUIRED COMPONENTS
   message_generation std_msgs geometry_msgs sensor_msgs nav_msgs tf2_msgs std_srvs rosbag roscpp
-  nodelet pluginlib image_transport cv_bridge tf2 tf2_ros tf2_eigen tf2_geometry_msgs)
+  nodelet pluginlib image_transport cv_bridge tf2 tf2_ros tf2_eigen tf2_geometry_msgs visualization_msgs
+  dynamic_reconfigure)
 catkin_python_setup()
 add_message_files(FILES Bev.msg FootStates.msg IptFeatures.msg TerrainLabel.msg TerrainMap.msg)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs sensor_msgs)
+generate_dynamic_reconfigure_options(cfg/Planner.cfg)
 
 catkin_package(
   INCLUDE_DIRS include
@@ -39,10 +41,11 @@ catkin_package(
   CATKIN_DEPENDS message_runtime std_msgs geometry_msgs sensor_msgs nav_msgs tf2_msgs)
 
 # The nodelets: thin ROS glue over the core (one library, one class per .cpp).
-add_library(sterling_nodelets src/nodelets/bev_nodelet.cpp src/nodelets/costmap_nodelet.cpp)
+add_library(sterling_nodelets src/nodelets/bev_nodelet.cpp src/nodelets/costmap_nodelet.cpp
+  src/nodelets/planner_nodelet.cpp)
 target_include_directories(sterling_nodelets SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(sterling_nodelets sterling_core sterling_model ${catkin_LIBRARIES})
-add_dependencies(sterling_nodelets ${PROJECT_NAME}_generate_messages_cpp)
+add_dependencies(sterling_nodelets ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
 set_target_properties(sterling_nodelets PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_LIB_DESTINATION})
 
@@ -88,7 +91,7 @@ if(CATKIN_ENABLE_TESTING)
 
   # rostests: each .test starts its own master (loopback) and the nodes it tests.
   find_package(rostest REQUIRED)
-  set(STERLING_ROSTESTS test/rostest/sim_node.test test/rostest/bev_costmap.test)
+  set(STERLING_ROSTESTS test/rostest/sim_node.test test/rostest/bev_costmap.test test/rostest/closed_loop.test)
   foreach(t ${STERLING_ROSTESTS})
     add_rostest(${t})
   endforeach()

@@ -21,6 +21,8 @@
   <depend>tf2_msgs</depend>
   <depend>rosbag</depend>
   <depend>std_srvs</depend>
+  <depend>visualization_msgs</depend>
+  <depend>dynamic_reconfigure</depend>
   <depend>image_transport</depend>
   <depend>cv_bridge</depend>
   <depend>tf2</depend>

@@ -75,3 +75,31 @@ sim:
     range_max: 8.0
     fov_deg: 270.0
     beams: 271
+
+# Runtime (nodelets). Loaded into each nodelet's private namespace by launch/sterling.launch.
+costmap:
+  threads: 2                    # libtorch intra-op threads (Debian's libtorch starts with 1)
+  min_valid_fraction: 0.5       # BEV cells with fewer seen pixels are unseen (-1)
+  frame: base_link              # costmap frame: base_link or odom
+
+planner:
+  use_terrain: true             # false: geometric planner only (the geometric-only baseline)
+  num_arcs: 31
+  max_curvature: 2.5            # 1/m
+  max_free_path_length: 6.0     # m
+  robot_length: 0.51           # m, footprint box
+  robot_width: 0.43            # m
+  obstacle_margin: 0.15         # m
+  alpha: 0.5                    # J = alpha J_geom + (1 - alpha) J_terrain
+  gamma: 0.8
+  terrain_weight: 20.0          # m
+  terrain_samples: 20
+  unseen_cost: 1.0
+  max_speed: 1.0                # m/s
+  max_accel: 0.5                # m/s^2
+  max_decel: 0.5                # m/s^2
+  dt: 0.05                      # s
+  latency: 0.1                  # s
+  goal_tolerance: 0.5           # m
+  odom_timeout: 0.5             # s, older odometry -> zero velocity
+  costmap_timeout: 1.0          # s, older costmap -> zero velocity

@@ -1,12 +1,16 @@
-<!-- The closed-loop simulator: cmd_vel in, the robot's sensor topics out. The STERLING pipeline
-     (BEV, IPT, costmap, planner nodelets) joins this launch file with the runtime issue.
-       roslaunch sterling sim.launch world:=env1 robot:=spot speed:=1.0 -->
+<!-- The closed-loop simulator, optionally with the STERLING pipeline driving it.
+       roslaunch sterling sim.launch world:=env1 model:=sterling.pt        (simulator + pipeline)
+       roslaunch sterling sim.launch world:=env1 pipeline:=false          (simulator only)
+     Set a goal with rviz's "2D Nav Goal" (move_base_simple/goal) or rostopic. -->
 <launch>
   <arg name="world" default="campus" doc="world name in config/worlds or a YAML path"/>
   <arg name="robot" default="spot" doc="spot or jackal (config/ROBOT.yaml)"/>
   <arg name="seed" default="0"/>
   <arg name="speed" default="1.0" doc="simulated seconds per wall-clock second"/>
   <arg name="duration" default="0" doc="s of simulated time, 0 = until shutdown"/>
+  <arg name="pipeline" default="true" doc="start the nodelet pipeline"/>
+  <arg name="model" default=""/>
+  <arg name="use_terrain" default="true"/>
   <param name="/use_sim_time" value="$(eval float(arg('speed')) != 1.0)"/>
   <node pkg="sterling" type="sim_node" name="sim" output="screen" required="true">
     <param name="world" value="$(arg world)"/>
@@ -15,4 +19,9 @@
     <param name="speed" value="$(arg speed)"/>
     <param name="duration" value="$(arg duration)"/>
   </node>
+  <include if="$(arg pipeline)" file="$(find sterling)/launch/sterling.launch">
+    <arg name="robot" value="$(arg robot)"/>
+    <arg name="model" value="$(arg model)"/>
+    <arg name="use_terrain" value="$(arg use_terrain)"/>
+  </include>
 </launch>

@@ -30,14 +30,14 @@ class CostmapNodelet : public nodelet::Nodelet {
     nh_ = getNodeHandle();
     pnh_ = getPrivateNodeHandle();
     try {
-      threads_ = ros_glue::paramInRange(pnh_, "threads", 2, 0, 64);
-      min_valid_ = ros_glue::paramInRange(pnh_, "min_valid_fraction", core::TilerParams{}.min_valid_fraction, 0.0, 1.0);
+      threads_ = ros_glue::paramInRange(pnh_, "costmap/threads", 2, 0, 64);
+      min_valid_ = ros_glue::paramInRange(pnh_, "costmap/min_valid_fraction", core::TilerParams{}.min_valid_fraction, 0.0, 1.0);
     } catch (const std::exception& e) {
       NODELET_FATAL("CostmapNodelet: %s; the nodelet stays idle", e.what());
       return;
     }
     pnh_.param<std::string>("model", model_path_, "");
-    pnh_.param<std::string>("frame", frame_, "base_link");
+    pnh_.param<std::string>("costmap/frame", frame_, "base_link");
     loadModel();
     tf_buffer_ = std::make_shared<tf2_ros::Buffer>();
     tf_listener_ = std::make_shared<tf2_ros::TransformListener>(*tf_buffer_);

@@ -164,6 +164,8 @@ def load_robot(name_or_path):
     odom_topic, odom_rate = o.string("topic"), o.number("rate", lo=1.0, hi=1000.0)
     o.reject_unknown()
     sim = d.raw("sim", {})
+    d.raw("planner", {})  # runtime-only sections (read by the nodelets)
+    d.raw("costmap", {})
     d.reject_unknown()
     cfg = RobotConfig(path=path, camera=cam, bev=bev, patch=patch, viewpoints=vp, ipt_window=window,
                       streams=streams, odom_topic=odom_topic, odom_rate=odom_rate, sim=sim, **robot)

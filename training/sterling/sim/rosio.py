@@ -64,7 +64,13 @@ class MessageFactory:
         tf.child_frame_id = self.robot.camera.frame
         tf.transform.translation.x, tf.transform.translation.y, tf.transform.translation.z = T[:3, 3]
         tf.transform.rotation = _rot_quat(T[:3, :3])
-        return TFMessage([tf])
+        laser = TransformStamped()  # the simulated scanner sits above base_link, level
+        laser.header.stamp = stamp(t)
+        laser.header.frame_id = self.base
+        laser.child_frame_id = self.robot.sim.get("scan", {}).get("frame", "laser")
+        laser.transform.translation.z = 0.3
+        laser.transform.rotation.w = 1.0
+        return TFMessage([tf, laser])
 
     def terrain_map(self, world, t):
         labels, res = world.label_map()
