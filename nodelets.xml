@@ -6,6 +6,9 @@
     <class name="sterling/CostmapNodelet" type="sterling::CostmapNodelet" base_class_type="nodelet::Nodelet">
       <description>BEV -> model-sized tiles -> one batched TorchScript forward -> costmap (OccupancyGrid) and a cost image.</description>
     </class>
+    <class name="sterling/IptNodelet" type="sterling::IptNodelet" base_class_type="nodelet::Nodelet">
+      <description>IMU, joint and foot states -> ipt/features: the training's spectral window (PSD per stream) at a fixed rate.</description>
+    </class>
     <class name="sterling/PlannerNodelet" type="sterling::PlannerNodelet" base_class_type="nodelet::Nodelet">
       <description>Goal + odometry + terrain costmap (+ laser) -> cmd_vel over 31 constant-curvature arcs, J = alpha J_geom + (1 - alpha) J_terrain.</description>
     </class>

@@ -42,7 +42,10 @@ viewpoints:
   max_distance: 2.0             # m
 
 ipt:
-  window: 2.0                   # s
+  window: 2.0                   # s, history per spectrum
+  max_latency: 0.2              # s, a stream whose newest sample is older is 'stale'
+  max_gap_periods: 4.0          # a longer hole (in nominal periods) inside the window is a 'gap'
+  publish_rate: 10.0            # Hz, IptNodelet output rate
   streams:
     imu:  {topic: /imu/data,    rate: 200.0, bins: 0}    # angular velocity x, y and linear acceleration z: 201 x 3
     legs: {topic: /joint_states, rate: 25.0, bins: 25}   # position, velocity, effort of 12 joints: 25 x 36

@@ -25,6 +25,9 @@
     <rosparam command="load" file="$(arg config)"/>
     <param name="model" value="$(arg model)"/>
   </node>
+  <node pkg="nodelet" type="nodelet" name="ipt" args="load sterling/IptNodelet $(arg manager) --no-bond" output="screen">
+    <rosparam command="load" file="$(arg config)"/>
+  </node>
   <node pkg="nodelet" type="nodelet" name="planner" args="load sterling/PlannerNodelet $(arg manager) --no-bond" output="screen">
     <rosparam command="load" file="$(arg config)"/>
     <param name="planner/use_terrain" value="$(arg use_terrain)"/>

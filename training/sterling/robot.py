@@ -90,6 +90,7 @@ class RobotConfig:
     patch: dict
     viewpoints: dict
     ipt_window: float
+    ipt_params: dict
     streams: Dict[str, StreamConfig]
     odom_topic: str
     odom_rate: float
@@ -105,7 +106,7 @@ class RobotConfig:
     def spectral_window(self):
         return core.SpectralWindow(
             [dict(name=s.name, rate=s.rate, channels=s.channels, bins=s.bins) for s in self.streams.values()],
-            window=self.ipt_window)
+            window=self.ipt_window, **self.ipt_params)
 
     def viewpoint_buffer(self):
         return core.ViewpointBuffer(self.bev_spec(), min_travel=self.viewpoints["min_travel"],
@@ -148,6 +149,9 @@ def load_robot(name_or_path):
     v.reject_unknown()
     ipt = d.section("ipt")
     window = ipt.number("window", lo=0.1, hi=60.0)
+    window_params = {"max_latency": ipt.number("max_latency", 0.2, lo=0.0, hi=10.0),
+                     "max_gap_periods": ipt.number("max_gap_periods", 4.0, lo=1.0, hi=1000.0)}
+    ipt.number("publish_rate", 10.0, lo=0.1, hi=200.0)  # the runtime nodelet's output rate
     streams_sec = ipt.section("streams")
     streams = {}
     allowed = {"imu"} | ({"legs", "feet"} if kind == "legged" else set())
@@ -168,6 +172,7 @@ def load_robot(name_or_path):
     d.raw("costmap", {})
     d.reject_unknown()
     cfg = RobotConfig(path=path, camera=cam, bev=bev, patch=patch, viewpoints=vp, ipt_window=window,
+                      ipt_params=window_params,
                       streams=streams, odom_topic=odom_topic, odom_rate=odom_rate, sim=sim, **robot)
     try:  # the core validates what it will be given: fail here, naming the file
         cfg.bev_spec()

@@ -1,0 +1,169 @@
+// sterling/IptNodelet: IMU, joint states and foot states -> ipt/features, the same spectral window
+// (core::SpectralWindow) and channel selection as the offline extraction (training/sterling/data/extract.py):
+//   imu:  angular velocity x, y and linear acceleration z (3)
+//   legs: position, velocity, effort of the 12 joints in ~ipt/joints order (36)
+//   feet: per foot position x, y, z, penetration mean, std (20)
+// Streams are those listed under ~ipt/streams (the robot config); late messages are inserted in
+// stamp order, gaps and stale streams are reported per stream in the message (present = false).
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/JointState.h>
+
+#include <map>
+#include <memory>
+#include <mutex>
+
+#include "sterling/FootStates.h"
+#include "sterling/IptFeatures.h"
+#include "sterling/core/spectral_window.hpp"
+#include "sterling/ros/params.hpp"
+
+namespace sterling {
+
+class IptNodelet : public nodelet::Nodelet {
+ private:
+  void onInit() override {
+    nh_ = getNodeHandle();
+    pnh_ = getPrivateNodeHandle();
+    try {
+      core::SpectralWindowParams wp;
+      wp.window = ros_glue::paramInRange(pnh_, "ipt/window", wp.window, 0.1, 60.0);
+      wp.max_latency = ros_glue::paramInRange(pnh_, "ipt/max_latency", wp.max_latency, 0.0, 10.0);
+      wp.max_gap_periods = ros_glue::paramInRange(pnh_, "ipt/max_gap_periods", wp.max_gap_periods, 1.0, 1000.0);
+      rate_ = ros_glue::paramInRange(pnh_, "ipt/publish_rate", 10.0, 0.1, 200.0);
+      XmlRpc::XmlRpcValue streams;
+      if (!pnh_.getParam("ipt/streams", streams) || streams.getType() != XmlRpc::XmlRpcValue::TypeStruct)
+        throw std::invalid_argument("parameter " + pnh_.resolveName("ipt/streams") +
+                                    " is missing: load the robot config (config/ROBOT.yaml)");
+      std::vector<core::StreamSpec> specs;
+      for (const auto& kv : streams) {
+        const std::string& name = kv.first;
+        const int channels = name == "imu" ? 3 : name == "legs" ? 36 : name == "feet" ? 20 : 0;
+        if (channels == 0) throw std::invalid_argument("unknown IPT stream '" + name + "' (imu, legs, feet)");
+        const std::string base = "ipt/streams/" + name + "/";
+        std::string topic;
+        if (!pnh_.getParam(base + "topic", topic)) throw std::invalid_argument("parameter " + pnh_.resolveName(base + "topic") + " is missing");
+        const double rate = ros_glue::paramInRange(pnh_, base + "rate", 0.0, 0.5, 10000.0);
+        const int bins = ros_glue::paramInRange(pnh_, base + "bins", 0, 0, 100000);
+        specs.push_back({name, rate, channels, bins});
+        topics_[name] = topic;
+      }
+      pnh_.param("ipt/joints", joints_, std::vector<std::string>{
+          "fl_hip_x", "fl_hip_y", "fl_knee", "fr_hip_x", "fr_hip_y", "fr_knee",
+          "hl_hip_x", "hl_hip_y", "hl_knee", "hr_hip_x", "hr_hip_y", "hr_knee"});
+      if (joints_.size() != 12) throw std::invalid_argument("parameter ~ipt/joints must list 12 joints");
+      window_ = std::make_unique<core::SpectralWindow>(specs, wp);
+    } catch (const std::exception& e) {
+      NODELET_FATAL("IptNodelet: %s; the nodelet stays idle", e.what());
+      return;
+    }
+    std::lock_guard<std::mutex> lock(connect_mutex_);
+    const ros::SubscriberStatusCallback cb = boost::bind(&IptNodelet::connectCb, this);
+    pub_ = nh_.advertise<sterling::IptFeatures>("ipt/features", 5, cb, cb);
+    timer_ = nh_.createTimer(ros::Duration(1.0 / rate_), &IptNodelet::tick, this);
+  }
+
+  void connectCb() {
+    std::lock_guard<std::mutex> lock(connect_mutex_);
+    const bool wanted = pub_.getNumSubscribers() > 0;
+    if (!wanted && !subs_.empty()) {
+      subs_.clear();
+    } else if (wanted && subs_.empty()) {
+      for (const auto& [name, topic] : topics_) {
+        if (name == "imu") subs_.push_back(nh_.subscribe(topic, 400, &IptNodelet::imuCb, this));
+        if (name == "legs") subs_.push_back(nh_.subscribe(topic, 50, &IptNodelet::legsCb, this));
+        if (name == "feet") subs_.push_back(nh_.subscribe(topic, 50, &IptNodelet::feetCb, this));
+      }
+    }
+  }
+
+  void push(const std::string& stream, const ros::Time& stamp, const std::vector<double>& v) {
+    std::lock_guard<std::mutex> lock(window_mutex_);
+    const int i = window_->streamIndex(stream);
+    if (window_->push(i, stamp.toSec(), v.data(), v.size()) == core::SpectralWindow::PushResult::kRejected)
+      NODELET_ERROR_THROTTLE(5.0, "%s: sample with non-finite values or %zu channels rejected", topics_[stream].c_str(),
+                             v.size());
+  }
+
+  void imuCb(const sensor_msgs::ImuConstPtr& m) {
+    push("imu", m->header.stamp, {m->angular_velocity.x, m->angular_velocity.y, m->linear_acceleration.z});
+  }
+
+  void legsCb(const sensor_msgs::JointStateConstPtr& m) {
+    const std::size_t n = m->name.size();
+    if (m->position.size() != n || m->velocity.size() != n || m->effort.size() != n) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: %zu names but %zu/%zu/%zu positions/velocities/efforts", topics_["legs"].c_str(),
+                             n, m->position.size(), m->velocity.size(), m->effort.size());
+      return;
+    }
+    std::vector<double> v(36);
+    for (std::size_t j = 0; j < joints_.size(); ++j) {
+      const auto it = std::find(m->name.begin(), m->name.end(), joints_[j]);
+      if (it == m->name.end()) {
+        NODELET_ERROR_THROTTLE(5.0, "%s: joint '%s' is missing", topics_["legs"].c_str(), joints_[j].c_str());
+        return;
+      }
+      const std::size_t k = static_cast<std::size_t>(it - m->name.begin());
+      v[j] = m->position[k];
+      v[12 + j] = m->velocity[k];
+      v[24 + j] = m->effort[k];
+    }
+    push("legs", m->header.stamp, v);
+  }
+
+  void feetCb(const sterling::FootStatesConstPtr& m) {
+    if (m->position.size() != 4 || m->penetration_mean.size() != 4 || m->penetration_std.size() != 4) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: expected 4 feet, got %zu positions", topics_["feet"].c_str(), m->position.size());
+      return;
+    }
+    std::vector<double> v;
+    v.reserve(20);
+    for (std::size_t k = 0; k < 4; ++k)
+      v.insert(v.end(), {m->position[k].x, m->position[k].y, m->position[k].z, m->penetration_mean[k], m->penetration_std[k]});
+    push("feet", m->header.stamp, v);
+  }
+
+  void tick(const ros::TimerEvent&) {
+    if (pub_.getNumSubscribers() == 0) return;
+    sterling::IptFeaturesPtr out(new sterling::IptFeatures);
+    const ros::Time now = ros::Time::now();
+    std::lock_guard<std::mutex> lock(window_mutex_);
+    const auto ws = window_->windows(now.toSec());
+    out->header.stamp = now;
+    out->window = window_->params().window;
+    double end = 0.0;
+    for (std::size_t i = 0; i < ws.size(); ++i) {
+      const auto& spec = window_->streams()[i];
+      const int bins = window_->binCount(static_cast<int>(i));
+      out->streams.push_back(spec.name);
+      out->present.push_back(ws[i].status == core::WindowStatus::kOk);
+      out->status.push_back(core::toString(ws[i].status));
+      out->bins.push_back(static_cast<uint32_t>(bins));
+      out->channels.push_back(static_cast<uint32_t>(spec.channels));
+      for (int b = 0; b < bins; ++b)
+        for (int c = 0; c < spec.channels; ++c)
+          out->psd.push_back(ws[i].status == core::WindowStatus::kOk ? static_cast<float>(ws[i].spectrum.psd(b, c)) : 0.0f);
+      if (ws[i].status != core::WindowStatus::kOk)
+        NODELET_WARN_THROTTLE(10.0, "IptNodelet: %s", ws[i].message.c_str());
+      end = std::max(end, ws[i].end_stamp);
+    }
+    if (end > 0.0) out->header.stamp = ros::Time(end);
+    pub_.publish(sterling::IptFeaturesConstPtr(out));
+  }
+
+  ros::NodeHandle nh_, pnh_;
+  double rate_ = 10.0;
+  std::map<std::string, std::string> topics_;
+  std::vector<std::string> joints_;
+  std::unique_ptr<core::SpectralWindow> window_;
+  std::mutex connect_mutex_, window_mutex_;
+  std::vector<ros::Subscriber> subs_;
+  ros::Publisher pub_;
+  ros::Timer timer_;
+};
+
+}  // namespace sterling
+
+PLUGINLIB_EXPORT_CLASS(sterling::IptNodelet, nodelet::Nodelet)
