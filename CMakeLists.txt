@@ -42,7 +42,8 @@ catkin_package(
 
 # The nodelets: thin ROS glue over the core (one library, one class per .cpp).
 add_library(sterling_nodelets src/nodelets/bev_nodelet.cpp src/nodelets/costmap_nodelet.cpp
-  src/nodelets/planner_nodelet.cpp src/nodelets/ipt_nodelet.cpp)
+  src/nodelets/planner_nodelet.cpp src/nodelets/ipt_nodelet.cpp src/nodelets/zero_copy_probe.cpp
+  src/ros/zero_copy.cpp)
 target_include_directories(sterling_nodelets SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(sterling_nodelets sterling_core sterling_model ${catkin_LIBRARIES})
 add_dependencies(sterling_nodelets ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
@@ -91,7 +92,8 @@ if(CATKIN_ENABLE_TESTING)
 
   # rostests: each .test starts its own master (loopback) and the nodes it tests.
   find_package(rostest REQUIRED)
-  set(STERLING_ROSTESTS test/rostest/sim_node.test test/rostest/bev_costmap.test test/rostest/closed_loop.test test/rostest/pipeline.test)
+  set(STERLING_ROSTESTS test/rostest/sim_node.test test/rostest/bev_costmap.test test/rostest/closed_loop.test test/rostest/pipeline.test
+    test/rostest/zero_copy.test)
   foreach(t ${STERLING_ROSTESTS})
     add_rostest(${t})
   endforeach()

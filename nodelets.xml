@@ -12,5 +12,8 @@
     <class name="sterling/PlannerNodelet" type="sterling::PlannerNodelet" base_class_type="nodelet::Nodelet">
       <description>Goal + odometry + terrain costmap (+ laser) -> cmd_vel over 31 constant-curvature arcs, J = alpha J_geom + (1 - alpha) J_terrain.</description>
     </class>
+    <class name="sterling/ZeroCopyProbe" type="sterling::ZeroCopyProbe" base_class_type="nodelet::Nodelet">
+      <description>Diagnostic: reports whether subscribers in this manager receive the published sterling/Bev object itself.</description>
+    </class>
   </library>
 </class_libraries>

@@ -23,6 +23,7 @@
 #include "sterling/Bev.h"
 #include "sterling/core/bev_projector.hpp"
 #include "sterling/ros/params.hpp"
+#include "sterling/ros/zero_copy.hpp"
 
 namespace sterling {
 
@@ -209,6 +210,7 @@ class BevNodelet : public nodelet::Nodelet {
       out->x_min = spec_.x_min;
       out->x_max = spec_.x_max;
       out->half_width = spec_.half_width;
+      ros_glue::rememberPublished(out.get());        // lets sterling/ZeroCopyProbe verify in-process delivery
       pub_bev_.publish(sterling::BevConstPtr(out));  // shared with in-process subscribers; never touched again
     }
     if (pub_image_.getNumSubscribers() > 0)
