@@ -56,6 +56,8 @@ add_executable(bag_check src/tools/bag_check.cpp)
 target_include_directories(bag_check SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(bag_check ${catkin_LIBRARIES})
 add_dependencies(bag_check ${PROJECT_NAME}_generate_messages_cpp)
+add_executable(runtime_bench bench/runtime_bench.cpp)
+target_link_libraries(runtime_bench sterling_core sterling_model)
 add_executable(model_check src/tools/model_check.cpp)
 target_link_libraries(model_check sterling_model)
 set_target_properties(sterling_core sterling_model PROPERTIES

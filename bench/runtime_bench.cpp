@@ -1,0 +1,92 @@
+// Runtime latency of the pipeline's steps on this CPU, measured on rendered frames of a world:
+// BEV warp, costmap (tiling + one batched TorchScript forward), planner (31 arcs with terrain and
+// laser points), and their sum (camera to cmd_vel, without ROS transport: the nodelets share
+// pointers). Prints medians and rates against the targets (costmap >= 15 Hz, planner >= 40 Hz).
+//
+//   runtime_bench MODEL.pt FRAMES.bin N [threads]
+// FRAMES.bin: N camera frames, 480 x 640 x 3 uint8 BGR (bench/runtime_bench.py writes them).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "sterling/core/arc_planner.hpp"
+#include "sterling/core/bev_projector.hpp"
+#include "sterling/core/costmap_tiler.hpp"
+#include "sterling/model/torch_cost_model.hpp"
+
+using Clock = std::chrono::steady_clock;
+
+static double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+int main(int argc, char** argv) {
+  if (argc < 4) {
+    std::fprintf(stderr, "usage: runtime_bench MODEL.pt FRAMES.bin N [threads]\n");
+    return 2;
+  }
+  const int n = std::atoi(argv[3]);
+  const int threads = argc > 4 ? std::atoi(argv[4]) : 2;
+  std::ifstream f(argv[2], std::ios::binary);
+  std::vector<uint8_t> data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  if (data.size() != static_cast<std::size_t>(n) * 480 * 640 * 3) {
+    std::fprintf(stderr, "%s: expected %d frames of 640x480x3\n", argv[2], n);
+    return 1;
+  }
+  // The Spot config's camera and BEV (config/spot.yaml).
+  Eigen::Matrix3d K;
+  K << 307.75, 0, 318.94, 0, 307.72, 243.94, 0, 0, 1;
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  const double p = 15.0 * M_PI / 180.0;
+  Eigen::Matrix3d level;
+  level << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  Eigen::Matrix3d ry;
+  ry << std::cos(p), 0, std::sin(p), 0, 1, 0, -std::sin(p), 0, std::cos(p);
+  T.topLeftCorner<3, 3>() = ry * level;
+  T.topRightCorner<3, 1>() = Eigen::Vector3d(0.35, 0.0, 0.73);
+  const sterling::core::BevSpec spec{128.0, 0.0, 5.0, 2.5};
+  const sterling::core::BevProjector projector(sterling::core::GroundPlaneCamera(K, T, 640, 480), spec);
+  const sterling::model::TorchCostModel model(argv[1], threads);
+  const sterling::core::CostmapTiler tiler(spec, {model.info().patch_px, 0.5});
+  sterling::core::ArcPlannerParams pp;
+  const sterling::core::ArcPlanner planner(pp);
+  std::vector<Eigen::Vector2d> scan;
+  for (int i = 0; i < 271; ++i) {  // a wall 4 m ahead and a post to the left
+    const double a = -2.35 + i * 4.7 / 270;
+    scan.emplace_back(4.0, 4.0 * std::tan(std::clamp(a, -1.2, 1.2)));
+  }
+  std::vector<double> t_bev, t_cost, t_plan, t_total, cells;
+  for (int k = 0; k < n; ++k) {
+    const cv::Mat frame(480, 640, CV_8UC3, data.data() + static_cast<std::size_t>(k) * 480 * 640 * 3);
+    const auto t0 = Clock::now();
+    const auto bev = projector.warp(frame);
+    const auto t1 = Clock::now();
+    const auto batch = tiler.tile(bev.image, bev.valid, true);
+    const auto costmap = tiler.assemble(batch, model.cost(batch.chw.data(), batch.count()));
+    const auto t2 = Clock::now();
+    const auto plan = planner.plan(Eigen::Vector2d(8.0, 1.0), scan, [&](double x, double y) { return costmap.at(x, y); }, 0.8);
+    const auto t3 = Clock::now();
+    if (plan.arcs.empty()) return 1;
+    auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+    if (k == 0) continue;  // warm-up
+    t_bev.push_back(ms(t0, t1));
+    t_cost.push_back(ms(t1, t2));
+    t_plan.push_back(ms(t2, t3));
+    t_total.push_back(ms(t0, t3));
+    cells.push_back(batch.count());
+  }
+  const double b = median(t_bev), c = median(t_cost), pl = median(t_plan), tot = median(t_total);
+  std::printf("frames %d, %d threads, median cells per frame %.0f\n", n - 1, threads, median(cells));
+  std::printf("  BEV warp          %7.2f ms\n", b);
+  std::printf("  costmap           %7.2f ms  %6.1f Hz   target 15 Hz: %.2fx\n", c, 1000.0 / c, 1000.0 / c / 15.0);
+  std::printf("  planner           %7.2f ms  %6.1f Hz   target 40 Hz: %.2fx\n", pl, 1000.0 / pl, 1000.0 / pl / 40.0);
+  std::printf("  camera -> cmd_vel %7.2f ms  %6.1f Hz\n", tot, 1000.0 / tot);
+  std::printf("costmap_ms %.4f\n", c);
+  return 0;
+}
