@@ -24,6 +24,7 @@ import time
 import rospy
 from geometry_msgs.msg import Twist
 from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Image
 from std_msgs.msg import String
 
 from ..robot import load_robot
@@ -59,6 +60,8 @@ class SimNode:
         self.bad_cmds = 0
         self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10) if self.publish_clock else None
         self.status_pub = rospy.Publisher("/sim/status", String, queue_size=1, latch=True)
+        # Raw frames too, only while someone (rviz) listens: the bags carry JPEG only.
+        self.raw_pub = rospy.Publisher(robot.camera.topic, Image, queue_size=2)
         rospy.Subscriber("cmd_vel", Twist, self.on_cmd, queue_size=1)
         t0 = self.sim.t
         self._publish("/tf_static", self.factory.static_tf(t0), latch=True)
@@ -94,6 +97,11 @@ class SimNode:
                 self.clock_pub.publish(Clock(stamp(sim.t)))
             for ev in events:
                 jpeg = sim.camera.encode(ev.data) if ev.kind == "camera" else None
+                if ev.kind == "camera" and self.raw_pub.get_num_connections() > 0:
+                    raw = Image(height=ev.data.shape[0], width=ev.data.shape[1], encoding="bgr8",
+                                step=ev.data.shape[1] * 3, data=ev.data.tobytes())
+                    raw.header.stamp, raw.header.frame_id = stamp(ev.stamp), sim.robot.camera.frame
+                    self.raw_pub.publish(raw)
                 for topic, msg in self.factory.convert(ev, jpeg=jpeg):
                     self._publish(topic, msg)
             steps += 1
