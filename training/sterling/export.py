@@ -28,7 +28,9 @@ class CostModel(torch.nn.Module):
         self.head = head
 
     def _prep(self, x):
-        return x.float().div(255.0)
+        # channels_last: about 1.5x faster on this CPU for the small channel counts (measured in
+        # bench/runtime_bench.py); the frozen model still loads in Debian's libtorch.
+        return x.float().div(255.0).contiguous(memory_format=torch.channels_last)
 
     def forward(self, x):
         return self.head(self.visual(self._prep(x)))
@@ -53,7 +55,9 @@ def export_model(visual, head, out_path, metadata, sample_patches, threads=0):
     """Scripts, freezes, saves and verifies; returns the max abs difference to the eager model."""
     if threads:
         torch.set_num_threads(threads)
-    model = CostModel(visual, head).eval()
+    import copy
+
+    model = CostModel(copy.deepcopy(visual).eval().to(memory_format=torch.channels_last), head).eval()
     scripted = torch.jit.script(model)
     frozen = torch.jit.freeze(scripted, preserved_attrs=["embed"])
     meta = {"format_version": FORMAT_VERSION, "input": "uint8 RGB [B, 3, H, W]", "output": "cost [B] in [0, 1]",
