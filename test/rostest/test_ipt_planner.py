@@ -1,0 +1,150 @@
+#!/usr/bin/python3
+"""rostest for sterling/IptNodelet and sterling/PlannerNodelet (ipt_planner.test)."""
+import math
+import threading
+import time
+import unittest
+
+import rospy
+import rostest
+from geometry_msgs.msg import Point, PoseStamped, Twist
+from nav_msgs.msg import OccupancyGrid, Odometry
+from rosgraph_msgs.msg import Log
+from sensor_msgs.msg import Imu, JointState, LaserScan
+from std_msgs.msg import String
+
+from sterling.msg import FootStates, IptFeatures
+from sterling.robot import FEET, LEG_JOINTS
+
+
+class TestIptPlanner(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("test_ipt_planner")
+        cls.logs, cls.ipt, cls.cmds, cls.status = [], [], [], []
+        rospy.Subscriber("/rosout", Log, cls.logs.append, queue_size=200)
+        rospy.Subscriber("ipt/features", IptFeatures, cls.ipt.append, queue_size=50)
+        rospy.Subscriber("cmd_vel", Twist, cls.cmds.append, queue_size=100)
+        rospy.Subscriber("planner/status", String, lambda m: cls.status.append(m.data), queue_size=50)
+        cls.imu = rospy.Publisher("/imu/data", Imu, queue_size=500)
+        cls.legs = rospy.Publisher("/joint_states", JointState, queue_size=50)
+        cls.feet = rospy.Publisher("/foot_states", FootStates, queue_size=50)
+        cls.goal = rospy.Publisher("move_base_simple/goal", PoseStamped, queue_size=1)
+        cls.odom = rospy.Publisher("odom", Odometry, queue_size=10)
+        cls.costmap = rospy.Publisher("costmap", OccupancyGrid, queue_size=2)
+        cls.scan = rospy.Publisher("scan", LaserScan, queue_size=2)
+        time.sleep(1.0)
+
+    def error_logged(self, *needles, timeout=5.0):
+        deadline = time.time() + timeout
+        while time.time() < deadline:
+            if any(m.level >= Log.ERROR and all(n in m.msg for n in needles) for m in self.logs):
+                return True
+            time.sleep(0.05)
+        return False
+
+    def stream(self, seconds, bad=None):
+        """Publishes IMU at 200 Hz and legs/feet at 25 Hz in real time (stamps = now)."""
+        t_end = time.time() + seconds
+        k = 0
+        while time.time() < t_end:
+            now = rospy.Time.now()
+            m = Imu()
+            m.header.stamp = now
+            m.angular_velocity.x = math.sin(k * 0.3)
+            m.linear_acceleration.z = 9.81 + 0.1 * math.cos(k * 0.7)
+            if bad == "imu":
+                m.angular_velocity.y = float("nan")
+            self.imu.publish(m)
+            if k % 8 == 0:
+                j = JointState()
+                j.header.stamp = now
+                j.name = list(LEG_JOINTS)
+                j.position = [0.1 * math.sin(k * 0.01)] * 12
+                j.velocity = [0.0] * (11 if bad == "legs" else 12)
+                j.effort = [5.0] * 12
+                self.legs.publish(j)
+                f = FootStates()
+                f.header.stamp = now
+                f.names = list(FEET)
+                f.contact = [True] * 4
+                f.position = [Point(0.3, 0.17, -0.5)] * (3 if bad == "feet" else 4)
+                f.penetration_mean = [0.01] * 4
+                f.penetration_std = [0.002] * 4
+                self.feet.publish(f)
+            k += 1
+            time.sleep(0.005)
+
+    def test_ipt(self):
+        self.stream(0.6, bad="imu")
+        self.assertTrue(self.error_logged("/imu/data", "rejected"))
+        self.stream(0.6, bad="legs")
+        self.assertTrue(self.error_logged("/joint_states", "12 names but 12/11/12"))
+        self.stream(0.6, bad="feet")
+        self.assertTrue(self.error_logged("/foot_states", "expected 4 feet"))
+        del self.ipt[:]
+        self.stream(3.0)  # a complete 2 s window of every stream
+        complete = [m for m in self.ipt if all(m.present)]
+        self.assertTrue(complete, [m.status for m in self.ipt[-3:]])
+        m = complete[-1]
+        self.assertEqual(sorted(m.streams), ["feet", "imu", "legs"])
+        sizes = dict(zip(m.streams, zip(m.bins, m.channels)))
+        self.assertEqual(sizes["imu"], (201, 3))
+        self.assertEqual(sizes["legs"], (25, 36))
+        self.assertEqual(sizes["feet"], (25, 20))
+        self.assertEqual(len(m.psd), 201 * 3 + 25 * 36 + 25 * 20)
+        time.sleep(1.0)  # streams stop: the window goes stale
+        self.assertIn("stale", self.ipt[-1].status)
+
+    def odometry(self, x=0.0):
+        o = Odometry()
+        o.header.stamp = rospy.Time.now()
+        o.header.frame_id = "odom"
+        o.pose.pose.position.x = x
+        o.pose.pose.orientation.w = 1.0
+        return o
+
+    def test_planner(self):
+        g = PoseStamped()
+        g.header.frame_id = "odom"
+        g.pose.position.x = float("nan")
+        self.goal.publish(g)
+        self.assertTrue(self.error_logged("move_base_simple/goal", "non-finite"))
+        bad = self.odometry()
+        bad.pose.pose.position.y = float("inf")
+        self.odom.publish(bad)
+        self.assertTrue(self.error_logged("odom", "non-finite"))
+        grid = OccupancyGrid()
+        grid.header.frame_id = "odom"
+        grid.info.width, grid.info.height, grid.info.resolution = 10, 10, 0.5
+        grid.data = [0] * 50  # wrong size
+        self.costmap.publish(grid)
+        self.assertTrue(self.error_logged("costmap", "10 x 10 with 50 cells"))
+        s = LaserScan()
+        s.angle_min = float("nan")
+        self.scan.publish(s)
+        self.assertTrue(self.error_logged("scan", "malformed"))
+        # Valid input: a goal 5 m ahead, fresh odometry and a cheap costmap in odom -> driving.
+        g.pose.position.x = 5.0
+        g.pose.orientation.w = 1.0
+        self.goal.publish(g)
+        grid.header.stamp = rospy.Time.now()
+        grid.info.origin.position.x, grid.info.origin.position.y = 0.0, -2.5
+        grid.info.origin.orientation.w = 1.0
+        grid.data = [10] * 100
+        del self.cmds[:]
+        for _ in range(20):
+            grid.header.stamp = rospy.Time.now()
+            self.costmap.publish(grid)
+            self.odom.publish(self.odometry())
+            time.sleep(0.1)
+        self.assertIn("driving", self.status)
+        self.assertGreater(max(c.linear.x for c in self.cmds), 0.0)
+        # Odometry stops: zero velocity and the reason in the status.
+        time.sleep(1.0)
+        self.assertEqual(self.cmds[-1].linear.x, 0.0)
+        self.assertIn(self.status[-1], ("stale_odometry", "stale_costmap"))
+
+
+if __name__ == "__main__":
+    rostest.rosrun("sterling", "test_ipt_planner", TestIptPlanner)
