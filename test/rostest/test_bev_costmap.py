@@ -15,6 +15,7 @@ from sensor_msgs.msg import CameraInfo, CompressedImage, Image
 from std_srvs.srv import Trigger
 from tf2_msgs.msg import TFMessage
 
+from rostest_helpers import error_logged
 from sterling.msg import Bev
 from sterling.robot import load_robot
 from sterling.sim.camera import CameraSim
@@ -77,12 +78,7 @@ class TestBevCostmap(unittest.TestCase):
         return len(what) >= n
 
     def error_logged(self, *needles, timeout=5.0):
-        deadline = time.time() + timeout
-        while time.time() < deadline:
-            if any(m.level >= Log.ERROR and all(n in m.msg for n in needles) for m in self.logs):
-                return True
-            time.sleep(0.05)
-        return False
+        return error_logged(self.logs, *needles, timeout=timeout)
 
     def test_pipeline(self):
         # 1. A valid image -> a BEV with the configured geometry and a plausible validity mask.

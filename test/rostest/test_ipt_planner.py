@@ -13,6 +13,7 @@ from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import Imu, JointState, LaserScan
 from std_msgs.msg import String
 
+from rostest_helpers import error_logged
 from sterling.msg import FootStates, IptFeatures
 from sterling.robot import FEET, LEG_JOINTS
 
@@ -36,12 +37,7 @@ class TestIptPlanner(unittest.TestCase):
         time.sleep(1.0)
 
     def error_logged(self, *needles, timeout=5.0):
-        deadline = time.time() + timeout
-        while time.time() < deadline:
-            if any(m.level >= Log.ERROR and all(n in m.msg for n in needles) for m in self.logs):
-                return True
-            time.sleep(0.05)
-        return False
+        return error_logged(self.logs, *needles, timeout=timeout)
 
     def stream(self, seconds, bad=None):
         """Publishes IMU at 200 Hz and legs/feet at 25 Hz in real time (stamps = now)."""
