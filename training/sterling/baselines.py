@@ -92,7 +92,7 @@ def train_cost_baseline(data_paths, out_model, method, order, cfg: TrainConfig, 
         log.info("%s epoch %d/%d: mse %.4f", method, epoch + 1, cfg.epochs, total / steps)
     visual.eval()
     head.eval()
-    samples = data.first_patch(keep[:64])
+    samples = data.best_patch(keep[:64])
     meta = {"patch_px": data.patch_px, "patch_m": data.patch_m, "method": method, "objective": "",
             "training": dataclasses.asdict(cfg), "preference_order": order if method == "supervised" else "",
             "preference_terrains": None, "streams": data.streams}

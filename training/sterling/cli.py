@@ -267,7 +267,7 @@ def cmd_export(args):
     head, udata = load_utility(args.utility)
     data = Dataset.load(args.data)
     rng = np.random.default_rng(0)
-    samples = data.first_patch(np.sort(rng.permutation(len(data))[:64]))
+    samples = data.best_patch(np.sort(rng.permutation(len(data))[:64]))
     meta = {"patch_px": info["patch_px"], "patch_m": info["patch_m"], "method": info["config"]["method"],
             "objective": info["config"]["objective"], "training": info["config"], "preference_order": udata["order"],
             "preference_terrains": udata.get("tiers_majority_terrain"), "utility_report": udata["report"],

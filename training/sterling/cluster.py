@@ -23,7 +23,7 @@ def run_cluster(model_path, data_paths, out_dir, k_max=19, n_init=20, examples=1
     data = Dataset.load(data_paths)
     rng = np.random.default_rng(seed)
     idx = np.sort(rng.permutation(len(data))[:max_samples])
-    patches = data.first_patch(idx)
+    patches = data.best_patch(idx)
     feats = encode(model, patches)
     scores = {}
     best = None

@@ -1,8 +1,8 @@
 """`evaluate`: the paper's unsupervised-classification study ("Evaluating Self-Supervision Objectives").
 
-Every method's visual encoder embeds the held-out validation patches (the newest viewpoint of each
-sample); k-means with k = the number of ground-truth terrains clusters them; accuracy is measured
-after the Hungarian matching of clusters to terrains. Reported on all samples, on the leaf-covered
+Every method's visual encoder embeds the held-out validation patches (the most complete viewpoint
+of each sample, Dataset.best_patch); k-means with k = the number of ground-truth terrains clusters
+them; accuracy is measured after the Hungarian matching of clusters to terrains. Reported on all samples, on the leaf-covered
 samples (the look-alike case the multi-modal objective is for), and on grass vs bush.
 """
 import csv
@@ -73,7 +73,7 @@ def evaluate(train_paths, val_paths, out_dir, methods, base_cfg: dict, seed=0, t
         raise ValueError("the validation shards have no ground-truth labels (simulated bags carry /sim/terrain)")
     truth = val.label[keep]
     names = val.terrain_names or [str(i) for i in range(truth.max() + 1)]
-    patches = val.first_patch(keep)
+    patches = val.best_patch(keep)
     leafy = val.overlay[keep]
     gb_ids = [names.index(n) for n in ("grass", "bush") if n in names]
     gb = np.isin(truth, gb_ids)

@@ -95,13 +95,13 @@ def run_fit_utility(model_path, clusters_path, prefs_path, data_paths, out_path,
     data = Dataset.load(data_paths)
     rng = np.random.default_rng(seed)
     idx = np.sort(rng.permutation(len(data))[:max_samples])
-    feats = encode(model, data.first_patch(idx))
+    feats = encode(model, data.best_patch(idx))
     assign = assign_clusters(feats, clusters["centers"])
     head = fit_utility_head(feats, tier_of[assign], assign, n_tiers, epochs, lr, margin, seed)
     report = {"train_agreement": pairwise_agreement(_costs(head, feats), tier_of[assign], seed=seed)}
     if val_paths:
         val = Dataset.load(val_paths)
-        vf = encode(model, val.first_patch(np.arange(len(val))))
+        vf = encode(model, val.best_patch(np.arange(len(val))))
         va = assign_clusters(vf, clusters["centers"])
         vc = _costs(head, vf)
         report["heldout_agreement_cluster_tiers"] = pairwise_agreement(vc, tier_of[va], seed=seed)

@@ -102,9 +102,19 @@ class Dataset:
         return out
 
     def first_patch(self, indices):
-        """(B, px, px, 3): the newest viewpoint of each sample (evaluation uses a fixed choice)."""
+        """(B, px, px, 3): the newest viewpoint of each sample."""
         return np.stack([self.patches(int(i))[0] for i in indices]) if len(indices) else \
             np.zeros((0, self.patch_px, self.patch_px, 3), np.uint8)
+
+    def best_patch(self, indices):
+        """(B, px, px, 3): the most complete viewpoint of each sample (most seen pixels; the newest
+        on ties). The newest one is often cut by the camera's field of view; the runtime costmap
+        evaluates cells that are mostly seen, so evaluation and clustering use this one."""
+        out = np.zeros((len(indices), self.patch_px, self.patch_px, 3), np.uint8)
+        for b, i in enumerate(indices):
+            p = np.asarray(self.patches(int(i)))
+            out[b] = p[int(np.argmax(p.any(axis=3).sum(axis=(1, 2))))]
+        return out
 
     def ipt_stats(self, indices=None):
         """Per stream (min, max) over bins and channels: the min-max normalisation statistics."""
