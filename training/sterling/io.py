@@ -4,6 +4,17 @@ import os
 import tempfile
 
 
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def publish_permissions(path, directory=False):
+    """mkstemp/mkdtemp create private (0600/0700) entries: give them the usual umask-based mode."""
+    os.chmod(path, (0o777 if directory else 0o666) & ~_umask())
+
+
 @contextlib.contextmanager
 def atomic_path(path):
     """Yields a temporary path in the target's folder; renames it to `path` only on success.
@@ -18,6 +29,7 @@ def atomic_path(path):
     os.close(fd)
     try:
         yield tmp
+        publish_permissions(tmp)
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):

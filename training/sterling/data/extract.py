@@ -26,6 +26,7 @@ import numpy as np
 import sterling._core as core
 
 from ..config import dataclass_from_dict
+from ..io import publish_permissions
 from ..robot import FEET, LEG_JOINTS
 
 log = logging.getLogger("sterling.extract")
@@ -331,6 +332,9 @@ def write_shard(path, meta, arrays):
             np.save(os.path.join(tmp, k + ".npy"), np.ascontiguousarray(a))
         with open(os.path.join(tmp, "meta.json"), "w") as f:
             json.dump(meta, f, indent=1)
+        publish_permissions(tmp, directory=True)
+        for name in os.listdir(tmp):
+            publish_permissions(os.path.join(tmp, name))
         if os.path.exists(path):
             shutil.rmtree(path)
         os.rename(tmp, path)
