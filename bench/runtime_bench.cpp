@@ -61,14 +61,17 @@ int main(int argc, char** argv) {
     const double a = -2.35 + i * 4.7 / 270;
     scan.emplace_back(4.0, 4.0 * std::tan(std::clamp(a, -1.2, 1.2)));
   }
-  std::vector<double> t_bev, t_cost, t_plan, t_total, cells;
+  std::vector<double> t_bev, t_tile, t_fwd, t_cost, t_plan, t_total, cells;
   for (int k = 0; k < n; ++k) {
     const cv::Mat frame(480, 640, CV_8UC3, data.data() + static_cast<std::size_t>(k) * 480 * 640 * 3);
     const auto t0 = Clock::now();
     const auto bev = projector.warp(frame);
     const auto t1 = Clock::now();
     const auto batch = tiler.tile(bev.image, bev.valid, true);
-    const auto costmap = tiler.assemble(batch, model.cost(batch.chw.data(), batch.count()));
+    const auto t1b = Clock::now();
+    const auto costs = model.cost(batch.chw.data(), batch.count());
+    const auto t1c = Clock::now();
+    const auto costmap = tiler.assemble(batch, costs);
     const auto t2 = Clock::now();
     const auto plan = planner.plan(Eigen::Vector2d(8.0, 1.0), scan, [&](double x, double y) { return costmap.at(x, y); }, 0.8);
     const auto t3 = Clock::now();
@@ -76,6 +79,8 @@ int main(int argc, char** argv) {
     auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
     if (k == 0) continue;  // warm-up
     t_bev.push_back(ms(t0, t1));
+    t_tile.push_back(ms(t1, t1b));
+    t_fwd.push_back(ms(t1b, t1c));
     t_cost.push_back(ms(t1, t2));
     t_plan.push_back(ms(t2, t3));
     t_total.push_back(ms(t0, t3));
@@ -84,6 +89,7 @@ int main(int argc, char** argv) {
   const double b = median(t_bev), c = median(t_cost), pl = median(t_plan), tot = median(t_total);
   std::printf("frames %d, %d threads, median cells per frame %.0f\n", n - 1, threads, median(cells));
   std::printf("  BEV warp          %7.2f ms\n", b);
+  std::printf("  costmap tiling    %7.2f ms\n  costmap forward   %7.2f ms\n", median(t_tile), median(t_fwd));
   std::printf("  costmap           %7.2f ms  %6.1f Hz   target 15 Hz: %.2fx\n", c, 1000.0 / c, 1000.0 / c / 15.0);
   std::printf("  planner           %7.2f ms  %6.1f Hz   target 40 Hz: %.2fx\n", pl, 1000.0 / pl, 1000.0 / pl / 40.0);
   std::printf("  camera -> cmd_vel %7.2f ms  %6.1f Hz\n", tot, 1000.0 / tot);

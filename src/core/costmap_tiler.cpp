@@ -59,13 +59,12 @@ TileBatch CostmapTiler::tile(const cv::Mat& bev, const cv::Mat& valid, bool bgr)
       if (cv::countNonZero(valid(roi)) < need) continue;
       const std::size_t base = out.chw.size();
       out.chw.resize(base + 3 * plane);
-      uint8_t* ch[3] = {&out.chw[base], &out.chw[base + plane], &out.chw[base + 2 * plane]};
-      if (bgr) std::swap(ch[0], ch[2]);  // the model takes RGB planes
-      for (int y = 0; y < px; ++y) {
-        const cv::Vec3b* row = bev.ptr<cv::Vec3b>(r * px + y) + c * px;
-        for (int x = 0; x < px; ++x)
-          for (int k = 0; k < 3; ++k) ch[k][y * px + x] = row[x][k];
-      }
+      // Split the cell straight into the batch's three planes (RGB order for the model).
+      std::vector<cv::Mat> planes{cv::Mat(px, px, CV_8UC1, &out.chw[base]),
+                                  cv::Mat(px, px, CV_8UC1, &out.chw[base + plane]),
+                                  cv::Mat(px, px, CV_8UC1, &out.chw[base + 2 * plane])};
+      if (bgr) std::swap(planes[0], planes[2]);
+      cv::split(bev(roi), planes);
       out.cells.push_back(r * cols_ + c);
     }
   return out;
