@@ -18,6 +18,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include <memory>
+#include <utility>
 #include <mutex>
 
 #include "sterling/PlannerConfig.h"
@@ -25,6 +26,21 @@
 #include "sterling/ros/params.hpp"
 
 namespace sterling {
+
+// The planner parameters dynamic_reconfigure changes (cfg/Planner.cfg), one list for both directions.
+using ConfigField = double PlannerConfig::*;
+using ParamField = double core::ArcPlannerParams::*;
+constexpr std::pair<ConfigField, ParamField> kReconfigurable[] = {
+    {&PlannerConfig::alpha, &core::ArcPlannerParams::alpha},
+    {&PlannerConfig::gamma, &core::ArcPlannerParams::gamma},
+    {&PlannerConfig::distance_weight, &core::ArcPlannerParams::distance_weight},
+    {&PlannerConfig::free_path_weight, &core::ArcPlannerParams::free_path_weight},
+    {&PlannerConfig::clearance_weight, &core::ArcPlannerParams::clearance_weight},
+    {&PlannerConfig::terrain_weight, &core::ArcPlannerParams::terrain_weight},
+    {&PlannerConfig::max_speed, &core::ArcPlannerParams::max_speed},
+    {&PlannerConfig::max_accel, &core::ArcPlannerParams::max_accel},
+    {&PlannerConfig::max_decel, &core::ArcPlannerParams::max_decel},
+};
 
 class PlannerNodelet : public nodelet::Nodelet {
  private:
@@ -72,15 +88,7 @@ class PlannerNodelet : public nodelet::Nodelet {
     if (use_terrain_) sub_costmap_ = nh_.subscribe("costmap", 2, &PlannerNodelet::costmapCb, this);
     reconfigure_ = std::make_unique<dynamic_reconfigure::Server<PlannerConfig>>(reconfigure_mutex_, pnh_);
     PlannerConfig c;
-    c.alpha = p.alpha;
-    c.gamma = p.gamma;
-    c.distance_weight = p.distance_weight;
-    c.free_path_weight = p.free_path_weight;
-    c.clearance_weight = p.clearance_weight;
-    c.terrain_weight = p.terrain_weight;
-    c.max_speed = p.max_speed;
-    c.max_accel = p.max_accel;
-    c.max_decel = p.max_decel;
+    for (const auto& [cfg_field, param_field] : kReconfigurable) c.*cfg_field = p.*param_field;
     reconfigure_->updateConfig(c);
     reconfigure_->setCallback([this](PlannerConfig& c, uint32_t level) { reconfigureCb(c, level); });
     timer_ = nh_.createTimer(ros::Duration(p.dt), &PlannerNodelet::tick, this);
@@ -90,15 +98,7 @@ class PlannerNodelet : public nodelet::Nodelet {
   void reconfigureCb(PlannerConfig& c, uint32_t) {
     std::lock_guard<std::mutex> lock(mutex_);
     core::ArcPlannerParams p = planner_->params();
-    p.alpha = c.alpha;
-    p.gamma = c.gamma;
-    p.distance_weight = c.distance_weight;
-    p.free_path_weight = c.free_path_weight;
-    p.clearance_weight = c.clearance_weight;
-    p.terrain_weight = c.terrain_weight;
-    p.max_speed = c.max_speed;
-    p.max_accel = c.max_accel;
-    p.max_decel = c.max_decel;
+    for (const auto& [cfg_field, param_field] : kReconfigurable) p.*param_field = c.*cfg_field;
     try {
       planner_->setParams(p);
     } catch (const std::exception& e) {

@@ -115,6 +115,21 @@ def _section(args, name):
     return path, dict(sec)
 
 
+def _options(args, name, build, overrides=()):
+    """`build(section)` on the `name` section of --config with the command-line `overrides` applied
+    (those not None); a bad value is a ConfigError naming the file and the section."""
+    from .config import ConfigError
+
+    path, sec = _section(args, name)
+    for key in overrides:
+        if getattr(args, key, None) is not None:
+            sec[key] = getattr(args, key)
+    try:
+        return build(sec)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(path, name, str(exc)) from None
+
+
 def _find_bags(paths):
     bags = []
     for p in paths:
@@ -127,18 +142,11 @@ def _find_bags(paths):
 
 
 def cmd_extract(args):
-    from .config import ConfigError
     from .data.extract import ExtractOptions, extract_bags
     from .robot import load_robot
 
-    path, sec = _section(args, "extract")
-    for key in ("sample_spacing", "skip_start", "min_patches", "max_patches"):
-        if getattr(args, key) is not None:
-            sec[key] = getattr(args, key)
-    try:
-        options = ExtractOptions.from_dict(sec)
-    except (TypeError, ValueError) as exc:
-        raise ConfigError(path, "extract", str(exc)) from None
+    options = _options(args, "extract", ExtractOptions.from_dict,
+                       ("sample_spacing", "skip_start", "min_patches", "max_patches"))
     robot = load_robot(args.robot)
     bags = _find_bags(args.bags)
     if not bags:
@@ -176,20 +184,10 @@ def cmd_extract(args):
 
 
 def cmd_train(args):
-    from .config import ConfigError
     from .train import TrainConfig, train
 
-    path, sec = _section(args, "train")
-    for key in ("objective", "method", "epochs", "batch_size", "seed", "lr", "device", "threads"):
-        v = getattr(args, key, None)
-        if v is not None:
-            sec[key] = v
-    if args.no_augment:
-        sec["augment"] = False
-    try:
-        cfg = TrainConfig.from_dict(sec)
-    except (TypeError, ValueError) as exc:
-        raise ConfigError(path, "train", str(exc)) from None
+    cfg = _options(args, "train", TrainConfig.from_dict,
+                   ("objective", "method", "epochs", "batch_size", "seed", "lr", "device", "threads", "augment"))
     out = train(args.data, args.out, cfg, resume=args.resume, val_paths=args.val)
     log.info("train: wrote %s", out)
     return 0
@@ -279,17 +277,9 @@ def cmd_export(args):
 
 def cmd_train_cost(args):
     from .baselines import train_cost_baseline
-    from .config import ConfigError
     from .train import TrainConfig
 
-    path, sec = _section(args, "train")
-    for key in ("epochs", "seed"):
-        if getattr(args, key) is not None:
-            sec[key] = getattr(args, key)
-    try:
-        cfg = TrainConfig.from_dict(sec)
-    except (TypeError, ValueError) as exc:
-        raise ConfigError(path, "train", str(exc)) from None
+    cfg = _options(args, "train", TrainConfig.from_dict, ("epochs", "seed"))
     diff = train_cost_baseline(args.data, args.out, args.method, args.order_terrains or "", cfg)
     print(f"wrote {args.out} (TorchScript matches eager to {diff:.1e})")
     return 0
@@ -364,7 +354,8 @@ def build_parser():
     t.add_argument("--seed", type=int)
     t.add_argument("--device", choices=["auto", "cpu", "cuda"])
     t.add_argument("--threads", type=int)
-    t.add_argument("--no-augment", action="store_true")
+    t.add_argument("--no-augment", dest="augment", action="store_false", default=None,
+                   help="train without augmentations")
     t.add_argument("--resume", action="store_true", help="continue from the run folder's checkpoint")
     t.set_defaults(func=cmd_train)
 

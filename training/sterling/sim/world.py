@@ -219,28 +219,29 @@ class World:
         return idx
 
     def _region_terrain_lut(self):
-        lut = np.zeros(256, np.uint8)
-        lut[0] = self.library[self.default_terrain].id
-        for k, r in enumerate(self.regions):
-            lut[k + 1] = self.library[r.terrain].id
-        return lut
+        """Region index (0 = background) -> terrain id; built once (the simulator asks every step)."""
+        if getattr(self, "_lut", None) is None:
+            lut = np.zeros(256, np.uint8)
+            lut[0] = self.library[self.default_terrain].id
+            for k, r in enumerate(self.regions):
+                lut[k + 1] = self.library[r.terrain].id
+            self._lut = lut
+        return self._lut
+
+    def _region_index(self, x, y):
+        """Region index of the (edge-roughened) raster at a world point; 0 outside the raster too."""
+        fine = self._fine_regions()
+        c = int((x - self.tex_x_min) * self.texture_resolution)
+        r = int((self.tex_y_max - y) * self.texture_resolution)
+        return int(fine[r, c]) if 0 <= r < fine.shape[0] and 0 <= c < fine.shape[1] else 0
 
     def label_at(self, x, y):
         """Terrain id under a world point (the default terrain outside the world)."""
-        fine = self._fine_regions()
-        c = int((x - self.tex_x_min) * self.texture_resolution)
-        r = int((self.tex_y_max - y) * self.texture_resolution)
-        if 0 <= r < fine.shape[0] and 0 <= c < fine.shape[1]:
-            return int(self._region_terrain_lut()[fine[r, c]])
-        return self.library[self.default_terrain].id
+        return int(self._region_terrain_lut()[self._region_index(x, y)])
 
     def region_at(self, x, y):
-        fine = self._fine_regions()
-        c = int((x - self.tex_x_min) * self.texture_resolution)
-        r = int((self.tex_y_max - y) * self.texture_resolution)
-        if 0 <= r < fine.shape[0] and 0 <= c < fine.shape[1] and fine[r, c] > 0:
-            return self.regions[fine[r, c] - 1]
-        return None
+        k = self._region_index(x, y)
+        return self.regions[k - 1] if k > 0 else None
 
     def label_map(self, resolution=None):
         """(labels uint8 (h, w), resolution m/cell): terrain ids, north-up, row 0 at y_max."""
