@@ -95,7 +95,7 @@ planner:
   obstacle_margin: 0.15         # m
   alpha: 0.5                    # J = alpha J_geom + (1 - alpha) J_terrain
   gamma: 0.8
-  terrain_weight: 20.0          # m
+  terrain_weight: 200.0         # m; calibrated once on the ground-truth demonstration (README, benchmark)
   terrain_samples: 20
   unseen_cost: 1.0
   max_speed: 1.0                # m/s
@@ -106,3 +106,4 @@ planner:
   goal_tolerance: 0.5           # m
   odom_timeout: 0.5             # s, older odometry -> zero velocity
   costmap_timeout: 1.0          # s, older costmap -> zero velocity
+  terrain_memory: 3.0           # s, costmaps kept (in odom) for the ground the camera no longer sees; 0 = newest only

@@ -1,4 +1,4 @@
-# Env. 1: a sidewalk U around a lawn; the straight route crosses 16 m of grass.
+# Env. 1: a sidewalk bending around a lawn; the straight route crosses 14 m of grass.
 name: env1
 extent: [0, 0, 24, 14]
 texture_resolution: 100
@@ -11,32 +11,60 @@ regions:
 - name: pad_start
   terrain: cement_sidewalk
   polygon:
-  - [0.5, 5]
-  - [3.5, 5]
-  - [3.5, 9]
-  - [0.5, 9]
-- name: left
+  - [0.5, 5.5]
+  - [3.5, 5.5]
+  - [3.5, 8.5]
+  - [0.5, 8.5]
+- name: pad_goal
   terrain: cement_sidewalk
   polygon:
-  - [0.5, 5]
-  - [3.5, 5]
-  - [3.5, 13]
-  - [0.5, 13]
-- name: top
+  - [20.5, 5.5]
+  - [23.5, 5.5]
+  - [23.5, 8.5]
+  - [20.5, 8.5]
+- name: walk_0
   terrain: cement_sidewalk
   polygon:
-  - [0.5, 10.5]
-  - [23.5, 10.5]
-  - [23.5, 13]
-  - [0.5, 13]
-  shadows: 0.3
-- name: right
+  - [1.17, 8.25]
+  - [6.17, 11.55]
+  - [7.83, 9.05]
+  - [2.83, 5.75]
+- name: walk_1
   terrain: cement_sidewalk
   polygon:
-  - [20.5, 5]
-  - [23.5, 5]
-  - [23.5, 13]
-  - [20.5, 13]
+  - [7.0, 11.8]
+  - [17.0, 11.8]
+  - [17.0, 8.8]
+  - [7.0, 8.8]
+- name: walk_2
+  terrain: cement_sidewalk
+  polygon:
+  - [17.83, 11.55]
+  - [22.83, 8.25]
+  - [21.17, 5.75]
+  - [16.17, 9.05]
+- name: walk_joint0
+  terrain: cement_sidewalk
+  polygon:
+  - [8.39, 10.87]
+  - [7.57, 11.69]
+  - [6.43, 11.69]
+  - [5.61, 10.87]
+  - [5.61, 9.73]
+  - [6.43, 8.91]
+  - [7.57, 8.91]
+  - [8.39, 9.73]
+- name: walk_joint1
+  terrain: cement_sidewalk
+  polygon:
+  - [18.39, 10.87]
+  - [17.57, 11.69]
+  - [16.43, 11.69]
+  - [15.61, 10.87]
+  - [15.61, 9.73]
+  - [16.43, 8.91]
+  - [17.57, 8.91]
+  - [18.39, 9.73]
 obstacles: []
 evaluation:
   start: [2.0, 7.0, 0.0]

@@ -1,4 +1,4 @@
-# Env. 2: a band of marble rocks across a dirt yard, a pebble-sidewalk bridge at the top.
+# Env. 2: a band of marble rocks across a dirt yard; a pebble-sidewalk crossing off the straight line.
 name: env2
 extent: [0, 0, 24, 14]
 texture_resolution: 100
@@ -13,19 +13,19 @@ regions:
   polygon:
   - [10, 0]
   - [14, 0]
-  - [14, 10.5]
-  - [10, 10.5]
-- name: bridge
+  - [14, 14]
+  - [10, 14]
+- name: crossing_0
   terrain: pebble_sidewalk
   polygon:
-  - [7, 10.5]
-  - [17, 10.5]
-  - [17, 13.5]
-  - [7, 13.5]
+  - [8.0, 11.8]
+  - [16.0, 11.8]
+  - [16.0, 9.2]
+  - [8.0, 9.2]
 obstacles: []
 evaluation:
-  start: [2.0, 5.0, 0.0]
-  goal: [22.0, 5.0]
+  start: [2.0, 7.0, 0.0]
+  goal: [22.0, 7.0]
   goal_tolerance: 0.6
   start_noise: [0.25, 0.25, 8.0]
   preferences:

@@ -1,4 +1,4 @@
-# Env. 6: sidewalk, grass and bush for two preference orders: (a) sidewalk > grass > bush, (b) sidewalk > bush > grass.
+# Env. 6: sidewalk, grass and bush for two preference orders: (a) sidewalk > grass > bush, (b) sidewalk = grass > bush (the paper's 6(a), 6(b)).
 name: env6
 extent: [0, 0, 24, 14]
 texture_resolution: 100
@@ -8,48 +8,77 @@ seed: 16
 boundary_noise: 0.05
 default_terrain: grass
 regions:
-- name: bushes
+- name: bushes_south
   terrain: bush
   polygon:
-  - [4, 4]
-  - [20, 4]
-  - [20, 10]
-  - [4, 10]
+  - [0, 0]
+  - [24, 0]
+  - [24, 4.2]
+  - [0, 4.2]
+- name: bushes_north
+  terrain: bush
+  polygon:
+  - [0, 12.6]
+  - [24, 12.6]
+  - [24, 14]
+  - [0, 14]
 - name: pad_start
   terrain: cement_sidewalk
   polygon:
-  - [0.5, 5]
-  - [4, 5]
-  - [4, 9]
-  - [0.5, 9]
+  - [0.5, 5.5]
+  - [3.5, 5.5]
+  - [3.5, 8.5]
+  - [0.5, 8.5]
 - name: pad_goal
   terrain: cement_sidewalk
   polygon:
-  - [20, 5]
-  - [23.5, 5]
-  - [23.5, 9]
-  - [20, 9]
-- name: loop_left
+  - [20.5, 5.5]
+  - [23.5, 5.5]
+  - [23.5, 8.5]
+  - [20.5, 8.5]
+- name: walk_0
   terrain: cement_sidewalk
   polygon:
-  - [0.5, 5]
-  - [2.5, 5]
-  - [2.5, 13.5]
-  - [0.5, 13.5]
-- name: loop_top
+  - [1.17, 8.25]
+  - [6.17, 11.55]
+  - [7.83, 9.05]
+  - [2.83, 5.75]
+- name: walk_1
   terrain: cement_sidewalk
   polygon:
-  - [0.5, 11.8]
-  - [23.5, 11.8]
-  - [23.5, 13.5]
-  - [0.5, 13.5]
-- name: loop_right
+  - [7.0, 11.8]
+  - [17.0, 11.8]
+  - [17.0, 8.8]
+  - [7.0, 8.8]
+- name: walk_2
   terrain: cement_sidewalk
   polygon:
-  - [21.5, 5]
-  - [23.5, 5]
-  - [23.5, 13.5]
-  - [21.5, 13.5]
+  - [17.83, 11.55]
+  - [22.83, 8.25]
+  - [21.17, 5.75]
+  - [16.17, 9.05]
+- name: walk_joint0
+  terrain: cement_sidewalk
+  polygon:
+  - [8.39, 10.87]
+  - [7.57, 11.69]
+  - [6.43, 11.69]
+  - [5.61, 10.87]
+  - [5.61, 9.73]
+  - [6.43, 8.91]
+  - [7.57, 8.91]
+  - [8.39, 9.73]
+- name: walk_joint1
+  terrain: cement_sidewalk
+  polygon:
+  - [18.39, 10.87]
+  - [17.57, 11.69]
+  - [16.43, 11.69]
+  - [15.61, 10.87]
+  - [15.61, 9.73]
+  - [16.43, 8.91]
+  - [17.57, 8.91]
+  - [18.39, 9.73]
 obstacles: []
 evaluation:
   start: [2.0, 7.0, 0.0]
@@ -57,5 +86,16 @@ evaluation:
   goal_tolerance: 0.6
   start_noise: [0.25, 0.25, 8.0]
   preferences:
-    a: [cement_sidewalk, grass, bush]
-    b: [cement_sidewalk, bush, grass]
+    a:
+    - [cement_sidewalk, pebble_sidewalk, red_bricks, yellow_bricks]
+    - dirt
+    - mulch
+    - grass
+    - marble_rocks
+    - bush
+    b:
+    - [cement_sidewalk, pebble_sidewalk, red_bricks, yellow_bricks, grass]
+    - dirt
+    - mulch
+    - marble_rocks
+    - bush

@@ -20,7 +20,8 @@ add_library(sterling_core SHARED
   viewpoint_buffer.cpp
   spectral_window.cpp
   costmap_tiler.cpp
-  arc_planner.cpp)
+  arc_planner.cpp
+  terrain_history.cpp)
 target_include_directories(sterling_core BEFORE PRIVATE ${poison_dir})
 target_include_directories(sterling_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

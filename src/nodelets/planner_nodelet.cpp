@@ -23,6 +23,7 @@
 
 #include "sterling/PlannerConfig.h"
 #include "sterling/core/arc_planner.hpp"
+#include "sterling/core/terrain_history.hpp"
 #include "sterling/ros/params.hpp"
 
 namespace sterling {
@@ -58,7 +59,7 @@ class PlannerNodelet : public nodelet::Nodelet {
       p.obstacle_margin = paramInRange(pnh_, "planner/obstacle_margin", p.obstacle_margin, 0.0, 2.0);
       p.alpha = paramInRange(pnh_, "planner/alpha", p.alpha, 0.0, 1.0);
       p.gamma = paramInRange(pnh_, "planner/gamma", p.gamma, 0.01, 1.0);
-      p.terrain_weight = paramInRange(pnh_, "planner/terrain_weight", p.terrain_weight, 0.0, 200.0);
+      p.terrain_weight = paramInRange(pnh_, "planner/terrain_weight", p.terrain_weight, 0.0, 1000.0);
       p.terrain_samples = paramInRange(pnh_, "planner/terrain_samples", p.terrain_samples, 1, 1000);
       p.unseen_cost = paramInRange(pnh_, "planner/unseen_cost", p.unseen_cost, 0.0, 10.0);
       p.max_speed = paramInRange(pnh_, "planner/max_speed", p.max_speed, 0.01, 5.0);
@@ -69,6 +70,9 @@ class PlannerNodelet : public nodelet::Nodelet {
       goal_tolerance_ = paramInRange(pnh_, "planner/goal_tolerance", 0.5, 0.01, 10.0);
       odom_timeout_ = paramInRange(pnh_, "planner/odom_timeout", 0.5, 0.01, 10.0);
       costmap_timeout_ = paramInRange(pnh_, "planner/costmap_timeout", 1.0, 0.01, 10.0);
+      core::TerrainHistoryParams hp;
+      hp.max_age = paramInRange(pnh_, "planner/terrain_memory", hp.max_age, 0.0, 60.0);
+      history_ = core::TerrainHistory(hp);
       planner_ = std::make_unique<core::ArcPlanner>(p);
     } catch (const std::exception& e) {
       NODELET_FATAL("PlannerNodelet: %s; the nodelet stays idle (it commands nothing)", e.what());
@@ -112,18 +116,29 @@ class PlannerNodelet : public nodelet::Nodelet {
       NODELET_ERROR_THROTTLE(5.0, "%s: goal with a non-finite position ignored", sub_goal_.getTopic().c_str());
       return;
     }
-    geometry_msgs::PoseStamped in_odom;
-    try {
-      in_odom = tf_buffer_->transform(*msg, odom_frame_, ros::Duration(0.2));
-    } catch (const tf2::TransformException& e) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: cannot transform the goal from '%s' to '%s': %s", sub_goal_.getTopic().c_str(),
-                             msg->header.frame_id.c_str(), odom_frame_.c_str(), e.what());
-      return;
-    }
+    Eigen::Vector2d in_odom;
+    if (!goalInOdom(*msg, ros::Duration(0.2), in_odom)) return;
     std::lock_guard<std::mutex> lock(mutex_);
-    goal_ = Eigen::Vector2d(in_odom.pose.position.x, in_odom.pose.position.y);
+    goal_msg_ = *msg;
+    goal_ = in_odom;
     have_goal_ = true;
     NODELET_INFO("PlannerNodelet: new goal (%.2f, %.2f) in %s", goal_.x(), goal_.y(), odom_frame_.c_str());
+  }
+
+  // A goal in a fixed frame (map/world) is re-read through tf every period, so a localiser's
+  // corrections of the odometry drift move it; a goal given in odom stays where it was put.
+  bool goalInOdom(const geometry_msgs::PoseStamped& goal, const ros::Duration& wait, Eigen::Vector2d& out) {
+    geometry_msgs::PoseStamped latest = goal;
+    latest.header.stamp = ros::Time(0);
+    try {
+      const geometry_msgs::PoseStamped p = tf_buffer_->transform(latest, odom_frame_, wait);
+      out = Eigen::Vector2d(p.pose.position.x, p.pose.position.y);
+      return true;
+    } catch (const tf2::TransformException& e) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: cannot transform the goal from '%s' to '%s': %s", sub_goal_.getTopic().c_str(),
+                             goal.header.frame_id.c_str(), odom_frame_.c_str(), e.what());
+      return false;
+    }
   }
 
   void odomCb(const nav_msgs::OdometryConstPtr& msg) {
@@ -158,13 +173,25 @@ class PlannerNodelet : public nodelet::Nodelet {
                              odom_frame_.c_str(), msg->header.frame_id.c_str(), msg->header.stamp.toSec(), e.what());
       return;
     }
-    std::lock_guard<std::mutex> lock(mutex_);
-    costmap_ = msg;
     const Eigen::Isometry3d T = tf2::transformToEigen(tf);
-    const double gyaw = tf2::getYaw(msg->info.origin.orientation);
+    const double gyaw = tf2::getYaw(i.origin.orientation);
     const Eigen::Vector3d o = T * Eigen::Vector3d(i.origin.position.x, i.origin.position.y, 0.0);
-    const double yaw = std::atan2(T.rotation()(1, 0), T.rotation()(0, 0)) + gyaw;
-    grid_in_odom_ = core::Pose2D{o.x(), o.y(), yaw};  // odom <- grid cell frame
+    core::CostGrid grid;
+    grid.origin = core::Pose2D{o.x(), o.y(), std::atan2(T.rotation()(1, 0), T.rotation()(0, 0)) + gyaw};  // odom <- grid
+    grid.resolution = i.resolution;
+    grid.width = static_cast<int>(i.width);
+    grid.height = static_cast<int>(i.height);
+    grid.stamp = msg->header.stamp.toSec();
+    grid.cost.resize(msg->data.size());
+    for (std::size_t k = 0; k < msg->data.size(); ++k) grid.cost[k] = msg->data[k] < 0 ? -1.0f : msg->data[k] / 100.0f;
+    std::lock_guard<std::mutex> lock(mutex_);
+    try {
+      history_.add(std::move(grid));
+    } catch (const std::exception& e) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: costmap ignored: %s", sub_costmap_.getTopic().c_str(), e.what());
+      return;
+    }
+    costmap_stamp_ = msg->header.stamp;
   }
 
   void scanCb(const sensor_msgs::LaserScanConstPtr& msg) {
@@ -200,6 +227,7 @@ class PlannerNodelet : public nodelet::Nodelet {
     if (!have_goal_) return setStatus("waiting_for_goal");
     if (!have_odom_) return stop("waiting_for_odometry");
     if ((now - odom_stamp_).toSec() > odom_timeout_) return stop("stale_odometry");
+    if (goal_msg_.header.frame_id != odom_frame_) goalInOdom(goal_msg_, ros::Duration(0), goal_);  // keeps the last on failure
     const Eigen::Vector2d g = toBase(goal_);
     if (g.norm() < goal_tolerance_) {
       have_goal_ = false;
@@ -208,7 +236,7 @@ class PlannerNodelet : public nodelet::Nodelet {
     }
     core::TerrainQuery terrain;
     if (use_terrain_) {
-      if (!costmap_ || (now - costmap_->header.stamp).toSec() > costmap_timeout_) return stop("stale_costmap");
+      if (history_.empty() || (now - costmap_stamp_).toSec() > costmap_timeout_) return stop("stale_costmap");
       terrain = [this](double x, double y) { return costAtBase(x, y); };
     }
     const core::PlanResult r = planner_->plan(g, obstacles_, terrain, speed_);
@@ -230,12 +258,7 @@ class PlannerNodelet : public nodelet::Nodelet {
 
   double costAtBase(double x, double y) const {
     const Eigen::Vector3d o = pose_.matrix() * Eigen::Vector3d(x, y, 1.0);
-    const Eigen::Vector3d c = grid_in_odom_.inverse().matrix() * Eigen::Vector3d(o.x(), o.y(), 1.0);
-    const auto& i = costmap_->info;
-    const int ix = static_cast<int>(std::floor(c.x() / i.resolution)), iy = static_cast<int>(std::floor(c.y() / i.resolution));
-    if (ix < 0 || iy < 0 || ix >= static_cast<int>(i.width) || iy >= static_cast<int>(i.height)) return -1.0;
-    const int8_t v = costmap_->data[static_cast<std::size_t>(iy) * i.width + ix];
-    return v < 0 ? -1.0 : v / 100.0;
+    return history_.at(o.x(), o.y());
   }
 
   void stop(const std::string& why) {
@@ -299,10 +322,12 @@ class PlannerNodelet : public nodelet::Nodelet {
   std::string odom_frame_, base_frame_, status_;
   double goal_tolerance_ = 0.5, odom_timeout_ = 0.5, costmap_timeout_ = 1.0;
   Eigen::Vector2d goal_ = Eigen::Vector2d::Zero();
-  core::Pose2D pose_, grid_in_odom_;
+  core::Pose2D pose_;
   double speed_ = 0.0;
   ros::Time odom_stamp_;
-  nav_msgs::OccupancyGridConstPtr costmap_;
+  geometry_msgs::PoseStamped goal_msg_;
+  core::TerrainHistory history_;
+  ros::Time costmap_stamp_;
   std::vector<Eigen::Vector2d> obstacles_;
 };
 

@@ -6,15 +6,20 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
 #include "sterling/core/bev_projector.hpp"
+#include "sterling/core/arc_planner.hpp"
 #include "sterling/core/camera_model.hpp"
+#include "sterling/core/costmap_tiler.hpp"
 #include "sterling/core/ground_renderer.hpp"
 #include "sterling/core/se2.hpp"
 #include "sterling/core/spectral_window.hpp"
+#include "sterling/core/terrain_history.hpp"
 #include "sterling/core/viewpoint_buffer.hpp"
 
 namespace py = pybind11;
@@ -441,4 +446,152 @@ PYBIND11_MODULE(_core, m) {
                                return n;
                              })
       .def("clear", &SpectralWindow::clear);
+
+  // --- costmap tiling and the arc planner (the costmap and planner nodelets' logic) -------------
+  py::class_<TerrainCostmap>(m, "TerrainCostmap",
+                             "Terrain costs in [0, 1] over a BEV's ground region; -1 where unseen.")
+      .def_readonly("rows", &TerrainCostmap::rows)
+      .def_readonly("cols", &TerrainCostmap::cols)
+      .def_readonly("cell_m", &TerrainCostmap::cell_m)
+      .def_readonly("bev", &TerrainCostmap::bev)
+      .def_property_readonly("cost",
+                             [](const TerrainCostmap& c) {
+                               py::array_t<float> a({c.rows, c.cols});
+                               std::copy(c.cost.begin(), c.cost.end(), a.mutable_data());
+                               return a;
+                             })
+      .def("at", &TerrainCostmap::at, py::arg("x"), py::arg("y"), "Cost at a base_link point; -1 when unseen.")
+      .def("cell_centre",
+           [](const TerrainCostmap& c, int row, int col) {
+             double x, y;
+             c.cellCentre(row, col, x, y);
+             return py::make_tuple(x, y);
+           },
+           py::arg("row"), py::arg("col"));
+
+  py::class_<CostmapTiler>(m, "CostmapTiler", "Cuts a BEV into the model's patches; assembles their costs.")
+      .def(py::init([](const BevSpec& bev, int patch_px, double min_valid_fraction) {
+             TilerParams p;
+             p.patch_px = patch_px;
+             p.min_valid_fraction = min_valid_fraction;
+             p.validate();
+             return CostmapTiler(bev, p);
+           }),
+           py::arg("bev"), py::arg("patch_px") = TilerParams{}.patch_px,
+           py::arg("min_valid_fraction") = TilerParams{}.min_valid_fraction)
+      .def_property_readonly("rows", &CostmapTiler::rows)
+      .def_property_readonly("cols", &CostmapTiler::cols)
+      .def_property_readonly("cell_m", &CostmapTiler::cellMetres)
+      .def(
+          "tile",
+          [](const CostmapTiler& t, const py::array& bev, const py::array& valid, bool bgr) {
+            const MatView img = matFromArray(bev, "bev"), mask = matFromArray(valid, "valid");
+            TileBatch b;
+            {
+              py::gil_scoped_release release;
+              b = t.tile(img.mat, mask.mat, bgr);
+            }
+            const py::ssize_t n = b.count();
+            const py::ssize_t px = n ? static_cast<py::ssize_t>(std::lround(std::sqrt(b.chw.size() / (3.0 * n)))) : 0;
+            py::array_t<uint8_t> chw({n, static_cast<py::ssize_t>(3), px, px});
+            std::copy(b.chw.begin(), b.chw.end(), chw.mutable_data());
+            py::array_t<int32_t> cells(n);
+            std::copy(b.cells.begin(), b.cells.end(), cells.mutable_data());
+            return py::make_tuple(chw, cells);
+          },
+          py::arg("bev"), py::arg("valid"), py::arg("bgr") = true,
+          "Returns (patches uint8 RGB [N, 3, px, px], cell indices [N]) of the cells seen well enough.")
+      .def(
+          "assemble",
+          [](const CostmapTiler& t, const std::vector<int>& cells, const std::vector<float>& costs) {
+            TileBatch b;
+            b.cells = cells;
+            return t.assemble(b, costs);
+          },
+          py::arg("cells"), py::arg("costs"));
+
+  py::class_<CostGrid>(m, "CostGrid", "A cost grid in the odometry frame (OccupancyGrid layout).")
+      .def_static(
+          "from_costmap",
+          [](const TerrainCostmap& map, const PoseTuple& base_in_odom, double stamp) {
+            return CostGrid::fromCostmap(map, toPose(base_in_odom), stamp);
+          },
+          py::arg("costmap"), py::arg("base_in_odom"), py::arg("stamp"))
+      .def("at", &CostGrid::at, py::arg("x"), py::arg("y"))
+      .def_readonly("stamp", &CostGrid::stamp)
+      .def_readonly("width", &CostGrid::width)
+      .def_readonly("height", &CostGrid::height)
+      .def_readonly("resolution", &CostGrid::resolution);
+
+  py::class_<TerrainHistory>(m, "TerrainHistory", "The planner's memory of recent cost grids (newest seen wins).")
+      .def(py::init([](double max_age, int max_grids) { return TerrainHistory(TerrainHistoryParams{max_age, max_grids}); }),
+           py::arg("max_age") = TerrainHistoryParams{}.max_age, py::arg("max_grids") = TerrainHistoryParams{}.max_grids)
+      .def("add", &TerrainHistory::add, py::arg("grid"))
+      .def("at", &TerrainHistory::at, py::arg("x"), py::arg("y"))
+      .def("__len__", &TerrainHistory::size)
+      .def("clear", &TerrainHistory::clear)
+      .def_property_readonly("newest_stamp", &TerrainHistory::newestStamp);
+
+  py::class_<ArcPlannerParams>(m, "ArcPlannerParams", "Parameters of the arc planner (defaults from the core).")
+      .def(py::init<>())
+#define STERLING_FIELD(f) .def_readwrite(#f, &ArcPlannerParams::f)
+      STERLING_FIELD(num_arcs) STERLING_FIELD(max_curvature) STERLING_FIELD(max_free_path_length)
+      STERLING_FIELD(robot_length) STERLING_FIELD(robot_width) STERLING_FIELD(obstacle_margin)
+      STERLING_FIELD(max_clearance) STERLING_FIELD(clearance_fraction) STERLING_FIELD(collision_step)
+      STERLING_FIELD(alpha) STERLING_FIELD(distance_weight) STERLING_FIELD(free_path_weight)
+      STERLING_FIELD(clearance_weight) STERLING_FIELD(terrain_weight) STERLING_FIELD(gamma)
+      STERLING_FIELD(terrain_samples) STERLING_FIELD(unseen_cost) STERLING_FIELD(max_speed)
+      STERLING_FIELD(max_accel) STERLING_FIELD(max_decel) STERLING_FIELD(dt) STERLING_FIELD(latency)
+      STERLING_FIELD(max_yaw_rate)
+#undef STERLING_FIELD
+      .def("validate", &ArcPlannerParams::validate);
+
+  py::class_<ArcPlanner>(m, "ArcPlanner", "graph_navigation-style constant-curvature arc planner (Eq. 2 terrain term).")
+      .def(py::init([](const ArcPlannerParams& p) {
+             p.validate();
+             return ArcPlanner(p);
+           }),
+           py::arg("params") = ArcPlannerParams{})
+      .def_property_readonly("params", &ArcPlanner::params)
+      .def(
+          "plan",
+          [](const ArcPlanner& planner, const Eigen::Vector2d& goal, const Eigen::MatrixXd& obstacles,
+             const TerrainHistory* history, const PoseTuple& base_in_odom, double speed) {
+            if (obstacles.size() && obstacles.cols() != 2)
+              throw std::invalid_argument("plan: obstacles must be (n, 2) base_link points");
+            std::vector<Eigen::Vector2d> obs;
+            for (Eigen::Index i = 0; i < obstacles.rows() && obstacles.size(); ++i) obs.emplace_back(obstacles(i, 0), obstacles(i, 1));
+            TerrainQuery terrain;
+            const Pose2D T = toPose(base_in_odom);
+            // Same lookup as the planner nodelet: current base_link -> odom -> the newest grid that saw it.
+            if (history) terrain = [history, T](double x, double y) {
+              const Pose2D q = T.compose(Pose2D{x, y, 0.0});
+              return history->at(q.x, q.y);
+            };
+            PlanResult r;
+            {
+              py::gil_scoped_release release;
+              r = planner.plan(goal, obs, terrain, speed);
+            }
+            py::dict d;
+            d["best"] = r.best;
+            d["speed"] = r.speed;
+            d["yaw_rate"] = r.yaw_rate;
+            const py::ssize_t n = static_cast<py::ssize_t>(r.arcs.size());
+            py::array_t<double> arcs({n, static_cast<py::ssize_t>(8)});
+            for (py::ssize_t i = 0; i < n; ++i) {
+              const Arc& a = r.arcs[static_cast<std::size_t>(i)];
+              const double row[8] = {a.curvature, a.length, a.free_length, a.clearance,
+                                     a.j_geom, a.j_terrain, a.j, a.feasible ? 1.0 : 0.0};
+              std::copy(row, row + 8, arcs.mutable_data(i, 0));
+            }
+            d["arcs"] = arcs;  // columns: curvature, length, free_length, clearance, j_geom, j_terrain, j, feasible
+            return d;
+          },
+          py::arg("goal"), py::arg("obstacles"), py::arg("history") = nullptr,
+          py::arg("base_in_odom") = PoseTuple{0.0, 0.0, 0.0}, py::arg("speed") = 0.0,
+          "Plans towards goal (base_link). history: a TerrainHistory or None (terrain ignored);\n"
+          "base_in_odom: the current base_link pose in the history's (odometry) frame.\n"
+          "Returns dict(best, speed, yaw_rate, arcs (n, 8): curvature, length, free_length, clearance,\n"
+          "j_geom, j_terrain, j, feasible).");
 }

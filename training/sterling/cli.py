@@ -285,6 +285,56 @@ def cmd_train_cost(args):
     return 0
 
 
+def cmd_benchmark(args):
+    from .benchmark import BenchmarkConfig, prepare_models, ranking_of, run_benchmark, terrain_order
+    from .sim.world import World
+
+    cfg = BenchmarkConfig.load(args.config)
+    if args.envs:
+        wanted = [e.strip() for e in args.envs.split(",")]
+        cfg.envs = [e for e in cfg.envs if e.name in wanted or e.world in wanted or f"{e.world}:{e.variant}" in wanted]
+        if not cfg.envs:
+            log.error("benchmark: no environment matches --envs %s", args.envs)
+            return 2
+    if args.methods:
+        cfg.methods = [m.strip() for m in args.methods.split(",")]
+    for key in ("trials", "seed", "epochs"):
+        if getattr(args, key) is not None:
+            setattr(cfg, key, getattr(args, key))
+    if args.cost_epochs is not None:
+        cfg.cost_epochs = args.cost_epochs
+    rankings = {}
+    for env in cfg.envs:
+        order = terrain_order(ranking_of(World(env.world), env.variant))
+        if order not in rankings.values():
+            rankings[f"r{len(rankings)}"] = order
+    reuse = dict(kv.split("=", 1) for kv in args.reuse_run or [])
+    learned = [m for m in cfg.methods if m != "geometric"]
+    if learned and not args.train:
+        log.error("benchmark: --train shards are needed for %s", ", ".join(learned))
+        return 2
+    t0 = time.monotonic()
+    models = prepare_models(cfg, args.train or [], args.val or [], args.work, rankings, reuse) if learned else {}
+    t_prep = time.monotonic() - t0
+    out = args.out or os.path.join(args.work, "results")
+    bar = _progress_bar(len(cfg.envs) * cfg.trials, "benchmark")
+    if bar is not None:
+        bar.unit = "trial"
+
+    def progress(done, total):
+        if bar is not None:
+            bar.n = done
+            bar.refresh()
+
+    table, wall = run_benchmark(cfg, models, out, workers=args.workers, progress=progress)
+    if bar is not None:
+        bar.close()
+    print(open(os.path.join(out, "table.md")).read())
+    print(f"preparation {t_prep / 60:.1f} min, trials {wall / 60:.1f} min; results in {out} "
+          f"(table.md, table.csv, trials.csv, env_*.png)")
+    return 0
+
+
 def cmd_gallery(args):
     from .sim.gallery import make_gallery
 
@@ -423,6 +473,25 @@ def build_parser():
     tc.add_argument("--seed", type=int)
     tc.add_argument("--config", help="training YAML (default config/training.yaml), section train")
     tc.set_defaults(func=cmd_train_cost)
+
+    b = sub.add_parser("benchmark", help="closed-loop preference-alignment benchmark (the paper's Table 1)",
+                       description="Trains every learned method once on --train (reusing what --work holds), then "
+                                   "drives each environment of config/benchmark.yaml with every method.")
+    b.add_argument("--train", nargs="+", help="training shards (campus); not needed for geometric-only")
+    b.add_argument("--val", nargs="+", help="validation shards (loss curves, utility agreement)")
+    b.add_argument("--work", required=True, help="folder for runs, clusters, utilities and exported models")
+    b.add_argument("--out", help="results folder (default WORK/results)")
+    b.add_argument("--config", help="benchmark YAML (default config/benchmark.yaml)")
+    b.add_argument("--envs", help="comma-separated subset: names (1, '6 (a)') or worlds (env1, env6:b)")
+    b.add_argument("--methods", help="comma-separated subset of geometric,rca,ser,supervised,sterling")
+    b.add_argument("--trials", type=int)
+    b.add_argument("--seed", type=int)
+    b.add_argument("--epochs", type=int, help="encoder training epochs (STERLING, SE-R-like)")
+    b.add_argument("--cost-epochs", dest="cost_epochs", type=int, help="supervised / RCA-like epochs")
+    b.add_argument("--reuse-run", dest="reuse_run", action="append", metavar="METHOD=RUN_DIR",
+                   help="use an existing training run (e.g. from evaluate) instead of training again")
+    b.add_argument("--workers", type=int, help="parallel trial processes (default: up to 2)")
+    b.set_defaults(func=cmd_benchmark)
 
     g = sub.add_parser("gallery", help="pictures of the simulator: a camera frame per terrain, a BEV, the world map")
     g.add_argument("--world", default="campus")

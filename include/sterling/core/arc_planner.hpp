@@ -27,7 +27,7 @@ struct ArcPlannerParams {
   double distance_weight = 1.0;      ///< J_geom weight of the distance from the arc's end to the goal
   double free_path_weight = -1.0;    ///< J_geom weight of the free path length (negative: longer is better)
   double clearance_weight = -0.5;    ///< J_geom weight of the clearance
-  double terrain_weight = 20.0;      ///< scales J_terrain (costs in [0, 1]; graph_navigation: 4 x max cost 5)
+  double terrain_weight = 200.0;     ///< scales J_terrain (costs in [0, 1]); calibrated on the benchmark demonstration
   double gamma = 0.8;                ///< discount of states farther along the arc
   int terrain_samples = 20;          ///< N + 1 states along an arc where the terrain cost is read
   double unseen_cost = 1.0;          ///< terrain cost of states the costmap does not cover

@@ -1,0 +1,474 @@
+"""`benchmark`: the paper's preference-alignment experiment (Table 1) in closed-loop simulation.
+
+Every trial drives the simulated robot from the environment's start (randomised per trial) to its
+goal with the runtime's logic, run in lockstep with the simulator instead of through ROS: the
+camera frame is JPEG-compressed and decoded (as the bags and the default transport carry it),
+warped by the core's `BevProjector` with the static homography, tiled by the core's
+`CostmapTiler`, costed by the exported TorchScript model, quantised to the OccupancyGrid's 0-100,
+and planned on by the core's `ArcPlanner` with the robot config's `planner` section, on drifting
+odometry. The C++ nodelets run the same core classes; lockstep makes trials reproducible and
+independent of the machine's load.
+
+Methods (all learned ones trained once on the same campus data, never per environment):
+  geometric   the planner without its terrain term (the nodelet's planner/use_terrain false)
+  rca         RCA-like: cost regressed from IMU roughness (ignores the ranking)
+  ser         SE-R-like encoder + the ranking's utility
+  supervised  encoder + cost head trained on ground-truth labels, costs from the ranking
+  sterling    STERLING encoder + the ranking's utility
+The demonstration of each trial is the same planner on ground-truth terrain costs (tier i of n ->
+i / (n - 1), the linear extrapolation the paper uses for its supervised baseline). A trial succeeds
+when the robot reaches the goal and never traverses a terrain less preferred than the least
+preferred terrain the demonstration traversed (a terrain counts as traversed after `min_traverse`
+metres on it, so grazing a noisy boundary does not count).
+"""
+import csv
+import dataclasses
+import json
+import logging
+import math
+import multiprocessing as mp
+import os
+import time
+from typing import Dict, List, Optional
+
+import cv2
+import numpy as np
+import yaml
+
+import sterling._core as core
+
+from .config import ConfigError, Section, load_yaml, resolve_config
+from .io import atomic_path, atomic_write_text
+from .robot import load_robot
+from .sim.simulator import Simulator
+from .sim.world import World
+
+log = logging.getLogger("sterling.benchmark")
+
+METHODS = ["geometric", "rca", "ser", "supervised", "sterling"]
+LABELS = {"geometric": "Geometric-only", "rca": "RCA-like", "ser": "SE-R-like", "supervised": "Fully-Supervised",
+          "sterling": "STERLING (ours)", "demonstration": "Demonstration (ground-truth costs)"}
+COLOURS = {"geometric": "#d62728", "rca": "#ff7f0e", "ser": "#9467bd", "supervised": "#1f77b4",
+           "sterling": "#2ca02c", "demonstration": "#000000"}
+
+
+@dataclasses.dataclass
+class EnvSpec:
+    name: str       # column title, e.g. "6 (a)"
+    world: str      # world file
+    variant: str    # preference variant in the world's evaluation section
+
+
+@dataclasses.dataclass
+class BenchmarkConfig:
+    robot: str = "spot"
+    trials: int = 5
+    seed: int = 0
+    min_traverse: float = 0.5        # m on a terrain before it counts as traversed
+    time_per_metre: float = 4.0      # s of time limit per metre of straight-line distance
+    time_extra: float = 30.0         # s added to the time limit
+    envs: List[EnvSpec] = dataclasses.field(default_factory=list)
+    methods: List[str] = dataclasses.field(default_factory=lambda: list(METHODS))
+    epochs: int = 20                 # training epochs of the learned encoders (prepare step)
+    cost_epochs: int = 10            # epochs of the supervised / RCA-like cost models
+
+    @classmethod
+    def load(cls, path=None):
+        path = resolve_config(path or "benchmark")
+        d = Section(load_yaml(path), path)
+        c = cls(robot=d.string("robot", "spot"), trials=d.number("trials", 5, lo=1, hi=1000, integer=True),
+                seed=d.number("seed", 0, integer=True), min_traverse=d.number("min_traverse", 0.5, lo=0.0, hi=10.0),
+                time_per_metre=d.number("time_per_metre", 4.0, lo=0.5), time_extra=d.number("time_extra", 30.0, lo=0.0),
+                epochs=d.number("epochs", 20, lo=1, integer=True), cost_epochs=d.number("cost_epochs", 10, lo=1, integer=True))
+        methods = d.raw("methods", list(METHODS))
+        bad = [m for m in methods if m not in METHODS]
+        if bad:
+            raise d.error("methods", f"unknown method {bad[0]!r} (known: {', '.join(METHODS)})")
+        c.methods = list(methods)
+        envs = d.raw("envs", None)
+        if not isinstance(envs, list) or not envs:
+            raise d.error("envs", "a non-empty list of {name, world, variant} is required")
+        for i, e in enumerate(envs):
+            if not isinstance(e, dict) or "world" not in e:
+                raise d.error(f"envs[{i}]", "expected {name, world, variant (optional)}")
+            c.envs.append(EnvSpec(str(e.get("name", e["world"])), str(e["world"]), str(e.get("variant", "default"))))
+        d.reject_unknown()
+        return c
+
+
+def terrain_order(tiers):
+    """[[a, b], [c]] -> 'a=b>c' (the ranking's text form used by rank/train-cost)."""
+    return ">".join("=".join(t) for t in tiers)
+
+
+def ranking_of(world, variant):
+    if world.evaluation is None:
+        raise ConfigError(world.path, "evaluation", "the world has no evaluation section (start, goal, preferences)")
+    if variant not in world.evaluation.preferences:
+        raise ConfigError(world.path, "evaluation.preferences",
+                          f"no variant {variant!r} (has {', '.join(world.evaluation.preferences)})")
+    return world.evaluation.preferences[variant]
+
+
+def ground_truth_costs(world, tiers):
+    """terrain id -> cost in [0, 1] (tier i of n -> i / (n - 1)); terrains not ranked cost 1."""
+    n = len(tiers)
+    rank = {name: i for i, tier in enumerate(tiers) for name in tier}
+    return np.array([rank[name] / max(n - 1, 1) if name in rank else 1.0 for name in world.library.names], np.float32)
+
+
+def planner_params(robot):
+    """The robot config's `planner` section as the core's ArcPlannerParams (as the nodelet reads it)."""
+    raw = load_yaml(robot.path).get("planner", {}) or {}
+    p = core.ArcPlannerParams()
+    extra = {}
+    for key, value in raw.items():
+        if hasattr(p, key):
+            setattr(p, key, type(getattr(p, key))(value))
+        else:
+            extra[key] = value
+    p.validate()
+    return p, extra
+
+
+# --------------------------------------------------------------------------------------------------
+# One trial
+
+
+class CostSource:
+    """Per camera frame: terrain costs of the tiled BEV cells (a TorchScript model or ground truth)."""
+
+    def __init__(self, method, model_path=None, gt_costs=None, threads=1):
+        self.method = method
+        self.model = None
+        self.gt = gt_costs
+        self._centres = None
+        if model_path is not None:
+            import torch
+
+            from .export import load_exported
+
+            torch.set_num_threads(threads)
+            self.model, self.meta = load_exported(model_path)
+            self.torch = torch
+
+    @property
+    def uses_terrain(self):
+        return self.model is not None or self.gt is not None
+
+    def costs(self, chw, cells, tiler, world, true_pose):
+        if self.model is not None:
+            with self.torch.no_grad():
+                return self.model(self.torch.from_numpy(chw)).numpy().astype(np.float32)
+        # Ground truth: the terrain at each cell's centre, seen from the true pose at the frame.
+        if self._centres is None:
+            empty = tiler.assemble([], [])
+            self._centres = np.array([empty.cell_centre(k // tiler.cols, k % tiler.cols)
+                                      for k in range(tiler.rows * tiler.cols)])
+        bx, by = self._centres[cells, 0], self._centres[cells, 1]
+        x, y, yaw = true_pose
+        c, s = math.cos(yaw), math.sin(yaw)
+        return np.array([self.gt[world.label_at(px, py)]
+                         for px, py in zip(x + c * bx - s * by, y + s * bx + c * by)], np.float32)
+
+
+def _se2_inv(p):
+    x, y, t = p
+    c, s = math.cos(t), math.sin(t)
+    return (-c * x - s * y, s * x - c * y, -t)
+
+
+def _se2_mul(a, b):
+    c, s = math.cos(a[2]), math.sin(a[2])
+    return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], math.atan2(math.sin(a[2] + b[2]), math.cos(a[2] + b[2])))
+
+
+def run_trial(world, robot, params, extra, source, start, sim_seed, time_limit, min_traverse=0.3):
+    """Drives one trial; returns the outcome and the true trajectory."""
+    ev = world.evaluation
+    sim = Simulator(world, robot, seed=sim_seed, start=start, scan=bool(world.obstacles))
+    projector = core.BevProjector(robot.camera.model(), robot.bev_spec())
+    patch_px = source.meta["patch_px"] if source.model is not None else robot.patch["px"]
+    tiler = core.CostmapTiler(robot.bev_spec(), patch_px, float(extra.get("min_valid_fraction", 0.5)))
+    planner = core.ArcPlanner(params)
+    goal_tol = float(extra.get("goal_tolerance", 0.5))
+    use_terrain = source.uses_terrain
+    goal_world = (float(ev.goal[0]), float(ev.goal[1]), 0.0)
+    history = core.TerrainHistory(float(extra.get("terrain_memory", 3.0)))
+    v = w = 0.0
+    t0 = sim.t
+    next_tick = t0
+    traj = [sim.pose[:2].copy()]
+    per_terrain = np.zeros(len(world.library.names))
+    reached, status, min_goal = False, "timeout", float("inf")
+    obstacles = np.zeros((0, 2))
+    frames = 0
+    while sim.t - t0 < time_limit:
+        prev = sim.pose[:2].copy()
+        for e in sim.step(v, w):
+            if e.kind == "camera" and use_terrain:
+                jpeg = np.frombuffer(sim.camera.encode(e.data), np.uint8)
+                img = cv2.imdecode(jpeg, cv2.IMREAD_COLOR)
+                bev, valid = projector.warp(img)
+                chw, cells = tiler.tile(bev, valid, True)
+                costs = source.costs(chw, cells, tiler, world, sim.pose) if len(cells) else np.zeros(0, np.float32)
+                costs = np.round(np.clip(costs, 0.0, 1.0) * 100.0) / 100.0  # the OccupancyGrid's 0-100
+                costmap = tiler.assemble(cells.tolist(), costs.tolist())
+                history.add(core.CostGrid.from_costmap(costmap, tuple(sim.odom_pose()), e.stamp))
+                frames += 1
+            elif e.kind == "scan":
+                r = np.asarray(e.data["ranges"])
+                a = e.data["angle_min"] + np.arange(len(r)) * e.data["angle_increment"]
+                ok = np.isfinite(r)
+                obstacles = np.stack([r[ok] * np.cos(a[ok]), r[ok] * np.sin(a[ok])], axis=1)
+        step = float(np.hypot(*(sim.pose[:2] - prev)))
+        per_terrain[sim.terrain_id] += step
+        traj.append(sim.pose[:2].copy())
+        min_goal = min(min_goal, float(np.hypot(*(sim.pose[:2] - ev.goal))))
+        if min_goal <= ev.goal_tolerance:
+            reached = True
+        if sim.t + 1e-9 < next_tick:
+            continue
+        next_tick += params.dt
+        odom = tuple(sim.odom_pose())
+        # The goal comes through localisation (world -> base_link from the true pose, as the planner
+        # nodelet re-reads it by tf every period); costmaps are registered by the drifting odometry.
+        g = _se2_mul(_se2_inv(tuple(sim.pose)), goal_world)
+        if math.hypot(g[0], g[1]) < goal_tol:
+            status = "goal_reached"
+            break
+        if use_terrain and len(history) == 0:
+            v = w = 0.0  # the planner nodelet waits for its first costmap
+            continue
+        r = planner.plan(np.array(g[:2]), obstacles, history if use_terrain else None, odom, float(sim.odom_twist[0]))
+        if r["best"] < 0:
+            v = w = 0.0
+        else:
+            v, w = r["speed"], r["yaw_rate"]
+    names = world.library.names
+    traversed = {names[i]: float(d) for i, d in enumerate(per_terrain) if d >= min_traverse}
+    return {"reached": reached, "status": status, "time": sim.t - t0, "length": float(sim.distance),
+            "min_goal_distance": min_goal, "traversed": traversed, "collisions": sim.collisions,
+            "frames": frames, "trajectory": np.array(traj, np.float32)}
+
+
+def trial_start(world, seed, env_index, trial):
+    """Start pose of a trial: the evaluation start with Gaussian noise (x, y m; yaw deg), and the
+    simulator seed (sensor noise, odometry drift, lighting) of the trial; same for every method."""
+    ev = world.evaluation
+    rng = np.random.default_rng([seed, env_index, trial])
+    n = ev.start_noise
+    start = ev.start + rng.standard_normal(3) * np.array([n[0], n[1], math.radians(n[2])])
+    return start, int(rng.integers(0, 2**31 - 1))
+
+
+def judge(result, rank, worst_allowed):
+    """A trial's success: goal reached and no traversed terrain ranked below `worst_allowed`."""
+    bad = sorted(t for t in result["traversed"] if rank.get(t, len(rank)) > worst_allowed)
+    return result["reached"] and not bad, bad
+
+
+# --------------------------------------------------------------------------------------------------
+# Preparation: the learned methods' models, trained once
+
+
+def prepare_models(cfg, train_paths, val_paths, work, rankings, reuse=None):
+    """Trains / clusters / ranks / fits / exports what the methods need; returns
+    {(method, ranking_text): model path}. Reuses what is already in `work` (the steps are the CLI's)."""
+    from .cli import main as cli
+
+    reuse = reuse or {}
+    models = {}
+
+    def run(argv, out):
+        if os.path.exists(out):
+            log.info("benchmark: reusing %s", out)
+            return
+        log.info("benchmark: sterling %s", " ".join(argv))
+        rc = cli(argv)
+        if rc != 0 or not os.path.exists(out):
+            raise RuntimeError(f"benchmark: `python3 -m sterling {' '.join(argv)}` failed (exit {rc})")
+
+    data = list(train_paths)
+    for method in cfg.methods:
+        if method == "geometric":
+            continue
+        if method in ("sterling", "ser"):
+            run_dir = reuse.get(method) or os.path.join(work, "runs", method)
+            model_pt = os.path.join(run_dir, "model.pt")
+            run(["train", *data, *(["--val", *val_paths] if val_paths else []), "--out", run_dir, "--method", method,
+                 "--epochs", str(cfg.epochs), "--seed", str(cfg.seed)], model_pt)
+            cl = os.path.join(work, "clusters", method)
+            run(["cluster", "--model", model_pt, "--data", *data, "--out", cl], os.path.join(cl, "clusters.yaml"))
+            for rid, order in rankings.items():
+                prefs = os.path.join(cl, f"preferences_{rid}.yaml")
+                run(["rank", "--clusters", cl, "--order-terrains", order, "--out", prefs], prefs)
+                util = os.path.join(work, "utility", f"{method}_{rid}.pt")
+                run(["fit-utility", "--model", model_pt, "--clusters", cl, "--preferences", prefs, "--data", *data,
+                     *(["--val", *val_paths] if val_paths else []), "--out", util], util)
+                out = os.path.join(work, "models", f"{method}_{rid}.pt")
+                run(["export", "--model", model_pt, "--utility", util, "--data", *data, "--out", out], out)
+                models[(method, order)] = out
+        elif method == "supervised":
+            for rid, order in rankings.items():
+                out = os.path.join(work, "models", f"supervised_{rid}.pt")
+                run(["train-cost", *data, "--method", "supervised", "--order-terrains", order, "--out", out,
+                     "--epochs", str(cfg.cost_epochs), "--seed", str(cfg.seed)], out)
+                models[(method, order)] = out
+        elif method == "rca":
+            out = os.path.join(work, "models", "rca.pt")
+            run(["train-cost", *data, "--method", "rca", "--out", out, "--epochs", str(cfg.cost_epochs),
+                 "--seed", str(cfg.seed)], out)
+            for order in rankings.values():
+                models[(method, order)] = out
+    return models
+
+
+# --------------------------------------------------------------------------------------------------
+# The run
+
+
+def _job(args):
+    env_index, env, trial, cfg, models, threads = args
+    cv2.setNumThreads(1)
+    world = World(env.world)
+    robot = load_robot(cfg.robot)
+    params, extra = planner_params(robot)
+    tiers = ranking_of(world, env.variant)
+    order = terrain_order(tiers)
+    start, sim_seed = trial_start(world, cfg.seed, env_index, trial)
+    limit = cfg.time_extra + cfg.time_per_metre * float(np.hypot(*(world.evaluation.goal - start[:2])))
+    out = {}
+    for method in ["demonstration", *cfg.methods]:
+        if method == "demonstration":
+            source = CostSource(method, gt_costs=ground_truth_costs(world, tiers))
+        elif method == "geometric":
+            source = CostSource(method)
+        else:
+            source = CostSource(method, model_path=models[(method, order)], threads=threads)
+        t = time.monotonic()
+        res = run_trial(world, robot, params, extra, source, start, sim_seed, limit, cfg.min_traverse)
+        res["wall"] = time.monotonic() - t
+        out[method] = res
+    return env_index, trial, start, sim_seed, out
+
+
+def run_benchmark(cfg, models, out_dir, workers=None, progress=None):
+    os.makedirs(out_dir, exist_ok=True)
+    workers = workers or min(os.cpu_count() or 1, 2)
+    jobs = [(i, env, k, cfg, models, 1) for i, env in enumerate(cfg.envs) for k in range(cfg.trials)]
+    results = {}
+    t0 = time.monotonic()
+    if workers > 1 and len(jobs) > 1:
+        with mp.get_context("spawn").Pool(workers) as pool:
+            for r in pool.imap_unordered(_job, jobs):
+                results[(r[0], r[1])] = r
+                if progress:
+                    progress(len(results), len(jobs))
+    else:
+        for j in jobs:
+            r = _job(j)
+            results[(r[0], r[1])] = r
+            if progress:
+                progress(len(results), len(jobs))
+    wall = time.monotonic() - t0
+    return write_report(cfg, results, out_dir, wall)
+
+
+def write_report(cfg, results, out_dir, wall):
+    rows = []
+    table = {m: {} for m in cfg.methods}
+    for i, env in enumerate(cfg.envs):
+        world = World(env.world)
+        tiers = ranking_of(world, env.variant)
+        rank = {name: k for k, tier in enumerate(tiers) for name in tier}
+        trajs = {}
+        for k in range(cfg.trials):
+            _, _, start, sim_seed, out = results[(i, k)]
+            demo = out["demonstration"]
+            worst = max((rank.get(t, len(tiers)) for t in demo["traversed"]), default=0)
+            for method in ["demonstration", *cfg.methods]:
+                res = out[method]
+                ok, bad = judge(res, rank, worst)
+                if method != "demonstration":
+                    table[method].setdefault(env.name, []).append(ok)
+                trajs.setdefault(method, []).append(res["trajectory"])
+                rows.append({"env": env.name, "world": env.world, "variant": env.variant, "method": method,
+                             "trial": k, "start_x": round(float(start[0]), 3), "start_y": round(float(start[1]), 3),
+                             "start_yaw_deg": round(math.degrees(float(start[2])), 2), "sim_seed": sim_seed,
+                             "success": int(ok), "reached": int(res["reached"]), "status": res["status"],
+                             "time_s": round(res["time"], 2), "length_m": round(res["length"], 2),
+                             "min_goal_distance_m": round(res["min_goal_distance"], 3),
+                             "traversed": ";".join(f"{t}:{d:.1f}" for t, d in sorted(res["traversed"].items())),
+                             "worse_than_demonstration": ";".join(bad), "collisions": res["collisions"],
+                             "wall_s": round(res["wall"], 1)})
+        plot_env(world, env, tiers, trajs, os.path.join(out_dir, f"env_{_slug(env.name)}.png"))
+    with atomic_path(os.path.join(out_dir, "trials.csv")) as tmp:
+        with open(tmp, "w", newline="") as f:
+            wr = csv.DictWriter(f, fieldnames=list(rows[0]))
+            wr.writeheader()
+            wr.writerows(rows)
+    names = [e.name for e in cfg.envs]
+    md = ["| Approach | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+    with atomic_path(os.path.join(out_dir, "table.csv")) as tmp:
+        with open(tmp, "w", newline="") as f:
+            wr = csv.writer(f)
+            wr.writerow(["approach", *names])
+            for m in cfg.methods:
+                cells = [f"{sum(table[m][n])}/{len(table[m][n])}" for n in names]
+                wr.writerow([LABELS[m], *cells])
+                md.append(f"| {LABELS[m]} | " + " | ".join(cells) + " |")
+    md.append("")
+    md.append(f"{cfg.trials} trials per cell; robot {cfg.robot}; seed {cfg.seed}; wall time {wall / 60:.1f} min.")
+    atomic_write_text(os.path.join(out_dir, "table.md"), "\n".join(md) + "\n")
+    summary = {"wall_s": wall, "trials": cfg.trials, "seed": cfg.seed, "robot": cfg.robot,
+               "table": {m: {n: sum(v) for n, v in table[m].items()} for m in cfg.methods}}
+    atomic_write_text(os.path.join(out_dir, "summary.json"), json.dumps(summary, indent=1))
+    return table, wall
+
+
+def _slug(name):
+    return "".join(c if c.isalnum() else "_" for c in name).strip("_").replace("__", "_")
+
+
+TERRAIN_COLOURS = {"cement_sidewalk": "#c8c8c8", "pebble_sidewalk": "#a89f91", "red_bricks": "#b5523b",
+                   "yellow_bricks": "#d9b84a", "dirt": "#8b6b4a", "mulch": "#5a3a22", "grass": "#6aa84f",
+                   "marble_rocks": "#e8e4dc", "bush": "#2f5d2a"}
+
+
+def plot_env(world, env, tiers, trajs, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    labels, res = world.label_map()
+    names = world.library.names
+    cmap = ListedColormap([TERRAIN_COLOURS.get(n, "#888888") for n in names])
+    fig, ax = plt.subplots(figsize=(9, 6))
+    ax.imshow(labels, cmap=cmap, vmin=-0.5, vmax=len(names) - 0.5, interpolation="nearest",
+              extent=[world.x_min, world.x_max, world.y_min, world.y_max], alpha=0.8)
+    for method, ts in trajs.items():
+        for k, t in enumerate(ts):
+            ax.plot(t[:, 0], t[:, 1], color=COLOURS[method], lw=2.2 if method == "demonstration" else 1.4,
+                    ls="--" if method == "demonstration" else "-", alpha=0.9,
+                    label=LABELS[method] if k == 0 else None)
+    ev = world.evaluation
+    ax.plot(*ev.start[:2], "o", color="white", mec="black", ms=9)
+    ax.plot(*ev.goal, "*", color="gold", mec="black", ms=16)
+    present = sorted(set(np.unique(labels).tolist()))
+    handles = [Patch(color=TERRAIN_COLOURS.get(names[i], "#888888"), label=names[i]) for i in present]
+    leg1 = ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="terrain", fontsize=8)
+    ax.add_artist(leg1)
+    ax.legend(loc="lower left", bbox_to_anchor=(1.01, 0.0), fontsize=8, title="method")
+    ax.set_title(f"Env. {env.name} ({env.world}): {' > '.join('='.join(t) for t in tiers if set(t) & {names[i] for i in present})}",
+                 fontsize=9)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_aspect("equal")
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=110)
+    plt.close(fig)
