@@ -11,13 +11,16 @@
   <arg name="pipeline" default="true" doc="start the nodelet pipeline"/>
   <arg name="model" default=""/>
   <arg name="use_terrain" default="true"/>
-  <param name="/use_sim_time" value="$(eval float(arg('speed')) != 1.0)"/>
+  <arg name="sim_clock" default="$(eval float(arg('speed')) != 1.0)"
+       doc="true: the simulator publishes /clock (a slow machine then slows time instead of starving the planner)"/>
+  <param name="/use_sim_time" value="$(arg sim_clock)"/>
   <node pkg="sterling" type="sim_node" name="sim" output="screen" required="true">
     <param name="world" value="$(arg world)"/>
     <param name="robot" value="$(arg robot)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="speed" value="$(arg speed)"/>
     <param name="duration" value="$(arg duration)"/>
+    <param name="publish_clock" value="$(arg sim_clock)"/>
   </node>
   <include if="$(arg pipeline)" file="$(find sterling)/launch/sterling.launch">
     <arg name="robot" value="$(arg robot)"/>

@@ -141,6 +141,48 @@ class TestIptPlanner(unittest.TestCase):
         self.assertEqual(self.cmds[-1].linear.x, 0.0)
         self.assertIn(self.status[-1], ("stale_odometry", "stale_costmap"))
 
+    def test_reconfigure(self):
+        """dynamic_reconfigure: a lower max_speed set at run time limits the next commands."""
+        from dynamic_reconfigure.client import Client
+
+        client = Client("planner", timeout=10)
+        before = client.get_configuration(timeout=5)
+        self.assertAlmostEqual(before["max_speed"], 1.0)  # config/spot.yaml
+        self.assertAlmostEqual(before["terrain_weight"], 200.0)
+        g = PoseStamped()
+        g.header.frame_id = "odom"
+        g.pose.position.x = 5.0
+        g.pose.orientation.w = 1.0
+        grid = OccupancyGrid()
+        grid.header.frame_id = "odom"
+        grid.info.width, grid.info.height, grid.info.resolution = 10, 10, 0.5
+        grid.info.origin.position.y = -2.5
+        grid.info.origin.orientation.w = 1.0
+        grid.data = [10] * 100
+
+        def drive():  # the robot moves at 0.5 m/s, 5 m from the goal: the planner would keep accelerating
+            self.goal.publish(g)
+            del self.cmds[:]
+            for _ in range(20):
+                grid.header.stamp = rospy.Time.now()
+                self.costmap.publish(grid)
+                o = self.odometry()
+                o.twist.twist.linear.x = 0.5
+                self.odom.publish(o)
+                time.sleep(0.1)
+            return [c.linear.x for c in self.cmds if c.linear.x > 0]
+
+        moving = drive()
+        self.assertTrue(moving and max(moving) > 0.5, moving[-5:])
+        after = client.update_configuration({"max_speed": 0.2, "alpha": 0.7})
+        self.assertAlmostEqual(after["max_speed"], 0.2)
+        self.assertAlmostEqual(after["alpha"], 0.7)
+        time.sleep(0.2)
+        moving = drive()
+        self.assertTrue(moving, "no motion command after the reconfigure")
+        self.assertLessEqual(max(moving[3:]), 0.2 + 1e-6)  # the first few may predate the change
+        client.update_configuration({"max_speed": 1.0, "alpha": 0.5})
+
 
 if __name__ == "__main__":
     rostest.rosrun("sterling", "test_ipt_planner", TestIptPlanner)

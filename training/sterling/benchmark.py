@@ -183,7 +183,7 @@ def _se2_mul(a, b):
     return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], math.atan2(math.sin(a[2] + b[2]), math.cos(a[2] + b[2])))
 
 
-def run_trial(world, robot, params, extra, source, start, sim_seed, time_limit, min_traverse=0.3):
+def run_trial(world, robot, params, extra, source, start, sim_seed, time_limit):
     """Drives one trial; returns the outcome and the true trajectory."""
     ev = world.evaluation
     sim = Simulator(world, robot, seed=sim_seed, start=start, scan=bool(world.obstacles))
@@ -246,9 +246,9 @@ def run_trial(world, robot, params, extra, source, start, sim_seed, time_limit, 
         else:
             v, w = r["speed"], r["yaw_rate"]
     names = world.library.names
-    traversed = {names[i]: float(d) for i, d in enumerate(per_terrain) if d >= min_traverse}
+    distance_on = {names[i]: float(d) for i, d in enumerate(per_terrain) if d >= 0.05}
     return {"reached": reached, "status": status, "time": sim.t - t0, "length": float(sim.distance),
-            "min_goal_distance": min_goal, "traversed": traversed, "collisions": sim.collisions,
+            "min_goal_distance": min_goal, "distance_on": distance_on, "collisions": sim.collisions,
             "frames": frames, "trajectory": np.array(traj, np.float32)}
 
 
@@ -262,9 +262,19 @@ def trial_start(world, seed, env_index, trial):
     return start, int(rng.integers(0, 2**31 - 1))
 
 
-def judge(result, rank, worst_allowed):
+def traversed(result, min_traverse):
+    """Terrains driven on for at least `min_traverse` m."""
+    return {t: d for t, d in result["distance_on"].items() if d >= min_traverse}
+
+
+def worst_rank(result, rank, min_traverse):
+    """Tier of the least preferred terrain traversed (unranked terrains rank last)."""
+    return max((rank.get(t, len(rank)) for t in traversed(result, min_traverse)), default=0)
+
+
+def judge(result, rank, worst_allowed, min_traverse):
     """A trial's success: goal reached and no traversed terrain ranked below `worst_allowed`."""
-    bad = sorted(t for t in result["traversed"] if rank.get(t, len(rank)) > worst_allowed)
+    bad = sorted(t for t in traversed(result, min_traverse) if rank.get(t, len(rank)) > worst_allowed)
     return result["reached"] and not bad, bad
 
 
@@ -347,7 +357,7 @@ def _job(args):
         else:
             source = CostSource(method, model_path=models[(method, order)], threads=threads)
         t = time.monotonic()
-        res = run_trial(world, robot, params, extra, source, start, sim_seed, limit, cfg.min_traverse)
+        res = run_trial(world, robot, params, extra, source, start, sim_seed, limit)
         res["wall"] = time.monotonic() - t
         out[method] = res
     return env_index, trial, start, sim_seed, out
@@ -359,69 +369,93 @@ def run_benchmark(cfg, models, out_dir, workers=None, progress=None):
     jobs = [(i, env, k, cfg, models, 1) for i, env in enumerate(cfg.envs) for k in range(cfg.trials)]
     results = {}
     t0 = time.monotonic()
+
+    def done(r):
+        results[(r[0], r[1])] = r
+        env = cfg.envs[r[0]]
+        log.info("benchmark: env %s trial %d done (%d/%d, %.1f min): %s", env.name, r[1], len(results), len(jobs),
+                 (time.monotonic() - t0) / 60, ", ".join(f"{m} {'goal' if o['reached'] else 'no goal'}"
+                                                         for m, o in r[4].items()))
+        if progress:
+            progress(len(results), len(jobs))
+
     if workers > 1 and len(jobs) > 1:
         with mp.get_context("spawn").Pool(workers) as pool:
             for r in pool.imap_unordered(_job, jobs):
-                results[(r[0], r[1])] = r
-                if progress:
-                    progress(len(results), len(jobs))
+                done(r)
     else:
         for j in jobs:
-            r = _job(j)
-            results[(r[0], r[1])] = r
-            if progress:
-                progress(len(results), len(jobs))
+            done(_job(j))
     wall = time.monotonic() - t0
     return write_report(cfg, results, out_dir, wall)
 
 
-def write_report(cfg, results, out_dir, wall):
-    rows = []
+def success_table(cfg, results, min_traverse):
+    """{method: {env name: [success per trial]}} and the per-trial rows, at one traverse threshold."""
     table = {m: {} for m in cfg.methods}
+    rows = []
     for i, env in enumerate(cfg.envs):
-        world = World(env.world)
-        tiers = ranking_of(world, env.variant)
+        tiers = ranking_of(World(env.world), env.variant)
         rank = {name: k for k, tier in enumerate(tiers) for name in tier}
-        trajs = {}
         for k in range(cfg.trials):
             _, _, start, sim_seed, out = results[(i, k)]
-            demo = out["demonstration"]
-            worst = max((rank.get(t, len(tiers)) for t in demo["traversed"]), default=0)
+            worst = worst_rank(out["demonstration"], rank, min_traverse)
             for method in ["demonstration", *cfg.methods]:
                 res = out[method]
-                ok, bad = judge(res, rank, worst)
+                ok, bad = judge(res, rank, worst, min_traverse)
                 if method != "demonstration":
                     table[method].setdefault(env.name, []).append(ok)
-                trajs.setdefault(method, []).append(res["trajectory"])
                 rows.append({"env": env.name, "world": env.world, "variant": env.variant, "method": method,
                              "trial": k, "start_x": round(float(start[0]), 3), "start_y": round(float(start[1]), 3),
                              "start_yaw_deg": round(math.degrees(float(start[2])), 2), "sim_seed": sim_seed,
                              "success": int(ok), "reached": int(res["reached"]), "status": res["status"],
                              "time_s": round(res["time"], 2), "length_m": round(res["length"], 2),
                              "min_goal_distance_m": round(res["min_goal_distance"], 3),
-                             "traversed": ";".join(f"{t}:{d:.1f}" for t, d in sorted(res["traversed"].items())),
+                             "traversed": ";".join(f"{t}:{d:.1f}" for t, d in sorted(traversed(res, min_traverse).items())),
+                             "distance_on": ";".join(f"{t}:{d:.2f}" for t, d in sorted(res["distance_on"].items())),
                              "worse_than_demonstration": ";".join(bad), "collisions": res["collisions"],
                              "wall_s": round(res["wall"], 1)})
-        plot_env(world, env, tiers, trajs, os.path.join(out_dir, f"env_{_slug(env.name)}.png"))
+    return table, rows
+
+
+def _markdown(cfg, table):
+    names = [e.name for e in cfg.envs]
+    md = ["| Approach | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+    for m in cfg.methods:
+        md.append(f"| {LABELS[m]} | " + " | ".join(f"{sum(table[m][n])}/{len(table[m][n])}" for n in names) + " |")
+    return md
+
+
+def write_report(cfg, results, out_dir, wall, sensitivity=(1.0, 2.0)):
+    table, rows = success_table(cfg, results, cfg.min_traverse)
+    for i, env in enumerate(cfg.envs):
+        world = World(env.world)
+        trajs = {}
+        for k in range(cfg.trials):
+            for method, res in results[(i, k)][4].items():
+                trajs.setdefault(method, []).append(res["trajectory"])
+        plot_env(world, env, ranking_of(world, env.variant), trajs, os.path.join(out_dir, f"env_{_slug(env.name)}.png"))
     with atomic_path(os.path.join(out_dir, "trials.csv")) as tmp:
         with open(tmp, "w", newline="") as f:
             wr = csv.DictWriter(f, fieldnames=list(rows[0]))
             wr.writeheader()
             wr.writerows(rows)
     names = [e.name for e in cfg.envs]
-    md = ["| Approach | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
     with atomic_path(os.path.join(out_dir, "table.csv")) as tmp:
         with open(tmp, "w", newline="") as f:
             wr = csv.writer(f)
             wr.writerow(["approach", *names])
             for m in cfg.methods:
-                cells = [f"{sum(table[m][n])}/{len(table[m][n])}" for n in names]
-                wr.writerow([LABELS[m], *cells])
-                md.append(f"| {LABELS[m]} | " + " | ".join(cells) + " |")
-    md.append("")
-    md.append(f"{cfg.trials} trials per cell; robot {cfg.robot}; seed {cfg.seed}; wall time {wall / 60:.1f} min.")
+                wr.writerow([LABELS[m], *(f"{sum(table[m][n])}/{len(table[m][n])}" for n in names)])
+    md = _markdown(cfg, table)
+    md += ["", f"{cfg.trials} trials per cell; a terrain counts as traversed after {cfg.min_traverse} m on it; "
+               f"robot {cfg.robot}; seed {cfg.seed}; wall time {wall / 60:.1f} min."]
+    for thr in sensitivity:
+        md += ["", f"Same trials judged with a terrain counted as traversed after {thr} m:", ""]
+        md += _markdown(cfg, success_table(cfg, results, thr)[0])
     atomic_write_text(os.path.join(out_dir, "table.md"), "\n".join(md) + "\n")
     summary = {"wall_s": wall, "trials": cfg.trials, "seed": cfg.seed, "robot": cfg.robot,
+               "min_traverse": cfg.min_traverse,
                "table": {m: {n: sum(v) for n, v in table[m].items()} for m in cfg.methods}}
     atomic_write_text(os.path.join(out_dir, "summary.json"), json.dumps(summary, indent=1))
     return table, wall

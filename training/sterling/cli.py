@@ -215,7 +215,7 @@ def cmd_cluster(args):
     res = run_cluster(args.model, args.data, args.out, k_max=k_max, n_init=sec.get("n_init", 20),
                       examples=sec.get("examples", 16), seed=sec.get("seed", 0))
     print(f"k = {res['k']} clusters (silhouette {res['silhouette']:.3f}); grids: {args.out}/cluster_*.png, "
-          f"{args.out}/clusters.png")
+          f"{args.out}/clusters.png; t-SNE: {args.out}/tsne.png")
     return 0
 
 
@@ -333,6 +333,20 @@ def cmd_benchmark(args):
     print(f"preparation {t_prep / 60:.1f} min, trials {wall / 60:.1f} min; results in {out} "
           f"(table.md, table.csv, trials.csv, env_*.png)")
     return 0
+
+
+def cmd_drive(args):
+    from .drive import drive
+
+    res = drive(args.world, args.model, args.out, robot=args.robot, speed=args.speed, timeout=args.timeout,
+                seed=args.seed, use_terrain=not args.geometric, variant=args.variant)
+    print(f"world {res['world']}: goal {'REACHED' if res['reached'] else 'NOT reached'} "
+          f"(closest {res['min_goal_distance_m']:.2f} m, planner status {res['status']!r}) after {res['time_s']:.1f} s "
+          f"simulated, {res['length_m']:.1f} m driven")
+    print("terrains traversed (m): " + ", ".join(f"{k} {v:.1f}" for k, v in res["traversed_m"].items()))
+    for k, v in res["pictures"].items():
+        print(f"{k}: {v}")
+    return 0 if res["reached"] else 1
 
 
 def cmd_gallery(args):
@@ -492,6 +506,18 @@ def build_parser():
                    help="use an existing training run (e.g. from evaluate) instead of training again")
     b.add_argument("--workers", type=int, help="parallel trial processes (default: up to 2)")
     b.set_defaults(func=cmd_benchmark)
+
+    dr = sub.add_parser("drive", help="one closed-loop run of the nodelet pipeline (roslaunch sim.launch) to the world's goal")
+    dr.add_argument("--world", default="env1", help="a world with an evaluation section (default env1)")
+    dr.add_argument("--variant", default="default", help="preference variant for the report (env6: a or b)")
+    dr.add_argument("--model", help="exported TorchScript cost model (not needed with --geometric)")
+    dr.add_argument("--geometric", action="store_true", help="planner without its terrain term")
+    dr.add_argument("--robot", default="spot")
+    dr.add_argument("--speed", type=float, default=1.0, help="simulated seconds per wall second (default 1)")
+    dr.add_argument("--timeout", type=float, default=120.0, help="s of simulated time before giving up")
+    dr.add_argument("--seed", type=int, default=0)
+    dr.add_argument("--out", required=True, help="folder for trajectory.png, costmap.png, summary.json")
+    dr.set_defaults(func=cmd_drive)
 
     g = sub.add_parser("gallery", help="pictures of the simulator: a camera frame per terrain, a BEV, the world map")
     g.add_argument("--world", default="campus")

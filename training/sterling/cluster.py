@@ -61,12 +61,48 @@ def run_cluster(model_path, data_paths, out_dir, k_max=19, n_init=20, examples=1
     width = max(g.shape[1] for g in grid_rows)
     overview = np.vstack([np.pad(g, ((0, 0), (0, width - g.shape[1]), (0, 0))) for g in grid_rows])
     write_png(os.path.join(out_dir, "clusters.png"), overview)
+    truth = data.label[idx] if data.terrain_names and (data.label[idx] >= 0).any() else None
+    write_cluster_tsne(os.path.join(out_dir, "tsne.png"), feats, assign, truth, data.terrain_names, seed)
     result = {"model": os.path.abspath(model_path), "data": [os.path.abspath(p) for p in data_paths], "k": int(k),
               "silhouette": score, "silhouette_by_k": {int(a): b for a, b in scores.items()},
               "centers": km.cluster_centers_.astype(float).tolist(), "clusters": clusters, "seed": seed}
     atomic_write_text(os.path.join(out_dir, "clusters.yaml"), yaml.safe_dump(result, sort_keys=False))
     log.info("chose k=%d (silhouette %.3f); grids in %s", k, score, out_dir)
     return result
+
+
+def write_cluster_tsne(path, feats, assign, truth, names, seed, max_points=1500):
+    """t-SNE of the features: coloured by cluster, and by true terrain when the data has labels."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from sklearn.manifold import TSNE
+
+    from .io import atomic_path
+
+    idx = np.random.default_rng(seed).permutation(len(feats))[:max_points]
+    xy = TSNE(2, init="pca", random_state=seed, perplexity=min(30, max(2, len(idx) // 4)),
+              learning_rate="auto").fit_transform(feats[idx])
+    panels = [("k-means cluster", assign[idx], [f"cluster {c}" for c in range(int(assign.max()) + 1)])]
+    if truth is not None:
+        panels.append(("true terrain (simulator)", truth[idx], names))
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 4.6), squeeze=False)
+    cmap = plt.get_cmap("tab20")
+    for ax, (title, lab, lab_names) in zip(axes.ravel(), panels):
+        for t in np.unique(lab):
+            if t < 0:
+                continue
+            sel = lab == t
+            ax.scatter(xy[sel, 0], xy[sel, 1], s=4, color=cmap(int(t) % 20), label=lab_names[int(t)])
+        ax.set_title(title)
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.legend(markerscale=3, fontsize=6, loc="best")
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=90)
+    plt.close(fig)
 
 
 def assign_clusters(feats, centers):

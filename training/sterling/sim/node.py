@@ -22,13 +22,14 @@ import threading
 import time
 
 import rospy
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import TransformStamped, Twist
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Image
 from std_msgs.msg import String
+from tf2_msgs.msg import TFMessage
 
 from ..robot import load_robot
-from .rosio import POSE_TOPIC, TERRAIN_MAP_TOPIC, MessageFactory, stamp
+from .rosio import POSE_TOPIC, TERRAIN_MAP_TOPIC, MessageFactory, stamp, yaw_quat
 from .simulator import Simulator, world_start
 from .world import World
 
@@ -75,6 +76,21 @@ class SimNode:
             pub = self.pubs[topic] = rospy.Publisher(topic, type(msg), queue_size=50, latch=latch)
         pub.publish(msg)
 
+    def localisation_tf(self, sim):
+        """world -> odom at 10 Hz: what a localiser would publish (here from the true pose), so a
+        goal given in the world frame stays put while the odometry drifts."""
+        x, y, t = sim.pose
+        ox, oy, ot = sim.odom
+        yaw = t - ot
+        c, s = math.cos(yaw), math.sin(yaw)
+        tf = TransformStamped()
+        tf.header.stamp = stamp(sim.t)
+        tf.header.frame_id, tf.child_frame_id = sim.robot.world_frame, sim.robot.odom_frame
+        tf.transform.translation.x = x - (c * ox - s * oy)
+        tf.transform.translation.y = y - (s * ox + c * oy)
+        tf.transform.rotation = yaw_quat(yaw)
+        return TFMessage([tf])
+
     def on_cmd(self, msg):
         v, w = msg.linear.x, msg.angular.z
         if not (math.isfinite(v) and math.isfinite(w)):
@@ -105,6 +121,8 @@ class SimNode:
                 for topic, msg in self.factory.convert(ev, jpeg=jpeg):
                     self._publish(topic, msg)
             steps += 1
+            if steps % max(1, int(sim.rate) // 10) == 0:
+                self._publish("/tf", self.localisation_tf(sim))
             if steps % int(sim.rate) == 0:
                 self.status_pub.publish(String(
                     f"t={sim.t:.2f} x={sim.pose[0]:.3f} y={sim.pose[1]:.3f} yaw={sim.pose[2]:.3f} "

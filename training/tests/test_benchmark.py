@@ -1,0 +1,112 @@
+"""The closed-loop benchmark: success judging, the ground-truth demonstration, the report, and one
+end-to-end trial of STERLING trained on tiny simulated data (issue 6, item 4)."""
+import csv
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+from sterling.benchmark import (BenchmarkConfig, ground_truth_costs, judge, ranking_of, terrain_order,
+                                trial_start)
+from sterling.config import ConfigError
+from sterling.sim.world import World
+
+PY = "/usr/bin/python3"
+
+
+def run(*args):
+    p = subprocess.run([PY, "-m", "sterling", *args], capture_output=True, text=True)
+    if p.returncode != 0:
+        raise AssertionError(f"sterling {' '.join(args)} exited {p.returncode}:\n{p.stdout[-2000:]}\n{p.stderr[-4000:]}")
+    return p
+
+
+def read_csv(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def test_ranking_costs_and_judging_follow_the_world_file():
+    w = World("env6")
+    a, b = ranking_of(w, "a"), ranking_of(w, "b")
+    names = w.library.names
+    ca, cb = ground_truth_costs(w, a), ground_truth_costs(w, b)
+    i = {n: k for k, n in enumerate(names)}
+    assert ca[i["cement_sidewalk"]] == 0 < ca[i["grass"]] < ca[i["bush"]] == 1
+    assert cb[i["grass"]] == cb[i["cement_sidewalk"]] == 0 and cb[i["bush"]] == 1  # 6 (b): grass = sidewalk
+    assert terrain_order(b).startswith("cement_sidewalk=") and "=grass>" in terrain_order(b)
+    rank = {n: k for k, t in enumerate(a) for n in t}
+    ok = {"reached": True, "distance_on": {"cement_sidewalk": 20.0, "grass": 0.2}}
+    assert judge(ok, rank, rank["cement_sidewalk"], 0.5) == (True, [])  # 0.2 m of grass: grazing
+    assert judge(dict(ok, distance_on={"cement_sidewalk": 5.0, "grass": 12.0}), rank, 0, 0.5) == (False, ["grass"])
+    assert judge(dict(ok, distance_on={"grass": 12.0}), rank, rank["grass"], 0.5)[0]  # the demonstration crossed grass too
+    assert not judge(dict(ok, reached=False), rank, 0, 0.5)[0]
+    with pytest.raises(ConfigError, match="no variant 'c'"):
+        ranking_of(w, "c")
+
+
+def test_trial_starts_are_reproducible_and_differ_between_trials():
+    w = World("env1")
+    s0, seed0 = trial_start(w, 0, 0, 0)
+    s0b, seed0b = trial_start(w, 0, 0, 0)
+    s1, seed1 = trial_start(w, 0, 0, 1)
+    assert np.array_equal(s0, s0b) and seed0 == seed0b
+    assert not np.allclose(s0, s1) and seed0 != seed1
+    assert np.hypot(*(s0[:2] - w.evaluation.start[:2])) < 1.5
+
+
+def test_benchmark_config_names_file_and_key(tmp_path):
+    bad = tmp_path / "b.yaml"
+    bad.write_text("envs: [{world: env1}]\nmethods: [geometric, magic]\n")
+    with pytest.raises(ConfigError, match=r"b.yaml: methods: unknown method 'magic'"):
+        BenchmarkConfig.load(str(bad))
+    bad.write_text("envs: []\n")
+    with pytest.raises(ConfigError, match="envs"):
+        BenchmarkConfig.load(str(bad))
+    assert [e.name for e in BenchmarkConfig.load().envs] == ["1", "2", "3", "4", "5", "6 (a)", "6 (b)"]
+
+
+def test_geometric_only_crosses_the_lawn_where_the_demonstration_keeps_to_the_sidewalk(tmp_path):
+    """Env. 1: the straight route crosses grass, so geometric-only fails; in Env. 6 (b) grass is as
+    good as sidewalk, so it succeeds (the paper's 0/5 and 5/5). The demonstration reaches both goals."""
+    run("benchmark", "--work", str(tmp_path), "--methods", "geometric", "--trials", "1", "--envs", "env1,env6:b",
+        "--workers", "1")
+    res = tmp_path / "results"
+    table = read_csv(res / "table.csv")
+    assert table == [{"approach": "Geometric-only", "1": "0/1", "6 (b)": "1/1"}]
+    trials = {(r["env"], r["method"]): r for r in read_csv(res / "trials.csv")}
+    demo1, geo1 = trials[("1", "demonstration")], trials[("1", "geometric")]
+    assert demo1["reached"] == "1" and "grass" not in demo1["traversed"], demo1
+    assert geo1["reached"] == "1" and geo1["worse_than_demonstration"] == "grass", geo1
+    assert trials[("6 (b)", "demonstration")]["success"] == "1"
+    assert float(demo1["length_m"]) > float(geo1["length_m"]) + 0.5  # the sidewalk is the longer way
+    for f in ("table.md", "env_1.png", "env_6_b.png", "summary.json"):
+        assert (res / f).stat().st_size > 0, f
+
+
+@pytest.fixture(scope="module")
+def tiny_campus(tmp_path_factory):
+    """Tiny training data: one train and one validation trajectory of 45 s on sidewalk and on grass."""
+    root = tmp_path_factory.mktemp("e2e")
+    run("simulate", "--recipe", "paper", "--world", "campus", "--terrains", "cement_sidewalk,grass",
+        "--trajectories", "2", "--scale", str(45 / 300), "--seed", "5", "--out", str(root / "bags"))
+    run("extract", str(root / "bags" / "train"), "--out", str(root / "train"))
+    run("extract", str(root / "bags" / "val"), "--out", str(root / "val"))
+    return root
+
+
+def test_end_to_end_sterling_reaches_the_goal_and_avoids_the_lawn(tiny_campus):
+    """Issue 6, item 4: train STERLING on tiny data, cluster, rank (simulated operator), fit the
+    utility, export, and drive one trial of Env. 1 with the result: the goal is reached and no terrain
+    less preferred than the demonstration's (grass) is traversed."""
+    work = tiny_campus / "work"
+    run("benchmark", "--train", str(tiny_campus / "train"), "--val", str(tiny_campus / "val"), "--work", str(work),
+        "--methods", "sterling", "--envs", "env1", "--trials", "1", "--epochs", "8", "--workers", "1")
+    assert os.path.isfile(work / "models" / "sterling_r0.pt")
+    trials = {r["method"]: r for r in read_csv(work / "results" / "trials.csv")}
+    s = trials["sterling"]
+    assert s["reached"] == "1", s
+    assert s["worse_than_demonstration"] == "", s
+    assert s["success"] == "1", s
+    assert read_csv(work / "results" / "table.csv") == [{"approach": "STERLING (ours)", "1": "1/1"}]
