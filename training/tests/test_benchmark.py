@@ -110,3 +110,22 @@ def test_end_to_end_sterling_reaches_the_goal_and_avoids_the_lawn(tiny_campus):
     assert s["worse_than_demonstration"] == "", s
     assert s["success"] == "1", s
     assert read_csv(work / "results" / "table.csv") == [{"approach": "STERLING (ours)", "1": "1/1"}]
+
+
+def test_end_to_end_the_nodelet_pipeline_drives_the_same_model_through_ros(tiny_campus, tmp_path):
+    """The same exported model in the full nodelet pipeline (roslaunch sim.launch, simulator on
+    /clock): the goal of Env. 1 is reached and most of the way is on the sidewalk (the ROS run is
+    not in lockstep, so it is judged loosely: geometric-only drives about 14 of 20 m on grass)."""
+    model = tiny_campus / "work" / "models" / "sterling_r0.pt"
+    if not model.exists():
+        pytest.skip("needs the model of test_end_to_end_sterling_reaches_the_goal_and_avoids_the_lawn")
+    # Real time: at 1.5x on two cores the simulator and the nodelets fall behind (costmaps arrive late
+    # in simulated time) and the robot cuts across the lawn.
+    p = run("drive", "--world", "env1", "--model", str(model), "--out", str(tmp_path), "--speed", "1.0")
+    import json
+
+    res = json.loads((tmp_path / "summary.json").read_text())
+    assert res["reached"], (res, p.stdout)
+    on = res["traversed_m"]
+    assert on.get("cement_sidewalk", 0.0) > 2.0 * on.get("grass", 0.0), on
+    assert (tmp_path / "trajectory.png").stat().st_size > 0 and (tmp_path / "costmap.png").stat().st_size > 0
