@@ -46,9 +46,10 @@ from .sim.world import World
 log = logging.getLogger("sterling.benchmark")
 
 METHODS = ["geometric", "rca", "ser", "supervised", "sterling"]
-LABELS = {"geometric": "Geometric-only", "rca": "RCA-like", "ser": "SE-R-like", "supervised": "Fully-Supervised",
+ABLATIONS = ["sterling-tiers"]  # not in Table 1: STERLING clusters costed linearly by tier (see TierHead)
+LABELS = {"sterling-tiers": "STERLING clusters, linear tier costs (ablation)", "geometric": "Geometric-only", "rca": "RCA-like", "ser": "SE-R-like", "supervised": "Fully-Supervised",
           "sterling": "STERLING (ours)", "demonstration": "Demonstration (ground-truth costs)"}
-COLOURS = {"geometric": "#d62728", "rca": "#ff7f0e", "ser": "#9467bd", "supervised": "#1f77b4",
+COLOURS = {"sterling-tiers": "#17becf", "geometric": "#d62728", "rca": "#ff7f0e", "ser": "#9467bd", "supervised": "#1f77b4",
            "sterling": "#2ca02c", "demonstration": "#000000"}
 
 
@@ -81,9 +82,9 @@ class BenchmarkConfig:
                 time_per_metre=d.number("time_per_metre", 4.0, lo=0.5), time_extra=d.number("time_extra", 30.0, lo=0.0),
                 epochs=d.number("epochs", 20, lo=1, integer=True), cost_epochs=d.number("cost_epochs", 10, lo=1, integer=True))
         methods = d.raw("methods", list(METHODS))
-        bad = [m for m in methods if m not in METHODS]
+        bad = [m for m in methods if m not in METHODS + ABLATIONS]
         if bad:
-            raise d.error("methods", f"unknown method {bad[0]!r} (known: {', '.join(METHODS)})")
+            raise d.error("methods", f"unknown method {bad[0]!r} (known: {', '.join(METHODS + ABLATIONS)})")
         c.methods = list(methods)
         envs = d.raw("envs", None)
         if not isinstance(envs, list) or not envs:
@@ -282,6 +283,51 @@ def judge(result, rank, worst_allowed, min_traverse):
 # Preparation: the learned methods' models, trained once
 
 
+def export_tier_model(model_pt, clusters_dir, prefs_path, data_paths, out):
+    """Ablation `sterling-tiers`: the STERLING encoder, and as cost the operator's tier of the nearest
+    cluster centre, linear in the tier (i / (n - 1), like the ground truth and the supervised
+    baseline) instead of the fitted utility's exp(-u). Separates what the features know from what the
+    utility's cost shape does."""
+    import torch
+
+    from .cluster import load_clusters
+    from .data.dataset import Dataset
+    from .export import export_model
+    from .rank import load_preferences
+    from .train import load_model
+
+    model, info = load_model(model_pt)
+    clusters = load_clusters(clusters_dir)
+    prefs = load_preferences(prefs_path, clusters["k"])
+    n = len(prefs["tiers"])
+    cost = np.zeros(clusters["k"], np.float32)
+    for i, tier in enumerate(prefs["tiers"]):
+        cost[tier] = i / max(n - 1, 1)
+    head = TierHead(torch.tensor(clusters["centers"], dtype=torch.float32), torch.from_numpy(cost))
+    data = Dataset.load(data_paths)
+    rng = np.random.default_rng(0)
+    samples = data.best_patch(np.sort(rng.permutation(len(data))[:64]))
+    meta = {"patch_px": info["patch_px"], "patch_m": info["patch_m"], "method": "sterling-tiers",
+            "objective": info["config"]["objective"], "training": info["config"], "preference_order": prefs["order"],
+            "streams": info["streams"]}
+    export_model(model.visual, head, out, meta, samples)
+
+
+try:
+    import torch as _torch
+
+    class TierHead(_torch.nn.Module):
+        def __init__(self, centers, costs):
+            super().__init__()
+            self.register_buffer("centers", centers)
+            self.register_buffer("costs", costs)
+
+        def forward(self, phi):
+            return self.costs[_torch.cdist(phi, self.centers).argmin(dim=1)]
+except ImportError:  # pragma: no cover - python3-torch is a dependency
+    TierHead = None
+
+
 def prepare_models(cfg, train_paths, val_paths, work, rankings, reuse=None):
     """Trains / clusters / ranks / fits / exports what the methods need; returns
     {(method, ranking_text): model path}. Reuses what is already in `work` (the steps are the CLI's)."""
@@ -318,6 +364,17 @@ def prepare_models(cfg, train_paths, val_paths, work, rankings, reuse=None):
                      *(["--val", *val_paths] if val_paths else []), "--out", util], util)
                 out = os.path.join(work, "models", f"{method}_{rid}.pt")
                 run(["export", "--model", model_pt, "--utility", util, "--data", *data, "--out", out], out)
+                models[(method, order)] = out
+        elif method == "sterling-tiers":
+            run_dir = reuse.get("sterling") or os.path.join(work, "runs", "sterling")
+            cl = os.path.join(work, "clusters", "sterling")
+            if not os.path.exists(os.path.join(cl, "clusters.yaml")):
+                raise RuntimeError("benchmark: sterling-tiers needs the sterling method's run and clusters (list it first)")
+            for rid, order in rankings.items():
+                out = os.path.join(work, "models", f"sterling-tiers_{rid}.pt")
+                if not os.path.exists(out):
+                    export_tier_model(os.path.join(run_dir, "model.pt"), cl, os.path.join(cl, f"preferences_{rid}.yaml"),
+                                      data, out)
                 models[(method, order)] = out
         elif method == "supervised":
             for rid, order in rankings.items():
@@ -465,7 +522,7 @@ def _slug(name):
     return "".join(c if c.isalnum() else "_" for c in name).strip("_").replace("__", "_")
 
 
-TERRAIN_COLOURS = {"cement_sidewalk": "#c8c8c8", "pebble_sidewalk": "#a89f91", "red_bricks": "#b5523b",
+TERRAIN_COLOURS = {"sterling-tiers": "#17becf", "cement_sidewalk": "#c8c8c8", "pebble_sidewalk": "#a89f91", "red_bricks": "#b5523b",
                    "yellow_bricks": "#d9b84a", "dirt": "#8b6b4a", "mulch": "#5a3a22", "grass": "#6aa84f",
                    "marble_rocks": "#e8e4dc", "bush": "#2f5d2a"}
 

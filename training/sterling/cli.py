@@ -297,7 +297,13 @@ def cmd_benchmark(args):
             log.error("benchmark: no environment matches --envs %s", args.envs)
             return 2
     if args.methods:
+        from .benchmark import ABLATIONS, METHODS
+
         cfg.methods = [m.strip() for m in args.methods.split(",")]
+        bad = [m for m in cfg.methods if m not in METHODS + ABLATIONS]
+        if bad:
+            log.error("benchmark: unknown method %r (known: %s)", bad[0], ", ".join(METHODS + ABLATIONS))
+            return 2
     for key in ("trials", "seed", "epochs"):
         if getattr(args, key) is not None:
             setattr(cfg, key, getattr(args, key))
@@ -497,7 +503,8 @@ def build_parser():
     b.add_argument("--out", help="results folder (default WORK/results)")
     b.add_argument("--config", help="benchmark YAML (default config/benchmark.yaml)")
     b.add_argument("--envs", help="comma-separated subset: names (1, '6 (a)') or worlds (env1, env6:b)")
-    b.add_argument("--methods", help="comma-separated subset of geometric,rca,ser,supervised,sterling")
+    b.add_argument("--methods", help="comma-separated subset of geometric,rca,ser,supervised,sterling "
+                                     "(ablation: sterling-tiers, needs sterling's run)")
     b.add_argument("--trials", type=int)
     b.add_argument("--seed", type=int)
     b.add_argument("--epochs", type=int, help="encoder training epochs (STERLING, SE-R-like)")
