@@ -29,11 +29,10 @@ import math
 import multiprocessing as mp
 import os
 import time
-from typing import Dict, List, Optional
+from typing import List
 
 import cv2
 import numpy as np
-import yaml
 
 import sterling._core as core
 

@@ -9,7 +9,6 @@ roslaunch.log.
 """
 import json
 import logging
-import math
 import os
 import signal
 import socket
@@ -31,7 +30,6 @@ def _free_port():
 
 def drive(world_name, model, out_dir, robot="spot", speed=1.0, timeout=120.0, seed=0, use_terrain=True,
           variant="default"):
-    from .benchmark import EnvSpec, plot_env, ranking_of
     from .sim.world import World
 
     os.makedirs(out_dir, exist_ok=True)
@@ -48,7 +46,7 @@ def drive(world_name, model, out_dir, robot="spot", speed=1.0, timeout=120.0, se
     log.info("drive: %s", " ".join(cmd))
     proc = subprocess.Popen(cmd, env=env, stdout=launch_log, stderr=subprocess.STDOUT, start_new_session=True)
     try:
-        return _run(world, variant, proc, out_dir, timeout, speed, plot_env, ranking_of, EnvSpec)
+        return _run(world, variant, proc, out_dir, timeout, speed)
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGINT)
@@ -59,13 +57,16 @@ def drive(world_name, model, out_dir, robot="spot", speed=1.0, timeout=120.0, se
         launch_log.close()
 
 
-def _run(world, variant, proc, out_dir, timeout, speed, plot_env, ranking_of, EnvSpec):
+def _run(world, variant, proc, out_dir, timeout, speed):
+    import cv2
     import rospy
     from geometry_msgs.msg import PoseStamped
     from sensor_msgs.msg import Image
     from std_msgs.msg import String
 
     from sterling.msg import TerrainLabel
+
+    from .benchmark import EnvSpec, plot_env, ranking_of
 
     deadline = time.monotonic() + 60.0
     while True:  # the master comes up with roslaunch
@@ -130,8 +131,6 @@ def _run(world, variant, proc, out_dir, timeout, speed, plot_env, ranking_of, En
            "worst_traversed": max(traversed, key=lambda t: rank.get(t, len(tiers))) if traversed else None}
     pics = {"trajectory": os.path.join(out_dir, "trajectory.png")}
     plot_env(world, EnvSpec(world.name, world.name, variant), tiers, {"sterling": [xy]}, pics["trajectory"])
-    import cv2
-
     if "image" in snapshot:
         pics["costmap"] = os.path.join(out_dir, "costmap.png")
         ok, buf = cv2.imencode(".png", snapshot["image"])
