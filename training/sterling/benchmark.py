@@ -451,8 +451,9 @@ def success_table(cfg, results, min_traverse):
     table = {m: {} for m in cfg.methods}
     rows = []
     for i, env in enumerate(cfg.envs):
-        tiers = ranking_of(World(env.world), env.variant)
-        rank = {name: k for k, tier in enumerate(tiers) for name in tier}
+        world = World(env.world)
+        ranking_of(world, env.variant)  # a missing variant raises, naming the world file
+        rank = world.evaluation.rank(env.variant)
         for k in range(cfg.trials):
             _, _, start, sim_seed, out = results[(i, k)]
             worst = worst_rank(out["demonstration"], rank, min_traverse)

@@ -125,7 +125,7 @@ def _run(world, variant, proc, out_dir, timeout, speed):
     total = max(sum(per.values()), 1)
     traversed = {k: round(length * v / total, 2) for k, v in sorted(per.items(), key=lambda kv: -kv[1])}
     tiers = ranking_of(world, variant)
-    rank = {n: k for k, t in enumerate(tiers) for n in t}
+    rank = world.evaluation.rank(variant)
     res = {"world": world.name, "reached": reached, "status": status[-1] if status else "", "time_s": float(traj[-1][0] - t_sim0),
            "length_m": length, "min_goal_distance_m": float(dist.min()), "traversed_m": traversed,
            "worst_traversed": max(traversed, key=lambda t: rank.get(t, len(tiers))) if traversed else None}
