@@ -68,7 +68,7 @@ set_target_properties(sterling_core sterling_model PROPERTIES
 #    nodelets are built) asks for Python3's Interpreter only; ask for Development first.
 find_package(Python3 REQUIRED COMPONENTS Interpreter Development)
 find_package(pybind11 REQUIRED)
-pybind11_add_module(sterling_core_python MODULE src/python/core_module.cpp)
+pybind11_add_module(sterling_core_python MODULE src/python/core_module.cpp src/python/navigator_bindings.cpp)
 target_link_libraries(sterling_core_python PRIVATE sterling_core)
 set_target_properties(sterling_core_python PROPERTIES
   OUTPUT_NAME _core
@@ -87,11 +87,13 @@ install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   set(STERLING_CORE_GTESTS
     test_se2 test_camera_model test_bev_projector test_ground_renderer test_viewpoint_buffer
-    test_spectral_window test_periodogram test_costmap_tiler test_arc_planner test_terrain_history)
+    test_spectral_window test_periodogram test_costmap_tiler test_arc_planner test_terrain_history test_navigator test_image_check)
   foreach(t ${STERLING_CORE_GTESTS})
     catkin_add_gtest(${t} test/core/${t}.cpp)
     target_link_libraries(${t} sterling_core gtest_main)
   endforeach()
+  find_package(OpenCV REQUIRED COMPONENTS imgcodecs)
+  target_link_libraries(test_image_check opencv_imgcodecs)  # encodes the JPEG/PNG fixtures
 
   # rostests: each .test starts its own master (loopback) and the nodes it tests.
   find_package(rostest REQUIRED)

@@ -99,7 +99,9 @@ planner:
   alpha: 0.5                    # J = alpha J_geom + (1 - alpha) J_terrain
   gamma: 0.8
   terrain_weight: 200.0         # m; calibrated once on the ground-truth demonstration (README, benchmark)
-  terrain_samples: 20
+  terrain_samples: 20           # N + 1 states along each arc (Eq. 2)
+  terrain_spacing: 0.25         # m of arc between states (past the free end they stay at the end)
+  footprint_step: 0.25          # m between footprint sample points; a state's cost is the footprint's mean (0: centre only)
   unseen_cost: 1.0
   max_speed: 1.0                # m/s
   max_accel: 0.5                # m/s^2
@@ -110,3 +112,5 @@ planner:
   odom_timeout: 0.5             # s, older odometry -> zero velocity
   costmap_timeout: 1.0          # s, older costmap -> zero velocity
   terrain_memory: 3.0           # s, costmaps kept (in odom) for the ground the camera no longer sees; 0 = newest only
+  obstacle_memory: 1.0          # s, scan points kept (in odom); a silent scanner's obstacles are forgotten after this
+  future_tolerance: 0.5         # s, inputs stamped further ahead of the clock are refused

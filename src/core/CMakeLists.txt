@@ -21,7 +21,9 @@ add_library(sterling_core SHARED
   spectral_window.cpp
   costmap_tiler.cpp
   arc_planner.cpp
-  terrain_history.cpp)
+  terrain_history.cpp
+  navigator.cpp
+  image_check.cpp)
 target_include_directories(sterling_core BEFORE PRIVATE ${poison_dir})
 target_include_directories(sterling_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

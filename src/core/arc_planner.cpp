@@ -39,11 +39,18 @@ void ArcPlannerParams::validate() const {
     fail("the weights", "finite");
   if (!(gamma > 0.0 && gamma <= 1.0)) fail("gamma", "in (0, 1]");
   if (terrain_samples < 1 || terrain_samples > 1000) fail("terrain_samples", "in [1, 1000]");
+  if (!(terrain_spacing > 0.0 && terrain_spacing <= 5.0)) fail("terrain_spacing", "in (0, 5] m");
+  if (!(footprint_step >= 0.0 && footprint_step <= 10.0)) fail("footprint_step", "in [0, 10] m (0: centre only)");
   if (!(unseen_cost >= 0.0 && std::isfinite(unseen_cost))) fail("unseen_cost", ">= 0 and finite");
-  if (!(max_speed > 0.0) || !(max_accel > 0.0) || !(max_decel > 0.0)) fail("max_speed/max_accel/max_decel", "> 0");
+  if (!(max_speed > 0.0 && max_speed <= 10.0)) fail("max_speed", "in (0, 10] m/s");
+  if (!(max_accel > 0.0 && max_accel <= 50.0) || !(max_decel > 0.0 && max_decel <= 50.0))
+    fail("max_accel/max_decel", "in (0, 50] m/s^2");
   if (!(dt > 0.0 && dt <= 1.0)) fail("dt", "in (0, 1] s");
   if (!(latency >= 0.0 && latency <= 2.0)) fail("latency", "in [0, 2] s");
-  if (!(max_yaw_rate > 0.0)) fail("max_yaw_rate", "> 0 rad/s");
+  if (!(max_yaw_rate > 0.0 && max_yaw_rate <= 20.0)) fail("max_yaw_rate", "in (0, 20] rad/s");
+  if (!(robot_length <= 10.0 && robot_width <= 10.0)) fail("robot_length/robot_width", "<= 10 m");
+  if (!(obstacle_margin <= 2.0)) fail("obstacle_margin", "<= 2 m");
+  if (!(max_clearance <= 10.0)) fail("max_clearance", "<= 10 m");
 }
 
 Pose2D Arc::poseAt(double s) const {
@@ -52,11 +59,30 @@ Pose2D Arc::poseAt(double s) const {
   return {r * std::sin(th), r * (1.0 - std::cos(th)), wrapAngle(th)};
 }
 
-ArcPlanner::ArcPlanner(const ArcPlannerParams& params) : params_(params) { params_.validate(); }
+namespace {
+std::vector<Eigen::Vector2d> footprintGrid(const ArcPlannerParams& p) {
+  std::vector<Eigen::Vector2d> pts;
+  if (!(p.footprint_step > 0.0)) return {Eigen::Vector2d::Zero()};
+  // Points on a regular grid that includes the box's corners and edges, at most footprint_step apart.
+  const int nx = 1 + static_cast<int>(std::ceil(p.robot_length / p.footprint_step - 1e-9));
+  const int ny = 1 + static_cast<int>(std::ceil(p.robot_width / p.footprint_step - 1e-9));
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < ny; ++j)
+      pts.emplace_back(p.robot_length * (static_cast<double>(i) / (nx - 1) - 0.5),
+                       p.robot_width * (static_cast<double>(j) / (ny - 1) - 0.5));
+  return pts;
+}
+}  // namespace
+
+ArcPlanner::ArcPlanner(const ArcPlannerParams& params) : params_(params) {
+  params_.validate();
+  footprint_ = footprintGrid(params_);
+}
 
 void ArcPlanner::setParams(const ArcPlannerParams& params) {
   params.validate();
   params_ = params;
+  footprint_ = footprintGrid(params_);
 }
 
 double ArcPlanner::stoppingDistance(double speed) const {
@@ -134,17 +160,28 @@ Arc ArcPlanner::evaluateGeometry(double k, const Eigen::Vector2d& goal, const st
   return a;
 }
 
+double ArcPlanner::footprintCost(const Pose2D& q, const TerrainQuery& terrain) const {
+  const double c = std::cos(q.theta), s = std::sin(q.theta);
+  double sum = 0.0;
+  for (const auto& f : footprint_) {
+    double v = terrain(q.x + c * f.x() - s * f.y(), q.y + s * f.x() + c * f.y());
+    if (!(v >= 0.0) || !std::isfinite(v)) v = params_.unseen_cost;
+    sum += v;
+  }
+  return sum / static_cast<double>(footprint_.size());
+}
+
 double ArcPlanner::terrainCost(const Arc& arc, const TerrainQuery& terrain) const {
   const ArcPlannerParams& p = params_;
   if (!terrain) return 0.0;
+  // States a fixed distance apart, so the discount's horizon (gamma per state) is the same number of
+  // metres on every arc; N is fixed, so the 1 / (N + 1) of Eq. 2 is the same for all arcs and a
+  // short arc is not favoured by its length. States past the free end stay at the end.
   const int n = p.terrain_samples;  // N + 1 states s_0 .. s_N
   double sum = 0.0, g = 1.0;
   for (int i = 0; i < n; ++i) {
-    const double s = n > 1 ? arc.free_length * i / (n - 1) : 0.0;
-    const Pose2D q = arc.poseAt(s);
-    double c = terrain(q.x, q.y);
-    if (!(c >= 0.0) || !std::isfinite(c)) c = p.unseen_cost;
-    sum += g * c;
+    const double s = std::min(i * p.terrain_spacing, arc.free_length);
+    sum += g * footprintCost(arc.poseAt(s), terrain);
     g *= p.gamma;
   }
   return sum / n;
@@ -177,7 +214,7 @@ PlanResult ArcPlanner::plan(const Eigen::Vector2d& goal, const std::vector<Eigen
     out.speed = limited.timeOptimalSpeed(v, a.free_length);
     out.yaw_rate = out.speed * a.curvature;
   } else {
-    out.speed = std::max(0.0, v - p.max_decel * p.dt);  // brake: nothing is free
+    out.speed = std::clamp(v - p.max_decel * p.dt, 0.0, p.max_speed);  // brake: nothing is free
     out.yaw_rate = 0.0;
   }
   return out;
@@ -185,6 +222,7 @@ PlanResult ArcPlanner::plan(const Eigen::Vector2d& goal, const std::vector<Eigen
 
 double ArcPlanner::timeOptimalSpeed(double v, double distance) const {
   const ArcPlannerParams& p = params_;
+  if (!std::isfinite(v)) v = p.max_speed;  // unknown speed: assume the fastest (most braking)
   v = std::max(0.0, v);
   // Distance left after the latency (the robot keeps its speed until a command takes effect).
   const double left = distance - v * p.latency;
@@ -194,7 +232,8 @@ double ArcPlanner::timeOptimalSpeed(double v, double distance) const {
   if (v < p.max_speed && after > stoppingDistance(accel)) return accel;
   const double cruise = std::min(v, p.max_speed);
   if (left - cruise * p.dt > stoppingDistance(cruise)) return cruise;
-  return std::max(0.0, v - p.max_decel * p.dt);
+  // Decelerate; a measured speed above the limit never becomes a command above it.
+  return std::clamp(v - p.max_decel * p.dt, 0.0, p.max_speed);
 }
 
 }  // namespace core

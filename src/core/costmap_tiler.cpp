@@ -84,5 +84,31 @@ TerrainCostmap CostmapTiler::assemble(const TileBatch& batch, const std::vector<
   return m;
 }
 
+OccupancyCells toOccupancy(const TerrainCostmap& m) {
+  OccupancyCells o;
+  o.resolution = m.cell_m;
+  o.width = m.rows;
+  o.height = m.cols;
+  o.origin_x = m.bev.x_max - m.rows * m.cell_m;
+  o.origin_y = m.bev.half_width - m.cols * m.cell_m;
+  o.data.assign(static_cast<std::size_t>(m.rows) * m.cols, -1);
+  for (int iy = 0; iy < m.cols; ++iy)
+    for (int ix = 0; ix < m.rows; ++ix) {
+      const float c = m.cost[static_cast<std::size_t>(m.rows - 1 - ix) * m.cols + (m.cols - 1 - iy)];
+      if (c >= 0.0f && c <= 1.0f) o.data[static_cast<std::size_t>(iy) * m.rows + ix] = static_cast<int8_t>(std::lround(100.0f * c));
+    }
+  return o;
+}
+
+int markInvalidCostsUnseen(std::vector<float>& costs) {
+  int bad = 0;
+  for (float& c : costs)
+    if (!(c >= 0.0f && c <= 1.0f)) {  // also catches NaN
+      c = TerrainCostmap::kUnseen;
+      ++bad;
+    }
+  return bad;
+}
+
 }  // namespace core
 }  // namespace sterling

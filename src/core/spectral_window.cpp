@@ -65,6 +65,7 @@ void SpectralWindowParams::validate() const {
   if (!std::isfinite(max_gap_periods) || max_gap_periods < 1.0)
     fail("SpectralWindowParams.max_gap_periods must be finite and >= 1");
   if (!std::isfinite(history) || history < 0.0) fail("SpectralWindowParams.history must be finite and >= 0 s");
+  if (!std::isfinite(max_future) || max_future < 0.0) fail("SpectralWindowParams.max_future must be finite and >= 0 s");
 }
 
 SpectralWindow::SpectralWindow(std::vector<StreamSpec> streams, const SpectralWindowParams& params)
@@ -128,6 +129,27 @@ std::size_t SpectralWindow::droppedSamples(int stream) const {
 
 void SpectralWindow::clear() {
   for (Buffer& b : buffers_) b = Buffer{};
+}
+
+SpectralWindow::PushResult SpectralWindow::push(int stream, double stamp, const double* values, std::size_t count,
+                                                double now) {
+  spec(stream);  // throws for an unknown stream
+  cleared_ = false;
+  if (!std::isfinite(now)) {
+    ++buffers_[static_cast<std::size_t>(stream)].dropped;
+    return PushResult::kRejected;
+  }
+  for (const Buffer& b : buffers_)
+    if (!b.samples.empty() && b.samples.back().stamp > now + params_.max_future) {
+      clear();
+      cleared_ = true;
+      break;
+    }
+  if (std::isfinite(stamp) && stamp > now + params_.max_future) {
+    ++buffers_[static_cast<std::size_t>(stream)].dropped;
+    return PushResult::kFuture;
+  }
+  return push(stream, stamp, values, count);
 }
 
 SpectralWindow::PushResult SpectralWindow::push(int stream, double stamp, const double* values,

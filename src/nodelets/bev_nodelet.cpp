@@ -22,6 +22,8 @@
 
 #include "sterling/Bev.h"
 #include "sterling/core/bev_projector.hpp"
+#include "sterling/core/image_check.hpp"
+#include "sterling/ros/guard.hpp"
 #include "sterling/ros/params.hpp"
 #include "sterling/ros/zero_copy.hpp"
 
@@ -35,6 +37,7 @@ class BevNodelet : public nodelet::Nodelet {
     try {
       spec_ = ros_glue::loadBevSpec(pnh_);
       tf_tolerance_ = ros_glue::paramInRange(pnh_, "tf_tolerance", 0.5, 0.0, 60.0);
+      max_image_pixels_ = ros_glue::paramInRange(pnh_, "max_image_pixels", 16777216.0, 1.0, 1e9);
     } catch (const std::exception& e) {
       NODELET_FATAL("BevNodelet: %s; the nodelet stays idle", e.what());
       return;
@@ -78,9 +81,15 @@ class BevNodelet : public nodelet::Nodelet {
   }
 
   void infoCb(const sensor_msgs::CameraInfoConstPtr& msg) {
+    ros_glue::guarded("BevNodelet", sub_info_.getTopic(), [&] { info(*msg); });
+  }
+
+  void info(const sensor_msgs::CameraInfo& m) {
+    const sensor_msgs::CameraInfo* msg = &m;
     Eigen::Matrix3d K;
     for (int i = 0; i < 9; ++i) K(i / 3, i % 3) = msg->K[static_cast<std::size_t>(i)];
-    if (!K.allFinite() || !(K(0, 0) > 0.0) || !(K(1, 1) > 0.0) || msg->width == 0 || msg->height == 0) {
+    if (!K.allFinite() || !(K(0, 0) > 0.0) || !(K(1, 1) > 0.0) || msg->width == 0 || msg->height == 0 ||
+        static_cast<double>(msg->width) * msg->height > max_image_pixels_) {
       NODELET_ERROR_THROTTLE(5.0, "%s: camera_info with unusable intrinsics (fx %.3g, fy %.3g, %u x %u px) ignored",
                              sub_info_.getTopic().c_str(), K(0, 0), K(1, 1), msg->width, msg->height);
       return;
@@ -93,7 +102,34 @@ class BevNodelet : public nodelet::Nodelet {
   }
 
   void compressedCb(const sensor_msgs::CompressedImageConstPtr& msg) {
+    ros_glue::guarded("BevNodelet", sub_compressed_.getTopic(), [&] { compressed(*msg); });
+  }
+
+  void compressed(const sensor_msgs::CompressedImage& m) {
+    const sensor_msgs::CompressedImage* msg = &m;
     const std::string topic = sub_compressed_.getTopic();
+    // The header is read before decoding: a small file can claim a huge image, and a truncated
+    // JPEG decodes "successfully" with grey padding.
+    core::CompressedImageInfo head;
+    std::string why;
+    if (!core::inspectCompressedImage(msg->data.data(), msg->data.size(), head, why)) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: compressed image refused (format '%s', %zu bytes): %s", topic.c_str(),
+                             msg->format.c_str(), msg->data.size(), why.c_str());
+      return;
+    }
+    if (static_cast<double>(head.width) * head.height > max_image_pixels_) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: %s of %d x %d px is larger than ~max_image_pixels %.0f; not decoded",
+                             topic.c_str(), head.format.c_str(), head.width, head.height, max_image_pixels_);
+      return;
+    }
+    {
+      std::lock_guard<std::mutex> lock(info_mutex_);
+      if (have_info_ && (head.width != width_ || head.height != height_)) {
+        NODELET_ERROR_THROTTLE(5.0, "%s: image is %d x %d px but camera_info says %d x %d px; not decoded",
+                               topic.c_str(), head.width, head.height, width_, height_);
+        return;
+      }
+    }
     cv::Mat img;
     try {
       img = cv::imdecode(msg->data, cv::IMREAD_COLOR);
@@ -109,6 +145,10 @@ class BevNodelet : public nodelet::Nodelet {
   }
 
   void imageCb(const sensor_msgs::ImageConstPtr& msg) {
+    ros_glue::guarded("BevNodelet", sub_image_.getTopic(), [&] { image(msg); });
+  }
+
+  void image(const sensor_msgs::ImageConstPtr& msg) {
     namespace enc = sensor_msgs::image_encodings;
     static const std::set<std::string> kAccepted{enc::BGR8, enc::RGB8, enc::MONO8, enc::BGRA8, enc::RGBA8};
     const std::string topic = sub_image_.getTopic();
@@ -117,9 +157,10 @@ class BevNodelet : public nodelet::Nodelet {
                              topic.c_str(), msg->encoding.c_str());
       return;
     }
-    if (msg->step < msg->width * enc::numChannels(msg->encoding) || msg->data.size() < msg->step * msg->height) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: image data (%zu bytes, step %u) is shorter than %u rows of %u px", topic.c_str(),
-                             msg->data.size(), msg->step, msg->height, msg->width);
+    std::string why;
+    if (!core::checkRawImageLayout(msg->width, msg->height, msg->step, enc::numChannels(msg->encoding), msg->data.size(),
+                                   static_cast<std::uint64_t>(max_image_pixels_), why)) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: %s image refused: %s", topic.c_str(), msg->encoding.c_str(), why.c_str());
       return;
     }
     cv_bridge::CvImageConstPtr cv;
@@ -161,7 +202,7 @@ class BevNodelet : public nodelet::Nodelet {
     }
     geometry_msgs::TransformStamped tf;
     try {
-      tf = tf_buffer_->lookupTransform(base_frame_, in_header.frame_id, in_header.stamp, ros::Duration(0.05));
+      tf = tf_buffer_->lookupTransform(base_frame_, in_header.frame_id, in_header.stamp);  // no wait: never block
     } catch (const tf2::TransformException& e) {
       if (!have_tf_)
         NODELET_INFO_THROTTLE(5.0, "%s: waiting for transform %s <- %s", topic.c_str(), base_frame_.c_str(),
@@ -220,7 +261,7 @@ class BevNodelet : public nodelet::Nodelet {
   ros::NodeHandle nh_, pnh_;
   core::BevSpec spec_;
   std::string base_frame_, transport_;
-  double tf_tolerance_ = 0.5;
+  double tf_tolerance_ = 0.5, max_image_pixels_ = 16777216.0;
   std::shared_ptr<tf2_ros::Buffer> tf_buffer_;
   std::shared_ptr<tf2_ros::TransformListener> tf_listener_;
   std::shared_ptr<image_transport::ImageTransport> it_;

@@ -19,7 +19,9 @@
 
 #include "sterling/Bev.h"
 #include "sterling/core/costmap_tiler.hpp"
+#include "sterling/core/image_check.hpp"
 #include "sterling/model/torch_cost_model.hpp"
+#include "sterling/ros/guard.hpp"
 #include "sterling/ros/params.hpp"
 
 namespace sterling {
@@ -72,9 +74,15 @@ class CostmapNodelet : public nodelet::Nodelet {
   }
 
   bool reloadCb(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
-    pnh_.param<std::string>("model", model_path_, model_path_);
-    res.success = loadModel();
-    res.message = res.success ? "loaded " + model_path_ : model_error_;
+    res.success = false;
+    ros_glue::guarded("CostmapNodelet", pnh_.resolveName("reload_model"), [&] {
+      std::string path = model_path_;
+      if (!pnh_.getParam("model", path)) path = model_path_;
+      model_path_ = path;
+      res.success = loadModel();
+      res.message = res.success ? "loaded " + model_path_ : model_error_;
+    });
+    if (!res.success && res.message.empty()) res.message = "reload failed (see the log)";
     return true;
   }
 
@@ -88,6 +96,10 @@ class CostmapNodelet : public nodelet::Nodelet {
   }
 
   void bevCb(const sterling::BevConstPtr& msg) {
+    ros_glue::guarded("CostmapNodelet", sub_bev_.getTopic(), [&] { costmap(msg); });
+  }
+
+  void costmap(const sterling::BevConstPtr& msg) {
     const std::string topic = sub_bev_.getTopic();
     std::lock_guard<std::mutex> lock(model_mutex_);
     if (!model_) {
@@ -124,6 +136,23 @@ class CostmapNodelet : public nodelet::Nodelet {
         return;
       }
     }
+    // Sizes first (64-bit arithmetic), so cv_bridge never sees an image it cannot hold.
+    if (msg->image.width != static_cast<uint32_t>(spec.width()) || msg->image.height != static_cast<uint32_t>(spec.height()) ||
+        msg->valid.width != msg->image.width || msg->valid.height != msg->image.height) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: BEV image %u x %u px and mask %u x %u px do not match the geometry (%d x %d px)",
+                             topic.c_str(), msg->image.width, msg->image.height, msg->valid.width, msg->valid.height,
+                             spec.width(), spec.height());
+      return;
+    }
+    std::string why;
+    const std::uint64_t max_px = static_cast<std::uint64_t>(spec.width()) * spec.height();
+    if (!core::checkRawImageLayout(msg->image.width, msg->image.height, msg->image.step, 3, msg->image.data.size(), max_px,
+                                   why) ||
+        !core::checkRawImageLayout(msg->valid.width, msg->valid.height, msg->valid.step, 1, msg->valid.data.size(), max_px,
+                                   why)) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: BEV refused: %s", topic.c_str(), why.c_str());
+      return;
+    }
     cv::Mat image, valid;
     try {
       image = cv_bridge::toCvShare(msg->image, msg)->image;
@@ -141,7 +170,20 @@ class CostmapNodelet : public nodelet::Nodelet {
     core::TerrainCostmap costmap;
     try {
       const core::TileBatch batch = tiler_->tile(image, valid, e == enc::BGR8);
-      costmap = tiler_->assemble(batch, model_->cost(batch.chw.data(), batch.count()));
+      std::vector<float> costs = model_->cost(batch.chw.data(), batch.count());
+      // Checked every frame, not only at load: a model can pass the probe patches and still
+      // return NaN or costs outside [0, 1] on real ones.
+      const int bad = core::markInvalidCostsUnseen(costs);
+      ++frames_;
+      if (bad > 0) {
+        invalid_cells_ += static_cast<std::uint64_t>(bad);
+        ++invalid_frames_;
+        NODELET_ERROR_THROTTLE(5.0, "CostmapNodelet: model %s returned %d of %d costs that are not finite or outside "
+                               "[0, 1]; those cells are unseen (%llu cells in %llu of %llu frames so far)",
+                               model_path_.c_str(), bad, batch.count(), static_cast<unsigned long long>(invalid_cells_),
+                               static_cast<unsigned long long>(invalid_frames_), static_cast<unsigned long long>(frames_));
+      }
+      costmap = tiler_->assemble(batch, costs);
     } catch (const std::exception& ex) {
       NODELET_ERROR_THROTTLE(5.0, "%s: cost inference failed: %s", topic.c_str(), ex.what());
       return;
@@ -156,16 +198,17 @@ class CostmapNodelet : public nodelet::Nodelet {
     nav_msgs::OccupancyGridPtr grid(new nav_msgs::OccupancyGrid);
     grid->header = bev.header;
     grid->info.map_load_time = bev.header.stamp;
-    grid->info.resolution = static_cast<float>(m.cell_m);
-    grid->info.width = static_cast<uint32_t>(m.rows);   // along +x
-    grid->info.height = static_cast<uint32_t>(m.cols);  // along +y
+    core::OccupancyCells cells = core::toOccupancy(m);
+    grid->info.resolution = static_cast<float>(cells.resolution);
+    grid->info.width = static_cast<uint32_t>(cells.width);    // along +x
+    grid->info.height = static_cast<uint32_t>(cells.height);  // along +y
     geometry_msgs::Pose origin;  // the corner at (x_min, -half_width) in the BEV's frame
-    origin.position.x = m.bev.x_max - m.rows * m.cell_m;
-    origin.position.y = m.bev.half_width - m.cols * m.cell_m;
+    origin.position.x = cells.origin_x;
+    origin.position.y = cells.origin_y;
     origin.orientation.w = 1.0;
     if (frame_ != bev.header.frame_id) {
       try {
-        const auto tf = tf_buffer_->lookupTransform(frame_, bev.header.frame_id, bev.header.stamp, ros::Duration(0.05));
+        const auto tf = tf_buffer_->lookupTransform(frame_, bev.header.frame_id, bev.header.stamp);  // no wait
         tf2::doTransform(origin, origin, tf);
         grid->header.frame_id = frame_;
       } catch (const tf2::TransformException& ex) {
@@ -175,12 +218,7 @@ class CostmapNodelet : public nodelet::Nodelet {
       }
     }
     grid->info.origin = origin;
-    grid->data.assign(static_cast<std::size_t>(m.rows) * m.cols, -1);
-    for (int iy = 0; iy < m.cols; ++iy)
-      for (int ix = 0; ix < m.rows; ++ix) {
-        const float c = m.cost[static_cast<std::size_t>(m.rows - 1 - ix) * m.cols + (m.cols - 1 - iy)];
-        if (c >= 0.0f) grid->data[static_cast<std::size_t>(iy) * m.rows + ix] = static_cast<int8_t>(std::lround(100.0f * c));
-      }
+    grid->data = std::move(cells.data);
     pub_grid_.publish(nav_msgs::OccupancyGridConstPtr(grid));
   }
 
@@ -206,6 +244,7 @@ class CostmapNodelet : public nodelet::Nodelet {
   ros::NodeHandle nh_, pnh_;
   std::string model_path_, frame_, model_error_;
   int threads_ = 2;
+  std::uint64_t frames_ = 0, invalid_frames_ = 0, invalid_cells_ = 0;
   double min_valid_ = 0.5;
   std::mutex connect_mutex_, model_mutex_;
   std::unique_ptr<model::TorchCostModel> model_;

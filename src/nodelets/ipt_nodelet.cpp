@@ -18,6 +18,7 @@
 #include "sterling/FootStates.h"
 #include "sterling/IptFeatures.h"
 #include "sterling/core/spectral_window.hpp"
+#include "sterling/ros/guard.hpp"
 #include "sterling/ros/params.hpp"
 
 namespace sterling {
@@ -32,6 +33,7 @@ class IptNodelet : public nodelet::Nodelet {
       wp.window = ros_glue::paramInRange(pnh_, "ipt/window", wp.window, 0.1, 60.0);
       wp.max_latency = ros_glue::paramInRange(pnh_, "ipt/max_latency", wp.max_latency, 0.0, 10.0);
       wp.max_gap_periods = ros_glue::paramInRange(pnh_, "ipt/max_gap_periods", wp.max_gap_periods, 1.0, 1000.0);
+      wp.max_future = ros_glue::paramInRange(pnh_, "ipt/max_future", wp.max_future, 0.0, 10.0);
       rate_ = ros_glue::paramInRange(pnh_, "ipt/publish_rate", 10.0, 0.1, 200.0);
       XmlRpc::XmlRpcValue streams;
       if (!pnh_.getParam("ipt/streams", streams) || streams.getType() != XmlRpc::XmlRpcValue::TypeStruct)
@@ -82,16 +84,31 @@ class IptNodelet : public nodelet::Nodelet {
   void push(const std::string& stream, const ros::Time& stamp, const std::vector<double>& v) {
     std::lock_guard<std::mutex> lock(window_mutex_);
     const int i = window_->streamIndex(stream);
-    if (window_->push(i, stamp.toSec(), v.data(), v.size()) == core::SpectralWindow::PushResult::kRejected)
-      NODELET_ERROR_THROTTLE(5.0, "%s: sample with non-finite values or %zu channels rejected", topics_[stream].c_str(),
-                             v.size());
+    const double now = ros::Time::now().toSec();
+    const auto r = window_->push(i, stamp.toSec(), v.data(), v.size(), now);
+    const std::string& topic = topics_[stream];
+    if (window_->lastPushClearedBuffers())
+      NODELET_WARN("IptNodelet: %s: the clock (%.3f) is behind buffered samples: time jumped back, buffers cleared",
+                   topic.c_str(), now);
+    if (r == core::SpectralWindow::PushResult::kRejected && throttle_.ready(topic + "rejected"))
+      NODELET_ERROR("%s: sample with non-finite values or %zu channels rejected", topic.c_str(), v.size());
+    else if (r == core::SpectralWindow::PushResult::kFuture && throttle_.ready(topic + "future"))
+      NODELET_ERROR("%s: sample stamped %.3f is %.3f s ahead of the clock %.3f (tolerance %.2f s); refused",
+                             topic.c_str(), stamp.toSec(), stamp.toSec() - now, now, window_->params().max_future);
   }
 
   void imuCb(const sensor_msgs::ImuConstPtr& m) {
-    push("imu", m->header.stamp, {m->angular_velocity.x, m->angular_velocity.y, m->linear_acceleration.z});
+    ros_glue::guarded("IptNodelet", topics_["imu"], [&] {
+      push("imu", m->header.stamp, {m->angular_velocity.x, m->angular_velocity.y, m->linear_acceleration.z});
+    });
   }
 
   void legsCb(const sensor_msgs::JointStateConstPtr& m) {
+    ros_glue::guarded("IptNodelet", topics_["legs"], [&] { legs(*m); });
+  }
+
+  void legs(const sensor_msgs::JointState& msg) {
+    const sensor_msgs::JointState* m = &msg;
     const std::size_t n = m->name.size();
     if (m->position.size() != n || m->velocity.size() != n || m->effort.size() != n) {
       NODELET_ERROR_THROTTLE(5.0, "%s: %zu names but %zu/%zu/%zu positions/velocities/efforts", topics_["legs"].c_str(),
@@ -113,7 +130,12 @@ class IptNodelet : public nodelet::Nodelet {
     push("legs", m->header.stamp, v);
   }
 
-  void feetCb(const sterling::FootStatesConstPtr& m) {
+  void feetCb(const sterling::FootStatesConstPtr& msg) {
+    ros_glue::guarded("IptNodelet", topics_["feet"], [&] { feet(*msg); });
+  }
+
+  void feet(const sterling::FootStates& msg) {
+    const sterling::FootStates* m = &msg;
     if (m->position.size() != 4 || m->penetration_mean.size() != 4 || m->penetration_std.size() != 4) {
       NODELET_ERROR_THROTTLE(5.0, "%s: expected 4 feet, got %zu positions", topics_["feet"].c_str(), m->position.size());
       return;
@@ -126,6 +148,10 @@ class IptNodelet : public nodelet::Nodelet {
   }
 
   void tick(const ros::TimerEvent&) {
+    ros_glue::guarded("IptNodelet", "ipt/features", [&] { publish(); });
+  }
+
+  void publish() {
     if (pub_.getNumSubscribers() == 0) return;
     sterling::IptFeaturesPtr out(new sterling::IptFeatures);
     const ros::Time now = ros::Time::now();
@@ -162,6 +188,7 @@ class IptNodelet : public nodelet::Nodelet {
   std::vector<ros::Subscriber> subs_;
   ros::Publisher pub_;
   ros::Timer timer_;
+  ros_glue::KeyedThrottle throttle_{5.0};
 };
 
 }  // namespace sterling

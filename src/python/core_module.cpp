@@ -25,6 +25,8 @@
 namespace py = pybind11;
 using namespace sterling::core;
 
+void bindNavigator(py::module& m);  // navigator_bindings.cpp
+
 namespace {
 
 using PoseTuple = std::array<double, 3>;
@@ -540,7 +542,7 @@ PYBIND11_MODULE(_core, m) {
       STERLING_FIELD(max_clearance) STERLING_FIELD(clearance_fraction) STERLING_FIELD(collision_step)
       STERLING_FIELD(alpha) STERLING_FIELD(distance_weight) STERLING_FIELD(free_path_weight)
       STERLING_FIELD(clearance_weight) STERLING_FIELD(terrain_weight) STERLING_FIELD(gamma)
-      STERLING_FIELD(terrain_samples) STERLING_FIELD(unseen_cost) STERLING_FIELD(max_speed)
+      STERLING_FIELD(terrain_samples) STERLING_FIELD(terrain_spacing) STERLING_FIELD(footprint_step) STERLING_FIELD(unseen_cost) STERLING_FIELD(max_speed)
       STERLING_FIELD(max_accel) STERLING_FIELD(max_decel) STERLING_FIELD(dt) STERLING_FIELD(latency)
       STERLING_FIELD(max_yaw_rate)
 #undef STERLING_FIELD
@@ -594,4 +596,5 @@ PYBIND11_MODULE(_core, m) {
           "base_in_odom: the current base_link pose in the history's (odometry) frame.\n"
           "Returns dict(best, speed, yaw_rate, arcs (n, 8): curvature, length, free_length, clearance,\n"
           "j_geom, j_terrain, j, feasible).");
+  bindNavigator(m);
 }

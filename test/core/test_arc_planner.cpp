@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 
 #include "sterling/core/arc_planner.hpp"
 
@@ -100,6 +103,8 @@ TEST(ArcPlanner, ChosenArcFollowsTheCheapLaneAndIgnoresTerrainAtAlphaOne) {
 TEST(ArcPlanner, TerrainCostIsTheDiscountedMeanAndUnseenUsesItsParameter) {
   ArcPlannerParams p = params();
   p.terrain_samples = 3;
+  p.terrain_spacing = 1.0;
+  p.footprint_step = 0.0;  // centre point only
   p.gamma = 0.5;
   p.unseen_cost = 0.9;
   const ArcPlanner planner(p);
@@ -107,6 +112,129 @@ TEST(ArcPlanner, TerrainCostIsTheDiscountedMeanAndUnseenUsesItsParameter) {
   a.free_length = 2.0;  // states at 0, 1, 2 m
   const double c = planner.terrainCost(a, [](double x, double) { return x < 1.5 ? 0.2 : -1.0; });
   EXPECT_NEAR(c, (0.2 + 0.5 * 0.2 + 0.25 * 0.9) / 3.0, 1e-12);
+}
+
+TEST(ArcPlanner, StatesAreSpacedByDistanceAndStayAtTheFreeEnd) {
+  ArcPlannerParams p = params();
+  p.terrain_samples = 4;
+  p.terrain_spacing = 0.5;
+  p.footprint_step = 0.0;
+  p.gamma = 1.0;
+  const ArcPlanner planner(p);
+  std::vector<double> xs;
+  const TerrainQuery record = [&xs](double x, double) {
+    xs.push_back(x);
+    return 0.0;
+  };
+  Arc a;
+  a.free_length = 1.2;  // states at 0, 0.5, 1.0 and (past the end) 1.2 m
+  planner.terrainCost(a, record);
+  ASSERT_EQ(xs.size(), 4u);
+  EXPECT_NEAR(xs[0], 0.0, 1e-12);
+  EXPECT_NEAR(xs[1], 0.5, 1e-12);
+  EXPECT_NEAR(xs[2], 1.0, 1e-12);
+  EXPECT_NEAR(xs[3], 1.2, 1e-12);
+  // A tight arc (k = 2.5, a 0.63 m quarter circle) gets the same spacing, not 20 states crammed into
+  // a few centimetres: its second state is 0.5 m along the circle.
+  xs.clear();
+  a.curvature = 2.5;
+  a.free_length = 0.5 * M_PI / 2.5;
+  planner.terrainCost(a, record);
+  const Pose2D q1 = a.poseAt(0.5);
+  EXPECT_NEAR(xs[1], q1.x, 1e-12);
+}
+
+TEST(ArcPlanner, FootprintPointsCoverTheBoxIncludingItsCorners) {
+  ArcPlannerParams p = params();  // 0.6 x 0.4 m
+  p.footprint_step = 0.25;
+  const ArcPlanner planner(p);
+  const auto& f = planner.footprintPoints();
+  ASSERT_EQ(f.size(), 4u * 3u);  // ceil(0.6 / 0.25) + 1 = 4 along x, ceil(0.4 / 0.25) + 1 = 3 along y
+  double max_x = 0, max_y = 0;
+  for (const auto& q : f) max_x = std::max(max_x, std::abs(q.x())), max_y = std::max(max_y, std::abs(q.y()));
+  EXPECT_NEAR(max_x, 0.3, 1e-12);
+  EXPECT_NEAR(max_y, 0.2, 1e-12);
+  // Half the body on an expensive side pays half of it.
+  const double c = planner.footprintCost(Pose2D{0, 0, 0}, [](double, double y) { return y > 1e-9 ? 1.0 : 0.0; });
+  EXPECT_NEAR(c, 4.0 / 12.0, 1e-12);  // the y = +0.2 row of 3 rows
+}
+
+// A 0.6 m cheap lane along x; everything beside it is expensive. A gentle curve keeps the centre line
+// on the lane for 2 m but takes the 0.5 m-wide body off it: only the footprint sees that.
+TEST(ArcPlanner, FootprintSeesTheBodyLeaveTheLaneWhereTheCentreLineDoesNot) {
+  ArcPlannerParams p;
+  p.robot_length = 1.1;
+  p.robot_width = 0.5;
+  p.terrain_samples = 9;  // 0 .. 2 m
+  p.terrain_spacing = 0.25;
+  const TerrainQuery lane = [](double, double y) { return std::abs(y) <= 0.3 ? 0.0 : 1.0; };
+  Arc straight, curve;
+  straight.free_length = curve.free_length = 2.0;
+  curve.curvature = 0.1;
+  for (double s = 0.0; s <= 2.0; s += 0.25) ASSERT_LT(std::abs(curve.poseAt(s).y), 0.3);  // centre on the lane
+  p.footprint_step = 0.0;
+  const ArcPlanner centre(p);
+  EXPECT_NEAR(centre.terrainCost(straight, lane), 0.0, 1e-12);
+  EXPECT_NEAR(centre.terrainCost(curve, lane), 0.0, 1e-12);  // blind to the body
+  p.footprint_step = 0.25;
+  const ArcPlanner body(p);
+  EXPECT_NEAR(body.terrainCost(straight, lane), 0.0, 1e-12);
+  EXPECT_GT(body.terrainCost(curve, lane), 0.01);
+}
+
+// Planning with the goal ahead and to the left of a straight cheap lane: the geometric term pulls the
+// robot left; with the footprint the chosen arc keeps the body on the lane over the terrain horizon,
+// with the centre line only it lets the body out (which is what the footprint is for).
+TEST(ArcPlanner, ChosenArcKeepsTheFootprintInsideTheLane) {
+  ArcPlannerParams p;
+  p.robot_length = 1.1;
+  p.robot_width = 0.5;
+  p.alpha = 0.2;
+  p.terrain_weight = 20.0;
+  p.terrain_samples = 9;
+  p.terrain_spacing = 0.25;
+  const double half_lane = 0.4;
+  const TerrainQuery lane = [half_lane](double, double y) { return std::abs(y) <= half_lane ? 0.0 : 1.0; };
+  const Eigen::Vector2d goal(6.0, 2.0);
+  auto body_out = [&](const ArcPlanner& planner, const Arc& a) {
+    double worst = 0.0;
+    for (int i = 0; i < p.terrain_samples; ++i) {
+      const Pose2D q = a.poseAt(std::min(i * p.terrain_spacing, a.free_length));
+      for (const auto& f : planner.footprintPoints()) {
+        const double y = q.y + std::sin(q.theta) * f.x() + std::cos(q.theta) * f.y();
+        worst = std::max(worst, std::abs(y) - half_lane);
+      }
+    }
+    return worst;
+  };
+  p.footprint_step = 0.25;
+  const ArcPlanner body(p);
+  const PlanResult rb = body.plan(goal, {}, lane, 0.5);
+  ASSERT_GE(rb.best, 0);
+  EXPECT_LE(body_out(body, rb.arcs[rb.best]), 1e-9);
+  p.footprint_step = 0.0;
+  const ArcPlanner centre(p);
+  const PlanResult rc = centre.plan(goal, {}, lane, 0.5);
+  ASSERT_GE(rc.best, 0);
+  EXPECT_GT(body_out(body, rc.arcs[rc.best]), 0.02);
+  EXPECT_GT(rc.arcs[rc.best].curvature, rb.arcs[rb.best].curvature);
+}
+
+TEST(ArcPlanner, CommandsStayWithinTheLimitsWhateverTheMeasuredSpeed) {
+  ArcPlannerParams p = params();
+  p.max_speed = 1.0;
+  const ArcPlanner planner(p);
+  for (double v : {0.0, 0.99, 1.0, 1.5, 49.5, 1e3, 1e9, std::numeric_limits<double>::infinity(),
+                   std::numeric_limits<double>::quiet_NaN(), -5.0}) {
+    for (double d : {0.0, 0.5, 5.0, 1e6}) {
+      const double s = planner.timeOptimalSpeed(v, d);
+      EXPECT_GE(s, 0.0) << v << " " << d;
+      EXPECT_LE(s, p.max_speed) << v << " " << d;
+    }
+    const PlanResult r = planner.plan(Eigen::Vector2d(5.0, 1.0), {}, nullptr, v);
+    EXPECT_GE(r.speed, 0.0) << v;
+    EXPECT_LE(r.speed, p.max_speed) << v;
+  }
 }
 
 TEST(ArcPlanner, NoFreeArcMeansBraking) {

@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "sterling/core/costmap_tiler.hpp"
+#include "sterling/core/terrain_history.hpp"
 
 using namespace sterling::core;
 
@@ -61,4 +64,36 @@ TEST(CostmapTiler, AssembledCostmapAnswersByPosition) {
   EXPECT_DOUBLE_EQ(x, 4.75);
   EXPECT_DOUBLE_EQ(y, 2.25);
   EXPECT_THROW(tiler.assemble(b, std::vector<float>(3)), std::invalid_argument);
+}
+
+TEST(CostmapTiler, OccupancyCellsUseTheGridLayoutOfCostGrid) {
+  BevSpec bev{128.0, 0.0, 2.0, 1.0};  // 2 m x 2 m -> 4 x 4 cells of 0.5 m
+  CostmapTiler tiler(bev, TilerParams{64, 0.5});
+  TileBatch b;
+  std::vector<float> costs;
+  for (int k = 0; k < tiler.rows() * tiler.cols(); ++k) {
+    b.cells.push_back(k);
+    costs.push_back(k / 100.0f);
+  }
+  const TerrainCostmap m = tiler.assemble(b, costs);
+  const OccupancyCells o = toOccupancy(m);
+  const CostGrid g = CostGrid::fromCostmap(m, Pose2D{}, 0.0);
+  ASSERT_EQ(o.width, g.width);
+  ASSERT_EQ(o.height, g.height);
+  EXPECT_NEAR(o.origin_x, g.origin.x, 1e-12);
+  EXPECT_NEAR(o.origin_y, g.origin.y, 1e-12);
+  for (std::size_t k = 0; k < o.data.size(); ++k) EXPECT_EQ(o.data[k], static_cast<int8_t>(std::lround(100 * g.cost[k])));
+  // A base_link point reads the same cost from the costmap and from the occupancy cells.
+  const double x = 1.3, y = -0.2;
+  const int ix = static_cast<int>(std::floor((x - o.origin_x) / o.resolution));
+  const int iy = static_cast<int>(std::floor((y - o.origin_y) / o.resolution));
+  EXPECT_EQ(o.data[static_cast<std::size_t>(iy) * o.width + ix], static_cast<int8_t>(std::lround(100 * m.at(x, y))));
+}
+
+TEST(CostmapTiler, InvalidModelOutputsBecomeUnseen) {
+  std::vector<float> c{0.0f, 0.5f, 1.0f, 1.5f, -0.1f, std::nanf(""), 6.0f, INFINITY};
+  EXPECT_EQ(markInvalidCostsUnseen(c), 5);
+  EXPECT_EQ(c[1], 0.5f);
+  EXPECT_EQ(c[3], TerrainCostmap::kUnseen);
+  EXPECT_EQ(c[5], TerrainCostmap::kUnseen);
 }

@@ -149,3 +149,37 @@ TEST(SpectralWindow, RejectsBadConfiguration) {
   p.max_gap_periods = 0.5;
   EXPECT_THROW(SpectralWindow({{"imu", 200.0, 3, 0}}, p), std::invalid_argument);
 }
+
+TEST(SpectralWindow, FutureSamplesAreRefusedAgainstTheClock) {
+  SpectralWindowParams p;
+  p.max_future = 0.5;
+  SpectralWindow w({{"imu", 100.0, 1, 0}}, p);
+  const double v = 1.0;
+  // One sample stamped 20 s ahead must not starve the stream (everything after it would be "late").
+  EXPECT_EQ(w.push(0, 30.0, &v, 1, 10.0), SpectralWindow::PushResult::kFuture);
+  for (int i = 0; i <= 300; ++i) {
+    const double t = 10.0 + i * 0.01;
+    const double x = std::sin(t * 7.0);
+    ASSERT_EQ(w.push(0, t, &x, 1, t), SpectralWindow::PushResult::kAccepted) << i;
+  }
+  EXPECT_EQ(w.window(0, 13.0).status, WindowStatus::kOk);
+}
+
+TEST(SpectralWindow, TimeJumpingBackClearsTheBuffers) {
+  SpectralWindow w({{"imu", 100.0, 1, 0}});
+  for (int i = 0; i <= 300; ++i) {
+    const double t = 100.0 + i * 0.01, x = 0.5;
+    w.push(0, t, &x, 1, t);
+  }
+  ASSERT_EQ(w.window(0, 103.0).status, WindowStatus::kOk);
+  // A bag loops: the clock and the stamps restart at 1 s.
+  const double x = 0.5;
+  EXPECT_EQ(w.push(0, 1.0, &x, 1, 1.0), SpectralWindow::PushResult::kAccepted);
+  EXPECT_TRUE(w.lastPushClearedBuffers());
+  EXPECT_EQ(w.bufferedSamples(0), 1u);
+  for (int i = 1; i <= 300; ++i) {
+    const double t = 1.0 + i * 0.01;
+    w.push(0, t, &x, 1, t);
+  }
+  EXPECT_EQ(w.window(0, 4.0).status, WindowStatus::kOk);
+}

@@ -113,9 +113,13 @@ class TestIptPlanner(unittest.TestCase):
         grid = OccupancyGrid()
         grid.header.frame_id = "odom"
         grid.info.width, grid.info.height, grid.info.resolution = 10, 10, 0.5
+        grid.data = [0] * 100
+        self.costmap.publish(grid)  # origin orientation left as the zero quaternion
+        self.assertTrue(self.error_logged("costmap", "quaternion norm 0"))
+        grid.info.origin.orientation.w = 1.0
         grid.data = [0] * 50  # wrong size
         self.costmap.publish(grid)
-        self.assertTrue(self.error_logged("costmap", "10 x 10 with 50 cells"))
+        self.assertTrue(self.error_logged("costmap", "50 cells for a 10 x 10 grid"))
         s = LaserScan()
         s.angle_min = float("nan")
         self.scan.publish(s)

@@ -117,18 +117,30 @@ def ground_truth_costs(world, tiers):
     return np.array([rank[name] / max(n - 1, 1) if name in rank else 1.0 for name in world.library.names], np.float32)
 
 
-def planner_params(robot):
-    """The robot config's `planner` section as the core's ArcPlannerParams (as the nodelet reads it)."""
+def planner_fields(robot):
+    """The robot config's `planner` section (the planner nodelet's ~planner/* parameters) as a dict."""
     raw = load_yaml(robot.path).get("planner", {}) or {}
-    p = core.ArcPlannerParams()
-    extra = {}
-    for key, value in raw.items():
-        if hasattr(p, key):
-            setattr(p, key, type(getattr(p, key))(value))
-        else:
-            extra[key] = value
-    p.validate()
-    return p, extra
+    if not isinstance(raw, dict):
+        raise ConfigError(robot.path, "planner", "expected a mapping of planner parameters")
+    return dict(raw)
+
+
+def navigator_params(robot, use_terrain=None):
+    """core.NavigatorParams from the robot YAML through the same field list as the nodelet's loader
+    (unknown keys, wrong types and out-of-range values fail, naming the file)."""
+    fields = planner_fields(robot)
+    if use_terrain is not None:
+        fields["use_terrain"] = bool(use_terrain)
+    try:
+        return core.NavigatorParams.from_dict(fields)
+    except ValueError as e:
+        raise ConfigError(robot.path, "planner", str(e)) from None
+
+
+def min_valid_fraction(robot):
+    """The costmap nodelet's ~costmap/min_valid_fraction from the robot YAML."""
+    section = load_yaml(robot.path).get("costmap", {}) or {}
+    return float(section.get("min_valid_fraction", 0.5))
 
 
 # --------------------------------------------------------------------------------------------------
@@ -183,44 +195,55 @@ def _se2_mul(a, b):
     return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], math.atan2(math.sin(a[2] + b[2]), math.cos(a[2] + b[2])))
 
 
-def run_trial(world, robot, params, extra, source, start, sim_seed, time_limit):
-    """Drives one trial; returns the outcome and the true trajectory."""
+def run_trial(world, robot, source, start, sim_seed, time_limit):
+    """Drives one trial with the planner nodelet's core (core.Navigator) fed as the nodelets feed it:
+    odometry at its rate, the costmap as the OccupancyGrid cells the costmap nodelet publishes
+    (origin in base_link at the camera frame's stamp), scans in base_link, a goal re-read through
+    localisation every period. Returns the outcome and the true trajectory."""
     ev = world.evaluation
     sim = Simulator(world, robot, seed=sim_seed, start=start, scan=bool(world.obstacles))
     projector = core.BevProjector(robot.camera.model(), robot.bev_spec())
     patch_px = source.meta["patch_px"] if source.model is not None else robot.patch["px"]
-    tiler = core.CostmapTiler(robot.bev_spec(), patch_px, float(extra.get("min_valid_fraction", 0.5)))
-    planner = core.ArcPlanner(params)
-    goal_tol = float(extra.get("goal_tolerance", 0.5))
+    tiler = core.CostmapTiler(robot.bev_spec(), patch_px, min_valid_fraction(robot))
     use_terrain = source.uses_terrain
+    nav = core.Navigator(navigator_params(robot, use_terrain))
+    dt = nav.params.planner.dt
     goal_world = (float(ev.goal[0]), float(ev.goal[1]), 0.0)
-    history = core.TerrainHistory(float(extra.get("terrain_memory", 3.0)))
     v = w = 0.0
     t0 = sim.t
     next_tick = t0
     traj = [sim.pose[:2].copy()]
     per_terrain = np.zeros(len(world.library.names))
     reached, status, min_goal = False, "timeout", float("inf")
-    obstacles = np.zeros((0, 2))
     frames = 0
+    refused = {}
+
+    def note(report):
+        if not report["accepted"]:
+            refused[report["result"]] = refused.get(report["result"], 0) + 1
+
     while sim.t - t0 < time_limit:
         prev = sim.pose[:2].copy()
         for e in sim.step(v, w):
-            if e.kind == "camera" and use_terrain:
+            if e.kind == "odom":
+                pose, twist = e.data
+                note(nav.odometry(e.stamp, tuple(pose), float(twist[0]), sim.t))
+            elif e.kind == "camera" and use_terrain:
                 jpeg = np.frombuffer(sim.camera.encode(e.data), np.uint8)
                 img = cv2.imdecode(jpeg, cv2.IMREAD_COLOR)
                 bev, valid = projector.warp(img)
                 chw, cells = tiler.tile(bev, valid, True)
                 costs = source.costs(chw, cells, tiler, world, sim.pose) if len(cells) else np.zeros(0, np.float32)
-                costs = np.round(np.clip(costs, 0.0, 1.0) * 100.0) / 100.0  # the OccupancyGrid's 0-100
-                costmap = tiler.assemble(cells.tolist(), costs.tolist())
-                history.add(core.CostGrid.from_costmap(costmap, tuple(sim.odom_pose()), e.stamp))
+                grid = core.to_occupancy(tiler.assemble(cells.tolist(), costs.tolist()))
+                note(nav.costmap_from_occupancy(grid["origin"], False, grid["resolution"], grid["width"],
+                                                grid["height"], grid["data"], e.stamp, sim.t))
                 frames += 1
             elif e.kind == "scan":
                 r = np.asarray(e.data["ranges"])
                 a = e.data["angle_min"] + np.arange(len(r)) * e.data["angle_increment"]
                 ok = np.isfinite(r)
-                obstacles = np.stack([r[ok] * np.cos(a[ok]), r[ok] * np.sin(a[ok])], axis=1)
+                note(nav.obstacles_in_base(e.stamp, np.stack([r[ok] * np.cos(a[ok]), r[ok] * np.sin(a[ok])], axis=1),
+                                           sim.t))
         step = float(np.hypot(*(sim.pose[:2] - prev)))
         per_terrain[sim.terrain_id] += step
         traj.append(sim.pose[:2].copy())
@@ -229,27 +252,22 @@ def run_trial(world, robot, params, extra, source, start, sim_seed, time_limit):
             reached = True
         if sim.t + 1e-9 < next_tick:
             continue
-        next_tick += params.dt
+        next_tick += dt
+        # The goal comes through localisation (world -> odom from the true pose, as the simulator's
+        # world -> odom transform gives the planner nodelet, which re-reads the goal every period).
         odom = tuple(sim.odom_pose())
-        # The goal comes through localisation (world -> base_link from the true pose, as the planner
-        # nodelet re-reads it by tf every period); costmaps are registered by the drifting odometry.
-        g = _se2_mul(_se2_inv(tuple(sim.pose)), goal_world)
-        if math.hypot(g[0], g[1]) < goal_tol:
+        goal_odom = _se2_mul(odom, _se2_mul(_se2_inv(tuple(sim.pose)), goal_world))
+        nav.set_goal(np.array(goal_odom[:2]))
+        cmd = nav.step(sim.t)
+        v, w = cmd["linear"], cmd["angular"]
+        if cmd["status"] == "goal_reached":
             status = "goal_reached"
             break
-        if use_terrain and len(history) == 0:
-            v = w = 0.0  # the planner nodelet waits for its first costmap
-            continue
-        r = planner.plan(np.array(g[:2]), obstacles, history if use_terrain else None, odom, float(sim.odom_twist[0]))
-        if r["best"] < 0:
-            v = w = 0.0
-        else:
-            v, w = r["speed"], r["yaw_rate"]
     names = world.library.names
     distance_on = {names[i]: float(d) for i, d in enumerate(per_terrain) if d >= 0.05}
     return {"reached": reached, "status": status, "time": sim.t - t0, "length": float(sim.distance),
             "min_goal_distance": min_goal, "distance_on": distance_on, "collisions": sim.collisions,
-            "frames": frames, "trajectory": np.array(traj, np.float32)}
+            "frames": frames, "refused_inputs": refused, "trajectory": np.array(traj, np.float32)}
 
 
 def trial_start(world, seed, env_index, trial):
@@ -399,7 +417,6 @@ def _job(args):
     cv2.setNumThreads(1)
     world = World(env.world)
     robot = load_robot(cfg.robot)
-    params, extra = planner_params(robot)
     tiers = ranking_of(world, env.variant)
     order = terrain_order(tiers)
     start, sim_seed = trial_start(world, cfg.seed, env_index, trial)
@@ -413,7 +430,7 @@ def _job(args):
         else:
             source = CostSource(method, model_path=models[(method, order)], threads=threads)
         t = time.monotonic()
-        res = run_trial(world, robot, params, extra, source, start, sim_seed, limit)
+        res = run_trial(world, robot, source, start, sim_seed, limit)
         res["wall"] = time.monotonic() - t
         out[method] = res
     return env_index, trial, start, sim_seed, out

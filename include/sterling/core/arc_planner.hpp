@@ -28,9 +28,12 @@ struct ArcPlannerParams {
   double free_path_weight = -1.0;    ///< J_geom weight of the free path length (negative: longer is better)
   double clearance_weight = -0.5;    ///< J_geom weight of the clearance
   double terrain_weight = 200.0;     ///< scales J_terrain (costs in [0, 1]); calibrated on the benchmark demonstration
-  double gamma = 0.8;                ///< discount of states farther along the arc
-  int terrain_samples = 20;          ///< N + 1 states along an arc where the terrain cost is read
-  double unseen_cost = 1.0;          ///< terrain cost of states the costmap does not cover
+  double gamma = 0.8;                ///< discount per state along the arc (Eq. 2: gamma^i)
+  int terrain_samples = 20;          ///< N + 1 states s_0 .. s_N along an arc where the terrain cost is read
+  double terrain_spacing = 0.25;     ///< m of arc between states (half a 0.5 m patch); states past the
+                                     ///< arc's free end stay at its end (the robot stops there)
+  double footprint_step = 0.25;      ///< m between the footprint's sample points (0: centre point only)
+  double unseen_cost = 1.0;          ///< terrain cost of footprint points the costmap does not cover
   // 1D time-optimal control
   double max_speed = 1.0;            ///< m/s
   double max_accel = 0.5;            ///< m/s^2
@@ -76,11 +79,18 @@ class ArcPlanner {
   /// Geometry of one arc (lengths, clearance, goal distance), without the objective.
   Arc evaluateGeometry(double curvature, const Eigen::Vector2d& goal, const std::vector<Eigen::Vector2d>& obstacles,
                        double current_speed) const;
-  /// J_terrain = sum_i gamma^i C(s_i) / (N + 1) over N + 1 states along the arc's free path.
+  /// J_terrain = sum_i gamma^i C(s_i) / (N + 1) (the paper's Eq. 2) over N + 1 states spaced
+  /// `terrain_spacing` m along the arc's free path; C(s_i) is the mean cost over the robot's
+  /// footprint at state s_i (a grid of points `footprint_step` apart covering the box).
   double terrainCost(const Arc& arc, const TerrainQuery& terrain) const;
+  /// Mean cost over the footprint at pose q (base_link); unseen points cost `unseen_cost`.
+  double footprintCost(const Pose2D& q, const TerrainQuery& terrain) const;
+  /// Footprint sample points in the robot's frame (centred box, robot_length x robot_width).
+  const std::vector<Eigen::Vector2d>& footprintPoints() const { return footprint_; }
 
   /// 1D time-optimal speed for the next control period: accelerate, cruise or decelerate so that
-  /// the robot can stop within `distance` m (after the latency).
+  /// the robot can stop within `distance` m (after the latency). Always in [0, max_speed], whatever
+  /// the measured speed (a robot reporting 1e9 m/s is commanded at most max_speed).
   double timeOptimalSpeed(double current_speed, double distance) const;
   double stoppingDistance(double speed) const;
 
@@ -89,6 +99,7 @@ class ArcPlanner {
 
  private:
   ArcPlannerParams params_;
+  std::vector<Eigen::Vector2d> footprint_;
 };
 
 }  // namespace core

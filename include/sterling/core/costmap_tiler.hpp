@@ -42,6 +42,22 @@ struct TileBatch {
   int count() const { return static_cast<int>(cells.size()); }
 };
 
+/// A costmap as nav_msgs/OccupancyGrid cells (the one place this layout is written): grid x = the
+/// BEV's x (width = rows, from the near edge), grid y = its y (height = cols, from the right edge);
+/// cell (ix, iy) at index iy * width + ix; values round(100 * cost) in 0..100, -1 unseen. The
+/// origin is the grid's corner (x_max - rows * cell, half_width - cols * cell) in the BEV's frame.
+struct OccupancyCells {
+  double origin_x = 0.0, origin_y = 0.0;  ///< m
+  double resolution = 0.0;                ///< m per cell
+  int width = 0, height = 0;
+  std::vector<int8_t> data;
+};
+OccupancyCells toOccupancy(const TerrainCostmap& map);
+
+/// Model outputs that are not finite or outside [0, 1] become kUnseen (never a wrapped int8 or a
+/// NaN that reads as "unseen" by accident); returns how many there were.
+int markInvalidCostsUnseen(std::vector<float>& costs);
+
 class CostmapTiler {
  public:
   /// @throws std::invalid_argument if the BEV does not split into whole patches.

@@ -36,6 +36,8 @@ struct SpectralWindowParams {
   double max_gap_periods = 4.0;  ///< a gap between samples longer than this many nominal periods
                                  ///< inside the window -> kGap
   double history = 1.0;          ///< s kept beyond window + max_latency for late messages
+  double max_future = 0.5;       ///< s; with a clock, samples stamped further ahead of it are refused, and
+                                 ///< buffered samples that far ahead mean the clock jumped back (cleared)
   void validate() const;         ///< throws std::invalid_argument naming the field
 };
 
@@ -65,7 +67,7 @@ struct StreamWindow {
 /// stamp of one already buffered replaces it; older ones are dropped and counted.
 class SpectralWindow {
  public:
-  enum class PushResult { kAccepted, kReplaced, kTooOld, kRejected };
+  enum class PushResult { kAccepted, kReplaced, kTooOld, kRejected, kFuture };
 
   /// @throws std::invalid_argument for a bad parameter, an empty stream list, duplicate names, a
   ///         stream with a non-positive rate or channel count, or a window shorter than 2 samples.
@@ -77,6 +79,12 @@ class SpectralWindow {
   /// Adds one sample. Non-finite stamps or values and a wrong channel count are rejected (never
   /// stored); an unknown stream index throws std::out_of_range.
   PushResult push(int stream, double stamp, const double* values, std::size_t count);
+  /// Same, judged against the clock `now` (s): a sample stamped more than max_future after it is
+  /// refused (kFuture) so one bad stamp cannot starve the stream; when any buffered sample is that
+  /// far ahead of the clock, the clock jumped back (a looping bag): every buffer is cleared first.
+  PushResult push(int stream, double stamp, const double* values, std::size_t count, double now);
+  /// True when the last push with a clock cleared the buffers because time jumped back.
+  bool lastPushClearedBuffers() const { return cleared_; }
   PushResult push(int stream, double stamp, const Eigen::VectorXd& values) {
     return push(stream, stamp, values.data(), static_cast<std::size_t>(values.size()));
   }
@@ -108,6 +116,7 @@ class SpectralWindow {
   std::vector<StreamSpec> streams_;
   SpectralWindowParams params_;
   std::vector<Buffer> buffers_;
+  bool cleared_ = false;
 };
 
 }  // namespace core

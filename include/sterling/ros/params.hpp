@@ -4,11 +4,15 @@
 
 #include <ros/node_handle.h>
 
+#include <cmath>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "sterling/core/camera_model.hpp"
+#include "sterling/core/navigator.hpp"
 
 namespace sterling {
 namespace ros_glue {
@@ -46,6 +50,51 @@ inline core::BevSpec loadBevSpec(const ros::NodeHandle& pnh) {
   s.half_width = paramInRange(pnh, "bev/half_width", d.half_width, 0.05, 50.0);
   s.validate();
   return s;
+}
+
+/// Every field of core::NavigatorParams (planner fields included) from ~<ns>/<field>, defaults from
+/// the core struct, one list for all (core::visitNavigatorFields). A value of the wrong type, an
+/// unknown key under ~<ns> and an out-of-range value throw std::invalid_argument naming the
+/// parameter: a misspelt or mistyped key is never silently ignored.
+inline core::NavigatorParams loadNavigatorParams(const ros::NodeHandle& pnh, const std::string& ns = "planner") {
+  core::NavigatorParams p;
+  std::set<std::string> known;
+  auto read = [&](const char* field, auto& value) {
+    using T = std::decay_t<decltype(value)>;
+    const std::string key = ns + "/" + field;
+    known.insert(field);
+    XmlRpc::XmlRpcValue v;
+    if (!pnh.getParam(key, v)) return;
+    const auto type = v.getType();
+    const std::string name = pnh.resolveName(key);
+    if constexpr (std::is_same_v<T, bool>) {
+      if (type != XmlRpc::XmlRpcValue::TypeBoolean) throw std::invalid_argument("parameter " + name + " must be true or false");
+      value = static_cast<bool>(v);
+    } else if constexpr (std::is_same_v<T, int>) {
+      if (type != XmlRpc::XmlRpcValue::TypeInt) throw std::invalid_argument("parameter " + name + " must be an integer");
+      value = static_cast<int>(v);
+    } else {
+      if (type == XmlRpc::XmlRpcValue::TypeInt)
+        value = static_cast<int>(v);
+      else if (type == XmlRpc::XmlRpcValue::TypeDouble)
+        value = static_cast<double>(v);
+      else
+        throw std::invalid_argument("parameter " + name + " must be a number");
+    }
+  };
+  core::visitNavigatorFields(p, read);
+  XmlRpc::XmlRpcValue all;
+  if (pnh.getParam(ns, all) && all.getType() == XmlRpc::XmlRpcValue::TypeStruct)
+    for (const auto& kv : all)
+      if (!known.count(kv.first))
+        throw std::invalid_argument("unknown parameter " + pnh.resolveName(ns + "/" + kv.first) +
+                                    " (see the README's planner parameters)");
+  try {
+    p.validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string(e.what()) + " (parameters under " + pnh.resolveName(ns) + ")");
+  }
+  return p;
 }
 
 }  // namespace ros_glue

@@ -1,0 +1,339 @@
+#include "sterling/core/navigator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace sterling {
+namespace core {
+namespace {
+
+[[noreturn]] void fail(const char* field, const char* range) {
+  throw std::invalid_argument(std::string("NavigatorParams.") + field + " must be " + range);
+}
+
+std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0, double d = 0.0) {
+  char buf[256];
+  std::snprintf(buf, sizeof(buf), fmt, a, b, c, d);
+  return buf;
+}
+
+constexpr double kNever = -std::numeric_limits<double>::infinity();
+constexpr double kMaxPlausibleSpeed = 50.0;  // m/s; a legged or wheeled robot reporting more is broken
+
+}  // namespace
+
+void NavigatorParams::validate() const {
+  planner.validate();
+  auto positive = [](double v, double hi) { return std::isfinite(v) && v > 0.0 && v <= hi; };
+  if (!positive(goal_tolerance, 10.0)) fail("goal_tolerance", "in (0, 10] m");
+  if (!positive(odom_timeout, 10.0)) fail("odom_timeout", "in (0, 10] s");
+  if (!positive(costmap_timeout, 10.0)) fail("costmap_timeout", "in (0, 10] s");
+  if (!(terrain_memory >= 0.0 && terrain_memory <= 60.0)) fail("terrain_memory", "in [0, 60] s");
+  if (!positive(obstacle_memory, 60.0)) fail("obstacle_memory", "in (0, 60] s");
+  if (!(future_tolerance >= 0.0 && future_tolerance <= 10.0)) fail("future_tolerance", "in [0, 10] s");
+  if (!positive(time_jump_tolerance, 60.0)) fail("time_jump_tolerance", "in (0, 60] s");
+  if (!positive(pose_history, 60.0)) fail("pose_history", "in (0, 60] s");
+  if (!(pose_extrapolation >= 0.0 && pose_extrapolation <= 5.0)) fail("pose_extrapolation", "in [0, 5] s");
+  if (max_costmap_cells < 1 || max_costmap_cells > 100000000) fail("max_costmap_cells", "in [1, 1e8]");
+  if (max_scan_points < 1 || max_scan_points > 10000000) fail("max_scan_points", "in [1, 1e7]");
+}
+
+const char* toString(NavStatus s) {
+  switch (s) {
+    case NavStatus::kWaitingForGoal: return "waiting_for_goal";
+    case NavStatus::kWaitingForOdometry: return "waiting_for_odometry";
+    case NavStatus::kStaleOdometry: return "stale_odometry";
+    case NavStatus::kWaitingForCostmap: return "waiting_for_costmap";
+    case NavStatus::kStaleCostmap: return "stale_costmap";
+    case NavStatus::kGoalReached: return "goal_reached";
+    case NavStatus::kNoFreeArc: return "no_free_arc";
+    case NavStatus::kDriving: return "driving";
+  }
+  return "unknown";
+}
+
+const char* toString(InputResult r) {
+  switch (r) {
+    case InputResult::kAccepted: return "accepted";
+    case InputResult::kTimeJump: return "time_jump";
+    case InputResult::kInvalid: return "invalid";
+    case InputResult::kFuture: return "future";
+    case InputResult::kStale: return "stale";
+    case InputResult::kOutOfOrder: return "out_of_order";
+    case InputResult::kTooLarge: return "too_large";
+    case InputResult::kNoPose: return "no_pose";
+  }
+  return "unknown";
+}
+
+static TerrainHistoryParams historyParams(const NavigatorParams& p) {
+  TerrainHistoryParams h;
+  h.max_age = p.terrain_memory;
+  return h;
+}
+
+Navigator::Navigator(const NavigatorParams& params)
+    : params_((params.validate(), params)), planner_(params.planner), history_(historyParams(params)), refused_(8, 0) {
+  obstacles_stamp_ = kNever;
+}
+
+void Navigator::setPlannerParams(const ArcPlannerParams& p) {
+  planner_.setParams(p);  // validates; throws and keeps the old ones
+  params_.planner = p;
+}
+
+void Navigator::reset() {
+  have_odom_ = false;
+  poses_.clear();
+  history_.clear();
+  obstacles_.clear();
+  obstacles_stamp_ = kNever;
+  odom_stamp_ = 0.0;
+  speed_ = 0.0;
+}
+
+bool Navigator::checkClock(double now) {
+  const bool jumped = now < last_now_ - params_.time_jump_tolerance;
+  if (jumped) reset();
+  last_now_ = now;
+  return jumped;
+}
+
+InputReport Navigator::refuse(InputResult r, std::string message) {
+  ++refused_[static_cast<std::size_t>(r)];
+  return {r, std::move(message)};
+}
+
+InputReport Navigator::judgeStamp(const char* what, double stamp, double newest, double timeout, double now) {
+  if (!std::isfinite(stamp) || !std::isfinite(now))
+    return refuse(InputResult::kInvalid, std::string(what) + ": non-finite stamp");
+  if (stamp > now + params_.future_tolerance)
+    return refuse(InputResult::kFuture, std::string(what) + format(": stamp %.3f is %.3f s ahead of the clock %.3f "
+                                                                   "(tolerance %.2f s)",
+                                                                   stamp, stamp - now, now, params_.future_tolerance));
+  if (now - stamp > timeout)
+    return refuse(InputResult::kStale, std::string(what) + format(": stamp %.3f is %.3f s older than the clock %.3f "
+                                                                  "(timeout %.2f s)",
+                                                                  stamp, now - stamp, now, timeout));
+  if (stamp < newest)
+    return refuse(InputResult::kOutOfOrder,
+                  std::string(what) + format(": stamp %.3f is older than the newest one, %.3f", stamp, newest));
+  return {};
+}
+
+InputReport Navigator::setGoal(const Eigen::Vector2d& goal) {
+  if (!goal.allFinite()) return refuse(InputResult::kInvalid, "goal: non-finite position");
+  goal_ = goal;
+  have_goal_ = true;
+  return {};
+}
+
+InputReport Navigator::odometry(double stamp, const Pose2D& pose, double speed, double now) {
+  const bool jumped = checkClock(now);
+  if (!pose.isFinite() || !std::isfinite(speed))
+    return refuse(InputResult::kInvalid, "odometry: non-finite pose or speed");
+  if (std::abs(speed) > kMaxPlausibleSpeed)
+    return refuse(InputResult::kInvalid, format("odometry: speed %.3g m/s is not plausible (|v| <= %.0f m/s)", speed,
+                                                kMaxPlausibleSpeed));
+  InputReport r = judgeStamp("odometry", stamp, have_odom_ ? odom_stamp_ : kNever, params_.odom_timeout, now);
+  if (!r.accepted()) return r;
+  pose_ = Pose2D{pose.x, pose.y, wrapAngle(pose.theta)};
+  speed_ = speed;
+  odom_stamp_ = stamp;
+  have_odom_ = true;
+  poses_.emplace_back(stamp, pose_);
+  while (poses_.size() > 2 && poses_.front().first < stamp - params_.pose_history) poses_.pop_front();
+  if (jumped) r.result = InputResult::kTimeJump;
+  return r;
+}
+
+InputReport Navigator::odometry(double stamp, double x, double y, double qw, double qx, double qy, double qz,
+                                double speed, double now) {
+  const double n = std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
+  if (!std::isfinite(n) || std::abs(n - 1.0) > 0.05)
+    return refuse(InputResult::kInvalid, format("odometry: orientation quaternion has norm %.3g (must be 1 +- 0.05)", n));
+  qw /= n, qx /= n, qy /= n, qz /= n;
+  const double yaw = std::atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz));
+  return odometry(stamp, Pose2D{x, y, yaw}, speed, now);
+}
+
+bool Navigator::poseAt(double stamp, Pose2D& out) const {
+  if (poses_.empty() || !std::isfinite(stamp)) return false;
+  const auto& newest = poses_.back();
+  if (stamp >= newest.first) {
+    if (stamp - newest.first > params_.pose_extrapolation) return false;
+    out = newest.second;  // held, not extrapolated: the gap is at most pose_extrapolation
+    return true;
+  }
+  if (stamp < poses_.front().first) return false;
+  auto hi = std::lower_bound(poses_.begin(), poses_.end(), stamp,
+                             [](const std::pair<double, Pose2D>& p, double t) { return p.first < t; });
+  if (hi->first == stamp || hi == poses_.begin()) {
+    out = hi->second;
+    return true;
+  }
+  const auto lo = std::prev(hi);
+  const double u = (stamp - lo->first) / (hi->first - lo->first);
+  const Pose2D& a = lo->second;
+  const Pose2D& b = hi->second;
+  out = Pose2D{a.x + u * (b.x - a.x), a.y + u * (b.y - a.y), wrapAngle(a.theta + u * wrapAngle(b.theta - a.theta))};
+  return true;
+}
+
+InputReport Navigator::costmapInOdom(CostGrid grid, double now) {
+  const bool jumped = checkClock(now);
+  try {
+    grid.validate();
+  } catch (const std::exception& e) {
+    return refuse(InputResult::kInvalid, std::string("costmap: ") + e.what());
+  }
+  if (grid.cost.size() > static_cast<std::size_t>(params_.max_costmap_cells))
+    return refuse(InputResult::kTooLarge, format("costmap: %.0f cells, more than max_costmap_cells %.0f",
+                                                 static_cast<double>(grid.cost.size()), params_.max_costmap_cells));
+  for (float c : grid.cost)
+    if (!std::isfinite(c) || c > 1.0f)
+      return refuse(InputResult::kInvalid, format("costmap: a cell holds %.3g (costs must be in [0, 1], negative = unseen)", c));
+  InputReport r = judgeStamp("costmap", grid.stamp, history_.empty() ? kNever : history_.newestStamp(),
+                             params_.costmap_timeout, now);
+  if (!r.accepted()) return r;
+  history_.add(std::move(grid));
+  if (jumped) r.result = InputResult::kTimeJump;
+  return r;
+}
+
+InputReport Navigator::costmapInBase(CostGrid grid, double now) {
+  if (checkClock(now)) {
+    // Buffers were just cleared: there is no pose to place this grid with yet.
+    return refuse(InputResult::kNoPose, "costmap: the clock jumped back; waiting for odometry");
+  }
+  // The stamp is judged before the pose lookup, so a future or stale grid is reported as such.
+  const InputReport r = judgeStamp("costmap", grid.stamp, history_.empty() ? kNever : history_.newestStamp(),
+                                   params_.costmap_timeout, now);
+  if (!r.accepted()) return r;
+  Pose2D base;
+  if (!poseAt(grid.stamp, base))
+    return refuse(InputResult::kNoPose,
+                  format("costmap: no odometry pose at its stamp %.3f (odometry covers %.3f .. %.3f)", grid.stamp,
+                         poses_.empty() ? 0.0 : poses_.front().first, poses_.empty() ? 0.0 : poses_.back().first));
+  grid.origin = base.compose(grid.origin);
+  return costmapInOdom(std::move(grid), now);
+}
+
+InputReport Navigator::costmapFromOccupancy(const Pose2D& origin, bool origin_in_odom, double resolution, int width,
+                                            int height, const int8_t* data, std::size_t size, double stamp,
+                                            double now) {
+  if (width <= 0 || height <= 0 || !(resolution > 0.0) || !std::isfinite(resolution) || !origin.isFinite())
+    return refuse(InputResult::kInvalid, format("costmap: %.0f x %.0f cells of %.3g m with a finite origin required",
+                                                width, height, resolution));
+  const std::uint64_t cells = static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height);
+  if (cells != size)
+    return refuse(InputResult::kInvalid, format("costmap: %.0f cells for a %.0f x %.0f grid", static_cast<double>(size),
+                                                width, height));
+  if (cells > static_cast<std::uint64_t>(params_.max_costmap_cells))
+    return refuse(InputResult::kTooLarge, format("costmap: %.0f x %.0f cells, more than max_costmap_cells %.0f", width,
+                                                 height, params_.max_costmap_cells));
+  CostGrid g;
+  g.origin = origin;
+  g.resolution = resolution;
+  g.width = width;
+  g.height = height;
+  g.stamp = stamp;
+  g.cost.resize(size);
+  for (std::size_t k = 0; k < size; ++k) {
+    if (data[k] > 100 || data[k] < -1)
+      return refuse(InputResult::kInvalid, format("costmap: cell value %.0f outside -1 (unseen) .. 100", data[k]));
+    g.cost[k] = occupancyToCost(data[k]);
+  }
+  return origin_in_odom ? costmapInOdom(std::move(g), now) : costmapInBase(std::move(g), now);
+}
+
+InputReport Navigator::obstaclesInBase(double stamp, const std::vector<Eigen::Vector2d>& points, double now) {
+  checkClock(now);
+  if (points.size() > static_cast<std::size_t>(params_.max_scan_points))
+    return refuse(InputResult::kTooLarge, format("obstacles: %.0f points, more than max_scan_points %.0f",
+                                                 static_cast<double>(points.size()), params_.max_scan_points));
+  const InputReport r = judgeStamp("obstacles", stamp, obstacles_stamp_, params_.obstacle_memory, now);
+  if (!r.accepted()) return r;
+  Pose2D base;
+  if (!poseAt(stamp, base))
+    return refuse(InputResult::kNoPose, format("obstacles: no odometry pose at the scan's stamp %.3f", stamp));
+  const Eigen::Matrix3d T = base.matrix();
+  std::vector<Eigen::Vector2d> odom;
+  odom.reserve(points.size());
+  for (const auto& p : points) {
+    if (!p.allFinite()) continue;
+    const Eigen::Vector3d q = T * Eigen::Vector3d(p.x(), p.y(), 1.0);
+    odom.emplace_back(q.x(), q.y());
+  }
+  obstacles_ = std::move(odom);
+  obstacles_stamp_ = stamp;
+  return r;
+}
+
+double Navigator::costAtBase(double x, double y) const {
+  const Eigen::Vector3d o = pose_.matrix() * Eigen::Vector3d(x, y, 1.0);
+  return history_.at(o.x(), o.y());
+}
+
+NavCommand Navigator::step(double now) {
+  checkClock(now);
+  NavCommand cmd;
+  if (!obstacles_.empty() && now - obstacles_stamp_ > params_.obstacle_memory) obstacles_.clear();
+  if (!have_goal_) return cmd;  // kWaitingForGoal
+  if (!have_odom_) {
+    cmd.status = NavStatus::kWaitingForOdometry;
+    return cmd;
+  }
+  if (now - odom_stamp_ > params_.odom_timeout) {
+    cmd.status = NavStatus::kStaleOdometry;
+    return cmd;
+  }
+  const Pose2D inv = pose_.inverse();
+  const Eigen::Vector3d g = inv.matrix() * Eigen::Vector3d(goal_.x(), goal_.y(), 1.0);
+  cmd.goal_in_base = Eigen::Vector2d(g.x(), g.y());
+  if (cmd.goal_in_base.norm() < params_.goal_tolerance) {
+    have_goal_ = false;
+    cmd.status = NavStatus::kGoalReached;
+    return cmd;
+  }
+  TerrainQuery terrain;
+  if (params_.use_terrain) {
+    if (history_.empty()) {
+      cmd.status = NavStatus::kWaitingForCostmap;
+      return cmd;
+    }
+    if (now - history_.newestStamp() > params_.costmap_timeout) {
+      cmd.status = NavStatus::kStaleCostmap;
+      return cmd;
+    }
+    terrain = [this](double x, double y) { return costAtBase(x, y); };
+  }
+  std::vector<Eigen::Vector2d> obstacles;
+  obstacles.reserve(obstacles_.size());
+  const Eigen::Matrix3d Ti = inv.matrix();
+  for (const auto& o : obstacles_) {
+    const Eigen::Vector3d b = Ti * Eigen::Vector3d(o.x(), o.y(), 1.0);
+    obstacles.emplace_back(b.x(), b.y());
+  }
+  cmd.plan = planner_.plan(cmd.goal_in_base, obstacles, terrain, speed_);
+  cmd.planned = true;
+  if (cmd.plan.best < 0) {
+    cmd.status = NavStatus::kNoFreeArc;
+    return cmd;
+  }
+  const ArcPlannerParams& p = params_.planner;
+  // The limits hold whatever the planner computed from whatever the inputs were.
+  if (std::isfinite(cmd.plan.speed) && std::isfinite(cmd.plan.yaw_rate)) {
+    cmd.linear = std::clamp(cmd.plan.speed, 0.0, p.max_speed);
+    cmd.angular = std::clamp(cmd.plan.yaw_rate, -p.max_yaw_rate, p.max_yaw_rate);
+  }
+  cmd.status = NavStatus::kDriving;
+  return cmd;
+}
+
+}  // namespace core
+}  // namespace sterling

@@ -1,0 +1,215 @@
+// core::Navigator: the planner nodelet's decisions (and the benchmark's), without ROS.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "sterling/core/navigator.hpp"
+
+using namespace sterling::core;
+
+namespace {
+
+NavigatorParams geometric() {
+  NavigatorParams p;
+  p.use_terrain = false;
+  return p;
+}
+
+// A uniform 0-cost OccupancyGrid of 10 x 10 cells of 0.5 m in front of base_link.
+InputReport cheapGrid(Navigator& nav, double stamp, double now, int8_t value = 0) {
+  std::vector<int8_t> cells(100, value);
+  return nav.costmapFromOccupancy(Pose2D{0.0, -2.5, 0.0}, false, 0.5, 10, 10, cells.data(), cells.size(), stamp, now);
+}
+
+std::vector<Eigen::Vector2d> wall(double x) {
+  std::vector<Eigen::Vector2d> w;
+  for (int i = -20; i <= 20; ++i) w.emplace_back(x, 0.05 * i);
+  return w;
+}
+
+}  // namespace
+
+TEST(Navigator, WaitsForGoalOdometryAndCostmapThenDrives) {
+  Navigator nav;  // terrain mode
+  EXPECT_EQ(nav.step(10.0).status, NavStatus::kWaitingForGoal);
+  ASSERT_TRUE(nav.setGoal(Eigen::Vector2d(5.0, 0.0)).accepted());
+  EXPECT_EQ(nav.step(10.0).status, NavStatus::kWaitingForOdometry);
+  ASSERT_TRUE(nav.odometry(10.0, Pose2D{}, 0.0, 10.0).accepted());
+  NavCommand c = nav.step(10.0);
+  EXPECT_EQ(c.status, NavStatus::kWaitingForCostmap);
+  EXPECT_EQ(c.linear, 0.0);
+  ASSERT_TRUE(cheapGrid(nav, 10.0, 10.0).accepted());
+  c = nav.step(10.0);
+  EXPECT_EQ(c.status, NavStatus::kDriving);
+  EXPECT_GT(c.linear, 0.0);
+}
+
+TEST(Navigator, GoalReachedWithinToleranceThenWaits) {
+  NavigatorParams p = geometric();
+  p.goal_tolerance = 0.5;
+  Navigator nav(p);
+  nav.setGoal(Eigen::Vector2d(3.0, 4.0));
+  nav.odometry(1.0, Pose2D{3.0, 3.6, 0.3}, 0.2, 1.0);
+  EXPECT_EQ(nav.step(1.0).status, NavStatus::kGoalReached);
+  EXPECT_FALSE(nav.hasGoal());
+  EXPECT_EQ(nav.step(1.05).status, NavStatus::kWaitingForGoal);
+}
+
+TEST(Navigator, StalenessIsJudgedAgainstTheClockAndFutureStampsAreRefused) {
+  Navigator nav(geometric());
+  nav.setGoal(Eigen::Vector2d(5.0, 0.0));
+  // One odometry stamped an hour ahead must not keep the robot driving when odometry stops.
+  const InputReport future = nav.odometry(3600.0 + 10.0, Pose2D{}, 0.5, 10.0);
+  EXPECT_EQ(future.result, InputResult::kFuture);
+  EXPECT_NE(future.message.find("ahead of the clock"), std::string::npos) << future.message;
+  ASSERT_TRUE(nav.odometry(10.0, Pose2D{}, 0.5, 10.0).accepted());
+  EXPECT_EQ(nav.step(10.1).status, NavStatus::kDriving);
+  const NavCommand stale = nav.step(10.0 + 0.6);  // odom_timeout 0.5 s
+  EXPECT_EQ(stale.status, NavStatus::kStaleOdometry);
+  EXPECT_EQ(stale.linear, 0.0);
+  EXPECT_EQ(stale.angular, 0.0);
+  // Zero and old stamps are stale on arrival.
+  EXPECT_EQ(nav.odometry(0.0, Pose2D{}, 0.5, 10.7).result, InputResult::kStale);
+  EXPECT_EQ(nav.odometry(9.0, Pose2D{}, 0.5, 10.7).result, InputResult::kStale);
+}
+
+TEST(Navigator, FutureCostmapCannotDisableTheCostmapTimeout) {
+  Navigator nav;
+  nav.setGoal(Eigen::Vector2d(5.0, 0.0));
+  nav.odometry(20.0, Pose2D{}, 0.0, 20.0);
+  EXPECT_EQ(cheapGrid(nav, 20.0 + 3600.0, 20.0).result, InputResult::kFuture);
+  ASSERT_TRUE(cheapGrid(nav, 20.0, 20.0).accepted());
+  nav.odometry(21.1, Pose2D{}, 0.0, 21.1);
+  EXPECT_EQ(nav.step(21.1).status, NavStatus::kStaleCostmap);  // costmap_timeout 1 s
+  EXPECT_EQ(nav.step(21.1).linear, 0.0);
+}
+
+TEST(Navigator, CommandsAreClampedAndImplausibleSpeedsRefused) {
+  NavigatorParams p = geometric();
+  p.planner.max_speed = 0.8;
+  p.planner.max_yaw_rate = 0.7;
+  Navigator nav(p);
+  nav.setGoal(Eigen::Vector2d(2.0, 3.0));
+  for (double v : {0.0, 0.8, 5.0, 49.0}) {
+    ASSERT_TRUE(nav.odometry(1.0, Pose2D{}, v, 1.0).accepted()) << v;
+    const NavCommand c = nav.step(1.0);
+    EXPECT_LE(c.linear, 0.8) << v;
+    EXPECT_GE(c.linear, 0.0) << v;
+    EXPECT_LE(std::abs(c.angular), 0.7) << v;
+  }
+  EXPECT_EQ(nav.odometry(1.01, Pose2D{}, 1e9, 1.01).result, InputResult::kInvalid);
+  EXPECT_EQ(nav.odometry(1.01, Pose2D{}, std::numeric_limits<double>::quiet_NaN(), 1.01).result, InputResult::kInvalid);
+}
+
+TEST(Navigator, ZeroAndNonUnitQuaternionsAreRefused) {
+  Navigator nav(geometric());
+  EXPECT_EQ(nav.odometry(1.0, 0, 0, 0, 0, 0, 0, 0.0, 1.0).result, InputResult::kInvalid);
+  EXPECT_EQ(nav.odometry(1.0, 0, 0, 2, 0, 0, 0, 0.0, 1.0).result, InputResult::kInvalid);
+  EXPECT_FALSE(nav.hasOdometry());
+  const double h = 0.5 * M_PI / 2;  // yaw 90 deg
+  ASSERT_TRUE(nav.odometry(1.0, 1, 2, std::cos(h), 0, 0, std::sin(h), 0.0, 1.0).accepted());
+  EXPECT_NEAR(nav.pose().theta, M_PI / 2, 1e-12);
+}
+
+TEST(Navigator, ObstaclesAreKeptInOdomAndExpire) {
+  NavigatorParams p = geometric();
+  p.obstacle_memory = 1.0;
+  p.odom_timeout = 5.0;
+  Navigator nav(p);
+  nav.setGoal(Eigen::Vector2d(6.0, 0.0));
+  nav.odometry(1.0, Pose2D{}, 0.0, 1.0);
+  ASSERT_TRUE(nav.obstaclesInBase(1.0, wall(1.2), 1.0).accepted());
+  NavCommand c = nav.step(1.0);
+  ASSERT_TRUE(c.planned);
+  const Arc& straight = c.plan.arcs[c.plan.arcs.size() / 2];
+  EXPECT_LT(straight.free_length, 0.7);  // the wall, 1.2 m ahead, minus the inflated half length
+  // The robot moves 0.5 m forward: the wall stays where it was in odom (0.7 m ahead now).
+  nav.odometry(1.5, Pose2D{0.5, 0.0, 0.0}, 0.0, 1.5);
+  c = nav.step(1.5);
+  EXPECT_LT(c.plan.arcs[c.plan.arcs.size() / 2].free_length, 0.2);
+  // A silent scanner: after obstacle_memory the wall is forgotten.
+  nav.odometry(2.1, Pose2D{0.5, 0.0, 0.0}, 0.0, 2.1);
+  c = nav.step(2.1);
+  EXPECT_EQ(nav.obstacles(), 0u);
+  EXPECT_GT(c.plan.arcs[c.plan.arcs.size() / 2].free_length, 5.0);
+}
+
+TEST(Navigator, NoFreeArcStops) {
+  Navigator nav(geometric());
+  nav.setGoal(Eigen::Vector2d(6.0, 0.0));
+  nav.odometry(1.0, Pose2D{}, 0.3, 1.0);
+  std::vector<Eigen::Vector2d> ring;
+  for (int i = 0; i < 360; ++i) ring.emplace_back(0.6 * std::cos(i * M_PI / 180), 0.6 * std::sin(i * M_PI / 180));
+  nav.obstaclesInBase(1.0, ring, 1.0);
+  const NavCommand c = nav.step(1.0);
+  EXPECT_EQ(c.status, NavStatus::kNoFreeArc);
+  EXPECT_EQ(c.linear, 0.0);
+}
+
+TEST(Navigator, TimeJumpingBackClearsTheBuffersAndThePipelineResumes) {
+  Navigator nav;
+  nav.setGoal(Eigen::Vector2d(5.0, 0.0));
+  nav.odometry(100.0, Pose2D{}, 0.0, 100.0);
+  cheapGrid(nav, 100.0, 100.0);
+  EXPECT_EQ(nav.step(100.0).status, NavStatus::kDriving);
+  // A looping bag: the clock restarts at 5 s.
+  const InputReport r = nav.odometry(5.0, Pose2D{}, 0.0, 5.0);
+  EXPECT_EQ(r.result, InputResult::kTimeJump);
+  EXPECT_EQ(nav.costmaps(), 0u);
+  EXPECT_EQ(nav.step(5.0).status, NavStatus::kWaitingForCostmap);
+  ASSERT_TRUE(cheapGrid(nav, 5.0, 5.0).accepted());
+  EXPECT_EQ(nav.step(5.0).status, NavStatus::kDriving);
+  EXPECT_TRUE(nav.hasGoal());
+}
+
+TEST(Navigator, CostmapsAreCheckedAndPlacedWithTheOdometryAtTheirStamp) {
+  Navigator nav;
+  nav.odometry(1.0, Pose2D{0.0, 0.0, 0.0}, 1.0, 1.0);
+  nav.odometry(1.1, Pose2D{0.1, 0.0, 0.0}, 1.0, 1.1);
+  std::vector<int8_t> cells(4, 0);
+  EXPECT_EQ(nav.costmapFromOccupancy(Pose2D{}, false, 0.5, 2, 3, cells.data(), cells.size(), 1.1, 1.1).result,
+            InputResult::kInvalid);  // 4 cells for 2 x 3
+  cells.assign(4, 120);
+  EXPECT_EQ(nav.costmapFromOccupancy(Pose2D{}, false, 0.5, 2, 2, cells.data(), cells.size(), 1.1, 1.1).result,
+            InputResult::kInvalid);  // > 100
+  std::vector<int8_t> huge(3000u * 3000u, 0);
+  EXPECT_EQ(nav.costmapFromOccupancy(Pose2D{}, false, 0.1, 3000, 3000, huge.data(), huge.size(), 1.1, 1.1).result,
+            InputResult::kTooLarge);
+  cells.assign(4, 50);
+  EXPECT_EQ(nav.costmapFromOccupancy(Pose2D{}, false, 0.5, 2, 2, cells.data(), cells.size(), 5.0, 1.1).result,
+            InputResult::kFuture);
+  // A grid older than the odometry history cannot be placed.
+  EXPECT_EQ(nav.costmapFromOccupancy(Pose2D{}, false, 0.5, 2, 2, cells.data(), cells.size(), 0.9, 1.1).result,
+            InputResult::kNoPose);
+  EXPECT_EQ(nav.costmaps(), 0u);
+  // A 1 x 1 grid of cost 0.4 at base_link (0, 0) .. (0.5, 0.5) when the robot was at x = 0.05 (t = 1.05).
+  std::vector<int8_t> one(1, 40);
+  ASSERT_TRUE(nav.costmapFromOccupancy(Pose2D{}, false, 0.5, 1, 1, one.data(), 1, 1.05, 1.1).accepted());
+  // Now (x = 0.1) that cell covers base_link x in [-0.05, 0.45).
+  EXPECT_NEAR(nav.costAtBase(-0.04, 0.1), 0.4, 1e-6);
+  EXPECT_LT(nav.costAtBase(-0.06, 0.1), 0.0);
+  EXPECT_NEAR(nav.costAtBase(0.44, 0.1), 0.4, 1e-6);
+  EXPECT_LT(nav.costAtBase(0.46, 0.1), 0.0);
+  // An older grid than the newest is refused (kept the newest).
+  EXPECT_EQ(nav.costmapFromOccupancy(Pose2D{}, false, 0.5, 1, 1, one.data(), 1, 1.0, 1.1).result,
+            InputResult::kOutOfOrder);
+}
+
+TEST(Navigator, ParamsVisitEveryFieldOnceAndValidate) {
+  NavigatorParams p;
+  int count = 0;
+  visitNavigatorFields(p, [&](const char*, auto&) { ++count; });
+  EXPECT_EQ(count, 37);
+  p.planner.alpha = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+  p = NavigatorParams{};
+  p.obstacle_memory = 0.0;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+  Navigator nav;
+  ArcPlannerParams bad = nav.params().planner;
+  bad.alpha = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(nav.setPlannerParams(bad), std::invalid_argument);
+  EXPECT_EQ(nav.params().planner.alpha, ArcPlannerParams{}.alpha);
+}
