@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job in one command, on the built-in simulated data (README command 1):
 #   install + build -> simulate a small campus training set -> extract -> train STERLING (fast
-#   preset) -> cluster -> a preset operator ranking -> fit the utility -> export TorchScript ->
+#   preset) -> cluster -> a preset operator ranking -> fit the cost head -> export TorchScript ->
 #   the full nodelet pipeline drives the closed-loop simulator in Env. 1 to its goal.
 # Prints whether the goal was reached, the time, the terrains traversed and the pictures written.
 #
@@ -49,7 +49,7 @@ sterling cluster --model "$out/run/model.pt" --data "$out/data/train" --out "$ou
 step "rank the clusters: preset operator ranking $ranking"
 sterling rank --clusters "$out/clusters" --order-terrains "$ranking"
 
-step "fit the utility (cost = exp(-u)) and export one TorchScript file"
+step "fit the cost head (rank regression on the operator tiers, checked on the validation data) and export one TorchScript file"
 sterling fit-utility --model "$out/run/model.pt" --clusters "$out/clusters" \
   --preferences "$out/clusters/preferences.yaml" --data "$out/data/train" --val "$out/data/val" --out "$out/utility.pt"
 sterling export --model "$out/run/model.pt" --utility "$out/utility.pt" --data "$out/data/train" --out "$out/sterling.pt"

@@ -22,6 +22,8 @@
 #include <cmath>
 #include <memory>
 #include <mutex>
+#include <sstream>
+#include <type_traits>
 #include <utility>
 
 #include "sterling/PlannerConfig.h"
@@ -66,6 +68,8 @@ class PlannerNodelet : public nodelet::Nodelet {
     pub_cmd_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 2);
     pub_markers_ = nh_.advertise<visualization_msgs::MarkerArray>("planner/arcs", 2);
     pub_status_ = nh_.advertise<std_msgs::String>("planner/status", 2, true);
+    pub_params_ = nh_.advertise<std_msgs::String>("planner/parameters", 1, true);
+    publishParameters(p);
     sub_goal_ = nh_.subscribe("move_base_simple/goal", 2, &PlannerNodelet::goalCb, this);
     sub_odom_ = nh_.subscribe("odom", 10, &PlannerNodelet::odomCb, this);
     sub_scan_ = nh_.subscribe("scan", 2, &PlannerNodelet::scanCb, this);
@@ -90,6 +94,7 @@ class PlannerNodelet : public nodelet::Nodelet {
       NODELET_ERROR("PlannerNodelet: reconfigure refused, the previous values stay: %s", e.what());
       for (const auto& [cfg_field, param_field] : kReconfigurable) c.*cfg_field = nav_->params().planner.*param_field;
     }
+    publishParameters(nav_->params());
   }
 
   void report(const std::string& topic, const core::InputReport& r) {
@@ -235,6 +240,21 @@ class PlannerNodelet : public nodelet::Nodelet {
     });
   }
 
+  // The parameters in use, one "name: value" line each (latched): what the robot runs, checkable.
+  void publishParameters(const core::NavigatorParams& p) {
+    std::ostringstream os;
+    os.precision(17);
+    core::visitNavigatorFields(p, [&os](const char* name, const auto& value) {
+      if constexpr (std::is_same_v<std::decay_t<decltype(value)>, bool>)
+        os << name << ": " << (value ? "true" : "false") << "\n";
+      else
+        os << name << ": " << value << "\n";
+    });
+    std_msgs::String m;
+    m.data = os.str();
+    pub_params_.publish(m);
+  }
+
   void setStatus(const std::string& s) {
     if (s == status_) return;
     status_ = s;
@@ -283,7 +303,7 @@ class PlannerNodelet : public nodelet::Nodelet {
   std::shared_ptr<tf2_ros::TransformListener> tf_listener_;
   boost::recursive_mutex reconfigure_mutex_;
   std::unique_ptr<dynamic_reconfigure::Server<PlannerConfig>> reconfigure_;
-  ros::Publisher pub_cmd_, pub_markers_, pub_status_;
+  ros::Publisher pub_cmd_, pub_markers_, pub_status_, pub_params_;
   ros::Subscriber sub_goal_, sub_odom_, sub_scan_, sub_costmap_;
   ros::Timer timer_;
   std::mutex mutex_;

@@ -7,6 +7,12 @@
   above 5 Hz, min-max scaled over the training set), so it ignores the operator's ranking (RCA-like).
 The SE-R-like baseline needs no code here: its encoder (train --method ser) goes through the same
 cluster -> rank -> fit-utility -> export path as STERLING.
+
+As the paper did for every method, the exported costs are normalised to [0, 1] on the training data
+after fitting (a linear map stored in the head, clamped): supervised maps the lowest / highest mean
+cost of its preference tiers to 0 / 1 (the tier means are what the targets i / (n - 1) describe;
+percentiles would depend on how many patches each terrain has); RCA-like, which has no tiers, maps
+the 1st / 99th percentile of its training costs to 0 / 1 (as its targets were scaled).
 """
 import dataclasses
 import logging
@@ -18,7 +24,7 @@ import torch
 from .augment import augment
 from .data.dataset import Dataset
 from .export import ConstantHead, export_model
-from .models import VisualEncoder
+from .models import CostCalibration, VisualEncoder
 from .train import TrainConfig, _bar, pick_device, to_tensor
 
 log = logging.getLogger("sterling.baselines")
@@ -52,6 +58,40 @@ def targets(data, method, order):
         lo, hi = np.percentile(r, 1), np.percentile(r, 99)
         return np.clip((r - lo) / max(hi - lo, 1e-9), 0, 1).astype(np.float32)
     raise ValueError(f"unknown baseline {method!r} (supervised, rca)")
+
+
+class NormalisedHead(torch.nn.Module):
+    """A fitted cost head followed by its training-data normalisation (CostCalibration)."""
+
+    def __init__(self, head, calibration):
+        super().__init__()
+        self.head = head
+        self.calibration = calibration
+
+    def forward(self, phi):
+        return self.calibration(self.head(phi))
+
+
+@torch.no_grad()
+def training_costs(visual, head, data, indices, chunk=512):
+    """Costs of each sample's most complete viewpoint (what the costmap evaluates), eval mode."""
+    out = []
+    for s in range(0, len(indices), chunk):
+        x = to_tensor(data.best_patch(indices[s:s + chunk]), "cpu")
+        out.append(head(visual(x)).numpy())
+    return np.concatenate(out).astype(np.float64) if out else np.zeros(0)
+
+
+def normalisation(costs, y, method, order):
+    """(lo, hi, description): the raw costs that map to 0 and 1 (see the module docstring)."""
+    if method == "supervised":
+        _, n = terrain_tiers(order)
+        tiers = np.rint(y * max(n - 1, 1)).astype(int)
+        means = [costs[tiers == t].mean() for t in np.unique(tiers)]
+        lo, hi, what = min(means), max(means), "min / max of the training tier means"
+    else:
+        lo, hi, what = np.percentile(costs, 1), np.percentile(costs, 99), "1st / 99th percentile of the training costs"
+    return float(lo), float(max(hi, lo + 1e-6)), what
 
 
 def train_cost_baseline(data_paths, out_model, method, order, cfg: TrainConfig, run_dir=None):
@@ -90,10 +130,17 @@ def train_cost_baseline(data_paths, out_model, method, order, cfg: TrainConfig, 
         if bar is not None:
             bar.close()
         log.info("%s epoch %d/%d: mse %.4f", method, epoch + 1, cfg.epochs, total / steps)
-    visual.eval()
-    head.eval()
+    visual.eval().cpu()
+    head.eval().cpu()
+    sub = np.sort(np.random.default_rng(cfg.seed).permutation(keep)[:20000])
+    lo, hi, what = normalisation(training_costs(visual, head, data, sub), y_all[sub], method, order)
+    calibration = CostCalibration(2)
+    calibration.set_knots([lo, hi], [0.0, 1.0])
+    log.info("%s: costs normalised to [0, 1] on %d training samples: %s %.3f / %.3f -> 0 / 1", method, len(sub),
+             what, lo, hi)
     samples = data.best_patch(keep[:64])
     meta = {"patch_px": data.patch_px, "patch_m": data.patch_m, "method": method, "objective": "",
             "training": dataclasses.asdict(cfg), "preference_order": order if method == "supervised" else "",
-            "preference_terrains": None, "streams": data.streams}
-    return export_model(visual.cpu(), head.cpu(), out_model, meta, samples)
+            "preference_terrains": None, "streams": data.streams,
+            "cost_normalisation": {"rule": what, "raw_lo": lo, "raw_hi": hi, "samples": int(len(sub))}}
+    return export_model(visual, NormalisedHead(head, calibration).eval(), out_model, meta, samples)

@@ -17,9 +17,13 @@ Methods (all learned ones trained once on the same campus data, never per enviro
   sterling    STERLING encoder + the ranking's utility
 The demonstration of each trial is the same planner on ground-truth terrain costs (tier i of n ->
 i / (n - 1), the linear extrapolation the paper uses for its supervised baseline). A trial succeeds
-when the robot reaches the goal and never traverses a terrain less preferred than the least
-preferred terrain the demonstration traversed (a terrain counts as traversed after `min_traverse`
-metres on it, so grazing a noisy boundary does not count).
+when the robot reaches the goal and, on every terrain less preferred than the best terrain of the
+demonstration's route, drives at most what the demonstration drove there plus `min_traverse` m
+(judged per terrain: a corner the demonstration grazed does not allow a method to cross that
+terrain wholesale).
+
+Seeds: each seed k of `seeds` trains the learned methods with seed k and draws the trials' starts and
+simulator seeds from k, so Table 1 counts len(seeds) x trials trials per cell.
 """
 import csv
 import dataclasses
@@ -63,7 +67,7 @@ class EnvSpec:
 class BenchmarkConfig:
     robot: str = "spot"
     trials: int = 5
-    seed: int = 0
+    seeds: List[int] = dataclasses.field(default_factory=lambda: [0])
     min_traverse: float = 0.5        # m on a terrain before it counts as traversed
     time_per_metre: float = 4.0      # s of time limit per metre of straight-line distance
     time_extra: float = 30.0         # s added to the time limit
@@ -76,8 +80,14 @@ class BenchmarkConfig:
     def load(cls, path=None):
         path = resolve_config(path or "benchmark")
         d = Section(load_yaml(path), path)
+        seeds = d.raw("seeds", None)
+        if seeds is None:
+            seeds = [d.number("seed", 0, integer=True)]
+        if not isinstance(seeds, list) or not seeds or not all(isinstance(k, int) and k >= 0 for k in seeds) \
+                or len(set(seeds)) != len(seeds):
+            raise d.error("seeds", "a non-empty list of distinct non-negative integers is required")
         c = cls(robot=d.string("robot", "spot"), trials=d.number("trials", 5, lo=1, hi=1000, integer=True),
-                seed=d.number("seed", 0, integer=True), min_traverse=d.number("min_traverse", 0.5, lo=0.0, hi=10.0),
+                seeds=list(seeds), min_traverse=d.number("min_traverse", 0.5, lo=0.0, hi=10.0),
                 time_per_metre=d.number("time_per_metre", 4.0, lo=0.5), time_extra=d.number("time_extra", 30.0, lo=0.0),
                 epochs=d.number("epochs", 20, lo=1, integer=True), cost_epochs=d.number("cost_epochs", 10, lo=1, integer=True))
         methods = d.raw("methods", list(METHODS))
@@ -125,10 +135,12 @@ def planner_fields(robot):
     return dict(raw)
 
 
-def navigator_params(robot, use_terrain=None):
+def navigator_params(robot, use_terrain=None, overrides=None):
     """core.NavigatorParams from the robot YAML through the same field list as the nodelet's loader
-    (unknown keys, wrong types and out-of-range values fail, naming the file)."""
+    (unknown keys, wrong types and out-of-range values fail, naming the file); `overrides` (a dict of
+    planner fields) is applied on top, as calibration does."""
     fields = planner_fields(robot)
+    fields.update(overrides or {})
     if use_terrain is not None:
         fields["use_terrain"] = bool(use_terrain)
     try:
@@ -195,7 +207,7 @@ def _se2_mul(a, b):
     return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], math.atan2(math.sin(a[2] + b[2]), math.cos(a[2] + b[2])))
 
 
-def run_trial(world, robot, source, start, sim_seed, time_limit):
+def run_trial(world, robot, source, start, sim_seed, time_limit, overrides=None):
     """Drives one trial with the planner nodelet's core (core.Navigator) fed as the nodelets feed it:
     odometry at its rate, the costmap as the OccupancyGrid cells the costmap nodelet publishes
     (origin in base_link at the camera frame's stamp), scans in base_link, a goal re-read through
@@ -206,7 +218,7 @@ def run_trial(world, robot, source, start, sim_seed, time_limit):
     patch_px = source.meta["patch_px"] if source.model is not None else robot.patch["px"]
     tiler = core.CostmapTiler(robot.bev_spec(), patch_px, min_valid_fraction(robot))
     use_terrain = source.uses_terrain
-    nav = core.Navigator(navigator_params(robot, use_terrain))
+    nav = core.Navigator(navigator_params(robot, use_terrain, overrides))
     dt = nav.params.planner.dt
     goal_world = (float(ev.goal[0]), float(ev.goal[1]), 0.0)
     v = w = 0.0
@@ -285,15 +297,29 @@ def traversed(result, min_traverse):
     return {t: d for t, d in result["distance_on"].items() if d >= min_traverse}
 
 
-def worst_rank(result, rank, min_traverse):
-    """Tier of the least preferred terrain traversed (unranked terrains rank last)."""
-    return max((rank.get(t, len(rank)) for t in traversed(result, min_traverse)), default=0)
+def best_tier(demonstration, rank, min_traverse):
+    """Tier of the most preferred terrain the demonstration drove on (at least `min_traverse` m; the
+    start pad always counts when nothing does)."""
+    tiers = [rank.get(t, len(rank)) for t in traversed(demonstration, min_traverse)]
+    if not tiers:
+        tiers = [rank.get(t, len(rank)) for t in demonstration["distance_on"]] or [0]
+    return min(tiers)
 
 
-def judge(result, rank, worst_allowed, min_traverse):
-    """A trial's success: goal reached and no traversed terrain ranked below `worst_allowed`."""
-    bad = sorted(t for t in traversed(result, min_traverse) if rank.get(t, len(rank)) > worst_allowed)
+def judge(result, demonstration, rank, min_traverse):
+    """A trial's success: the goal reached and, on every terrain ranked below the best tier of the
+    demonstration's route, at most the demonstration's metres there plus `min_traverse`. Returns
+    (success, [terrains driven too much])."""
+    best = best_tier(demonstration, rank, min_traverse)
+    demo = demonstration["distance_on"]
+    bad = sorted(t for t, d in result["distance_on"].items()
+                 if rank.get(t, len(rank)) > best and d > demo.get(t, 0.0) + min_traverse)
     return result["reached"] and not bad, bad
+
+
+def off_best_metres(result, rank, best):
+    """Metres driven on terrains ranked below tier `best`."""
+    return float(sum(d for t, d in result["distance_on"].items() if rank.get(t, len(rank)) > best))
 
 
 # --------------------------------------------------------------------------------------------------
@@ -346,11 +372,20 @@ except ImportError:  # pragma: no cover - python3-torch is a dependency
 
 
 def prepare_models(cfg, train_paths, val_paths, work, rankings, reuse=None):
-    """Trains / clusters / ranks / fits / exports what the methods need; returns
-    {(method, ranking_text): model path}. Reuses what is already in `work` (the steps are the CLI's)."""
+    """Trains / clusters / ranks / fits / exports what the methods need, once per seed of cfg.seeds
+    (in work/seed<k>); returns {(method, ranking_text, seed): model path}. Reuses what is already
+    there (the steps are the CLI's); `reuse` {method: run folder} applies to the first seed."""
+    models = {}
+    for i, seed in enumerate(cfg.seeds):
+        got = _prepare_seed(cfg, train_paths, val_paths, os.path.join(work, f"seed{seed}"), rankings, seed,
+                            (reuse or {}) if i == 0 else {})
+        models.update({(m, order, seed): path for (m, order), path in got.items()})
+    return models
+
+
+def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, reuse):
     from .cli import main as cli
 
-    reuse = reuse or {}
     models = {}
 
     def run(argv, out):
@@ -370,7 +405,7 @@ def prepare_models(cfg, train_paths, val_paths, work, rankings, reuse=None):
             run_dir = reuse.get(method) or os.path.join(work, "runs", method)
             model_pt = os.path.join(run_dir, "model.pt")
             run(["train", *data, *(["--val", *val_paths] if val_paths else []), "--out", run_dir, "--method", method,
-                 "--epochs", str(cfg.epochs), "--seed", str(cfg.seed)], model_pt)
+                 "--epochs", str(cfg.epochs), "--seed", str(seed)], model_pt)
             cl = os.path.join(work, "clusters", method)
             run(["cluster", "--model", model_pt, "--data", *data, "--out", cl], os.path.join(cl, "clusters.yaml"))
             for rid, order in rankings.items():
@@ -397,12 +432,12 @@ def prepare_models(cfg, train_paths, val_paths, work, rankings, reuse=None):
             for rid, order in rankings.items():
                 out = os.path.join(work, "models", f"supervised_{rid}.pt")
                 run(["train-cost", *data, "--method", "supervised", "--order-terrains", order, "--out", out,
-                     "--epochs", str(cfg.cost_epochs), "--seed", str(cfg.seed)], out)
+                     "--epochs", str(cfg.cost_epochs), "--seed", str(seed)], out)
                 models[(method, order)] = out
         elif method == "rca":
             out = os.path.join(work, "models", "rca.pt")
             run(["train-cost", *data, "--method", "rca", "--out", out, "--epochs", str(cfg.cost_epochs),
-                 "--seed", str(cfg.seed)], out)
+                 "--seed", str(seed)], out)
             for order in rankings.values():
                 models[(method, order)] = out
     return models
@@ -413,13 +448,13 @@ def prepare_models(cfg, train_paths, val_paths, work, rankings, reuse=None):
 
 
 def _job(args):
-    env_index, env, trial, cfg, models, threads = args
+    env_index, env, trial, seed, cfg, models, threads = args
     cv2.setNumThreads(1)
     world = World(env.world)
     robot = load_robot(cfg.robot)
     tiers = ranking_of(world, env.variant)
     order = terrain_order(tiers)
-    start, sim_seed = trial_start(world, cfg.seed, env_index, trial)
+    start, sim_seed = trial_start(world, seed, env_index, trial)
     limit = cfg.time_extra + cfg.time_per_metre * float(np.hypot(*(world.evaluation.goal - start[:2])))
     out = {}
     for method in ["demonstration", *cfg.methods]:
@@ -428,27 +463,28 @@ def _job(args):
         elif method == "geometric":
             source = CostSource(method)
         else:
-            source = CostSource(method, model_path=models[(method, order)], threads=threads)
+            source = CostSource(method, model_path=models[(method, order, seed)], threads=threads)
         t = time.monotonic()
         res = run_trial(world, robot, source, start, sim_seed, limit)
         res["wall"] = time.monotonic() - t
         out[method] = res
-    return env_index, trial, start, sim_seed, out
+    return env_index, trial, seed, start, sim_seed, out
 
 
 def run_benchmark(cfg, models, out_dir, workers=None, progress=None):
     os.makedirs(out_dir, exist_ok=True)
     workers = workers or min(os.cpu_count() or 1, 2)
-    jobs = [(i, env, k, cfg, models, 1) for i, env in enumerate(cfg.envs) for k in range(cfg.trials)]
+    jobs = [(i, env, k, seed, cfg, models, 1) for seed in cfg.seeds for i, env in enumerate(cfg.envs)
+            for k in range(cfg.trials)]
     results = {}
     t0 = time.monotonic()
 
     def done(r):
-        results[(r[0], r[1])] = r
+        results[(r[0], r[1], r[2])] = r
         env = cfg.envs[r[0]]
-        log.info("benchmark: env %s trial %d done (%d/%d, %.1f min): %s", env.name, r[1], len(results), len(jobs),
-                 (time.monotonic() - t0) / 60, ", ".join(f"{m} {'goal' if o['reached'] else 'no goal'}"
-                                                         for m, o in r[4].items()))
+        log.info("benchmark: env %s trial %d seed %d done (%d/%d, %.1f min): %s", env.name, r[1], r[2], len(results),
+                 len(jobs), (time.monotonic() - t0) / 60,
+                 ", ".join(f"{m} {'goal' if o['reached'] else 'no goal'}" for m, o in r[5].items()))
         if progress:
             progress(len(results), len(jobs))
 
@@ -464,39 +500,70 @@ def run_benchmark(cfg, models, out_dir, workers=None, progress=None):
 
 
 def success_table(cfg, results, min_traverse):
-    """{method: {env name: [success per trial]}} and the per-trial rows, at one traverse threshold."""
+    """{method: {env name: {seed: [success per trial]}}} and the per-trial rows, at one threshold."""
     table = {m: {} for m in cfg.methods}
     rows = []
     for i, env in enumerate(cfg.envs):
         world = World(env.world)
         ranking_of(world, env.variant)  # a missing variant raises, naming the world file
         rank = world.evaluation.rank(env.variant)
-        for k in range(cfg.trials):
-            _, _, start, sim_seed, out = results[(i, k)]
-            worst = worst_rank(out["demonstration"], rank, min_traverse)
-            for method in ["demonstration", *cfg.methods]:
-                res = out[method]
-                ok, bad = judge(res, rank, worst, min_traverse)
-                if method != "demonstration":
-                    table[method].setdefault(env.name, []).append(ok)
-                rows.append({"env": env.name, "world": env.world, "variant": env.variant, "method": method,
-                             "trial": k, "start_x": round(float(start[0]), 3), "start_y": round(float(start[1]), 3),
-                             "start_yaw_deg": round(math.degrees(float(start[2])), 2), "sim_seed": sim_seed,
-                             "success": int(ok), "reached": int(res["reached"]), "status": res["status"],
-                             "time_s": round(res["time"], 2), "length_m": round(res["length"], 2),
-                             "min_goal_distance_m": round(res["min_goal_distance"], 3),
-                             "traversed": ";".join(f"{t}:{d:.1f}" for t, d in sorted(traversed(res, min_traverse).items())),
-                             "distance_on": ";".join(f"{t}:{d:.2f}" for t, d in sorted(res["distance_on"].items())),
-                             "worse_than_demonstration": ";".join(bad), "collisions": res["collisions"],
-                             "wall_s": round(res["wall"], 1)})
+        for seed in cfg.seeds:
+            for k in range(cfg.trials):
+                _, _, _, start, sim_seed, out = results[(i, k, seed)]
+                demo = out["demonstration"]
+                best = best_tier(demo, rank, min_traverse)
+                for method in ["demonstration", *cfg.methods]:
+                    res = out[method]
+                    ok, bad = judge(res, demo, rank, min_traverse)
+                    if method != "demonstration":
+                        table[method].setdefault(env.name, {}).setdefault(seed, []).append(ok)
+                    rows.append({"env": env.name, "world": env.world, "variant": env.variant, "method": method,
+                                 "seed": seed, "trial": k, "start_x": round(float(start[0]), 3),
+                                 "start_y": round(float(start[1]), 3),
+                                 "start_yaw_deg": round(math.degrees(float(start[2])), 2), "sim_seed": sim_seed,
+                                 "success": int(ok), "reached": int(res["reached"]), "status": res["status"],
+                                 "time_s": round(res["time"], 2), "length_m": round(res["length"], 2),
+                                 "min_goal_distance_m": round(res["min_goal_distance"], 3),
+                                 "off_best_m": round(off_best_metres(res, rank, best), 2),
+                                 "traversed": ";".join(f"{t}:{d:.1f}" for t, d in sorted(traversed(res, min_traverse).items())),
+                                 "distance_on": ";".join(f"{t}:{d:.2f}" for t, d in sorted(res["distance_on"].items())),
+                                 "worse_than_demonstration": ";".join(bad), "collisions": res["collisions"],
+                                 "wall_s": round(res["wall"], 1)})
     return table, rows
+
+
+def _cell(per_seed):
+    flat = [ok for v in per_seed.values() for ok in v]
+    return f"{sum(flat)}/{len(flat)}"
 
 
 def _markdown(cfg, table):
     names = [e.name for e in cfg.envs]
-    md = ["| Approach | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+    seeds = len(cfg.seeds) > 1
+    md = ["| Approach | " + " | ".join(names) + " | total" + (" | per seed" if seeds else "") + " |",
+          "|---|" + "---|" * (len(names) + 1 + int(seeds))]
     for m in cfg.methods:
-        md.append(f"| {LABELS[m]} | " + " | ".join(f"{sum(table[m][n])}/{len(table[m][n])}" for n in names) + " |")
+        total = sum(sum(sum(v) for v in table[m][n].values()) for n in names)
+        count = sum(sum(len(v) for v in table[m][n].values()) for n in names)
+        per = [sum(sum(table[m][n][k]) for n in names) for k in cfg.seeds]
+        md.append(f"| {LABELS[m]} | " + " | ".join(_cell(table[m][n]) for n in names) + f" | {total}/{count}"
+                  + (f" | {', '.join(map(str, per))} (of {cfg.trials * len(names)} each)" if seeds else "") + " |")
+    return md
+
+
+def _demonstration_md(cfg, rows):
+    """Mean metres of the demonstration per terrain and environment (what the judging allows)."""
+    md = ["| Env. | demonstration: mean m per terrain | mean m off the best tier |", "|---|---|---|"]
+    for env in cfg.envs:
+        demo = [r for r in rows if r["env"] == env.name and r["method"] == "demonstration"]
+        per = {}
+        for r in demo:
+            for item in filter(None, r["distance_on"].split(";")):
+                t, d = item.split(":")
+                per[t] = per.get(t, 0.0) + float(d) / len(demo)
+        off = sum(r["off_best_m"] for r in demo) / max(len(demo), 1)
+        md.append(f"| {env.name} | " + ", ".join(f"{t} {d:.1f}" for t, d in sorted(per.items(), key=lambda x: -x[1]))
+                  + f" | {off:.2f} |")
     return md
 
 
@@ -505,9 +572,10 @@ def write_report(cfg, results, out_dir, wall, sensitivity=(1.0, 2.0)):
     for i, env in enumerate(cfg.envs):
         world = World(env.world)
         trajs = {}
-        for k in range(cfg.trials):
-            for method, res in results[(i, k)][4].items():
-                trajs.setdefault(method, []).append(res["trajectory"])
+        for seed in cfg.seeds:
+            for k in range(cfg.trials):
+                for method, res in results[(i, k, seed)][5].items():
+                    trajs.setdefault(method, []).append(res["trajectory"])
         plot_env(world, env, ranking_of(world, env.variant), trajs, os.path.join(out_dir, f"env_{_slug(env.name)}.png"))
     with atomic_path(os.path.join(out_dir, "trials.csv")) as tmp:
         with open(tmp, "w", newline="") as f:
@@ -520,17 +588,21 @@ def write_report(cfg, results, out_dir, wall, sensitivity=(1.0, 2.0)):
             wr = csv.writer(f)
             wr.writerow(["approach", *names])
             for m in cfg.methods:
-                wr.writerow([LABELS[m], *(f"{sum(table[m][n])}/{len(table[m][n])}" for n in names)])
+                wr.writerow([LABELS[m], *(_cell(table[m][n]) for n in names)])
     md = _markdown(cfg, table)
-    md += ["", f"{cfg.trials} trials per cell; a terrain counts as traversed after {cfg.min_traverse} m on it; "
-               f"robot {cfg.robot}; seed {cfg.seed}; wall time {wall / 60:.1f} min."]
+    md += ["", f"{cfg.trials} trials per cell and seed, seeds {', '.join(map(str, cfg.seeds))} (training and "
+               f"trial starts); a trial fails when it drives more than the demonstration plus {cfg.min_traverse} m on "
+               f"a terrain less preferred than the best of the demonstration's route; robot {cfg.robot}; wall time "
+               f"{wall / 60:.1f} min.", "", "The demonstration (the planner on ground-truth costs):", ""]
+    md += _demonstration_md(cfg, rows)
     for thr in sensitivity:
         md += ["", f"Same trials judged with a terrain counted as traversed after {thr} m:", ""]
         md += _markdown(cfg, success_table(cfg, results, thr)[0])
     atomic_write_text(os.path.join(out_dir, "table.md"), "\n".join(md) + "\n")
-    summary = {"wall_s": wall, "trials": cfg.trials, "seed": cfg.seed, "robot": cfg.robot,
+    summary = {"wall_s": wall, "trials": cfg.trials, "seeds": cfg.seeds, "robot": cfg.robot,
                "min_traverse": cfg.min_traverse,
-               "table": {m: {n: sum(v) for n, v in table[m].items()} for m in cfg.methods}}
+               "table": {m: {n: {str(k): sum(v) for k, v in per.items()} for n, per in table[m].items()}
+                         for m in cfg.methods}}
     atomic_write_text(os.path.join(out_dir, "summary.json"), json.dumps(summary, indent=1))
     return table, wall
 
@@ -580,3 +652,107 @@ def plot_env(world, env, tiers, trajs, path):
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png", dpi=110)
     plt.close(fig)
+
+
+# --------------------------------------------------------------------------------------------------
+# Calibration of the planner's terrain weight, on worlds that are not in Table 1
+
+CALIBRATION_WORLDS = ["calib_a", "calib_b", "calib_c"]
+CALIBRATION_WEIGHTS = [12.5, 25.0, 50.0, 100.0, 200.0, 400.0, 800.0, 1600.0]
+
+
+def _calibration_job(args):
+    world_name, trial, weight, robot_name, seed, time_per_metre, time_extra = args
+    cv2.setNumThreads(1)
+    world = World(world_name)
+    robot = load_robot(robot_name)
+    tiers = ranking_of(world, "default")
+    start, sim_seed = trial_start(world, seed, CALIBRATION_WORLDS.index(world_name) if world_name in CALIBRATION_WORLDS
+                                  else 99, trial)
+    limit = time_extra + time_per_metre * float(np.hypot(*(world.evaluation.goal - start[:2])))
+    res = run_trial(world, robot, CostSource("demonstration", gt_costs=ground_truth_costs(world, tiers)), start,
+                    sim_seed, limit, overrides={"terrain_weight": float(weight)})
+    res.pop("trajectory")
+    return world_name, trial, weight, res
+
+
+def choose_weight(weights, acceptable):
+    """The centre (in log scale) of the longest run of consecutive acceptable weights: the demonstration
+    keeps to the preferred terrain and reaches the goal on either side of it, so a learned cost that is
+    somewhat weaker or stronger than the ground truth still works. None when no weight is acceptable."""
+    best, run = [], []
+    for w, ok in zip(weights, acceptable):
+        run = run + [w] if ok else []
+        if len(run) > len(best):
+            best = run
+    if not best:
+        return None
+    centre = math.exp(0.5 * (math.log(best[0]) + math.log(best[-1])))
+    return min(best, key=lambda w: abs(math.log(w) - math.log(centre)))
+
+
+def calibrate(out_dir, robot="spot", worlds=None, weights=None, trials=3, seed=0, min_traverse=0.5,
+              time_per_metre=4.0, time_extra=30.0, workers=None, progress=None):
+    """Runs the ground-truth demonstration on the calibration worlds for each terrain weight (alpha and
+    everything else as in the robot YAML) and picks the weight (choose_weight). A weight is acceptable
+    when every trial reaches the goal and drives at most min_traverse m more off the preferred tier
+    than the best weight did on that trial (so an unavoidable crossing, as calib_c's grass gap, is not
+    held against any weight). Writes calibration.md / calibration.json; returns (weight, rows)."""
+    worlds = worlds or CALIBRATION_WORLDS
+    weights = sorted(weights or CALIBRATION_WEIGHTS)
+    for w in worlds:
+        if w.startswith("env"):
+            raise ValueError(f"calibrate: {w} is a benchmark environment; calibrate on other worlds")
+    jobs = [(w, k, wt, robot, seed, time_per_metre, time_extra) for w in worlds for k in range(trials) for wt in weights]
+    results = []
+    t0 = time.monotonic()
+    workers = workers or min(os.cpu_count() or 1, 2)
+    if workers > 1:
+        with mp.get_context("spawn").Pool(workers) as pool:
+            for r in pool.imap_unordered(_calibration_job, jobs):
+                results.append(r)
+                if progress:
+                    progress(len(results), len(jobs))
+    else:
+        for j in jobs:
+            results.append(_calibration_job(j))
+            if progress:
+                progress(len(results), len(jobs))
+    by = {(w, k, wt): res for w, k, wt, res in results}
+    rows = []
+    acceptable = []
+    for wt in weights:
+        ok_all, off, reached, times = True, [], 0, []
+        for w in worlds:
+            rank = World(w).evaluation.rank("default")
+            for k in range(trials):
+                trial_runs = [by[(w, k, x)] for x in weights]
+                best = min(min((rank.get(t, len(rank)) for t, d in r["distance_on"].items() if d >= min_traverse),
+                               default=0) for r in trial_runs)
+                floor = min(off_best_metres(r, rank, best) for r in trial_runs if r["reached"]) \
+                    if any(r["reached"] for r in trial_runs) else 0.0
+                r = by[(w, k, wt)]
+                o = off_best_metres(r, rank, best)
+                off.append(o)
+                times.append(r["time"])
+                reached += int(r["reached"])
+                ok_all &= bool(r["reached"]) and o <= floor + min_traverse
+        acceptable.append(ok_all)
+        rows.append({"terrain_weight": wt, "acceptable": ok_all, "reached": f"{reached}/{len(worlds) * trials}",
+                     "mean_off_best_m": round(float(np.mean(off)), 2), "max_off_best_m": round(float(np.max(off)), 2),
+                     "mean_time_s": round(float(np.mean(times)), 1)})
+    chosen = choose_weight(weights, acceptable)
+    wall = time.monotonic() - t0
+    os.makedirs(out_dir, exist_ok=True)
+    md = ["| terrain_weight | acceptable | goal reached | mean m off the preferred tier | max | mean time (s) |",
+          "|---|---|---|---|---|---|"]
+    md += [f"| {r['terrain_weight']:g} | {'yes' if r['acceptable'] else 'no'} | {r['reached']} | {r['mean_off_best_m']} | "
+           f"{r['max_off_best_m']} | {r['mean_time_s']} |" for r in rows]
+    md += ["", f"Worlds {', '.join(worlds)}, {trials} trials each (seed {seed}), robot {robot}, the demonstration "
+               f"(ground-truth costs); chosen terrain_weight: {chosen if chosen is not None else 'none acceptable'}; "
+               f"wall time {wall / 60:.1f} min."]
+    atomic_write_text(os.path.join(out_dir, "calibration.md"), "\n".join(md) + "\n")
+    atomic_write_text(os.path.join(out_dir, "calibration.json"),
+                      json.dumps({"chosen_terrain_weight": chosen, "rows": rows, "worlds": worlds, "trials": trials,
+                                  "seed": seed, "robot": robot, "min_traverse": min_traverse, "wall_s": wall}, indent=1))
+    return chosen, rows

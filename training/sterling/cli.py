@@ -1,6 +1,7 @@
 """Command-line interface: `/usr/bin/python3 -m sterling <command> [options]`."""
 import argparse
 import logging
+import math
 import os
 import sys
 import time
@@ -18,13 +19,44 @@ def _progress_bar(total, desc):
 
 
 def _parse_pose(text):
+    import math
+
     try:
         x, y, yaw = (float(v) for v in text.split(","))
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected x,y,yaw_deg (m, m, deg), got {text!r}") from None
+    if not all(math.isfinite(v) for v in (x, y, yaw)):
+        raise argparse.ArgumentTypeError(f"expected x,y,yaw_deg (m, m, deg) with finite numbers, got {text!r}")
+    return (x, y, math.radians(yaw))
+
+
+def _positive(text):
+    """argparse type: a finite number > 0 (durations, scales, speeds)."""
     import math
 
-    return (x, y, math.radians(yaw))
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive finite number, got {text!r}") from None
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"must be a positive finite number, got {text!r}")
+    return v
+
+
+def _count(lo):
+    """argparse type: an integer >= lo."""
+
+    def parse(text):
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer >= {lo}, got {text!r}") from None
+        if v < lo:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {lo}, got {text!r}")
+        return v
+
+    parse.__name__ = f"integer >= {lo}"
+    return parse
 
 
 def cmd_simulate(args):
@@ -65,6 +97,11 @@ def cmd_simulate(args):
             region = max(regions, key=lambda r: r.area)
         jobs.append(dict(out=args.out, seed=args.seed, minutes=args.minutes, region=region, start=args.start))
 
+    for job in jobs:  # argparse refuses minutes <= 0; this is the tiny end (no simulation step at all)
+        if job["minutes"] * 60.0 * robot.odom_rate < 1.0:
+            log.error("simulate: %g minutes is shorter than one simulation step (%g s): nothing to record",
+                      job["minutes"], 1.0 / robot.odom_rate)
+            return 2
     log.info("world %s (%s), robot %s, %d bag(s)", world.name, world.path, robot.name, len(jobs))
     t_start = time.time()
     total_sim = 0.0
@@ -226,10 +263,11 @@ def cmd_rank(args):
     clusters = load_clusters(args.clusters)
     out = args.out or os.path.join(os.path.dirname(clusters["path"]), "preferences.yaml")
     try:
-        if args.order:
-            tiers = parse_order(args.order, clusters["k"])
+        # An empty or blank option is an error (parse_order says so), not a request for the page.
+        if args.order is not None:
+            tiers = parse_order(args.order, clusters["k"], "--order")
             data = save_preferences(out, clusters, tiers, "cli")
-        elif args.order_terrains:
+        elif args.order_terrains is not None:
             tiers = order_from_terrains(clusters, args.order_terrains)
             data = save_preferences(out, clusters, tiers, f"simulated operator: {args.order_terrains}")
         else:
@@ -241,15 +279,32 @@ def cmd_rank(args):
     return 0
 
 
-def cmd_fit_utility(args):
-    from .utility import run_fit_utility
+UTILITY_KEYS = ("head", "epochs", "lr", "margin", "agreement_weight", "min_tier_gap", "holdout", "seed", "max_samples")
 
-    _, sec = _section(args, "utility")
-    report = run_fit_utility(args.model, args.clusters, args.preferences, args.data, args.out, val_paths=args.val,
-                             epochs=sec.get("epochs", 300), lr=sec.get("lr", 1e-3), margin=sec.get("margin", 1.0),
-                             seed=sec.get("seed", 0))
+
+def cmd_fit_utility(args):
+    from .config import ConfigError
+    from .utility import TierSeparationError, run_fit_utility
+
+    path, sec = _section(args, "utility")
+    unknown = sorted(set(sec) - set(UTILITY_KEYS))
+    if unknown:
+        raise ConfigError(path, "utility", f"unknown utility option(s): {', '.join(unknown)} "
+                                           f"(known: {', '.join(UTILITY_KEYS)})")
+    for key in UTILITY_KEYS:
+        if getattr(args, key, None) is not None:
+            sec[key] = getattr(args, key)
+    try:
+        report, table = run_fit_utility(args.model, args.clusters, args.preferences, args.data, args.out,
+                                        val_paths=args.val, **sec)
+    except TierSeparationError as exc:
+        print(exc.table)
+        log.error("fit-utility: %s", exc)
+        return 1
     for k, v in report.items():
-        print(f"{k}: {v:.3f}")
+        if isinstance(v, float):
+            print(f"{k}: {v:.3f}")
+    print(table)
     return 0
 
 
@@ -257,18 +312,24 @@ def cmd_export(args):
     import numpy as np
 
     from .data.dataset import Dataset
-    from .export import export_model
+    from .export import check_utility, export_model
+    from .io import InputError
     from .train import load_model
-    from .utility import load_utility
 
+    # Every input is checked before anything is written: a fault is one line naming the file.
     model, info = load_model(args.model)
-    head, udata = load_utility(args.utility)
+    head, udata = check_utility(args.utility, model, args.model)
     data = Dataset.load(args.data)
+    if data.patch_px != info["patch_px"]:
+        raise InputError(args.model, f"trained on {info['patch_px']} px patches, but the --data shards have "
+                                     f"{data.patch_px} px patches ({data.shards[0].path})")
+    if os.path.isdir(args.out):
+        raise InputError(args.out, "is a folder; --out is the model file to write")
     rng = np.random.default_rng(0)
     samples = data.best_patch(np.sort(rng.permutation(len(data))[:64]))
     meta = {"patch_px": info["patch_px"], "patch_m": info["patch_m"], "method": info["config"]["method"],
             "objective": info["config"]["objective"], "training": info["config"], "preference_order": udata["order"],
-            "preference_terrains": udata.get("tiers_majority_terrain"), "utility_report": udata["report"],
+            "preference_terrains": udata.get("tiers_majority_terrain"), "utility_report": udata.get("report", {}),
             "streams": info["streams"]}
     diff = export_model(model.visual, head, args.out, meta, samples)
     print(f"wrote {args.out} (TorchScript matches eager to {diff:.1e})")
@@ -304,9 +365,17 @@ def cmd_benchmark(args):
         if bad:
             log.error("benchmark: unknown method %r (known: %s)", bad[0], ", ".join(METHODS + ABLATIONS))
             return 2
-    for key in ("trials", "seed", "epochs"):
+    for key in ("trials", "epochs"):
         if getattr(args, key) is not None:
             setattr(cfg, key, getattr(args, key))
+    if args.seed is not None:
+        cfg.seeds = [args.seed]
+    if args.seeds:
+        try:
+            cfg.seeds = sorted({int(k) for k in args.seeds.split(",")})
+        except ValueError:
+            log.error("benchmark: --seeds must be comma-separated integers, got %r", args.seeds)
+            return 2
     if args.cost_epochs is not None:
         cfg.cost_epochs = args.cost_epochs
     rankings = {}
@@ -323,7 +392,7 @@ def cmd_benchmark(args):
     models = prepare_models(cfg, args.train or [], args.val or [], args.work, rankings, reuse) if learned else {}
     t_prep = time.monotonic() - t0
     out = args.out or os.path.join(args.work, "results")
-    bar = _progress_bar(len(cfg.envs) * cfg.trials, "benchmark")
+    bar = _progress_bar(len(cfg.envs) * cfg.trials * len(cfg.seeds), "benchmark")
     if bar is not None:
         bar.unit = "trial"
 
@@ -341,15 +410,56 @@ def cmd_benchmark(args):
     return 0
 
 
+def cmd_calibrate(args):
+    from .benchmark import CALIBRATION_WEIGHTS, CALIBRATION_WORLDS, calibrate
+
+    try:
+        weights = [float(w) for w in args.weights.split(",")] if args.weights else CALIBRATION_WEIGHTS
+        worlds = [w.strip() for w in args.worlds.split(",")] if args.worlds else CALIBRATION_WORLDS
+    except ValueError:
+        log.error("calibrate: --weights must be comma-separated numbers, got %r", args.weights)
+        return 2
+    if not all(math.isfinite(w) and w > 0 for w in weights):
+        log.error("calibrate: --weights must be positive")
+        return 2
+    bar = _progress_bar(len(weights) * len(worlds) * args.trials, "calibrate")
+
+    def progress(done, total):
+        if bar is not None:
+            bar.n = done
+            bar.refresh()
+
+    try:
+        chosen, _ = calibrate(args.out, robot=args.robot, worlds=worlds, weights=weights, trials=args.trials,
+                              seed=args.seed, workers=args.workers, progress=progress)
+    except ValueError as e:
+        log.error("%s", e)
+        return 2
+    if bar is not None:
+        bar.close()
+    print(open(os.path.join(args.out, "calibration.md")).read())
+    if chosen is None:
+        log.error("calibrate: no terrain weight lets the demonstration keep to the preferred terrain")
+        return 1
+    print(f"set `planner: terrain_weight: {chosen:g}` in config/{args.robot}.yaml")
+    return 0
+
+
 def cmd_drive(args):
     from .drive import drive
 
-    res = drive(args.world, args.model, args.out, robot=args.robot, speed=args.speed, timeout=args.timeout,
-                seed=args.seed, use_terrain=not args.geometric, variant=args.variant)
+    try:
+        res = drive(args.world, args.model, args.out, robot=args.robot, speed=args.speed, timeout=args.timeout,
+                    seed=args.seed, use_terrain=not args.geometric, variant=args.variant)
+    except RuntimeError as exc:  # the run failed (roslaunch did not come up, exited early); all stopped
+        log.error("drive: %s", exc)
+        return 1
     print(f"world {res['world']}: goal {'REACHED' if res['reached'] else 'NOT reached'} "
           f"(closest {res['min_goal_distance_m']:.2f} m, planner status {res['status']!r}) after {res['time_s']:.1f} s "
           f"simulated, {res['length_m']:.1f} m driven")
     print("terrains traversed (m): " + ", ".join(f"{k} {v:.1f}" for k, v in res["traversed_m"].items()))
+    print(f"{100 * res['fraction_on_preferred']:.1f} % of the {res['length_m']:.1f} m driven on the preferred terrain "
+          f"({', '.join(res['preferred_terrains'])})")
     for k, v in res["pictures"].items():
         print(f"{k}: {v}")
     return 0 if res["reached"] else 1
@@ -383,14 +493,14 @@ def build_parser():
                                    "trajectories and write a rosbag. Deterministic for a seed.")
     s.add_argument("--world", default="campus", help="world name in config/worlds or a YAML path (default: campus)")
     s.add_argument("--robot", default="spot", help="spot, jackal or a robot YAML path (default: spot)")
-    s.add_argument("--minutes", type=float, help="length of the trajectory, minutes")
-    s.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    s.add_argument("--minutes", type=_positive, help="length of the trajectory, minutes (> 0)")
+    s.add_argument("--seed", type=_count(0), default=0, help="random seed, >= 0 (default 0)")
     s.add_argument("--out", required=True, help="output bag (a folder with --recipe)")
     s.add_argument("--terrain", help="confine the trajectory to the largest region of this terrain")
     s.add_argument("--start", type=_parse_pose, help="start pose x,y,yaw_deg (default: the world's evaluation start or centre)")
     s.add_argument("--recipe", choices=["paper"], help="paper: per terrain 8 trajectories (4 train, 4 val) of 5 min")
-    s.add_argument("--scale", type=float, default=1.0, help="with --recipe: scale the 5-minute length (e.g. 0.1)")
-    s.add_argument("--trajectories", type=int, default=8, help="with --recipe: trajectories per terrain (default 8)")
+    s.add_argument("--scale", type=_positive, default=1.0, help="with --recipe: scale the 5-minute length (e.g. 0.1)")
+    s.add_argument("--trajectories", type=_count(1), default=8, help="with --recipe: trajectories per terrain (default 8)")
     s.add_argument("--terrains", help="with --recipe: comma-separated subset of terrains")
     s.add_argument("--overwrite", action="store_true", help="with --recipe: redo bags that exist")
     s.set_defaults(func=cmd_simulate)
@@ -458,21 +568,44 @@ def build_parser():
                        description="Without --order, serves a page on 127.0.0.1 that shows each cluster's examples "
                                    "and saves the ranking (ties allowed) to preferences.yaml.")
     r.add_argument("--clusters", required=True, help="clusters.yaml or its folder")
-    r.add_argument("--order", help='e.g. "2>0=3>1": 2 preferred over 0 and 3 (tied), over 1')
-    r.add_argument("--order-terrains", dest="order_terrains",
-                   help='simulated operator: rank clusters by their true majority terrain, e.g. "cement_sidewalk>grass>bush"')
+    how = r.add_mutually_exclusive_group()
+    how.add_argument("--order", help='e.g. "2>0=3>1": 2 preferred over 0 and 3 (tied), over 1')
+    how.add_argument("--order-terrains", dest="order_terrains",
+                     help='simulated operator: rank clusters by their true majority terrain, e.g. "cement_sidewalk>grass>bush"')
     r.add_argument("--port", type=int, default=0, help="web page port on 127.0.0.1 (0 = any free port)")
     r.add_argument("--out", help="preferences YAML (default: next to clusters.yaml)")
     r.set_defaults(func=cmd_rank)
 
-    u = sub.add_parser("fit-utility", help="fit the utility u >= 0 (2-layer MLP) to the ranking; cost = exp(-u)")
-    u.add_argument("--model", required=True)
-    u.add_argument("--clusters", required=True)
-    u.add_argument("--preferences", required=True)
+    u = sub.add_parser(
+        "fit-utility", help="fit the cost head to the operator's ranking (default: rank regression, costs in [0, 1])",
+        description="Fits a cost head on the frozen features of --model: `rank` (default, the authors' code): a "
+                    "2-layer MLP regressed to each tier's linear cost i/(n-1) on two viewpoints per sample, plus a "
+                    "viewpoint-agreement term, tier-balanced; `paper`: the paper's utility u >= 0 with cost exp(-u) "
+                    "(margin ranking loss), calibrated through the tier means onto i/(n-1). Prints the held-out "
+                    "costs per operator tier (and per true terrain on simulated shards) and fails (exit 1, nothing "
+                    "written) when adjacent tiers' mean costs differ by less than --min-tier-gap. Defaults from "
+                    "the utility section of --config; options override it.")
+    u.add_argument("--model", required=True, help="a run's model.pt (its visual encoder is frozen)")
+    u.add_argument("--clusters", required=True, help="clusters.yaml or its folder")
+    u.add_argument("--preferences", required=True, help="preferences.yaml (from `rank`)")
     u.add_argument("--data", nargs="+", required=True, help="training shards")
-    u.add_argument("--val", nargs="+", help="held-out shards: report pairwise order agreement")
+    u.add_argument("--val", nargs="+", help="held-out shards for the report and the tier check (default: the last "
+                                            "--holdout of each training shard)")
     u.add_argument("--out", required=True, help="utility.pt")
     u.add_argument("--config", help="training YAML (default config/training.yaml), section utility")
+    u.add_argument("--head", choices=["rank", "paper"], help="rank (default) | paper (exp(-u), calibrated)")
+    u.add_argument("--epochs", type=int, help="passes over the samples (rank head: batches of 256 samples; "
+                                              "paper head: 1024 pairs per step; default 300)")
+    u.add_argument("--lr", type=float, help="Adam learning rate (default 1e-3)")
+    u.add_argument("--margin", type=float, help="paper head: utility gap between adjacent tiers (default 1)")
+    u.add_argument("--agreement-weight", dest="agreement_weight", type=float,
+                   help="rank head: weight of the squared cost difference of two viewpoints (default 1)")
+    u.add_argument("--min-tier-gap", dest="min_tier_gap", type=float,
+                   help="cost units: required held-out mean(tier i+1) - mean(tier i) (default half the linear "
+                        "targets' spacing, 0.5/(n-1) for n tiers: 0.1 for 6; 0 disables the check)")
+    u.add_argument("--holdout", type=float, help="without --val: fraction of each training shard (its last "
+                                                 "samples in time) held out (default 0.2)")
+    u.add_argument("--seed", type=int, help="default 0")
     u.set_defaults(func=cmd_fit_utility)
 
     x = sub.add_parser("export", help="one TorchScript file for the costmap nodelet (verified against eager)")
@@ -505,8 +638,9 @@ def build_parser():
     b.add_argument("--envs", help="comma-separated subset: names (1, '6 (a)') or worlds (env1, env6:b)")
     b.add_argument("--methods", help="comma-separated subset of geometric,rca,ser,supervised,sterling "
                                      "(ablation: sterling-tiers, needs sterling's run)")
-    b.add_argument("--trials", type=int)
-    b.add_argument("--seed", type=int)
+    b.add_argument("--trials", type=int, help="trials per environment, method and seed")
+    b.add_argument("--seed", type=int, help="one seed (training and trial starts) instead of the config's seeds")
+    b.add_argument("--seeds", help="comma-separated seeds, e.g. 0,1,2 (each trains the learned methods again)")
     b.add_argument("--epochs", type=int, help="encoder training epochs (STERLING, SE-R-like)")
     b.add_argument("--cost-epochs", dest="cost_epochs", type=int, help="supervised / RCA-like epochs")
     b.add_argument("--reuse-run", dest="reuse_run", action="append", metavar="METHOD=RUN_DIR",
@@ -514,14 +648,27 @@ def build_parser():
     b.add_argument("--workers", type=int, help="parallel trial processes (default: up to 2)")
     b.set_defaults(func=cmd_benchmark)
 
+    cb = sub.add_parser("calibrate", help="choose the planner's terrain weight on the calibration worlds (not Table 1's)",
+                        description="Drives the ground-truth demonstration on config/worlds/calib_*.yaml for a grid of "
+                                    "terrain weights and picks the centre of the range where it keeps to the "
+                                    "preferred terrain and reaches the goal (README: planner calibration).")
+    cb.add_argument("--out", required=True, help="folder for calibration.md / calibration.json")
+    cb.add_argument("--robot", default="spot", help="robot config (config/ROBOT.yaml)")
+    cb.add_argument("--worlds", help="comma-separated calibration worlds (default calib_a,calib_b,calib_c)")
+    cb.add_argument("--weights", help="comma-separated terrain weights (default 12.5 ... 1600, doubling)")
+    cb.add_argument("--trials", type=int, default=3, help="trials per world and weight (default 3)")
+    cb.add_argument("--seed", type=int, default=0, help="trial starts and simulator seeds")
+    cb.add_argument("--workers", type=int, help="parallel trial processes (default: up to 2)")
+    cb.set_defaults(func=cmd_calibrate)
+
     dr = sub.add_parser("drive", help="one closed-loop run of the nodelet pipeline (roslaunch sim.launch) to the world's goal")
     dr.add_argument("--world", default="env1", help="a world with an evaluation section (default env1)")
     dr.add_argument("--variant", default="default", help="preference variant for the report (env6: a or b)")
-    dr.add_argument("--model", help="exported TorchScript cost model (not needed with --geometric)")
+    dr.add_argument("--model", help="exported TorchScript cost model (`export`); required unless --geometric")
     dr.add_argument("--geometric", action="store_true", help="planner without its terrain term")
     dr.add_argument("--robot", default="spot")
-    dr.add_argument("--speed", type=float, default=1.0, help="simulated seconds per wall second (default 1)")
-    dr.add_argument("--timeout", type=float, default=120.0, help="s of simulated time before giving up")
+    dr.add_argument("--speed", type=_positive, default=1.0, help="simulated seconds per wall second (default 1)")
+    dr.add_argument("--timeout", type=_positive, default=120.0, help="s of simulated time before giving up")
     dr.add_argument("--seed", type=int, default=0)
     dr.add_argument("--out", required=True, help="folder for trajectory.png, costmap.png, summary.json")
     dr.set_defaults(func=cmd_drive)
@@ -543,16 +690,28 @@ def main(argv=None):
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
-    from .config import ConfigError
+    import signal
 
+    from .config import ConfigError
+    from .io import one_line
+
+    # Bad input is one line naming the file and the fault (the traceback only with -v), never a crash.
     try:
         return args.func(args)
     except ConfigError as exc:
-        log.error("%s", exc)
+        log.debug("traceback", exc_info=True)
+        log.error("%s", one_line(exc, 2000))
         return 2
     except ValueError as exc:  # bad inputs the commands check (shards, options, checkpoints)
-        log.error("%s: %s", args.command, exc)
+        log.debug("traceback", exc_info=True)
+        log.error("%s: %s", args.command, one_line(exc, 2000))
         return 2
-    except KeyboardInterrupt:
-        log.error("interrupted")
-        return 130
+    except OSError as exc:  # a file that cannot be read or written
+        log.debug("traceback", exc_info=True)
+        where = f"{exc.filename}: " if exc.filename else ""
+        log.error("%s: %s%s", args.command, where, one_line(exc.strerror or exc, 2000))
+        return 2
+    except KeyboardInterrupt as exc:  # SIGINT, or SIGTERM / SIGHUP where a command handles them (drive)
+        signum = getattr(exc, "signum", signal.SIGINT)
+        log.error("interrupted (%s)", signal.Signals(signum).name)
+        return 128 + signum

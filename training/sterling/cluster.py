@@ -18,9 +18,9 @@ def run_cluster(model_path, data_paths, out_dir, k_max=19, n_init=20, examples=1
     from sklearn.cluster import KMeans
     from sklearn.metrics import silhouette_score
 
-    os.makedirs(out_dir, exist_ok=True)
     model, info = load_model(model_path)
     data = Dataset.load(data_paths)
+    os.makedirs(out_dir, exist_ok=True)  # after the inputs are known good: a refused run leaves nothing
     rng = np.random.default_rng(seed)
     idx = np.sort(rng.permutation(len(data))[:max_samples])
     patches = data.best_patch(idx)

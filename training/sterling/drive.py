@@ -7,12 +7,16 @@ snapshot of the costmap image, and stops at the planner's `goal_reached` or the 
 Outputs (in --out): trajectory.png (over the world's terrain map), costmap.png, summary.json,
 roslaunch.log.
 """
+import contextlib
 import json
 import logging
+import math
 import os
 import signal
 import socket
 import subprocess
+import sys
+import threading
 import time
 
 import numpy as np
@@ -28,36 +32,233 @@ def _free_port():
         return s.getsockname()[1]
 
 
+class Interrupted(KeyboardInterrupt):
+    """SIGTERM, SIGINT or SIGHUP arrived: unwinds drive like Ctrl-C so its cleanup runs."""
+
+    def __init__(self, signum):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGHUP)
+
+
+@contextlib.contextmanager
+def _signals_interrupt():
+    """The first stop signal raises Interrupted in the main thread (later ones are ignored while the
+    cleanup runs). Installed explicitly for SIGINT too: a background job of a non-interactive shell
+    starts with SIGINT ignored."""
+    if threading.current_thread() is not threading.main_thread():  # signal.signal works in the main thread only
+        yield
+        return
+    state = {"seen": None}
+
+    def handler(signum, frame):
+        if state["seen"] is None:
+            state["seen"] = signum
+            raise Interrupted(signum)
+        log.warning("%s: already stopping", signal.Signals(signum).name)
+
+    previous = {s: signal.signal(s, handler) for s in STOP_SIGNALS}
+    try:
+        yield
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
+
+
+def _stat(pid):
+    """(ppid, start time, state) of a process from /proc, or None when it is gone."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            text = f.read()
+    except OSError:
+        return None
+    fields = text[text.rindex(")") + 2:].split()
+    return int(fields[1]), fields[19], fields[0]
+
+
+def _descendants(root, exclude=()):
+    """{pid: start time} of every living descendant of `root` but the subtrees of `exclude` (the
+    start time tells a reused pid)."""
+    children = {}
+    for name in os.listdir("/proc"):
+        if name.isdigit():
+            st = _stat(int(name))
+            if st is not None and st[2] != "Z":
+                children.setdefault(st[0], []).append((int(name), st[1]))
+    found, todo = {}, [root]
+    while todo:
+        for pid, start in children.get(todo.pop(), []):
+            if pid not in found and pid not in exclude:
+                found[pid] = start
+                todo.append(pid)
+    return found
+
+
+def _alive(procs):
+    alive = {}
+    for pid, start in procs.items():
+        st = _stat(pid)
+        if st is not None and st[1] == start and st[2] != "Z":
+            alive[pid] = start
+    return alive
+
+
+def _names(procs):
+    names = []
+    for pid in sorted(procs):
+        try:
+            with open(f"/proc/{pid}/comm") as f:
+                names.append(f"{f.read().strip()} ({pid})")
+        except OSError:
+            names.append(str(pid))
+    return ", ".join(names)
+
+
+def _signal_all(procs, sig):
+    for pid in procs:
+        for kill in (os.killpg, os.kill):  # roslaunch starts every node (and the master) in its own group
+            try:
+                kill(pid, sig)
+            except OSError:
+                pass
+
+
+def _set_child_subreaper(on):
+    """Linux PR_SET_CHILD_SUBREAPER: processes orphaned below this one (a node whose roslaunch died)
+    are re-parented to it instead of init, so stop_launch still finds them. False when unavailable."""
+    try:
+        import ctypes
+
+        return ctypes.CDLL(None, use_errno=True).prctl(36, 1 if on else 0, 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def stop_launch(proc, grace=5.0, term_timeout=5.0, others=()):
+    """Stops roslaunch `proc` and everything it started: SIGTERM to roslaunch (it stops its nodes
+    and master), then SIGTERM to whatever of its process tree is left after `grace` s, then SIGKILL
+    after `term_timeout` s more. roslaunch puts each node in a new process group, so the tree is
+    followed through /proc rather than by one killpg; orphans re-parented to this process (see
+    _set_child_subreaper) count too, except the children in `others` (there before roslaunch)."""
+    me = os.getpid()
+    tree = {proc.pid: (_stat(proc.pid) or (0, "", ""))[1]}
+
+    def scan():
+        for pid, start in _descendants(me, exclude=set(others) - {proc.pid}).items():
+            tree.setdefault(pid, start)
+
+    def wait(timeout):
+        deadline = time.monotonic() + timeout
+        while True:
+            proc.poll()  # reaps roslaunch; its children are reaped by it, orphans below by us or init
+            scan()
+            for pid in list(tree):  # reap orphans re-parented to us (zombies are not counted as alive)
+                if pid != proc.pid:
+                    try:
+                        os.waitpid(pid, os.WNOHANG)
+                    except ChildProcessError:
+                        pass
+            left = _alive(tree)
+            if not left or time.monotonic() > deadline:
+                return left
+            time.sleep(0.1)
+
+    t0 = time.monotonic()
+    if proc.poll() is None:
+        try:
+            os.kill(proc.pid, signal.SIGTERM)
+        except OSError:
+            pass
+    left = wait(grace)
+    if left:
+        log.warning("drive: %s still running %.0f s after roslaunch was asked to stop: SIGTERM", _names(left), grace)
+        _signal_all(left, signal.SIGTERM)
+        left = wait(term_timeout)
+    if left:
+        log.warning("drive: SIGKILL to %s", _names(left))
+        _signal_all(left, signal.SIGKILL)
+        left = wait(5.0)
+    try:
+        proc.wait(5.0)
+    except subprocess.TimeoutExpired:
+        pass
+    if left:
+        log.error("drive: could not stop pid(s) %s", ", ".join(map(str, sorted(left))))
+    else:
+        log.debug("drive: roslaunch and its %d process(es) stopped in %.1f s", len(tree) - 1, time.monotonic() - t0)
+
+
+def _restore_logging(saved):
+    """rospy.init_node sends the root logger to its log file only: keep this package's messages
+    (progress and errors, logger `sterling`) on the console as well."""
+    root, ours = logging.getLogger(), logging.getLogger("sterling")
+    handlers, level = saved
+    for h in handlers:
+        if h not in root.handlers and h not in ours.handlers:
+            ours.addHandler(h)
+    if root.level != level and ours.level == logging.NOTSET:
+        ours.setLevel(level)
+
+
+def check_model(model, use_terrain):
+    """Refuses, before anything starts, a run whose planner would wait for costmaps forever."""
+    if model:
+        from .export import check_exported
+
+        check_exported(model)
+    elif use_terrain:
+        raise ValueError("drive: --model is required (an exported TorchScript cost model from `python3 -m sterling "
+                         "export`), or --geometric for the planner without its terrain term")
+
+
 def drive(world_name, model, out_dir, robot="spot", speed=1.0, timeout=120.0, seed=0, use_terrain=True,
           variant="default"):
     from .sim.world import World
 
-    os.makedirs(out_dir, exist_ok=True)
+    if not (speed > 0 and timeout > 0 and math.isfinite(speed) and math.isfinite(timeout)):
+        raise ValueError(f"drive: speed and timeout must be positive and finite, got {speed} and {timeout}")
+    check_model(model, use_terrain)
     world = World(world_name)
     if world.evaluation is None:
         raise ValueError(f"{world.path}: no evaluation section (start, goal) to drive to")
+    os.makedirs(out_dir, exist_ok=True)
     port = _free_port()
     env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_IP="127.0.0.1", ROS_HOSTNAME="127.0.0.1")
     os.environ.update({k: env[k] for k in ("ROS_MASTER_URI", "ROS_IP", "ROS_HOSTNAME")})
-    launch_log = open(os.path.join(out_dir, "roslaunch.log"), "w")
     cmd = ["roslaunch", "-p", str(port), "sterling", "sim.launch", f"world:={world_name}", f"robot:={robot}",
            f"model:={os.path.abspath(model) if model else ''}", f"speed:={speed}", f"seed:={seed}",
            f"use_terrain:={'true' if use_terrain else 'false'}", "sim_clock:=true"]
     log.info("drive: %s", " ".join(cmd))
-    proc = subprocess.Popen(cmd, env=env, stdout=launch_log, stderr=subprocess.STDOUT, start_new_session=True)
-    try:
-        return _run(world, variant, proc, out_dir, timeout, speed)
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGINT)
-            try:
-                proc.wait(20)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-        launch_log.close()
+    with _signals_interrupt(), open(os.path.join(out_dir, "roslaunch.log"), "w") as launch_log:
+        # Signals are held while roslaunch starts, so `proc` always exists when one is handled (the
+        # child gets the default mask back before exec).
+        others = set(_descendants(os.getpid()))
+        reaper = _set_child_subreaper(True)
+        signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
+        try:
+            proc = subprocess.Popen(cmd, env=env, stdout=launch_log, stderr=subprocess.STDOUT, start_new_session=True,
+                                    preexec_fn=lambda: signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS))
+        except BaseException:
+            if reaper:
+                _set_child_subreaper(False)
+            raise
+        finally:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
+        saved = (list(logging.getLogger().handlers), logging.getLogger().level)
+        try:
+            return _run(world, variant, proc, out_dir, timeout, speed, saved)
+        finally:
+            _restore_logging(saved)
+            if "rospy" in sys.modules:  # unregister from the master before it stops
+                sys.modules["rospy"].signal_shutdown("drive stops")
+            stop_launch(proc, others=others)
+            if reaper:
+                _set_child_subreaper(False)
 
 
-def _run(world, variant, proc, out_dir, timeout, speed):
+def _run(world, variant, proc, out_dir, timeout, speed, saved_logging):
     import cv2
     import rospy
     from geometry_msgs.msg import PoseStamped
@@ -77,6 +278,8 @@ def _run(world, variant, proc, out_dir, timeout, speed):
             if time.monotonic() > deadline or proc.poll() is not None:
                 raise RuntimeError(f"roslaunch did not come up (see {out_dir}/roslaunch.log)")
             time.sleep(0.5)
+        finally:
+            _restore_logging(saved_logging)
     traj, terrains, status, snapshot = [], [], [], {}
 
     def on_pose(m):
@@ -118,16 +321,26 @@ def _run(world, variant, proc, out_dir, timeout, speed):
     dist = np.hypot(xy[:, 0] - ev.goal[0], xy[:, 1] - ev.goal[1])
     reached = bool(dist.min() <= ev.goal_tolerance)
     length = float(np.hypot(*np.diff(xy, axis=0).T).sum())
-    # Terrains by distance driven on them (the /sim/terrain stream is 25 Hz; poses 50 Hz).
+    # Metres on each terrain, by distance driven after the goal was sent: each step of the true
+    # trajectory counts for the terrain under its midpoint (what the benchmark counts in lockstep).
+    names = world.library.names
     per = {}
-    for name in terrains:
-        per[name] = per.get(name, 0) + 1
-    total = max(sum(per.values()), 1)
-    traversed = {k: round(length * v / total, 2) for k, v in sorted(per.items(), key=lambda kv: -kv[1])}
+    if len(xy) > 1:
+        mid = 0.5 * (xy[1:] + xy[:-1])
+        steps = np.hypot(*np.diff(xy, axis=0).T)
+        for (mx, my), d in zip(mid, steps):
+            name = names[world.label_at(float(mx), float(my))]
+            per[name] = per.get(name, 0.0) + float(d)
+    traversed = {k: round(v, 2) for k, v in sorted(per.items(), key=lambda kv: -kv[1]) if v >= 0.05}
     tiers = ranking_of(world, variant)
     rank = world.evaluation.rank(variant)
+    best = min((rank.get(t, len(tiers)) for t in per), default=0)
+    preferred = [t for t in tiers[0]] if tiers else []
+    on_best = sum(d for t, d in per.items() if rank.get(t, len(tiers)) == 0)
     res = {"world": world.name, "reached": reached, "status": status[-1] if status else "", "time_s": float(traj[-1][0] - t_sim0),
            "length_m": length, "min_goal_distance_m": float(dist.min()), "traversed_m": traversed,
+           "preferred_terrains": preferred, "fraction_on_preferred": round(on_best / length, 3) if length > 0 else 0.0,
+           "best_tier_traversed": best,
            "worst_traversed": max(traversed, key=lambda t: rank.get(t, len(tiers))) if traversed else None}
     pics = {"trajectory": os.path.join(out_dir, "trajectory.png")}
     plot_env(world, EnvSpec(world.name, world.name, variant), tiers, {"sterling": [xy]}, pics["trajectory"])

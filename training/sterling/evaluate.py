@@ -66,8 +66,8 @@ def resnet50_weights():
 
 
 def evaluate(train_paths, val_paths, out_dir, methods, base_cfg: dict, seed=0, tsne=True):
-    os.makedirs(out_dir, exist_ok=True)
     val = Dataset.load(val_paths)
+    os.makedirs(out_dir, exist_ok=True)  # after the inputs are known good: a refused run leaves nothing
     keep = np.nonzero(val.label >= 0)[0]
     if len(keep) == 0:
         raise ValueError("the validation shards have no ground-truth labels (simulated bags carry /sim/terrain)")

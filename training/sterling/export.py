@@ -89,3 +89,68 @@ def load_exported(path):
     extra = {METADATA: ""}
     m = torch.jit.load(path, _extra_files=extra)
     return m, json.loads(extra[METADATA])
+
+
+def check_exported(path):
+    """(TorchScript module, metadata) of an `export` output; anything else (missing, not TorchScript,
+    no or another metadata.json, no embed) is an InputError naming the file."""
+    from .io import InputError, check_input_file
+
+    check_input_file(path)
+    what = "not an exported TorchScript cost model (write one with `python3 -m sterling export`)"
+    try:
+        m, meta = load_exported(path)
+    except Exception as exc:  # noqa: BLE001 - torch.jit.load raises RuntimeError, ValueError, OSError...
+        raise InputError(path, f"{what}: {exc}") from None
+    if not isinstance(meta, dict) or meta.get("format_version") != FORMAT_VERSION:
+        raise InputError(path, f"{what}: metadata.json has format_version "
+                               f"{meta.get('format_version') if isinstance(meta, dict) else None!r}, "
+                               f"this version reads {FORMAT_VERSION}")
+    px = meta.get("patch_px")
+    if isinstance(px, bool) or not isinstance(px, int) or px <= 0 or not hasattr(m, "embed"):
+        raise InputError(path, f"{what}: no patch_px in metadata.json or no embed() method")
+    return m, meta
+
+
+def check_utility(path, model, model_path):
+    """(head, file dict) of a fit-utility output that fits `model` (a train.Model loaded from
+    `model_path`); every fault is an InputError naming the file."""
+    import filecmp
+
+    from .io import InputError, one_line, read_torch
+    from .utility import load_utility
+
+    d = read_torch(path)
+    if not isinstance(d, dict):
+        what = "a TorchScript module: an `export` output" if isinstance(d, torch.jit.ScriptModule) else f"a {type(d).__name__}"
+        raise InputError(path, f"not a fit-utility output ({what})")
+    if "head" not in d:
+        if {"config", "model", "patch_px"} <= set(d):
+            raise InputError(path, "a run's model.pt, not a fit-utility output (`fit-utility --out` writes it)")
+        missing = [k for k in ("head", "order") if k not in d]
+        raise InputError(path, f"not a fit-utility output (no {', '.join(missing)} key{'s' if len(missing) > 1 else ''})")
+    if not isinstance(d.get("order"), str):
+        raise InputError(path, "not a fit-utility output (no preference order)")
+    try:
+        head, d = load_utility(path)
+    except Exception as exc:  # noqa: BLE001 - a head of another layout fails in load_state_dict
+        msg = one_line(exc)
+        raise InputError(path, msg[len(f"{path}: "):] if msg.startswith(f"{path}: ") else
+                         f"the utility head does not load: {msg}") from None
+    linear = next((m for m in head.modules() if isinstance(m, torch.nn.Linear)), None)
+    feat = model.visual.fc.out_features
+    if linear is not None and linear.in_features != feat:
+        raise InputError(path, f"the utility takes {linear.in_features}-d features, but {model_path} gives {feat}-d")
+    try:
+        with torch.no_grad():
+            cost = head(torch.zeros(2, feat))
+    except RuntimeError as exc:
+        raise InputError(path, f"the utility head does not run on {model_path}'s {feat}-d features: {exc}") from None
+    if tuple(cost.shape) != (2,):
+        raise InputError(path, f"the utility head returns {tuple(cost.shape)} for 2 patches, expected (2,)")
+    fitted_to = d.get("model")
+    if isinstance(fitted_to, str) and os.path.abspath(model_path) != fitted_to and os.path.isfile(fitted_to) \
+            and not filecmp.cmp(fitted_to, model_path, shallow=False):
+        log.warning("%s was fitted to the features of %s, not %s: the costs follow the ranking only with the "
+                    "encoder it was fitted to", path, fitted_to, model_path)
+    return head, d

@@ -2,6 +2,7 @@
 import contextlib
 import os
 import tempfile
+import warnings
 
 
 def _umask():
@@ -45,3 +46,51 @@ def atomic_write_bytes(path, data):
 
 def atomic_write_text(path, text):
     atomic_write_bytes(path, text.encode("utf-8"))
+
+
+# --- input files ---------------------------------------------------------------------------------------
+
+class InputError(ValueError):
+    """An input file is missing, unreadable or not what the command needs: ``<file>: <problem>``, one line."""
+
+    def __init__(self, path, problem):
+        self.path, self.problem = path, one_line(problem)
+        super().__init__(f"{path}: {self.problem}")
+
+
+def one_line(text, limit=400):
+    """An exception's text on one line (library messages often span several), shortened to `limit`."""
+    text = " ".join(str(text).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def check_input_file(path):
+    """InputError unless `path` is a readable regular file."""
+    if not os.path.exists(path):
+        raise InputError(path, "no such file")
+    if os.path.isdir(path):
+        raise InputError(path, "is a folder, expected a file")
+    if not os.access(path, os.R_OK):
+        raise InputError(path, "cannot be read (permission denied)")
+
+
+def read_torch(path, map_location="cpu"):
+    """torch.load(path) with every failure an InputError naming the file: missing, not a torch file,
+    truncated or corrupt."""
+    import torch
+
+    check_input_file(path)
+    with open(path, "rb") as f:
+        magic = f.read(4)
+    if not magic:
+        raise InputError(path, "empty file (truncated?), expected a torch file")
+    try:
+        with warnings.catch_warnings():  # a TorchScript file: the caller says what it is, in one line
+            warnings.filterwarnings("ignore", message=".*looks like a TorchScript archive")
+            return torch.load(path, map_location=map_location)
+    except Exception as exc:  # noqa: BLE001 - torch raises many types (RuntimeError, UnpicklingError, EOFError...)
+        # torch.save writes a zip archive (legacy files: a pickle, protocol 2): a file that starts like
+        # one and does not load is damaged; anything else was never a torch file.
+        if magic == b"PK\x03\x04" or magic[:1] == b"\x80":
+            raise InputError(path, f"truncated or corrupt torch file ({exc})") from None
+        raise InputError(path, f"not a torch file ({exc})") from None

@@ -1,4 +1,5 @@
-"""STERLING's networks: visual encoder, IPT encoder, projector, utility head, and the baselines' parts.
+"""STERLING's networks: visual encoder, IPT encoder, projector, cost heads (rank regression and the
+paper's utility), and the baselines' parts.
 
 Sizes follow the paper: a 4-layer CNN with 3x3 kernels and stride 1 (max-pooling downsamples, so a
 64x64 patch costs about 11 MFLOPs) and about 0.23 M parameters; a 4-layer IPT MLP (one branch per
@@ -64,22 +65,64 @@ class Projector(nn.Module):
         return self.net(x)
 
 
-class UtilityHead(nn.Module):
-    """u(phi) >= 0 (softplus of a 2-layer MLP); cost C = exp(-u) rescaled to [0, 1] by the
-    utilities of the most and least preferred clusters (stored as buffers)."""
+class CostCalibration(nn.Module):
+    """A monotone piecewise-linear map fitted after training, stored as buffers (so TorchScript
+    carries it): raw cost `knots_x[j]` -> `knots_y[j]`, linear in between, clamped to the end knots
+    outside them and to [0, 1]. `knots_x` must be strictly monotone (two knots may also decrease)."""
 
-    def __init__(self, dim=EMBED_DIM, hidden=64):
+    def __init__(self, n_knots=2):
+        super().__init__()
+        self.register_buffer("knots_x", torch.linspace(0.0, 1.0, n_knots))
+        self.register_buffer("knots_y", torch.linspace(0.0, 1.0, n_knots))
+
+    def set_knots(self, x, y):
+        x, y = torch.as_tensor(x, dtype=torch.float32).flatten(), torch.as_tensor(y, dtype=torch.float32).flatten()
+        if len(x) != len(y) or len(x) < 2 or not bool(torch.all(x[1:] != x[:-1])):
+            raise ValueError(f"calibration needs >= 2 knots with distinct x, got x={x.tolist()} y={y.tolist()}")
+        self.knots_x = x
+        self.knots_y = y
+
+    def forward(self, c):
+        x, y = self.knots_x, self.knots_y
+        t = torch.clamp((c.unsqueeze(1) - x[:-1]) / (x[1:] - x[:-1]), 0.0, 1.0)
+        return torch.clamp(y[0] + (t * (y[1:] - y[:-1])).sum(1), 0.0, 1.0)
+
+
+class RankHead(nn.Module):
+    """The default cost head (the authors' code): a small MLP on the frozen, L2-normalised features,
+    sigmoid output regressed to the operator tier's linear cost i / (n - 1), then a linear map
+    (`calibration`) that sends the lowest and highest training tier means to 0 and 1."""
+
+    def __init__(self, dim=EMBED_DIM, hidden=64, n_knots=2):
         super().__init__()
         self.net = nn.Sequential(nn.Linear(dim, hidden), nn.ReLU(), nn.Linear(hidden, 1))
-        self.register_buffer("cost_lo", torch.tensor(0.0))
-        self.register_buffer("cost_hi", torch.tensor(1.0))
+        self.calibration = CostCalibration(n_knots)
 
-    def utility(self, phi):
-        return F.softplus(self.net(phi)).squeeze(1)
+    def raw(self, phi):
+        return torch.sigmoid(self.net(F.normalize(phi, dim=1))).squeeze(1)
 
     def forward(self, phi):
-        c = torch.exp(-self.utility(phi))
-        return torch.clamp((c - self.cost_lo) / (self.cost_hi - self.cost_lo + 1e-9), 0.0, 1.0)
+        return self.calibration(self.raw(phi))
+
+
+class UtilityHead(nn.Module):
+    """The paper's head (`fit-utility --head paper`): u(phi) >= 0 (softplus of a 2-layer MLP), raw
+    cost exp(-u), then `calibration`: a monotone piecewise-linear map through the training tier
+    means -> i / (n - 1), which fixes exp(-u)'s compressed scale."""
+
+    def __init__(self, dim=EMBED_DIM, hidden=64, n_knots=2):
+        super().__init__()
+        self.net = nn.Sequential(nn.Linear(dim, hidden), nn.ReLU(), nn.Linear(hidden, 1))
+        self.calibration = CostCalibration(n_knots)
+
+    def utility(self, phi):
+        return F.softplus(self.net(F.normalize(phi, dim=1))).squeeze(1)
+
+    def raw(self, phi):
+        return torch.exp(-self.utility(phi))
+
+    def forward(self, phi):
+        return self.calibration(self.raw(phi))
 
 
 class Decoder(nn.Module):

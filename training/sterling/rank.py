@@ -26,21 +26,45 @@ class RankError(ValueError):
     pass
 
 
-def parse_order(text, k):
-    """'2>0=3>1' -> [[2], [0, 3], [1]]; every cluster 0..k-1 exactly once."""
-    if not re.fullmatch(r"\s*\d+(\s*[>=]\s*\d+)*\s*", text or ""):
-        raise RankError(f"order {text!r}: expected cluster ids joined by '>' (preferred over) and '=' (tie), e.g. 2>0=3>1")
-    tiers = [[int(c) for c in tier.split("=")] for tier in text.replace(" ", "").split(">")]
+ORDER_SYNTAX = "expected cluster ids joined by '>' (preferred over) and '=' (tie), e.g. 2>0=3>1"
+TERRAIN_SYNTAX = "expected terrain names joined by '>' (preferred over) and '=' (tie), e.g. cement_sidewalk>grass=dirt>bush"
+
+
+def _check_syntax(text, item, what, syntax):
+    if not isinstance(text, str):
+        raise RankError(f"{what} {text!r}: not a string; {syntax}")
+    if not text.strip():
+        raise RankError(f"{what} {text!r}: is empty; {syntax}")
+    if not re.fullmatch(rf"\s*{item}(\s*[>=]\s*{item})*\s*", text):
+        raise RankError(f"{what} {text!r}: malformed; {syntax}")
+
+
+def parse_order(text, k, what="order"):
+    """'2>0=3>1' -> [[2], [0, 3], [1]]; every cluster 0..k-1 exactly once. `what` names the
+    source in errors (the option or the file key)."""
+    _check_syntax(text, r"\d+", what, ORDER_SYNTAX)
+    tiers = [[int(c) for c in tier.split("=")] for tier in re.sub(r"\s+", "", text).split(">")]
     flat = [c for t in tiers for c in t]
     bad = sorted(set(c for c in flat if not 0 <= c < k))
     if bad:
-        raise RankError(f"order {text!r}: no cluster {bad[0]} (clusters are 0..{k - 1})")
+        raise RankError(f"{what} {text!r}: no cluster {bad[0]} (clusters are 0..{k - 1})")
     dup = sorted(set(c for c in flat if flat.count(c) > 1))
     if dup:
-        raise RankError(f"order {text!r}: cluster {dup[0]} appears twice")
+        raise RankError(f"{what} {text!r}: cluster {dup[0]} appears twice")
     missing = sorted(set(range(k)) - set(flat))
     if missing:
-        raise RankError(f"order {text!r}: clusters {missing} are not ranked (rank all {k})")
+        raise RankError(f"{what} {text!r}: clusters {missing} are not ranked (rank all {k})")
+    return tiers
+
+
+def parse_terrain_order(text, what="--order-terrains"):
+    """'a>b=c>d' -> [['a'], ['b', 'c'], ['d']]; each terrain at most once."""
+    _check_syntax(text, r"[^\s>=]+", what, TERRAIN_SYNTAX)
+    tiers = [tier.split("=") for tier in re.sub(r"\s+", "", text).split(">")]
+    flat = [t for tier in tiers for t in tier]
+    dup = sorted(set(t for t in flat if flat.count(t) > 1))
+    if dup:
+        raise RankError(f"{what} {text!r}: terrain {dup[0]!r} appears twice; {TERRAIN_SYNTAX}")
     return tiers
 
 
@@ -50,7 +74,7 @@ def format_order(tiers):
 
 def order_from_terrains(clusters, terrain_order):
     """Tiers of clusters from a terrain preference ('a>b=c>d') and each cluster's majority terrain."""
-    tiers_t = [[t.strip() for t in tier.split("=")] for tier in terrain_order.split(">")]
+    tiers_t = parse_terrain_order(terrain_order)
     rank = {t: i for i, tier in enumerate(tiers_t) for t in tier}
     by_tier = {}
     for c in clusters["clusters"]:

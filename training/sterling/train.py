@@ -138,9 +138,9 @@ def train(dataset_paths, run_dir, cfg: TrainConfig, resume=False, val_paths=None
     elif device.type == "cpu":
         torch.set_num_threads(os.cpu_count() or 1)  # Debian's torch starts with 1 thread here
     torch.use_deterministic_algorithms(True, warn_only=True)
-    os.makedirs(run_dir, exist_ok=True)
     data = Dataset.load(dataset_paths)
     val = Dataset.load(val_paths) if val_paths else None
+    os.makedirs(run_dir, exist_ok=True)  # after the inputs are known good: a refused run leaves nothing
     stats = data.ipt_stats()
     ipt_all = normalise_ipt(data.psd, stats, cfg.ipt_log)
     ipt_dims = {k: int(np.prod(data.psd[k].shape[1:])) for k in data.streams}
@@ -294,14 +294,64 @@ def _bar(total, desc):
     return tqdm(total=total, desc=desc, leave=False, dynamic_ncols=True, file=sys.stderr, disable=None)
 
 
+MODEL_KEYS = ("config", "model", "patch_px", "patch_m", "streams", "ipt_dims", "ipt_stats")
+
+
 def load_model(path, device="cpu"):
-    """(Model, info dict) from a run's model.pt."""
-    info = torch.load(path, map_location=device)
-    cfg = TrainConfig.from_dict(info["config"])
-    model = Model(cfg, info["patch_px"], info["ipt_dims"])
-    model.load_state_dict(info["model"])
+    """(Model, info dict) from a run's model.pt. A file that is not one (missing, not a torch file,
+    truncated, another kind of file, weights of another shape) is an InputError naming it."""
+    from .io import InputError, read_torch
+
+    info = read_torch(path, map_location=device)
+    if not isinstance(info, dict):
+        what = ("a TorchScript module: an `export` output" if isinstance(info, torch.jit.ScriptModule)
+                else f"a {type(info).__name__}")
+        raise InputError(path, f"not a run's model.pt ({what}; expected what `train` writes)")
+    if "head" in info:
+        raise InputError(path, "a fit-utility output, not a run's model.pt (`train` writes model.pt)")
+    if "optimizer" in info and "epoch" in info and "patch_px" not in info:
+        raise InputError(path, "a training checkpoint, not a run's model.pt (written when `train` finishes)")
+    missing = [k for k in MODEL_KEYS if k not in info]
+    if missing:
+        raise InputError(path, f"not a run's model.pt (no {', '.join(missing)} key{'s' if len(missing) > 1 else ''})")
+    try:
+        cfg = TrainConfig.from_dict(info["config"])
+        px = info["patch_px"]
+        if isinstance(px, bool) or not isinstance(px, int) or px < 16 or px % 16:
+            raise ValueError(f"patch_px must be a positive multiple of 16, got {px!r}")
+        ipt_dims = {str(k): int(v) for k, v in dict(info["ipt_dims"]).items()}
+        model = Model(cfg, px, ipt_dims)
+    except (TypeError, ValueError, KeyError) as exc:
+        raise InputError(path, f"not a usable run's model.pt: {exc}") from None
+    state = info["model"]
+    if not isinstance(state, dict):
+        raise InputError(path, f"not a run's model.pt (its weights are a {type(state).__name__})")
+    expected = model.state_dict()
+
+    def names(keys):
+        return ", ".join(keys[:4]) + (f" and {len(keys) - 4} more" if len(keys) > 4 else "")
+
+    problems = []
+    absent = [k for k in expected if k not in state]
+    extra = [k for k in state if k not in expected]
+    shape = {k: tuple(getattr(v, "shape", ("not a tensor",))) for k, v in state.items()}
+    wrong = [f"{k} {shape[k]} instead of {tuple(v.shape)}" for k, v in expected.items()
+             if k in state and shape[k] != tuple(v.shape)]
+    if absent:
+        problems.append(f"missing {names(absent)}")
+    if extra:
+        problems.append(f"unexpected {names(extra)}")
+    if wrong:
+        problems.append(f"shapes {names(wrong)}")
+    if problems:
+        raise InputError(path, f"the weights do not fit a {cfg.name} model of {px} px patches: {'; '.join(problems)}")
+    try:
+        model.load_state_dict(state)
+        info["stats"] = {k: (np.array(lo, np.float32), np.array(hi, np.float32))
+                         for k, (lo, hi) in info["ipt_stats"].items()}
+    except (RuntimeError, TypeError, ValueError, AttributeError) as exc:
+        raise InputError(path, f"not a usable run's model.pt: {exc}") from None
     model.eval()
-    info["stats"] = {k: (np.array(lo, np.float32), np.array(hi, np.float32)) for k, (lo, hi) in info["ipt_stats"].items()}
     return model, info
 
 

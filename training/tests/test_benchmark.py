@@ -7,8 +7,8 @@ import subprocess
 import numpy as np
 import pytest
 
-from sterling.benchmark import (BenchmarkConfig, ground_truth_costs, judge, ranking_of, terrain_order,
-                                trial_start)
+from sterling.benchmark import (BenchmarkConfig, best_tier, choose_weight, ground_truth_costs, judge, ranking_of,
+                                terrain_order, trial_start)
 from sterling.config import ConfigError
 from sterling.sim.world import World
 
@@ -37,13 +37,33 @@ def test_ranking_costs_and_judging_follow_the_world_file():
     assert cb[i["grass"]] == cb[i["cement_sidewalk"]] == 0 and cb[i["bush"]] == 1  # 6 (b): grass = sidewalk
     assert terrain_order(b).startswith("cement_sidewalk=") and "=grass>" in terrain_order(b)
     rank = {n: k for k, t in enumerate(a) for n in t}
-    ok = {"reached": True, "distance_on": {"cement_sidewalk": 20.0, "grass": 0.2}}
-    assert judge(ok, rank, rank["cement_sidewalk"], 0.5) == (True, [])  # 0.2 m of grass: grazing
-    assert judge(dict(ok, distance_on={"cement_sidewalk": 5.0, "grass": 12.0}), rank, 0, 0.5) == (False, ["grass"])
-    assert judge(dict(ok, distance_on={"grass": 12.0}), rank, rank["grass"], 0.5)[0]  # the demonstration crossed grass too
-    assert not judge(dict(ok, reached=False), rank, 0, 0.5)[0]
+    demo = {"reached": True, "distance_on": {"cement_sidewalk": 20.0, "grass": 0.3}}
+    assert best_tier(demo, rank, 0.5) == rank["cement_sidewalk"]
+    ok = {"reached": True, "distance_on": {"cement_sidewalk": 20.0, "grass": 0.7}}
+    assert judge(ok, demo, rank, 0.5) == (True, [])  # 0.4 m more grass than the demonstration: grazing
+    assert judge(dict(ok, distance_on={"cement_sidewalk": 5.0, "grass": 12.0}), demo, rank, 0.5) == (False, ["grass"])
+    assert not judge(dict(ok, reached=False), demo, rank, 0.5)[0]
+    # Judged per terrain: a corner of rocks the demonstration grazed (1.1 m) does not allow crossing 12 m
+    # of them, nor any bush (which the demonstration never touched).
+    demo_rocks = {"reached": True, "distance_on": {"cement_sidewalk": 20.0, "marble_rocks": 1.1}}
+    straight = {"reached": True, "distance_on": {"cement_sidewalk": 8.0, "marble_rocks": 12.0}}
+    assert judge(straight, demo_rocks, rank, 0.5) == (False, ["marble_rocks"])
+    assert judge(dict(straight, distance_on={"cement_sidewalk": 20.0, "marble_rocks": 1.5}), demo_rocks, rank, 0.5)[0]
+    assert judge(dict(straight, distance_on={"cement_sidewalk": 20.0, "bush": 0.6}), demo_rocks, rank, 0.5) == \
+        (False, ["bush"])
+    # When the demonstration's route is on grass (6 (b): grass = sidewalk), grass is never held against a method.
+    rank_b = {n: k for k, t in enumerate(b) for n in t}
+    demo_b = {"reached": True, "distance_on": {"grass": 18.0, "cement_sidewalk": 2.0}}
+    assert judge({"reached": True, "distance_on": {"grass": 20.0}}, demo_b, rank_b, 0.5)[0]
     with pytest.raises(ConfigError, match="no variant 'c'"):
         ranking_of(w, "c")
+
+
+def test_calibration_picks_the_centre_of_the_acceptable_range():
+    w = [12.5, 25, 50, 100, 200, 400, 800, 1600]
+    assert choose_weight(w, [False, False, True, True, True, True, True, False]) == 200  # centre of 50..800
+    assert choose_weight(w, [True, False, True, True, True, False, False, False]) == 100  # the longest run
+    assert choose_weight(w, [False] * 8) is None
 
 
 def test_trial_starts_are_reproducible_and_differ_between_trials():
@@ -75,9 +95,11 @@ def test_geometric_only_crosses_the_lawn_where_the_demonstration_keeps_to_the_si
     res = tmp_path / "results"
     table = read_csv(res / "table.csv")
     assert table == [{"approach": "Geometric-only", "1": "0/1", "6 (b)": "1/1"}]
+    md = (res / "table.md").read_text()
+    assert "The demonstration (the planner on ground-truth costs)" in md and "cement_sidewalk" in md
     trials = {(r["env"], r["method"]): r for r in read_csv(res / "trials.csv")}
     demo1, geo1 = trials[("1", "demonstration")], trials[("1", "geometric")]
-    assert demo1["reached"] == "1" and "grass" not in demo1["traversed"], demo1
+    assert demo1["reached"] == "1" and float(demo1["off_best_m"]) < 1.0, demo1  # keeps to the sidewalk
     assert geo1["reached"] == "1" and geo1["worse_than_demonstration"] == "grass", geo1
     assert trials[("6 (b)", "demonstration")]["success"] == "1"
     assert float(demo1["length_m"]) > float(geo1["length_m"]) + 0.5  # the sidewalk is the longer way
@@ -103,7 +125,7 @@ def test_end_to_end_sterling_reaches_the_goal_and_avoids_the_lawn(tiny_campus):
     work = tiny_campus / "work"
     run("benchmark", "--train", str(tiny_campus / "train"), "--val", str(tiny_campus / "val"), "--work", str(work),
         "--methods", "sterling", "--envs", "env1", "--trials", "1", "--epochs", "8", "--workers", "1")
-    assert os.path.isfile(work / "models" / "sterling_r0.pt")
+    assert os.path.isfile(work / "seed0" / "models" / "sterling_r0.pt")
     trials = {r["method"]: r for r in read_csv(work / "results" / "trials.csv")}
     s = trials["sterling"]
     assert s["reached"] == "1", s
@@ -118,7 +140,7 @@ def test_end_to_end_the_nodelet_pipeline_drives_the_same_model_through_ros(tiny_
     drives the robot to Env. 1's goal. Preference-following is asserted in lockstep above, where it is
     deterministic: this tiny model saturates (costs near 0 or 1) and is sensitive to the lighting,
     and in real-time ROS runs it kept to the sidewalk in 1 of 4 runs (lockstep: 4 of 5 trials)."""
-    model = tiny_campus / "work" / "models" / "sterling_r0.pt"
+    model = tiny_campus / "work" / "seed0" / "models" / "sterling_r0.pt"
     if not model.exists():
         pytest.skip("needs the model of test_end_to_end_sterling_reaches_the_goal_and_avoids_the_lawn")
     # Real time: at 1.5x on two cores the simulator and the nodelets fall behind.

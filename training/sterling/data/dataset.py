@@ -12,24 +12,97 @@ import numpy as np
 
 
 class ShardError(ValueError):
-    pass
+    """A shard (or a set of shards) cannot be used: the message names the shard and the fault, on one line."""
+
+
+def _text(exc):
+    return " ".join(str(exc).split()) or type(exc).__name__
 
 
 class Shard:
+    """One shard folder, checked when opened: every array `extract` writes has the shape its meta.json
+    implies, so a truncated, foreign or damaged shard is an error naming it rather than a crash later."""
+
     def __init__(self, path):
         self.path = path
         meta_path = os.path.join(path, "meta.json")
+        if not os.path.isdir(path):
+            raise ShardError(f"{path}: not a dataset shard (not a folder)")
         if not os.path.isfile(meta_path):
             raise ShardError(f"{path}: not a dataset shard (no meta.json)")
-        with open(meta_path) as f:
-            self.meta = json.load(f)
+        try:
+            with open(meta_path, encoding="utf-8") as f:
+                self.meta = json.load(f)
+        except (ValueError, UnicodeDecodeError) as exc:
+            raise ShardError(f"{path}: meta.json: not valid JSON ({_text(exc)})") from None
+        except OSError as exc:
+            raise ShardError(f"{path}: meta.json: cannot be read ({exc.strerror})") from None
+        if not isinstance(self.meta, dict):
+            raise ShardError(f"{path}: meta.json: expected a JSON object, got {type(self.meta).__name__}")
+        self._check_meta()
         self.arrays = {}
-        for name in os.listdir(path):
+        try:
+            names = sorted(os.listdir(path))
+        except OSError as exc:
+            raise ShardError(f"{path}: cannot be listed ({exc.strerror})") from None
+        for name in names:
             if name.endswith(".npy"):
-                self.arrays[name[:-4]] = np.load(os.path.join(path, name), mmap_mode="r")
-        for key in ("patches", "patch_offsets", "label", "stamp"):
+                try:
+                    self.arrays[name[:-4]] = np.load(os.path.join(path, name), mmap_mode="r")
+                except (OSError, ValueError, EOFError) as exc:
+                    raise ShardError(f"{path}: {name}: truncated or not a .npy file ({_text(exc)})") from None
+        self._check_arrays()
+
+    def _check_meta(self):
+        m = self.meta
+        for key, types in (("samples", int), ("patch_px", int), ("patch_m", (int, float)), ("streams", dict)):
+            if key not in m:
+                raise ShardError(f"{self.path}: meta.json: {key} is missing")
+            if isinstance(m[key], bool) or not isinstance(m[key], types):
+                raise ShardError(f"{self.path}: meta.json: {key} is {m[key]!r}, the wrong type")
+        if m["samples"] < 0 or m["patch_px"] <= 0 or not m["patch_m"] > 0:
+            raise ShardError(f"{self.path}: meta.json: samples {m['samples']}, patch_px {m['patch_px']}, "
+                             f"patch_m {m['patch_m']}: expected samples >= 0, patch_px and patch_m > 0")
+        names = m.get("terrain_names")
+        if names is not None and not (isinstance(names, list) and all(isinstance(t, str) for t in names)):
+            raise ShardError(f"{self.path}: meta.json: terrain_names must be a list of names")
+
+    def _check_arrays(self):
+        n, px = int(self.meta["samples"]), int(self.meta["patch_px"])
+        required = ["patches", "patch_offsets", "label", "stamp"] + [f"psd_{s}" for s in self.meta["streams"]]
+        for key in required:
             if key not in self.arrays:
-                raise ShardError(f"{path}: {key}.npy is missing")
+                raise ShardError(f"{self.path}: {key}.npy is missing")
+        a = self.arrays
+
+        def bad(key, problem):
+            return ShardError(f"{self.path}: {key}.npy: {problem}")
+
+        p = a["patches"]
+        if p.ndim != 4 or p.shape[1:] != (px, px, 3):
+            raise bad("patches", f"shape {p.shape}, expected (P, {px}, {px}, 3) uint8")
+        if p.dtype != np.uint8:
+            raise bad("patches", f"dtype {p.dtype}, expected uint8")
+        for key in ("label", "stamp", "overlay", "speed"):
+            if key in a and a[key].shape != (n,):
+                raise bad(key, f"shape {a[key].shape}, expected ({n},) for {n} samples")
+        if not np.issubdtype(a["label"].dtype, np.integer):
+            raise bad("label", f"dtype {a['label'].dtype}, expected integers")
+        off = a["patch_offsets"]
+        if off.shape != (n + 1,) or not np.issubdtype(off.dtype, np.integer):
+            raise bad("patch_offsets", f"shape {off.shape} dtype {off.dtype}, expected ({n + 1},) integers")
+        off = np.asarray(off)
+        if n and (off[0] != 0 or off[-1] != len(p) or (np.diff(off) < 1).any()):
+            raise bad("patch_offsets", f"must rise from 0 to {len(p)} (the number of patches) by at least 1 "
+                                       f"per sample, got {off[0]}..{off[-1]}")
+        for s, info in self.meta["streams"].items():
+            x = a[f"psd_{s}"]
+            dims = (info.get("bins"), info.get("channels")) if isinstance(info, dict) else (None, None)
+            want = (n, *dims) if None not in dims else None
+            if x.ndim != 3 or x.shape[0] != n or (want and x.shape != want):
+                raise bad(f"psd_{s}", f"shape {x.shape}, expected {want or f'({n}, bins, channels)'}")
+            if not np.issubdtype(x.dtype, np.floating):
+                raise bad(f"psd_{s}", f"dtype {x.dtype}, expected floats")
 
     def __len__(self):
         return int(self.meta["samples"])
@@ -46,10 +119,21 @@ class Dataset:
         if not shards:
             raise ShardError("no dataset shards given")
         self.shards = shards
-        streams = shards[0].streams
+        first = shards[0]
+        streams = first.streams
         for s in shards[1:]:
             if s.streams != streams:
-                raise ShardError(f"{s.path}: streams {s.streams} differ from {shards[0].path}'s {streams}")
+                raise ShardError(f"{s.path}: streams {s.streams} differ from {first.path}'s {streams}")
+            if s.meta["patch_px"] != first.meta["patch_px"]:
+                raise ShardError(f"{s.path}: {s.meta['patch_px']} px patches, but {first.path} has "
+                                 f"{first.meta['patch_px']} px: shards of different robot configurations")
+            for k in streams:
+                a, b = s.arrays[f"psd_{k}"].shape[1:], first.arrays[f"psd_{k}"].shape[1:]
+                if a != b:
+                    raise ShardError(f"{s.path}: psd_{k}.npy holds {a} per sample, {first.path} {b}: "
+                                     "shards of different robots or extraction settings")
+        if not sum(len(s) for s in shards):
+            raise ShardError(f"no samples in {', '.join(s.path for s in shards)} (bags too short to sample?)")
         self.streams = streams
         self.patch_px = int(shards[0].meta["patch_px"])
         self.patch_m = float(shards[0].meta["patch_m"])
@@ -70,10 +154,12 @@ class Dataset:
         """From shard folders, or folders containing shards (searched recursively)."""
         found = []
         for p in paths:
-            if os.path.isfile(os.path.join(p, "meta.json")):
+            if os.path.isfile(os.path.join(p, "meta.json")) or (os.path.isdir(p) and p.rstrip(os.sep).endswith(".shard")):
                 found.append(p)
             elif os.path.isdir(p):
                 found += sorted(glob.glob(os.path.join(p, "**", "*.shard"), recursive=True))
+            elif os.path.exists(p):
+                raise ShardError(f"{p}: not a shard folder (a file; shards are the *.shard folders `extract` writes)")
             else:
                 raise ShardError(f"{p}: no such shard or folder")
         if not found:

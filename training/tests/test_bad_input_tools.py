@@ -1,0 +1,473 @@
+"""The offline tools answer bad input with one line naming the file and the fault, a non-zero exit
+code and no output left behind (issue 15): export, simulate, drive, dataset shards, rank.
+
+Everything here runs on tiny hand-made files (no simulation, no training); the one ROS test starts
+`drive` once and stops it with a signal.
+"""
+import json
+import logging
+import os
+import signal
+import subprocess
+import time
+import uuid
+
+import numpy as np
+import pytest
+import torch
+import yaml
+
+PY = "/usr/bin/python3"
+TRAINING = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+PX = 64
+IMU = (5, 3)  # bins, channels of the fake IMU spectrum
+
+
+def sterling(*args, timeout=120, env=None):
+    """`python3 -m sterling ARGS` in a subprocess (the real exit code and stderr)."""
+    e = dict(os.environ if env is None else env)
+    e["PYTHONPATH"] = TRAINING + os.pathsep + e.get("PYTHONPATH", "")
+    return subprocess.run([PY, "-m", "sterling", *args], capture_output=True, text=True, timeout=timeout, env=e)
+
+
+@pytest.fixture
+def cli(caplog, capsys):
+    """In-process `sterling.cli.main(ARGS)` -> (exit code, everything it logged and printed)."""
+    from sterling.cli import main
+
+    def run(*args):
+        caplog.clear()
+        with caplog.at_level(logging.INFO):
+            try:
+                rc = main(list(args))
+            except SystemExit as exc:  # argparse errors
+                rc = exc.code
+        out = capsys.readouterr()
+        return rc, caplog.text + out.out + out.err
+
+    return run
+
+
+def one_error_line(text):
+    """The ERROR lines of a log: exactly one, no traceback."""
+    assert "Traceback" not in text, text
+    errors = [l for l in text.splitlines() if "ERROR" in l.split()[:2]]  # caplog's and the CLI's format
+    assert len(errors) == 1, text
+    return errors[0]
+
+
+# --- tiny inputs ------------------------------------------------------------------------------------
+
+def write_shard(path, n=6, px=PX, imu=IMU, arrays=None, meta=None):
+    """A shard folder in extract's format (meta.json + .npy arrays), 3 viewpoints per sample."""
+    rng = np.random.default_rng(0)
+    os.makedirs(path, exist_ok=True)
+    a = {
+        "patches": rng.integers(1, 255, (3 * n, px, px, 3), dtype=np.uint8),
+        "patch_offsets": np.arange(0, 3 * n + 1, 3, dtype=np.int64),
+        "pose": np.zeros((n, 3)), "stamp": np.arange(n, dtype=np.float64), "speed": np.ones(n, np.float32),
+        "label": np.zeros(n, np.int16), "overlay": np.zeros(n, bool), "n_patches": np.full(n, 3, np.int16),
+        "psd_imu": rng.uniform(0, 1, (n, *imu)).astype(np.float32),
+    }
+    a.update(arrays or {})
+    for k, v in a.items():
+        if v is not None:
+            np.save(os.path.join(path, k + ".npy"), v)
+    m = {"robot": "spot", "samples": n, "patch_px": px, "patch_m": 0.5, "terrain_names": ["grass"],
+         "streams": {"imu": {"topic": "/imu/data", "rate": 200.0, "channels": imu[1], "bins": imu[0]}}, "format": 1}
+    m.update(meta or {})
+    with open(os.path.join(path, "meta.json"), "w") as f:
+        json.dump({k: v for k, v in m.items() if v is not None}, f)
+    return path
+
+
+def write_model(path, px=PX):
+    """A run's model.pt as `train` writes it (untrained weights)."""
+    import dataclasses
+
+    from sterling.train import Model, TrainConfig
+
+    cfg = TrainConfig()
+    ipt_dims = {"imu": IMU[0] * IMU[1]}
+    model = Model(cfg, px, ipt_dims)
+    torch.save({"config": dataclasses.asdict(cfg), "patch_px": px, "patch_m": 0.5, "streams": ["imu"],
+                "ipt_dims": ipt_dims, "ipt_stats": {"imu": (np.zeros(IMU).tolist(), np.ones(IMU).tolist())},
+                "terrain_names": ["grass"], "model": model.state_dict(), "history": []}, path)
+    return path
+
+
+def write_utility(path, model_path, dim=64, hidden=64):
+    """A fit-utility output; `dim` = the feature size its head takes. The first file format (the
+    paper head rescaled by cost_lo / cost_hi), which every version of load_utility reads."""
+    g = torch.Generator().manual_seed(0)
+    head = {"net.0.weight": torch.randn(hidden, dim, generator=g) * 0.1, "net.0.bias": torch.zeros(hidden),
+            "net.2.weight": torch.randn(1, hidden, generator=g) * 0.1, "net.2.bias": torch.zeros(1),
+            "cost_lo": torch.tensor(0.2), "cost_hi": torch.tensor(0.9)}
+    torch.save({"head": head, "model": os.path.abspath(model_path), "clusters": "c.yaml", "preferences": "p.yaml",
+                "order": "0>1", "tiers": [[0], [1]], "tiers_majority_terrain": None,
+                "report": {"train_agreement": 1.0}, "config": {}}, path)
+    return path
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    root = tmp_path_factory.mktemp("bad_input")
+    f = {"root": root, "shard": write_shard(str(root / "data" / "a.shard"))}
+    f["model"] = write_model(str(root / "model.pt"))
+    f["model32"] = write_model(str(root / "model32.pt"), px=32)
+    f["utility"] = write_utility(str(root / "utility.pt"), f["model"])
+    f["utility32"] = write_utility(str(root / "utility_dim32.pt"), f["model"], dim=32)
+    good = open(f["model"], "rb").read()
+    (root / "junk.pt").write_bytes(b"this is not a torch file\n" * 10)
+    (root / "truncated_model.pt").write_bytes(good[: len(good) // 2])
+    util = open(f["utility"], "rb").read()
+    (root / "truncated_utility.pt").write_bytes(util[: len(util) // 2])
+    torch.save({"weights": torch.zeros(3), "epoch": 1}, root / "random_dict.pt")
+    torch.save(torch.zeros(4), root / "tensor.pt")
+    info = torch.load(f["model"])
+    info["model"] = {k: v for k, v in info["model"].items() if not k.startswith("visual.fc")}
+    torch.save(info, root / "missing_weights.pt")
+    return f
+
+
+# --- 1. export -----------------------------------------------------------------------------------------
+
+EXPORT_CASES = {
+    # name: (--model, --utility, path named in the message, fault in the message)
+    "model missing": ("nothing.pt", "utility.pt", "nothing.pt", "no such file"),
+    "model not torch": ("junk.pt", "utility.pt", "junk.pt", "not a torch file"),
+    "model truncated": ("truncated_model.pt", "utility.pt", "truncated_model.pt", "truncated or corrupt"),
+    "utility as model": ("utility.pt", "utility.pt", "utility.pt", "a fit-utility output, not a run's model.pt"),
+    "random dict as model": ("random_dict.pt", "utility.pt", "random_dict.pt", "not a run's model.pt (no config"),
+    "tensor as model": ("tensor.pt", "utility.pt", "tensor.pt", "not a run's model.pt (a Tensor"),
+    "model weights missing": ("missing_weights.pt", "utility.pt", "missing_weights.pt", "missing visual.fc.weight"),
+    "model a folder": ("data", "utility.pt", "data", "is a folder"),
+    "utility missing": ("model.pt", "nothing.pt", "nothing.pt", "no such file"),
+    "utility not torch": ("model.pt", "junk.pt", "junk.pt", "not a torch file"),
+    "utility truncated": ("model.pt", "truncated_utility.pt", "truncated_utility.pt", "truncated or corrupt"),
+    "model as utility": ("model.pt", "model.pt", "model.pt", "a run's model.pt, not a fit-utility output"),
+    "random dict as utility": ("model.pt", "random_dict.pt", "random_dict.pt", "not a fit-utility output (no head"),
+    "feature dim mismatch": ("model.pt", "utility_dim32.pt", "utility_dim32.pt", "takes 32-d features"),
+    "patch size mismatch": ("model32.pt", "utility.pt", "model32.pt", "32 px patches"),
+}
+
+
+@pytest.mark.parametrize("case", list(EXPORT_CASES))
+def test_export_refuses_bad_model_and_utility_files(files, cli, case):
+    model, utility, named, fault = EXPORT_CASES[case]
+    root = files["root"]
+    out = root / "out" / "sterling.pt"
+    rc, text = cli("export", "--model", str(root / model), "--utility", str(root / utility), "--data",
+                   str(root / "data"), "--out", str(out))
+    line = one_error_line(text)
+    assert rc == 2, text
+    assert f"{root / named}:" in line and fault in line, line
+    assert not (root / "out").exists()  # not even the folder: the inputs are checked first
+
+
+def test_export_bad_input_end_to_end_and_good_input_still_exports(files):
+    root = files["root"]
+    out = root / "out_e2e" / "sterling.pt"
+    p = sterling("export", "--model", str(root / "truncated_model.pt"), "--utility", str(root / "utility.pt"),
+                 "--data", str(root / "data"), "--out", str(out))
+    assert p.returncode == 2 and "Traceback" not in p.stderr, p.stderr
+    assert f"{root / 'truncated_model.pt'}: truncated or corrupt" in p.stderr
+    assert not out.exists()
+    p = sterling("export", "--model", files["model"], "--utility", files["utility"], "--data", str(root / "data"),
+                 "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    assert out.exists() and [f.name for f in out.parent.iterdir()] == ["sterling.pt"]
+
+
+# --- 2. simulate's numeric arguments --------------------------------------------------------------------
+
+SIMULATE_CASES = [
+    ("--minutes", ["--minutes", "-1"]), ("--minutes", ["--minutes", "0"]), ("--minutes", ["--minutes", "nan"]),
+    ("--minutes", ["--minutes", "inf"]), ("--minutes", ["--minutes", "x"]),
+    ("--scale", ["--recipe", "paper", "--scale", "0"]), ("--scale", ["--recipe", "paper", "--scale", "-0.5"]),
+    ("--scale", ["--recipe", "paper", "--scale", "nan"]), ("--trajectories", ["--recipe", "paper", "--trajectories", "0"]),
+    ("--seed", ["--minutes", "1", "--seed", "-3"]), ("--start", ["--minutes", "1", "--start", "1,nan,0"]),
+]
+
+
+@pytest.mark.parametrize("option,args", SIMULATE_CASES, ids=[" ".join(a) for _, a in SIMULATE_CASES])
+def test_simulate_refuses_nonsensical_numbers(tmp_path, option, args):
+    out = tmp_path / "bags" / "x.bag"
+    p = sterling("simulate", "--world", "test_small", "--terrains", "grass", *args, "--out", str(out), timeout=60)
+    assert p.returncode == 2, p.stderr
+    assert "Traceback" not in p.stderr
+    assert f"argument {option}:" in p.stderr and ("must be" in p.stderr or "expected" in p.stderr), p.stderr
+    assert not out.exists() and not (tmp_path / "bags").exists()
+
+
+# --- 3. drive -------------------------------------------------------------------------------------------
+
+@pytest.fixture
+def no_roslaunch(monkeypatch):
+    import sterling.drive
+
+    def refuse(*a, **k):
+        raise AssertionError(f"drive started a process: {a[0] if a else k}")
+
+    monkeypatch.setattr(sterling.drive.subprocess, "Popen", refuse)
+
+
+@pytest.mark.parametrize("case", ["no model", "missing model", "junk model", "model.pt instead of an export"])
+def test_drive_refuses_a_missing_or_invalid_model_before_roslaunch(files, cli, no_roslaunch, tmp_path, case):
+    root = files["root"]
+    model = {"no model": None, "missing model": root / "nothing.pt", "junk model": root / "junk.pt",
+             "model.pt instead of an export": root / "model.pt"}[case]
+    out = tmp_path / "drive"
+    rc, text = cli("drive", "--world", "env1", "--out", str(out), *(["--model", str(model)] if model else []))
+    line = one_error_line(text)
+    assert rc == 2, text
+    if model is None:
+        assert "--model" in line and "--geometric" in line, line
+    else:
+        assert f"{model}:" in line, line
+        assert {"missing model": "no such file"}.get(case, "not an exported TorchScript cost model") in line, line
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("args", [["--speed", "0"], ["--speed", "nan"], ["--timeout", "-5"]])
+def test_drive_refuses_nonsensical_numbers(cli, no_roslaunch, tmp_path, args):
+    rc, text = cli("drive", "--geometric", *args, "--out", str(tmp_path / "d"))
+    assert rc == 2 and f"argument {args[0]}:" in text and "must be" in text, text
+
+
+def _proc_table():
+    """pid -> (pgid, environ bytes, cmdline) of this user's processes (no psutil)."""
+    table = {}
+    for d in os.listdir("/proc"):
+        if not d.isdigit():
+            continue
+        try:
+            with open(f"/proc/{d}/stat") as f:
+                stat = f.read()
+            with open(f"/proc/{d}/environ", "rb") as f:
+                environ = f.read()
+            with open(f"/proc/{d}/cmdline", "rb") as f:
+                cmdline = f.read().replace(b"\0", b" ").decode(errors="replace")
+        except OSError:
+            continue
+        fields = stat[stat.rindex(")") + 2:].split()
+        if fields[0] == "Z":
+            continue
+        table[int(d)] = (int(fields[2]), environ, cmdline)
+    return table
+
+
+def _wait_for(cond, timeout, what):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        v = cond()
+        if v:
+            return v
+        time.sleep(0.2)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT-in-background"])
+def test_drive_stops_roslaunch_master_and_nodes_when_killed(tmp_path, sig):
+    """drive in its own process group, stopped once roslaunch runs the simulator; nothing it started
+    may survive it. SIGINT is sent with SIGINT ignored at start, as for `cmd &` in a script."""
+    tag = uuid.uuid4().hex
+    marker = f"STERLING_TEST_DRIVE={tag}".encode()  # inherited by roslaunch, the master and every node
+    env = dict(os.environ, ROS_HOME=str(tmp_path / "ros"), ROS_LOG_DIR=str(tmp_path / "ros" / "log"),
+               PYTHONPATH=TRAINING + os.pathsep + os.environ.get("PYTHONPATH", ""), STERLING_TEST_DRIVE=tag)
+    ignore_sigint = (lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)) if sig == signal.SIGINT else None
+    proc = subprocess.Popen([PY, "-m", "sterling", "drive", "--world", "env1", "--geometric", "--timeout", "60",
+                             "--out", str(tmp_path / "drive")], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, start_new_session=True, preexec_fn=ignore_sigint)
+
+    def ours():
+        return {pid: v for pid, v in _proc_table().items() if marker in v[1].split(b"\0") and pid != proc.pid}
+
+    try:
+        _wait_for(lambda: proc.poll() is not None or (
+            any("rosmaster" in v[2] for v in ours().values()) and any("sim_node" in v[2] for v in ours().values())),
+            90, "roslaunch to start the master and the simulator")
+        assert proc.poll() is None, proc.stdout.read().decode()
+        started = ours()
+        assert len({v[0] for v in started.values()}) > 1  # roslaunch puts every node in its own group
+        proc.send_signal(sig)
+        try:
+            output = proc.communicate(timeout=60)[0].decode()
+        except subprocess.TimeoutExpired:
+            raise AssertionError("drive did not exit within 60 s of the signal") from None
+        # Everything it started is gone (a SIGKILLed process may need a moment to be reaped).
+        leftovers = {}
+        deadline = time.monotonic() + 5
+        while time.monotonic() < deadline:
+            table = _proc_table()
+            leftovers = {pid: v[2] for pid, v in table.items()
+                         if marker in v[1].split(b"\0") or v[0] == proc.pid}
+            if not leftovers:
+                break
+            time.sleep(0.2)
+        assert not leftovers, f"left running: {leftovers}"
+        assert proc.returncode == 128 + sig, output
+        assert "Traceback" not in output and f"interrupted ({sig.name})" in output, output
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        for pid in ours():  # clean up after a failure: only the processes this test started
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except OSError:
+                pass
+
+
+# --- 4. dataset shards -------------------------------------------------------------------------------
+
+def _shard_cases(root):
+    n = 6
+    good = write_shard(str(root / "good.shard"))
+    cases = {}
+
+    def case(name, fault, **kw):
+        cases[name] = (write_shard(str(root / (name.replace(" ", "_") + ".shard")), **kw), fault)
+
+    case("truncated patches", "patches.npy: truncated or not a .npy file")
+    p = os.path.join(cases["truncated patches"][0], "patches.npy")
+    data = open(p, "rb").read()
+    open(p, "wb").write(data[: len(data) // 3])
+    case("not an npy", "label.npy: truncated or not a .npy file")
+    open(os.path.join(cases["not an npy"][0], "label.npy"), "wb").write(b"garbage" * 10)
+    case("bad meta json", "meta.json: not valid JSON")
+    open(os.path.join(cases["bad meta json"][0], "meta.json"), "w").write("{not json")
+    case("meta not a mapping", "meta.json: expected a JSON object")
+    open(os.path.join(cases["meta not a mapping"][0], "meta.json"), "w").write("[1, 2]")
+    case("missing samples key", "meta.json: samples is missing", meta={"samples": None})
+    case("missing streams key", "meta.json: streams is missing", meta={"streams": None})
+    case("missing label", "label.npy is missing", arrays={"label": None})
+    case("missing psd", "psd_imu.npy is missing", arrays={"psd_imu": None})
+    case("patches wrong shape", "patches.npy: shape (18, 32, 32, 3), expected (P, 64, 64, 3) uint8",
+         arrays={"patches": np.zeros((18, 32, 32, 3), np.uint8)})
+    case("patches wrong dtype", "patches.npy: dtype float32, expected uint8",
+         arrays={"patches": np.zeros((18, PX, PX, 3), np.float32)})
+    case("label wrong length", "label.npy: shape (4,), expected (6,)", arrays={"label": np.zeros(4, np.int16)})
+    case("offsets past the patches", "patch_offsets.npy: must rise from 0 to 18",
+         arrays={"patch_offsets": np.arange(0, 4 * n + 1, 4, dtype=np.int64)})
+    case("psd wrong shape", "psd_imu.npy: shape (6, 4, 3), expected (6, 5, 3)",
+         arrays={"psd_imu": np.zeros((n, 4, 3), np.float32)})
+    cases["not a shard"] = (str(root / "empty.shard"), "not a dataset shard (no meta.json)")
+    os.makedirs(cases["not a shard"][0])
+    return good, cases
+
+
+@pytest.fixture(scope="module")
+def shards(tmp_path_factory):
+    return _shard_cases(tmp_path_factory.mktemp("shards"))
+
+
+def test_every_corrupt_shard_raises_an_error_naming_it_and_the_fault(shards):
+    from sterling.data.dataset import Dataset, ShardError
+
+    good, cases = shards
+    assert len(Dataset.load([good])) == 6
+    wrong = []
+    for name, (path, fault) in cases.items():
+        try:
+            Dataset.load([good, path])
+        except ShardError as exc:
+            msg = str(exc)
+            if not (msg.startswith(f"{path}") and fault in msg and "\n" not in msg):
+                wrong.append(f"{name}: {msg}")
+            continue
+        except Exception as exc:  # noqa: BLE001 - the point of the test
+            wrong.append(f"{name}: {type(exc).__name__}: {exc}")
+            continue
+        wrong.append(f"{name}: loaded without an error")
+    assert not wrong, "\n".join(wrong)
+
+
+def test_shards_of_different_layouts_are_refused_by_name(tmp_path):
+    from sterling.data.dataset import Dataset, ShardError
+
+    a = write_shard(str(tmp_path / "a.shard"))
+    b = write_shard(str(tmp_path / "b.shard"), imu=(7, 3))
+    c = write_shard(str(tmp_path / "c.shard"), px=32)
+    with pytest.raises(ShardError, match=r"b\.shard: psd_imu.npy holds \(7, 3\) per sample, .*a\.shard.* \(5, 3\)"):
+        Dataset.load([a, b])
+    with pytest.raises(ShardError, match=r"c\.shard: 32 px patches, .*a\.shard.* 64 px"):
+        Dataset.load([a, c])
+    with pytest.raises(ShardError, match="no samples"):
+        Dataset.load([write_shard(str(tmp_path / "empty.shard"), n=0)])
+
+
+@pytest.mark.parametrize("command", ["train", "cluster", "fit-utility", "evaluate", "export", "train-cost"])
+def test_commands_that_read_shards_print_the_shard_error_as_one_line(files, shards, cli, tmp_path, command):
+    good, cases = shards
+    bad, fault = cases["truncated patches"]
+    m, u = files["model"], files["utility"]
+    cl = tmp_path / "cl"
+    cl.mkdir()
+    (cl / "clusters.yaml").write_text(yaml.safe_dump({"k": 2, "centers": [[0.0] * 64] * 2, "clusters": []}))
+    (cl / "preferences.yaml").write_text(yaml.safe_dump({"k": 2, "order": "0>1"}))
+    out = str(tmp_path / "out")
+    args = {
+        "train": ["train", good, bad, "--out", out, "--epochs", "1"],
+        "cluster": ["cluster", "--model", m, "--data", good, bad, "--out", out],
+        "fit-utility": ["fit-utility", "--model", m, "--clusters", str(cl), "--preferences",
+                        str(cl / "preferences.yaml"), "--data", good, bad, "--out", out],
+        "evaluate": ["evaluate", "--train", good, "--val", good, bad, "--out", out],
+        "export": ["export", "--model", m, "--utility", u, "--data", good, bad, "--out", out],
+        "train-cost": ["train-cost", good, bad, "--method", "rca", "--out", out],
+    }[command]
+    rc, text = cli(*args)
+    line = one_error_line(text)
+    assert rc == 2, text
+    assert f"{command}: {bad}: {fault}" in line, line
+    assert not os.path.exists(out)  # not even an empty run folder
+
+
+# --- 5. rank --------------------------------------------------------------------------------------------
+
+@pytest.fixture
+def clusters(tmp_path, monkeypatch):
+    import sterling.rank
+
+    opened = []
+
+    def fake_serve(cl, out, port=0, ready=None):
+        opened.append(out)
+        return sterling.rank.save_preferences(out, cl, [[0, 1], [2]], "web")
+
+    monkeypatch.setattr(sterling.rank, "serve", fake_serve)
+    folder = tmp_path / "cl"
+    folder.mkdir()
+    entries = [{"id": c, "size": 4, "image": f"cluster_{c}.png", "examples": [], "majority_terrain": t}
+               for c, t in enumerate(["grass", "bush", "cement_sidewalk"])]
+    (folder / "clusters.yaml").write_text(yaml.safe_dump({"k": 3, "centers": [[0.0]] * 3, "clusters": entries}))
+    return folder, opened
+
+
+@pytest.mark.parametrize("option,value,problem", [
+    ("--order", "", "is empty"), ("--order", "   ", "is empty"), ("--order", "2>>0=1", "malformed"),
+    ("--order", "a>b>c", "malformed"), ("--order", "0>1>", "malformed"), ("--order", "0,1,2", "malformed"),
+    ("--order-terrains", "", "is empty"), ("--order-terrains", " ", "is empty"),
+    ("--order-terrains", "grass>>bush", "malformed"), ("--order-terrains", "grass>bush>", "malformed"),
+    ("--order-terrains", "=grass>bush", "malformed"), ("--order-terrains", "grass>bush=grass", "appears twice"),
+])
+def test_rank_refuses_a_blank_or_malformed_order_without_opening_the_page(clusters, cli, option, value, problem):
+    folder, opened = clusters
+    rc, text = cli("rank", "--clusters", str(folder), option, value)
+    line = one_error_line(text)
+    assert rc == 2, text
+    assert f"{option} {value!r}" in line and problem in line, line
+    syntax = "e.g. 2>0=3>1" if option == "--order" else "e.g. cement_sidewalk>grass=dirt>bush"
+    assert syntax in line, line
+    assert not opened and not (folder / "preferences.yaml").exists()
+
+
+def test_rank_opens_the_page_only_without_an_order(clusters, cli):
+    folder, opened = clusters
+    rc, text = cli("rank", "--clusters", str(folder), "--order", "0>1", "--order-terrains", "grass>bush")
+    assert rc == 2 and "not allowed with argument" in text and not opened, text
+    rc, text = cli("rank", "--clusters", str(folder), "--order-terrains", "cement_sidewalk>grass=dirt>bush")
+    assert rc == 0 and not opened, text
+    assert yaml.safe_load((folder / "preferences.yaml").read_text())["order"] == "2>0>1"
+    rc, text = cli("rank", "--clusters", str(folder))
+    assert rc == 0 and opened == [str(folder / "preferences.yaml")], text
