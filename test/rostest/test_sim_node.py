@@ -61,11 +61,14 @@ class TestSimNode(unittest.TestCase):
         odom = self.rec["odom"].msgs
         self.assertGreater(odom[-1].pose.pose.position.x - x0, 0.8 * 0.5 * elapsed,
                            "the robot did not move forward under cmd_vel")
-        # Rates in simulated time (within 15 %: subscription start-up and the end of the window).
+        # Rates from the messages' own stamps (simulated time), not from how many a loaded machine
+        # delivered in a window: the typical spacing is the nominal period, and no more messages
+        # arrive than the window can hold (a lost message widens one gap; it cannot shrink the median).
         for key, rate in (("imu", 200.0), ("odom", 50.0), ("legs", 25.0), ("feet", 25.0), ("camera", 10.0)):
-            n = len(self.rec[key].msgs)
-            self.assertGreater(n, 0.85 * rate * elapsed, f"{key}: {n} messages in {elapsed:.1f} s")
-            self.assertLess(n, 1.15 * rate * elapsed + 2, f"{key}: {n} messages in {elapsed:.1f} s")
+            st = np.array([m.header.stamp.to_sec() for m in self.rec[key].msgs])
+            self.assertGreater(len(st), 0.25 * rate * elapsed, f"{key}: only {len(st)} messages in {elapsed:.1f} s")
+            self.assertLessEqual(len(st), rate * (st[-1] - st[0]) + 1.5, f"{key}: more messages than stamps allow")
+            self.assertAlmostEqual(float(np.median(np.diff(st))), 1.0 / rate, delta=0.02 / rate, msg=key)
         stamps = [m.header.stamp.to_sec() for m in self.rec["imu"].msgs]
         self.assertTrue(all(b > a for a, b in zip(stamps, stamps[1:])), "IMU stamps not increasing")
         img = cv2.imdecode(np.frombuffer(self.rec["camera"].msgs[-1].data, np.uint8), cv2.IMREAD_COLOR)

@@ -412,8 +412,11 @@ def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, reuse):
                 prefs = os.path.join(cl, f"preferences_{rid}.yaml")
                 run(["rank", "--clusters", cl, "--order-terrains", order, "--out", prefs], prefs)
                 util = os.path.join(work, "utility", f"{method}_{rid}.pt")
+                # The baseline is benchmarked even when its clusters cannot separate the tiers (SE-R-like
+                # often merges terrains); STERLING is held to fit-utility's check like a user would be.
+                gap = ["--min-tier-gap", "0"] if method == "ser" else []
                 run(["fit-utility", "--model", model_pt, "--clusters", cl, "--preferences", prefs, "--data", *data,
-                     *(["--val", *val_paths] if val_paths else []), "--out", util], util)
+                     *(["--val", *val_paths] if val_paths else []), *gap, "--out", util], util)
                 out = os.path.join(work, "models", f"{method}_{rid}.pt")
                 run(["export", "--model", model_pt, "--utility", util, "--data", *data, "--out", out], out)
                 models[(method, order)] = out
