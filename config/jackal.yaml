@@ -97,7 +97,7 @@ planner:
   gamma: 0.8
   terrain_weight: 200.0         # m; calibrated once on the ground-truth demonstration (README, benchmark)
   terrain_samples: 20           # N + 1 states along each arc (Eq. 2)
-  terrain_spacing: 0.25         # m of arc between states (past the free end they stay at the end)
+  terrain_spacing: 0.5          # m of arc between states: one 0.5 m patch (past the free end they stay at the end)
   footprint_step: 0.25          # m between footprint sample points; a state's cost is the footprint's mean (0: centre only)
   unseen_cost: 1.0
   max_speed: 1.0                # m/s

@@ -1,7 +1,7 @@
 # Calibration A: a sidewalk dogleg across a lawn, start high on the left, goal low on the right.
 # Calibration world (README: planner calibration); never part of the benchmark's Table 1.
 name: calib_a
-extent: [0, 0, 22, 14]
+extent: [0, -2, 22, 14]
 texture_resolution: 100
 label_resolution: 20
 tile_size: 1024

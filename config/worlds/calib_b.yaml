@@ -1,7 +1,7 @@
 # Calibration B: a dirt trail bending around a marble-rock bed in a mulch yard.
 # Calibration world (README: planner calibration); never part of the benchmark's Table 1.
 name: calib_b
-extent: [0, 0, 22, 14]
+extent: [0, -2, 22, 14]
 texture_resolution: 100
 label_resolution: 20
 tile_size: 1024
@@ -12,8 +12,8 @@ regions:
 - name: rock_bed
   terrain: marble_rocks
   polygon:
-  - [7.0, 5.5]
-  - [15.0, 5.5]
+  - [7.0, 8.4]
+  - [15.0, 8.4]
   - [15.0, 12.5]
   - [7.0, 12.5]
 - name: pad_start
@@ -33,46 +33,46 @@ regions:
 - name: trail_0
   terrain: dirt
   polygon:
-  - [3.06, 10.56]
-  - [7.56, 6.06]
-  - [5.44, 3.94]
-  - [0.94, 8.44]
+  - [2.9, 10.7]
+  - [6.9, 7.7]
+  - [5.1, 5.3]
+  - [1.1, 8.3]
 - name: trail_1
   terrain: dirt
   polygon:
-  - [6.67, 6.49]
-  - [15.67, 5.49]
-  - [15.33, 2.51]
-  - [6.33, 3.51]
+  - [6.0, 8.0]
+  - [16.0, 8.0]
+  - [16.0, 5.0]
+  - [6.0, 5.0]
 - name: trail_2
   terrain: dirt
   polygon:
-  - [14.34, 4.95]
-  - [18.84, 10.45]
-  - [21.16, 8.55]
-  - [16.66, 3.05]
+  - [15.1, 7.7]
+  - [19.1, 10.7]
+  - [20.9, 8.3]
+  - [16.9, 5.3]
 - name: trail_joint0
   terrain: dirt
   polygon:
-  - [7.89, 5.57]
-  - [7.07, 6.39]
-  - [5.93, 6.39]
-  - [5.11, 5.57]
-  - [5.11, 4.43]
-  - [5.93, 3.61]
-  - [7.07, 3.61]
-  - [7.89, 4.43]
+  - [7.39, 7.07]
+  - [6.57, 7.89]
+  - [5.43, 7.89]
+  - [4.61, 7.07]
+  - [4.61, 5.93]
+  - [5.43, 5.11]
+  - [6.57, 5.11]
+  - [7.39, 5.93]
 - name: trail_joint1
   terrain: dirt
   polygon:
-  - [16.89, 4.57]
-  - [16.07, 5.39]
-  - [14.93, 5.39]
-  - [14.11, 4.57]
-  - [14.11, 3.43]
-  - [14.93, 2.61]
-  - [16.07, 2.61]
-  - [16.89, 3.43]
+  - [17.39, 7.07]
+  - [16.57, 7.89]
+  - [15.43, 7.89]
+  - [14.61, 7.07]
+  - [14.61, 5.93]
+  - [15.43, 5.11]
+  - [16.57, 5.11]
+  - [17.39, 5.93]
 obstacles: []
 evaluation:
   start: [2.0, 9.5, 0.0]

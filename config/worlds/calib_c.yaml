@@ -1,7 +1,7 @@
 # Calibration C: a red-brick path below bush beds, with a short grass gap the robot must cross.
 # Calibration world (README: planner calibration); never part of the benchmark's Table 1.
 name: calib_c
-extent: [0, 0, 24, 12]
+extent: [0, -4, 24, 12]
 texture_resolution: 100
 label_resolution: 20
 tile_size: 1024
@@ -12,17 +12,17 @@ regions:
 - name: bush_1
   terrain: bush
   polygon:
-  - [6.0, 6.0]
-  - [11.0, 6.0]
+  - [6.5, 6.4]
+  - [11.0, 6.4]
   - [11.0, 11.0]
-  - [6.0, 11.0]
+  - [6.5, 11.0]
 - name: bush_2
   terrain: bush
   polygon:
-  - [14.0, 6.5]
-  - [18.0, 6.5]
-  - [18.0, 11.5]
-  - [14.0, 11.5]
+  - [13.0, 6.4]
+  - [17.5, 6.4]
+  - [17.5, 11.0]
+  - [13.0, 11.0]
 - name: pad_start
   terrain: red_bricks
   polygon:
@@ -40,53 +40,53 @@ regions:
 - name: path_w_0
   terrain: red_bricks
   polygon:
-  - [2.92, 8.18]
-  - [7.42, 4.68]
-  - [5.58, 2.32]
-  - [1.08, 5.82]
+  - [2.79, 8.27]
+  - [6.79, 5.77]
+  - [5.21, 3.23]
+  - [1.21, 5.73]
 - name: path_w_1
   terrain: red_bricks
   polygon:
-  - [6.5, 5.0]
-  - [11.2, 5.0]
-  - [11.2, 2.0]
-  - [6.5, 2.0]
+  - [6.0, 6.0]
+  - [11.6, 6.0]
+  - [11.6, 3.0]
+  - [6.0, 3.0]
 - name: path_w_joint0
   terrain: red_bricks
   polygon:
-  - [7.89, 4.07]
-  - [7.07, 4.89]
-  - [5.93, 4.89]
-  - [5.11, 4.07]
-  - [5.11, 2.93]
-  - [5.93, 2.11]
-  - [7.07, 2.11]
-  - [7.89, 2.93]
+  - [7.39, 5.07]
+  - [6.57, 5.89]
+  - [5.43, 5.89]
+  - [4.61, 5.07]
+  - [4.61, 3.93]
+  - [5.43, 3.11]
+  - [6.57, 3.11]
+  - [7.39, 3.93]
 - name: path_e_0
   terrain: red_bricks
   polygon:
-  - [12.8, 5.0]
-  - [17.5, 5.0]
-  - [17.5, 2.0]
-  - [12.8, 2.0]
+  - [12.4, 6.0]
+  - [18.0, 6.0]
+  - [18.0, 3.0]
+  - [12.4, 3.0]
 - name: path_e_1
   terrain: red_bricks
   polygon:
-  - [16.58, 4.68]
-  - [21.08, 8.18]
-  - [22.92, 5.82]
-  - [18.42, 2.32]
+  - [17.21, 5.77]
+  - [21.21, 8.27]
+  - [22.79, 5.73]
+  - [18.79, 3.23]
 - name: path_e_joint0
   terrain: red_bricks
   polygon:
-  - [18.89, 4.07]
-  - [18.07, 4.89]
-  - [16.93, 4.89]
-  - [16.11, 4.07]
-  - [16.11, 2.93]
-  - [16.93, 2.11]
-  - [18.07, 2.11]
-  - [18.89, 2.93]
+  - [19.39, 5.07]
+  - [18.57, 5.89]
+  - [17.43, 5.89]
+  - [16.61, 5.07]
+  - [16.61, 3.93]
+  - [17.43, 3.11]
+  - [18.57, 3.11]
+  - [19.39, 3.93]
 obstacles: []
 evaluation:
   start: [2.0, 7.0, 0.0]

@@ -32,6 +32,8 @@ import logging
 import math
 import multiprocessing as mp
 import os
+import subprocess
+import sys
 import time
 from typing import List
 
@@ -50,10 +52,7 @@ log = logging.getLogger("sterling.benchmark")
 
 METHODS = ["geometric", "rca", "ser", "supervised", "sterling"]
 ABLATIONS = ["sterling-tiers"]  # not in Table 1: STERLING clusters costed linearly by tier (see TierHead)
-LABELS = {"sterling-tiers": "STERLING clusters, linear tier costs (ablation)", "geometric": "Geometric-only", "rca": "RCA-like", "ser": "SE-R-like", "supervised": "Fully-Supervised",
-          "sterling": "STERLING (ours)", "demonstration": "Demonstration (ground-truth costs)"}
-COLOURS = {"sterling-tiers": "#17becf", "geometric": "#d62728", "rca": "#ff7f0e", "ser": "#9467bd", "supervised": "#1f77b4",
-           "sterling": "#2ca02c", "demonstration": "#000000"}
+from .plots import COLOURS, LABELS, plot_env  # noqa: F401 - plot_env is part of this module's API
 
 
 @dataclasses.dataclass
@@ -384,16 +383,16 @@ def prepare_models(cfg, train_paths, val_paths, work, rankings, reuse=None):
 
 
 def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, reuse):
-    from .cli import main as cli
-
     models = {}
 
     def run(argv, out):
+        # Each step is the user's command, run as they would run it (a separate process: the same
+        # defaults, messages and exit codes, and no import of the CLI from here).
         if os.path.exists(out):
             log.info("benchmark: reusing %s", out)
             return
         log.info("benchmark: sterling %s", " ".join(argv))
-        rc = cli(argv)
+        rc = subprocess.run([sys.executable, "-m", "sterling", *argv]).returncode
         if rc != 0 or not os.path.exists(out):
             raise RuntimeError(f"benchmark: `python3 -m sterling {' '.join(argv)}` failed (exit {rc})")
 
@@ -612,49 +611,6 @@ def write_report(cfg, results, out_dir, wall, sensitivity=(1.0, 2.0)):
 
 def _slug(name):
     return "".join(c if c.isalnum() else "_" for c in name).strip("_").replace("__", "_")
-
-
-TERRAIN_COLOURS = {"sterling-tiers": "#17becf", "cement_sidewalk": "#c8c8c8", "pebble_sidewalk": "#a89f91", "red_bricks": "#b5523b",
-                   "yellow_bricks": "#d9b84a", "dirt": "#8b6b4a", "mulch": "#5a3a22", "grass": "#6aa84f",
-                   "marble_rocks": "#e8e4dc", "bush": "#2f5d2a"}
-
-
-def plot_env(world, env, tiers, trajs, path):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.colors import ListedColormap
-    from matplotlib.patches import Patch
-
-    labels, res = world.label_map()
-    names = world.library.names
-    cmap = ListedColormap([TERRAIN_COLOURS.get(n, "#888888") for n in names])
-    fig, ax = plt.subplots(figsize=(9, 6))
-    ax.imshow(labels, cmap=cmap, vmin=-0.5, vmax=len(names) - 0.5, interpolation="nearest",
-              extent=[world.x_min, world.x_max, world.y_min, world.y_max], alpha=0.8)
-    for method, ts in trajs.items():
-        for k, t in enumerate(ts):
-            ax.plot(t[:, 0], t[:, 1], color=COLOURS[method], lw=2.2 if method == "demonstration" else 1.4,
-                    ls="--" if method == "demonstration" else "-", alpha=0.9,
-                    label=LABELS[method] if k == 0 else None)
-    ev = world.evaluation
-    ax.plot(*ev.start[:2], "o", color="white", mec="black", ms=9)
-    ax.plot(*ev.goal, "*", color="gold", mec="black", ms=16)
-    present = sorted(set(np.unique(labels).tolist()))
-    handles = [Patch(color=TERRAIN_COLOURS.get(names[i], "#888888"), label=names[i]) for i in present]
-    leg1 = ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="terrain", fontsize=8)
-    ax.add_artist(leg1)
-    ax.legend(loc="lower left", bbox_to_anchor=(1.01, 0.0), fontsize=8, title="method")
-    ax.set_title(f"Env. {env.name} ({env.world}): {' > '.join('='.join(t) for t in tiers if set(t) & {names[i] for i in present})}",
-                 fontsize=9)
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_aspect("equal")
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png", dpi=110)
-    plt.close(fig)
 
 
 # --------------------------------------------------------------------------------------------------

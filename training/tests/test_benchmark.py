@@ -137,9 +137,8 @@ def test_end_to_end_sterling_reaches_the_goal_and_avoids_the_lawn(tiny_campus):
 def test_end_to_end_the_nodelet_pipeline_drives_the_same_model_through_ros(tiny_campus, tmp_path):
     """The same exported model in the full nodelet pipeline (roslaunch sim.launch, simulator on
     /clock, terrain mode, goal in the world frame): the model loads, costmaps flow, and the planner
-    drives the robot to Env. 1's goal. Preference-following is asserted in lockstep above, where it is
-    deterministic: this tiny model saturates (costs near 0 or 1) and is sensitive to the lighting,
-    and in real-time ROS runs it kept to the sidewalk in 1 of 4 runs (lockstep: 4 of 5 trials)."""
+    drives the robot to Env. 1's goal along the sidewalk, not across the lawn (the metres per terrain
+    are measured on the true trajectory after the goal was sent)."""
     model = tiny_campus / "work" / "seed0" / "models" / "sterling_r0.pt"
     if not model.exists():
         pytest.skip("needs the model of test_end_to_end_sterling_reaches_the_goal_and_avoids_the_lawn")
@@ -150,7 +149,10 @@ def test_end_to_end_the_nodelet_pipeline_drives_the_same_model_through_ros(tiny_
     res = json.loads((tmp_path / "summary.json").read_text())
     assert res["reached"], (res, p.stdout)
     assert res["min_goal_distance_m"] <= 0.6 and res["length_m"] > 19.0, res
-    assert "cement_sidewalk" in res["traversed_m"], res
+    # Preference-following through the nodelets: the straight route has 14 m of grass, the
+    # demonstration drives about 0.6 m of it (its corner at the start pad).
+    assert res["traversed_m"].get("grass", 0.0) <= 2.0, res
+    assert res["fraction_on_preferred"] >= 0.9, res
     assert (tmp_path / "trajectory.png").stat().st_size > 0
     assert (tmp_path / "costmap.png").stat().st_size > 0  # the costmap nodelet published cost images
     assert "goal REACHED" in p.stdout

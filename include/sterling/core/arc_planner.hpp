@@ -30,7 +30,7 @@ struct ArcPlannerParams {
   double terrain_weight = 200.0;     ///< scales J_terrain (costs in [0, 1]); calibrated on the benchmark demonstration
   double gamma = 0.8;                ///< discount per state along the arc (Eq. 2: gamma^i)
   int terrain_samples = 20;          ///< N + 1 states s_0 .. s_N along an arc where the terrain cost is read
-  double terrain_spacing = 0.25;     ///< m of arc between states (half a 0.5 m patch); states past the
+  double terrain_spacing = 0.5;      ///< m of arc between states (one 0.5 m patch, the paper's footprint); past the
                                      ///< arc's free end stay at its end (the robot stops there)
   double footprint_step = 0.25;      ///< m between the footprint's sample points (0: centre point only)
   double unseen_cost = 1.0;          ///< terrain cost of footprint points the costmap does not cover

@@ -1,0 +1,52 @@
+"""Pictures of closed-loop runs over a world's terrain map (the benchmark's env_*.png, drive's
+trajectory.png). No ROS, no torch: imported by the benchmark and by drive."""
+import numpy as np
+
+from .io import atomic_path
+
+LABELS = {"sterling-tiers": "STERLING clusters, linear tier costs (ablation)", "geometric": "Geometric-only", "rca": "RCA-like", "ser": "SE-R-like", "supervised": "Fully-Supervised",
+          "sterling": "STERLING (ours)", "demonstration": "Demonstration (ground-truth costs)"}
+COLOURS = {"sterling-tiers": "#17becf", "geometric": "#d62728", "rca": "#ff7f0e", "ser": "#9467bd", "supervised": "#1f77b4",
+           "sterling": "#2ca02c", "demonstration": "#000000"}
+
+TERRAIN_COLOURS = {"cement_sidewalk": "#c8c8c8", "pebble_sidewalk": "#a89f91", "red_bricks": "#b5523b",
+                   "yellow_bricks": "#d9b84a", "dirt": "#8b6b4a", "mulch": "#5a3a22", "grass": "#6aa84f",
+                   "marble_rocks": "#e8e4dc", "bush": "#2f5d2a"}
+
+
+def plot_env(world, env, tiers, trajs, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    labels, res = world.label_map()
+    names = world.library.names
+    cmap = ListedColormap([TERRAIN_COLOURS.get(n, "#888888") for n in names])
+    fig, ax = plt.subplots(figsize=(9, 6))
+    ax.imshow(labels, cmap=cmap, vmin=-0.5, vmax=len(names) - 0.5, interpolation="nearest",
+              extent=[world.x_min, world.x_max, world.y_min, world.y_max], alpha=0.8)
+    for method, ts in trajs.items():
+        for k, t in enumerate(ts):
+            ax.plot(t[:, 0], t[:, 1], color=COLOURS[method], lw=2.2 if method == "demonstration" else 1.4,
+                    ls="--" if method == "demonstration" else "-", alpha=0.9,
+                    label=LABELS[method] if k == 0 else None)
+    ev = world.evaluation
+    ax.plot(*ev.start[:2], "o", color="white", mec="black", ms=9)
+    ax.plot(*ev.goal, "*", color="gold", mec="black", ms=16)
+    present = sorted(set(np.unique(labels).tolist()))
+    handles = [Patch(color=TERRAIN_COLOURS.get(names[i], "#888888"), label=names[i]) for i in present]
+    leg1 = ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="terrain", fontsize=8)
+    ax.add_artist(leg1)
+    ax.legend(loc="lower left", bbox_to_anchor=(1.01, 0.0), fontsize=8, title="method")
+    ax.set_title(f"Env. {env.name} ({env.world}): {' > '.join('='.join(t) for t in tiers if set(t) & {names[i] for i in present})}",
+                 fontsize=9)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_aspect("equal")
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=110)
+    plt.close(fig)
