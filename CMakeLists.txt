@@ -30,7 +30,7 @@ target_compile_options(sterling_model PRIVATE -Wall -Wextra)
 find_package(catkin REQUIRED COMPONENTS
   message_generation std_msgs geometry_msgs sensor_msgs nav_msgs tf2_msgs std_srvs rosbag roscpp
   nodelet pluginlib image_transport cv_bridge tf2 tf2_ros tf2_eigen tf2_geometry_msgs visualization_msgs
-  dynamic_reconfigure)
+  dynamic_reconfigure diagnostic_msgs)
 catkin_python_setup()
 add_message_files(FILES Bev.msg FootStates.msg IptFeatures.msg TerrainLabel.msg TerrainMap.msg)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs sensor_msgs)

@@ -23,6 +23,7 @@
   <depend>std_srvs</depend>
   <depend>visualization_msgs</depend>
   <depend>dynamic_reconfigure</depend>
+  <depend>diagnostic_msgs</depend>
   <depend>image_transport</depend>
   <depend>cv_bridge</depend>
   <depend>tf2</depend>

@@ -1,6 +1,7 @@
 // sterling/CostmapNodelet: BEV -> tiles of the model's patch size -> one batched TorchScript forward
 // -> nav_msgs/OccupancyGrid (0-100, -1 unseen) and a cost image for inspection.
 #include <cv_bridge/cv_bridge.h>
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
@@ -48,6 +49,39 @@ class CostmapNodelet : public nodelet::Nodelet {
     const ros::SubscriberStatusCallback cb = boost::bind(&CostmapNodelet::connectCb, this);
     pub_grid_ = nh_.advertise<nav_msgs::OccupancyGrid>("costmap", 2, cb, cb);
     pub_image_ = nh_.advertise<sensor_msgs::Image>("costmap/image", 2, cb, cb);
+    pub_diag_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 2);
+    diag_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) {
+      ros_glue::guarded("CostmapNodelet", "/diagnostics", [this] { publishDiagnostics(); });
+    });
+  }
+
+  // Counts since start-up, once a second: frames costed, model outputs that were not finite or
+  // outside [0, 1] (published as unseen), the model's state and the last inference time.
+  void publishDiagnostics() {
+    diagnostic_msgs::DiagnosticArrayPtr out(new diagnostic_msgs::DiagnosticArray);
+    out->header.stamp = ros::Time::now();
+    diagnostic_msgs::DiagnosticStatus st;
+    st.name = getName() + ": terrain costmap";
+    st.hardware_id = "sterling";
+    {
+      std::lock_guard<std::mutex> lock(model_mutex_);
+      st.level = !model_ ? diagnostic_msgs::DiagnosticStatus::ERROR
+                         : invalid_frames_ > 0 ? diagnostic_msgs::DiagnosticStatus::WARN : diagnostic_msgs::DiagnosticStatus::OK;
+      st.message = !model_ ? model_error_ : invalid_frames_ > 0 ? "model returned invalid costs (cells unseen)" : "ok";
+      auto kv = [&st](const std::string& k, const std::string& v) {
+        diagnostic_msgs::KeyValue e;
+        e.key = k;
+        e.value = v;
+        st.values.push_back(e);
+      };
+      kv("model", model_path_);
+      kv("frames", std::to_string(frames_));
+      kv("invalid_cost_cells", std::to_string(invalid_cells_));
+      kv("frames_with_invalid_costs", std::to_string(invalid_frames_));
+      kv("last_inference_ms", std::to_string(last_ms_));
+    }
+    out->status.push_back(st);
+    pub_diag_.publish(diagnostic_msgs::DiagnosticArrayConstPtr(out));
   }
 
   // Loads and contract-checks the model; on failure keeps none (and says so on every frame).
@@ -189,6 +223,7 @@ class CostmapNodelet : public nodelet::Nodelet {
       return;
     }
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    last_ms_ = ms;
     NODELET_DEBUG_THROTTLE(5.0, "CostmapNodelet: %d cells in %.1f ms", costmap.rows * costmap.cols, ms);
     if (pub_grid_.getNumSubscribers() > 0) publishGrid(*msg, costmap);
     if (pub_image_.getNumSubscribers() > 0) publishImage(*msg, image, costmap, e);
@@ -245,6 +280,9 @@ class CostmapNodelet : public nodelet::Nodelet {
   std::string model_path_, frame_, model_error_;
   int threads_ = 2;
   std::uint64_t frames_ = 0, invalid_frames_ = 0, invalid_cells_ = 0;
+  double last_ms_ = 0.0;
+  ros::Publisher pub_diag_;
+  ros::WallTimer diag_timer_;
   double min_valid_ = 0.5;
   std::mutex connect_mutex_, model_mutex_;
   std::unique_ptr<model::TorchCostModel> model_;
