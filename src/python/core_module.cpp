@@ -26,6 +26,7 @@ namespace py = pybind11;
 using namespace sterling::core;
 
 void bindNavigator(py::module& m);  // navigator_bindings.cpp
+py::dict planToDict(const PlanResult& r);  // navigator_bindings.cpp
 
 namespace {
 
@@ -575,20 +576,7 @@ PYBIND11_MODULE(_core, m) {
               py::gil_scoped_release release;
               r = planner.plan(goal, obs, terrain, speed);
             }
-            py::dict d;
-            d["best"] = r.best;
-            d["speed"] = r.speed;
-            d["yaw_rate"] = r.yaw_rate;
-            const py::ssize_t n = static_cast<py::ssize_t>(r.arcs.size());
-            py::array_t<double> arcs({n, static_cast<py::ssize_t>(8)});
-            for (py::ssize_t i = 0; i < n; ++i) {
-              const Arc& a = r.arcs[static_cast<std::size_t>(i)];
-              const double row[8] = {a.curvature, a.length, a.free_length, a.clearance,
-                                     a.j_geom, a.j_terrain, a.j, a.feasible ? 1.0 : 0.0};
-              std::copy(row, row + 8, arcs.mutable_data(i, 0));
-            }
-            d["arcs"] = arcs;  // columns: curvature, length, free_length, clearance, j_geom, j_terrain, j, feasible
-            return d;
+            return planToDict(r);
           },
           py::arg("goal"), py::arg("obstacles"), py::arg("history") = nullptr,
           py::arg("base_in_odom") = PoseTuple{0.0, 0.0, 0.0}, py::arg("speed") = 0.0,

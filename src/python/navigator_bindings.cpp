@@ -19,10 +19,7 @@
 namespace py = pybind11;
 using namespace sterling::core;
 
-namespace {
-
-using PoseTuple = std::array<double, 3>;
-
+/// A plan as the Python side sees it (ArcPlanner.plan and Navigator.step share it).
 py::dict planToDict(const PlanResult& r) {
   py::dict d;
   d["best"] = r.best;
@@ -38,6 +35,10 @@ py::dict planToDict(const PlanResult& r) {
   d["arcs"] = arcs;  // columns: curvature, length, free_length, clearance, j_geom, j_terrain, j, feasible
   return d;
 }
+
+namespace {
+
+using PoseTuple = std::array<double, 3>;
 
 NavigatorParams paramsFromDict(const py::dict& d) {
   NavigatorParams p;
