@@ -156,3 +156,33 @@ def test_end_to_end_the_nodelet_pipeline_drives_the_same_model_through_ros(tiny_
     assert (tmp_path / "trajectory.png").stat().st_size > 0
     assert (tmp_path / "costmap.png").stat().st_size > 0  # the costmap nodelet published cost images
     assert "goal REACHED" in p.stdout
+
+
+def test_planner_yaml_keys_mean_the_same_in_the_benchmark_as_on_the_robot():
+    """The benchmark reads the robot YAML's planner section through the nodelet's field list: every
+    key lands on the same field (and a misspelt or mistyped key is refused, as the nodelet refuses it)."""
+    import yaml
+
+    import sterling._core as core
+    from sterling.benchmark import navigator_params
+    from sterling.robot import load_robot
+
+    fields = core.NavigatorParams.fields()
+    for name in ("spot", "jackal"):
+        robot = load_robot(name)
+        section = yaml.safe_load(open(robot.path))["planner"]
+        got = navigator_params(robot).to_dict()
+        assert set(section) <= set(fields), set(section) - set(fields)
+        for key, value in section.items():
+            assert got[key] == pytest.approx(value), (name, key)
+    # Every field, set to a non-default value, reaches the benchmark's navigator (same file as the rostest).
+    nondefault = yaml.safe_load(open(os.path.join(os.path.dirname(__file__), "..", "..", "test", "rostest",
+                                                  "planner_params_nondefault.yaml")))
+    assert set(nondefault) == set(fields)
+    got = core.NavigatorParams.from_dict(nondefault).to_dict()
+    defaults = core.NavigatorParams().to_dict()
+    for key in fields:
+        assert got[key] == pytest.approx(nondefault[key]) and got[key] != defaults[key], key
+    for bad in ({"max_sped": 0.3}, {"num_arcs": 2.5}, {"alpha": float("nan")}, {"use_terrain": 1}):
+        with pytest.raises(ValueError):
+            core.NavigatorParams.from_dict(bad)
