@@ -98,7 +98,8 @@ if(CATKIN_ENABLE_TESTING)
   # rostests: each .test starts its own master (loopback) and the nodes it tests.
   find_package(rostest REQUIRED)
   set(STERLING_ROSTESTS test/rostest/sim_node.test test/rostest/bev_costmap.test test/rostest/closed_loop.test test/rostest/pipeline.test
-    test/rostest/zero_copy.test test/rostest/ipt_planner.test test/rostest/planner_params.test)
+    test/rostest/zero_copy.test test/rostest/ipt_planner.test test/rostest/planner_params.test
+    test/rostest/hostile_inputs.test)
   foreach(t ${STERLING_ROSTESTS})
     add_rostest(${t})
   endforeach()

@@ -95,6 +95,11 @@ class IptNodelet : public nodelet::Nodelet {
     else if (r == core::SpectralWindow::PushResult::kFuture && throttle_.ready(topic + "future"))
       NODELET_ERROR("%s: sample stamped %.3f is %.3f s ahead of the clock %.3f (tolerance %.2f s); refused",
                              topic.c_str(), stamp.toSec(), stamp.toSec() - now, now, window_->params().max_future);
+    else if (r == core::SpectralWindow::PushResult::kTooOld && throttle_.ready(topic + "old")) {
+      const auto& p = window_->params();
+      NODELET_ERROR("%s: sample stamped %.3f (clock %.3f) is older than the %.2f s kept behind the stream's newest "
+                    "sample; dropped", topic.c_str(), stamp.toSec(), now, p.window + p.max_latency + p.history);
+    }
   }
 
   void imuCb(const sensor_msgs::ImuConstPtr& m) {
