@@ -31,6 +31,8 @@ packages=(
   python3-sklearn python3-matplotlib python3-skimage python3-pytest
   # the ranking page's end-to-end test (headless Chromium through Selenium)
   chromium chromium-driver python3-selenium
+  # scripts/sanitize.sh: clang + libFuzzer/ASan/UBSan runtimes; the bag fuzz target's ROS pieces
+  clang-14 libclang-rt-14-dev libtopic-tools-dev python3-gencpp
 )
 
 if [ -z "${STERLING_SKIP_APT:-}" ]; then

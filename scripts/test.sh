@@ -38,9 +38,25 @@ if [ "$pytest_rc" != 0 ] && [ "$pytest_rc" != 1 ]; then
   echo "pytest exited with $pytest_rc (5 = no tests collected, 2-4 = usage or internal error)"
 fi
 
+# Sanitizers and fuzzing (scripts/sanitize.sh, its own clang build in _build/sanitize): every core
+# gtest and the model loader's test under ASan + UBSan (asan-*.xml), every fuzz target for a fixed
+# number of runs on its committed corpus (fuzz-*.xml). STERLING_SKIP_SANITIZE=1 leaves it out.
+sanitize_rc=0
+if [ -z "${STERLING_SKIP_SANITIZE:-}" ]; then
+  echo "== sanitizers and fuzzing (scripts/sanitize.sh)"
+  bash "$root/scripts/sanitize.sh" --results "$results/sterling" || sanitize_rc=$?
+fi
+
 # Result files each suite must produce, as registered by CMakeLists.txt.
 expect=(--expect pytest=1)
 while IFS= read -r line; do expect+=(--expect "$line"); done < "$build/expected_tests.txt"
+if [ -z "${STERLING_SKIP_SANITIZE:-}" ]; then  # one file per gtest binary and per fuzz target
+  shopt -s nullglob
+  san_tests=("$root"/test/core/test_*.cpp "$root"/test/fuzz/test_*.cpp)
+  fuzz_targets=("$root"/test/fuzz/fuzz_*.cpp)
+  shopt -u nullglob
+  expect+=(--expect "asan=${#san_tests[@]}" --expect "fuzz=${#fuzz_targets[@]}")
+fi
 
 echo
 echo "== summary ($(( $(date +%s) - t_start )) s including set-up)"
@@ -48,5 +64,6 @@ rc=0
 /usr/bin/python3 "$root/scripts/test_summary.py" "$results" "${expect[@]}" || rc=1
 catkin_test_results "$results" >/dev/null 2>&1 || rc=1
 [ "$pytest_rc" = 0 ] || rc=1
+[ "$sanitize_rc" = 0 ] || rc=1
 if [ "$rc" = 0 ]; then echo "ALL TESTS PASSED"; else echo "TESTS FAILED"; fi
 exit "$rc"

@@ -9,7 +9,9 @@
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 
-include(${PROJECT_SOURCE_DIR}/cmake/RosHeaderPoison.cmake)
+# Paths from this file, not PROJECT_SOURCE_DIR: test/fuzz/CMakeLists.txt (the sanitizer build) adds it too.
+get_filename_component(sterling_root ${CMAKE_CURRENT_LIST_DIR}/../.. ABSOLUTE)
+include(${sterling_root}/cmake/RosHeaderPoison.cmake)
 sterling_ros_header_poison(poison_dir)
 
 add_library(sterling_core SHARED
@@ -26,7 +28,7 @@ add_library(sterling_core SHARED
   image_check.cpp)
 target_include_directories(sterling_core BEFORE PRIVATE ${poison_dir})
 target_include_directories(sterling_core PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${sterling_root}/include>
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(sterling_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
 target_include_directories(sterling_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -51,6 +51,10 @@ void ArcPlannerParams::validate() const {
   if (!(robot_length <= 10.0 && robot_width <= 10.0)) fail("robot_length/robot_width", "<= 10 m");
   if (!(obstacle_margin <= 2.0)) fail("obstacle_margin", "<= 2 m");
   if (!(max_clearance <= 10.0)) fail("max_clearance", "<= 10 m");
+  // The footprint grid has (1 + length / step) x (1 + width / step) points: bound it (a step of 1e-300 m
+  // overflowed the int point count, 1e-5 m asked for 1e10 points).
+  if (footprint_step > 0.0 && !(robot_length / footprint_step <= 100.0 && robot_width / footprint_step <= 100.0))
+    fail("footprint_step", "0 or at least max(robot_length, robot_width) / 100 (at most 101 x 101 footprint points)");
 }
 
 Pose2D Arc::poseAt(double s) const {
@@ -214,7 +218,10 @@ PlanResult ArcPlanner::plan(const Eigen::Vector2d& goal, const std::vector<Eigen
     out.speed = limited.timeOptimalSpeed(v, a.free_length);
     out.yaw_rate = out.speed * a.curvature;
   } else {
-    out.speed = std::clamp(v - p.max_decel * p.dt, 0.0, p.max_speed);  // brake: nothing is free
+    // Brake: nothing is free. A non-finite measured speed brakes from the fastest, as timeOptimalSpeed()
+    // assumes (NaN went through std::clamp as NaN, +inf became a max_speed "brake"; found by fuzzing).
+    const double from = std::isfinite(v) ? v : p.max_speed;
+    out.speed = std::clamp(from - p.max_decel * p.dt, 0.0, p.max_speed);
     out.yaw_rate = 0.0;
   }
   return out;

@@ -1,6 +1,7 @@
 #include "sterling/core/bev_projector.hpp"
 
 #include <opencv2/imgproc.hpp>
+#include <climits>
 #include <sstream>
 #include <stdexcept>
 
@@ -12,6 +13,15 @@ BevProjector::BevProjector(const GroundPlaneCamera& camera, const BevSpec& spec)
   spec_.validate();
   if (!camera_.hasImageSize())
     throw std::invalid_argument("BevProjector needs the camera image size (width and height > 0)");
+  // The fixed-point remap tables hold pixel coordinates in 16 bits and cv::remap asserts that the source
+  // is smaller than SHRT_MAX per side: a larger camera would be mis-sampled, then throw cv::Exception in
+  // warp() (found by fuzzing). Refused here, with the size.
+  if (camera_.width() >= SHRT_MAX || camera_.height() >= SHRT_MAX) {
+    std::ostringstream os;
+    os << "BevProjector: a " << camera_.width() << " x " << camera_.height()
+       << " px camera is too large (each side must be below " << SHRT_MAX << " px, OpenCV's remap limit)";
+    throw std::invalid_argument(os.str());
+  }
   H_camera_to_bev_ = bevHomography(camera_, spec_);
 
   const int w = spec_.width(), h = spec_.height();

@@ -35,9 +35,11 @@ void BevSpec::validate() const {
     os << "BevSpec.x_max (" << x_max << " m) must be greater than x_min (" << x_min << " m)";
     fail(os.str());
   }
-  if (width() < 1 || height() < 1 || width() > kMaxBevSide || height() > kMaxBevSide) {
+  // The sizes in px are judged before they are rounded to int: 1.6e16 px wrapped around to a "valid" 480.
+  const double w = 2.0 * half_width * resolution, h = (x_max - x_min) * resolution;
+  if (!(w < kMaxBevSide + 0.5 && h < kMaxBevSide + 0.5) || width() < 1 || height() < 1) {
     std::ostringstream os;
-    os << "BevSpec gives a " << width() << " x " << height() << " px image; each side must be in [1, "
+    os << "BevSpec gives a " << std::round(w) << " x " << std::round(h) << " px image; each side must be in [1, "
        << kMaxBevSide << "] px (check resolution, half_width, x_min, x_max)";
     fail(os.str());
   }

@@ -74,6 +74,10 @@ TerrainCostmap CostmapTiler::assemble(const TileBatch& batch, const std::vector<
   if (costs.size() != batch.cells.size())
     throw std::invalid_argument("CostmapTiler::assemble: " + std::to_string(costs.size()) + " costs for " +
                                 std::to_string(batch.cells.size()) + " cells");
+  for (int c : batch.cells)  // a batch cut by another tiler (or edited) must not write outside the grid
+    if (c < 0 || c >= rows_ * cols_)
+      throw std::invalid_argument("CostmapTiler::assemble: cell index " + std::to_string(c) + " is not one of the " +
+                                  std::to_string(rows_) + " x " + std::to_string(cols_) + " cells");
   TerrainCostmap m;
   m.bev = bev_;
   m.rows = rows_;

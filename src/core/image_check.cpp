@@ -100,18 +100,23 @@ bool checkRawImageLayout(std::uint64_t width, std::uint64_t height, std::uint64_
     error = "image of " + std::to_string(width) + " x " + std::to_string(height) + " px is empty";
     return false;
   }
-  // width, height < 2^32 (message fields), channels small: the products fit in 64 bits.
-  if (width * height > max_pixels) {
+  // Message fields (width, height, step < 2^32, a few channels) give products that fit in 64 bits; any other
+  // values must not wrap around to a small product either (found by fuzzing): a product that overflows is refused.
+  std::uint64_t pixels = 0, row = 0, bytes = 0;
+  const bool pixels_wrap = __builtin_mul_overflow(width, height, &pixels);
+  const bool row_wraps = __builtin_mul_overflow(width, channels, &row);
+  const bool bytes_wrap = __builtin_mul_overflow(step, height, &bytes);
+  if (pixels_wrap || pixels > max_pixels) {
     error = "image of " + std::to_string(width) + " x " + std::to_string(height) + " px is larger than the limit of " +
             std::to_string(max_pixels) + " px";
     return false;
   }
-  if (step < width * channels) {
+  if (row_wraps || step < row) {
     error = "row step " + std::to_string(step) + " bytes is shorter than " + std::to_string(width) + " px x " +
             std::to_string(channels) + " channels";
     return false;
   }
-  if (data_size < step * height) {
+  if (bytes_wrap || data_size < bytes) {
     error = "image data (" + std::to_string(data_size) + " bytes) is shorter than " + std::to_string(height) +
             " rows of " + std::to_string(step) + " bytes";
     return false;

@@ -3,6 +3,7 @@
 #include <ATen/Parallel.h>
 #include <torch/script.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -20,6 +21,15 @@ namespace {
   throw std::runtime_error(path + ": " + what);
 }
 
+// An int field of metadata.json. nlohmann's get<int>() casts any number, and a double outside int's
+// range (1e300) makes that cast undefined behaviour (UBSan): only integers in range are accepted.
+int intField(const nlohmann::json& v, const char* key) {
+  const double d = v.is_number() ? v.get<double>() : 0.5;
+  if (!v.is_number() || !(d >= -2147483648.0 && d <= 2147483647.0) || d != std::floor(d))
+    throw std::invalid_argument(std::string(key) + " must be an integer in int range, got " + v.dump());
+  return static_cast<int>(d);
+}
+
 }  // namespace
 
 TorchCostModel::TorchCostModel(const std::string& path, int threads) : impl_(new Impl), path_(path) {
@@ -29,6 +39,8 @@ TorchCostModel::TorchCostModel(const std::string& path, int threads) : impl_(new
     impl_->module = torch::jit::load(path, torch::kCPU, extra);
   } catch (const c10::Error& e) {
     fail(path, std::string("cannot load the TorchScript model: ") + e.what_without_backtrace());
+  } catch (const std::exception& e) {  // e.g. a TorchScript compile error in a damaged archive (found by fuzzing)
+    fail(path, std::string("cannot load the TorchScript model: ") + e.what());
   }
   impl_->module.eval();
   const std::string& meta = extra["metadata.json"];
@@ -36,11 +48,11 @@ TorchCostModel::TorchCostModel(const std::string& path, int threads) : impl_(new
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(meta);
-    info_.format_version = j.at("format_version").get<int>();
-    info_.patch_px = j.at("patch_px").get<int>();
+    info_.format_version = intField(j.at("format_version"), "format_version");
+    info_.patch_px = intField(j.at("patch_px"), "patch_px");
     info_.patch_m = j.at("patch_m").get<double>();
     info_.px_per_m = j.value("px_per_m", info_.patch_px / info_.patch_m);
-    info_.embedding_dim = j.value("embedding_dim", 64);
+    info_.embedding_dim = j.contains("embedding_dim") ? intField(j["embedding_dim"], "embedding_dim") : 64;
     info_.preference_order = j.value("preference_order", std::string());
     info_.method = j.value("method", std::string());
   } catch (const std::exception& e) {
@@ -51,6 +63,8 @@ TorchCostModel::TorchCostModel(const std::string& path, int threads) : impl_(new
     fail(path, "metadata format_version " + std::to_string(info_.format_version) + " (this build reads 1)");
   if (info_.patch_px < 8 || info_.patch_px > 512) fail(path, "patch_px " + std::to_string(info_.patch_px) + " out of [8, 512]");
   if (!(info_.patch_m > 0.0)) fail(path, "patch_m must be > 0");
+  if (info_.embedding_dim < 1 || info_.embedding_dim > 65536)  // 2 * INT_MAX overflowed the check below
+    fail(path, "embedding_dim " + std::to_string(info_.embedding_dim) + " out of [1, 65536]");
   if (!impl_->module.find_method("embed")) fail(path, "the model has no `embed` method");
   // Probe: two patches (black and white) must give two finite costs in [0, 1] and [2, D] features.
   std::vector<uint8_t> probe(2 * 3 * info_.patch_px * info_.patch_px, 0);

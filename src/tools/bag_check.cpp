@@ -78,7 +78,10 @@ int main(int argc, char** argv) {
   }
   std::map<std::string, TopicStats> stats;
   try {
-    rosbag::Bag bag(argv[1], rosbag::bagmode::Read);
+    // Constructed first, then opened: when open() throws on a damaged bag, ~Bag still runs and frees
+    // what it had read (the opening constructor leaks its connection records then; found by fuzzing).
+    rosbag::Bag bag;
+    bag.open(argv[1], rosbag::bagmode::Read);
     rosbag::View view(bag);
     for (const rosbag::MessageInstance& m : view) {
       TopicStats& s = stats[m.getTopic()];

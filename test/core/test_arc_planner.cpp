@@ -290,3 +290,30 @@ TEST(ArcPlanner, RejectsBadParameters) {
   p.max_decel = -1.0;
   EXPECT_THROW(ArcPlanner{p}, std::invalid_argument);
 }
+
+TEST(ArcPlanner, AnUnknownSpeedWithNoFreeArcStillBrakesWithinTheLimits) {
+  // Found by fuzzing: a NaN measured speed went through the braking clamp as NaN (+inf as max_speed).
+  ArcPlannerParams p = params();
+  p.num_arcs = 5;
+  std::vector<Eigen::Vector2d> ring;
+  for (int i = 0; i < 360; ++i) ring.emplace_back(0.32 * std::cos(i * M_PI / 180), 0.32 * std::sin(i * M_PI / 180));
+  for (double v : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    const PlanResult r = ArcPlanner(p).plan(Eigen::Vector2d(3, 0), ring, nullptr, v);
+    EXPECT_EQ(r.best, -1);
+    EXPECT_NEAR(r.speed, p.max_speed - p.max_decel * p.dt, 1e-12) << v;
+    EXPECT_EQ(r.yaw_rate, 0.0);
+  }
+}
+
+TEST(ArcPlanner, FootprintGridIsBounded) {
+  // Found by fuzzing: footprint_step = 1e-300 overflowed the int point count (1e-5 asked for 1e10 points).
+  ArcPlannerParams p;
+  p.footprint_step = 1e-300;
+  EXPECT_THROW(ArcPlanner{p}, std::invalid_argument);
+  p.footprint_step = p.robot_length / 101.0;
+  EXPECT_THROW(ArcPlanner{p}, std::invalid_argument);
+  p.footprint_step = p.robot_length / 100.0;  // 1.1 m x 0.5 m: 101 x 47 points
+  EXPECT_EQ(ArcPlanner(p).footprintPoints().size(), 101u * 47u);
+  p.footprint_step = 0.0;  // centre point only
+  EXPECT_EQ(ArcPlanner(p).footprintPoints().size(), 1u);
+}

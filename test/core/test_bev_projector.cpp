@@ -90,3 +90,15 @@ TEST(BevProjector, RejectsBadImagesAndCameras) {
   const GroundPlaneCamera up(k, cameraPose(0, 0, 1.0, -1.2), 640, 480);
   EXPECT_THROW(BevProjector(up, BevSpec{}), std::invalid_argument);
 }
+
+TEST(BevProjector, CamerasBeyondOpenCVsRemapLimitAreRefused) {
+  // Found by fuzzing: a 40000 px wide camera was accepted (its remap tables saturated at 32767 px) and
+  // warp() then threw cv::Exception instead of std::invalid_argument.
+  const BevSpec spec{20.0, 0.5, 5.0, 2.5};
+  const Eigen::Matrix4d pose = cameraPose(0.0, 0.0, 0.7, 0.3);
+  EXPECT_THROW(BevProjector(GroundPlaneCamera(intrinsics(300, 300, 20000, 2), pose, 40000, 4), spec),
+               std::invalid_argument);
+  EXPECT_THROW(BevProjector(GroundPlaneCamera(intrinsics(300, 300, 2, 20000), pose, 4, 32767), spec),
+               std::invalid_argument);
+  EXPECT_NO_THROW(BevProjector(GroundPlaneCamera(intrinsics(300, 300, 16000, 200), pose, 32766, 400), spec));
+}

@@ -125,3 +125,11 @@ TEST(BevHomography, CameraLookingAtTheSkyIsAnError) {
   const GroundPlaneCamera backwards(kK, cameraPose(0, 0, 1.0, 0.3, M_PI));  // looks behind the robot
   EXPECT_THROW(bevHomography(backwards, BevSpec{100.0, 0.5, 5.0, 1.0}), std::invalid_argument);
 }
+
+TEST(BevSpec, SizesThatWrapAroundAnIntAreRefused) {
+  // Found by fuzzing: 2 * half_width * resolution = 2^32 + 480 px rounded to int gave a "valid" 480 px.
+  const BevSpec wraps{1.0, 0.0, 2.0, 2147483888.0};
+  EXPECT_THROW(wraps.validate(), std::invalid_argument);
+  EXPECT_THROW((BevSpec{1e10, 0.0, 2e-9, 2.5}).validate(), std::invalid_argument);  // 5e10 x 20 px
+  EXPECT_NO_THROW((BevSpec{1.0, 0.0, 2.0, 8192.0}).validate());                     // 16384 x 2 px: the limit
+}

@@ -97,3 +97,16 @@ TEST(CostmapTiler, InvalidModelOutputsBecomeUnseen) {
   EXPECT_EQ(c[3], TerrainCostmap::kUnseen);
   EXPECT_EQ(c[5], TerrainCostmap::kUnseen);
 }
+
+TEST(CostmapTiler, AssembleRefusesCellsThatAreNotItsOwn) {
+  // Found by fuzzing: a batch with cell indices from another tiler wrote past the costmap (heap overflow).
+  const CostmapTiler tiler(kSpec, TilerParams{64, 0.5});  // 10 x 10 cells
+  TileBatch batch;
+  batch.cells = {0, 99, 100};
+  EXPECT_THROW(tiler.assemble(batch, {0.1f, 0.2f, 0.3f}), std::invalid_argument);
+  batch.cells = {-1};
+  EXPECT_THROW(tiler.assemble(batch, {0.1f}), std::invalid_argument);
+  batch.cells = {0, 99};
+  const TerrainCostmap m = tiler.assemble(batch, {0.1f, 0.2f});
+  EXPECT_EQ(m.cost[99], 0.2f);
+}

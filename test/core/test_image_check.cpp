@@ -73,3 +73,15 @@ TEST(ImageCheck, RawLayoutIsCheckedIn64Bits) {
   EXPECT_FALSE(checkRawImageLayout(0, 480, 0, 3, 0, 1u << 30, error));
   EXPECT_TRUE(checkRawImageLayout(640, 480, 1920, 3, 1920 * 480, 1u << 30, error)) << error;
 }
+
+TEST(ImageCheck, RawLayoutProductsThatWrapAround64BitsAreRefused) {
+  // Found by fuzzing: 2^32 x 2^32 px wrapped to 0 px, 3 x 2^64 bytes to 0 bytes, and the layout passed.
+  std::string error;
+  const std::uint64_t big = 1ull << 32;
+  EXPECT_FALSE(checkRawImageLayout(big, big, 3 * big, 3, 0, ~0ull, error));
+  EXPECT_NE(error.find("larger than the limit"), std::string::npos) << error;
+  EXPECT_FALSE(checkRawImageLayout(1ull << 62, 1, 1ull << 62, 4, ~0ull, ~0ull, error));  // width * channels wraps
+  EXPECT_NE(error.find("step"), std::string::npos) << error;
+  EXPECT_FALSE(checkRawImageLayout(2, 1ull << 62, 1ull << 3, 1, 0, ~0ull, error));  // step * height wraps
+  EXPECT_NE(error.find("shorter than"), std::string::npos) << error;
+}
