@@ -213,9 +213,7 @@ PlanResult ArcPlanner::plan(const Eigen::Vector2d& goal, const std::vector<Eigen
     const Arc& a = out.arcs[static_cast<std::size_t>(out.best)];
     double vmax = p.max_speed;
     if (std::abs(a.curvature) > 1e-9) vmax = std::min(vmax, p.max_yaw_rate / std::abs(a.curvature));
-    ArcPlanner limited(p);
-    limited.params_.max_speed = vmax;
-    out.speed = limited.timeOptimalSpeed(v, a.free_length);
+    out.speed = timeOptimalSpeed(v, a.free_length, vmax);
     out.yaw_rate = out.speed * a.curvature;
   } else {
     // Brake: nothing is free. A non-finite measured speed brakes from the fastest, as timeOptimalSpeed()
@@ -228,7 +226,12 @@ PlanResult ArcPlanner::plan(const Eigen::Vector2d& goal, const std::vector<Eigen
 }
 
 double ArcPlanner::timeOptimalSpeed(double v, double distance) const {
-  const ArcPlannerParams& p = params_;
+  return timeOptimalSpeed(v, distance, params_.max_speed);
+}
+
+double ArcPlanner::timeOptimalSpeed(double v, double distance, double max_speed) const {
+  ArcPlannerParams p = params_;  // a copy of plain numbers: the limit of this arc replaces max_speed
+  p.max_speed = max_speed;
   if (!std::isfinite(v)) v = p.max_speed;  // unknown speed: assume the fastest (most braking)
   v = std::max(0.0, v);
   // Distance left after the latency (the robot keeps its speed until a command takes effect).

@@ -98,6 +98,9 @@ class ArcPlanner {
   void setParams(const ArcPlannerParams& params);
 
  private:
+  /// timeOptimalSpeed with `max_speed` in place of the parameter (the yaw-rate limit of an arc).
+  double timeOptimalSpeed(double current_speed, double distance, double max_speed) const;
+
   ArcPlannerParams params_;
   std::vector<Eigen::Vector2d> footprint_;
 };
