@@ -113,13 +113,25 @@ class PlannerNodelet : public nodelet::Nodelet {
         NODELET_ERROR_THROTTLE(5.0, "%s: goal with a non-finite position ignored", sub_goal_.getTopic().c_str());
         return;
       }
-      Eigen::Vector2d in_odom;
-      if (!goalInOdom(*msg, in_odom)) return;
       std::lock_guard<std::mutex> lock(mutex_);
+      // A new goal replaces the old one even before it can be transformed: the robot stops rather
+      // than keep driving to a goal the operator has just changed.
       goal_msg_ = *msg;
-      report(sub_goal_.getTopic(), nav_->setGoal(in_odom));
-      NODELET_INFO("PlannerNodelet: new goal (%.2f, %.2f) in %s", in_odom.x(), in_odom.y(), odom_frame_.c_str());
+      goal_pending_ = true;
+      nav_->clearGoal();
+      acceptPendingGoal();
     });
+  }
+
+  // A goal in a fixed frame that tf cannot transform yet (the listener has just started, or the
+  // localiser has not published map -> odom) is kept and retried every period, not dropped: a
+  // latched goal is delivered once, and losing it leaves the robot waiting for ever.
+  void acceptPendingGoal() {
+    Eigen::Vector2d in_odom;
+    if (!goalInOdom(goal_msg_, in_odom)) return;
+    goal_pending_ = false;
+    report(sub_goal_.getTopic(), nav_->setGoal(in_odom));
+    NODELET_INFO("PlannerNodelet: new goal (%.2f, %.2f) in %s", in_odom.x(), in_odom.y(), odom_frame_.c_str());
   }
 
   // A goal in a fixed frame (map/world) is re-read through tf every period, so a localiser's
@@ -136,7 +148,7 @@ class PlannerNodelet : public nodelet::Nodelet {
       out = Eigen::Vector2d(p.x, p.y);
       return out.allFinite();
     } catch (const tf2::TransformException& e) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: cannot transform the goal from '%s' to '%s': %s", sub_goal_.getTopic().c_str(),
+      NODELET_ERROR_THROTTLE(5.0, "%s: cannot transform the goal from '%s' to '%s' (kept, retried every period): %s", sub_goal_.getTopic().c_str(),
                              goal.header.frame_id.c_str(), odom_frame_.c_str(), e.what());
       return false;
     }
@@ -223,6 +235,7 @@ class PlannerNodelet : public nodelet::Nodelet {
   void tick(const ros::TimerEvent&) {
     ros_glue::guarded("PlannerNodelet", "cmd_vel", [&] {
       std::lock_guard<std::mutex> lock(mutex_);
+      if (goal_pending_) acceptPendingGoal();
       if (nav_->hasGoal() && goal_msg_.header.frame_id != odom_frame_ && !goal_msg_.header.frame_id.empty()) {
         Eigen::Vector2d g;
         if (goalInOdom(goal_msg_, g)) nav_->setGoal(g);  // keeps the last on failure
@@ -236,7 +249,7 @@ class PlannerNodelet : public nodelet::Nodelet {
         out->angular.z = cmd.angular;
         pub_cmd_.publish(geometry_msgs::TwistConstPtr(out));
       }
-      setStatus(core::toString(cmd.status));
+      setStatus(goal_pending_ ? "waiting_for_goal_transform" : core::toString(cmd.status));
     });
   }
 
@@ -309,6 +322,7 @@ class PlannerNodelet : public nodelet::Nodelet {
   std::mutex mutex_;
   std::string odom_frame_, base_frame_, status_;
   geometry_msgs::PoseStamped goal_msg_;
+  bool goal_pending_ = false;  ///< goal_msg_ received, not yet transformable into odom
   ros_glue::KeyedThrottle throttle_{5.0};
 };
 

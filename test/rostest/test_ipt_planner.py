@@ -100,6 +100,48 @@ class TestIptPlanner(unittest.TestCase):
         o.pose.pose.orientation.w = 1.0
         return o
 
+    def drive_inputs(self, seconds):
+        """Fresh odometry at the origin and a cheap 5 x 5 m costmap ahead of it, in odom, at 10 Hz."""
+        grid = OccupancyGrid()
+        grid.header.frame_id = "odom"
+        grid.info.width, grid.info.height, grid.info.resolution = 10, 10, 0.5
+        grid.info.origin.position.x, grid.info.origin.position.y = 0.0, -2.5
+        grid.info.origin.orientation.w = 1.0
+        grid.data = [10] * 100
+        for _ in range(int(seconds * 10)):
+            grid.header.stamp = rospy.Time.now()
+            self.costmap.publish(grid)
+            self.odom.publish(self.odometry())
+            time.sleep(0.1)
+
+    def test_pending_goal(self):
+        """A goal in a frame tf cannot transform yet is kept and retried, not dropped (a latched goal
+        arrives once): the planner says so, and drives once the transform appears."""
+        import tf2_ros
+        from geometry_msgs.msg import TransformStamped
+
+        g = PoseStamped()
+        g.header.frame_id = "test_map"
+        g.pose.position.x = 5.0
+        g.pose.orientation.w = 1.0
+        del self.status[:]
+        self.goal.publish(g)
+        self.assertTrue(self.error_logged("move_base_simple/goal", "cannot transform the goal", "kept"))
+        self.drive_inputs(0.5)
+        self.assertIn("waiting_for_goal_transform", self.status)
+        self.assertNotIn("driving", self.status)
+        t = TransformStamped()
+        t.header.stamp = rospy.Time.now()
+        t.header.frame_id, t.child_frame_id = "test_map", "odom"
+        t.transform.rotation.w = 1.0
+        broadcaster = tf2_ros.StaticTransformBroadcaster()
+        broadcaster.sendTransform(t)
+        del self.cmds[:]
+        self.drive_inputs(2.0)
+        self.assertIn("driving", self.status)
+        self.assertGreater(max(c.linear.x for c in self.cmds), 0.0)
+        time.sleep(1.0)  # inputs stop: the robot stops
+
     def test_planner(self):
         g = PoseStamped()
         g.header.frame_id = "odom"
