@@ -8,7 +8,7 @@ min_traverse: 0.5         # m driven on a terrain before it counts as traversed 
 time_per_metre: 4.0       # s of time limit per metre of start-goal distance ...
 time_extra: 30.0          # ... plus this, s
 epochs: 20                # training epochs of the STERLING and SE-R-like encoders (prepare step)
-cost_epochs: 10           # epochs of the fully-supervised and RCA-like cost models
+cost_epochs: 20           # epochs of the fully-supervised and RCA-like cost models (the encoders' budget; with --val the epoch of lowest held-out MSE is kept)
 methods: [geometric, rca, ser, supervised, sterling]
 envs:
 - {name: "1", world: env1}

@@ -13,7 +13,12 @@ after fitting (a linear map stored in the head, clamped): supervised maps the lo
 cost of its preference tiers to 0 / 1 (the tier means are what the targets i / (n - 1) describe;
 percentiles would depend on how many patches each terrain has); RCA-like, which has no tiers, maps
 the 1st / 99th percentile of its training costs to 0 / 1 (as its targets were scaled).
+
+With validation shards (`--val`), the model kept is the epoch with the lowest held-out MSE (not the
+last), and the held-out costs per preference tier (supervised) are reported: a baseline that cannot
+tell two adjacent tiers apart is a result to see before any closed-loop trial, not after.
 """
+import copy
 import dataclasses
 import logging
 import os
@@ -94,13 +99,47 @@ def normalisation(costs, y, method, order):
     return float(lo), float(max(hi, lo + 1e-6)), what
 
 
-def train_cost_baseline(data_paths, out_model, method, order, cfg: TrainConfig, run_dir=None):
+def held_out_mse(visual, head, data, y, indices):
+    """MSE of the eval-mode costs of each sample's most complete viewpoint against its targets."""
+    if not len(indices):
+        return float("nan")
+    c = training_costs(visual, head, data, indices)
+    return float(np.mean((c - y[indices]) ** 2))
+
+
+def tier_report(costs, y, order):
+    """Lines 'tier k (names): mean +- std (n)' of normalised held-out costs, and the smallest gap
+    between adjacent tiers' means (supervised)."""
+    rank, n = terrain_tiers(order)
+    tiers = np.rint(y * max(n - 1, 1)).astype(int)
+    names = {k: "=".join(t for t, r in rank.items() if r == k) for k in range(n)}
+    lines, means = [], []
+    for k in range(n):
+        c = costs[tiers == k]
+        if len(c):
+            means.append(float(c.mean()))
+            lines.append(f"tier {k} ({names[k]}): {c.mean():.3f} +- {c.std():.3f} ({len(c)} samples, target {k / max(n - 1, 1):.2f})")
+    gaps = np.diff(means) if len(means) > 1 else np.array([np.inf])
+    return lines, float(gaps.min())
+
+
+def train_cost_baseline(data_paths, out_model, method, order, cfg: TrainConfig, run_dir=None, val_paths=None):
     device = pick_device(cfg.device)
     torch.set_num_threads(cfg.threads or os.cpu_count() or 1)
     torch.use_deterministic_algorithms(True, warn_only=True)
     data = Dataset.load(data_paths)
     y_all = targets(data, method, order)
     keep = np.nonzero(np.isfinite(y_all))[0]
+    val = Dataset.load(val_paths) if val_paths else None
+    if val is not None:
+        y_val = targets(val, method, order)
+        if method == "rca":  # scaled like the training targets, not on its own percentiles
+            r = imu_roughness(val.psd["imu"], float(val.shards[0].meta["streams"]["imu"]["rate"]))
+            rt = imu_roughness(data.psd["imu"], float(data.shards[0].meta["streams"]["imu"]["rate"]))
+            lo, hi = np.percentile(rt, 1), np.percentile(rt, 99)
+            y_val = np.clip((r - lo) / max(hi - lo, 1e-9), 0, 1).astype(np.float32)
+        val_idx = np.sort(np.nonzero(np.isfinite(y_val))[0])
+    best = (np.inf, -1, None)
     torch.manual_seed(cfg.seed)
     visual = VisualEncoder(data.patch_px, activation=cfg.activation).to(device)
     head = ConstantHead().to(device)
@@ -129,7 +168,21 @@ def train_cost_baseline(data_paths, out_model, method, order, cfg: TrainConfig, 
                 bar.update(1)
         if bar is not None:
             bar.close()
-        log.info("%s epoch %d/%d: mse %.4f", method, epoch + 1, cfg.epochs, total / steps)
+        if val is None:
+            log.info("%s epoch %d/%d: mse %.4f", method, epoch + 1, cfg.epochs, total / steps)
+            continue
+        visual.eval()
+        head.eval()
+        mse = held_out_mse(visual.cpu(), head.cpu(), val, y_val, val_idx)
+        visual.to(device)
+        head.to(device)
+        log.info("%s epoch %d/%d: mse %.4f, val_mse %.4f", method, epoch + 1, cfg.epochs, total / steps, mse)
+        if mse < best[0]:
+            best = (mse, epoch + 1, (copy.deepcopy(visual.state_dict()), copy.deepcopy(head.state_dict())))
+    if best[2] is not None:
+        visual.load_state_dict(best[2][0])
+        head.load_state_dict(best[2][1])
+        log.info("%s: keeping epoch %d of %d (lowest held-out MSE %.4f)", method, best[1], cfg.epochs, best[0])
     visual.eval().cpu()
     head.eval().cpu()
     sub = np.sort(np.random.default_rng(cfg.seed).permutation(keep)[:20000])
@@ -138,9 +191,23 @@ def train_cost_baseline(data_paths, out_model, method, order, cfg: TrainConfig, 
     calibration.set_knots([lo, hi], [0.0, 1.0])
     log.info("%s: costs normalised to [0, 1] on %d training samples: %s %.3f / %.3f -> 0 / 1", method, len(sub),
              what, lo, hi)
+    held_out = {}
+    if val is not None and method == "supervised" and len(val_idx):
+        c = np.clip((training_costs(visual, head, val, val_idx) - lo) / (hi - lo), 0.0, 1.0)
+        lines, gap = tier_report(c, y_val[val_idx], order)
+        for line in lines:
+            log.info("%s held-out %s", method, line)
+        _, n = terrain_tiers(order)
+        if gap < 0.5 / max(n - 1, 1):
+            log.warning("%s: adjacent preference tiers are within %.3f of each other on held-out data (half a "
+                        "tier step is %.3f): the planner will not tell them apart", method, gap, 0.5 / max(n - 1, 1))
+        held_out = {"tiers": lines, "min_adjacent_gap": gap}
+    if val is not None and best[2] is not None:
+        held_out.update({"epoch_kept": best[1], "val_mse": best[0]})
     samples = data.best_patch(keep[:64])
     meta = {"patch_px": data.patch_px, "patch_m": data.patch_m, "method": method, "objective": "",
             "training": dataclasses.asdict(cfg), "preference_order": order if method == "supervised" else "",
             "preference_terrains": None, "streams": data.streams,
-            "cost_normalisation": {"rule": what, "raw_lo": lo, "raw_hi": hi, "samples": int(len(sub))}}
+            "cost_normalisation": {"rule": what, "raw_lo": lo, "raw_hi": hi, "samples": int(len(sub))},
+            "held_out": held_out}
     return export_model(visual, NormalisedHead(head, calibration).eval(), out_model, meta, samples)

@@ -73,7 +73,7 @@ class BenchmarkConfig:
     envs: List[EnvSpec] = dataclasses.field(default_factory=list)
     methods: List[str] = dataclasses.field(default_factory=lambda: list(METHODS))
     epochs: int = 20                 # training epochs of the learned encoders (prepare step)
-    cost_epochs: int = 10            # epochs of the supervised / RCA-like cost models
+    cost_epochs: int = 20            # epochs of the supervised / RCA-like cost models
 
     @classmethod
     def load(cls, path=None):
@@ -88,7 +88,7 @@ class BenchmarkConfig:
         c = cls(robot=d.string("robot", "spot"), trials=d.number("trials", 5, lo=1, hi=1000, integer=True),
                 seeds=list(seeds), min_traverse=d.number("min_traverse", 0.5, lo=0.0, hi=10.0),
                 time_per_metre=d.number("time_per_metre", 4.0, lo=0.5), time_extra=d.number("time_extra", 30.0, lo=0.0),
-                epochs=d.number("epochs", 20, lo=1, integer=True), cost_epochs=d.number("cost_epochs", 10, lo=1, integer=True))
+                epochs=d.number("epochs", 20, lo=1, integer=True), cost_epochs=d.number("cost_epochs", 20, lo=1, integer=True))
         methods = d.raw("methods", list(METHODS))
         bad = [m for m in methods if m not in METHODS + ABLATIONS]
         if bad:
@@ -433,12 +433,13 @@ def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, reuse):
         elif method == "supervised":
             for rid, order in rankings.items():
                 out = os.path.join(work, "models", f"supervised_{rid}.pt")
-                run(["train-cost", *data, "--method", "supervised", "--order-terrains", order, "--out", out,
-                     "--epochs", str(cfg.cost_epochs), "--seed", str(seed)], out)
+                run(["train-cost", *data, *(["--val", *val_paths] if val_paths else []), "--method", "supervised",
+                     "--order-terrains", order, "--out", out, "--epochs", str(cfg.cost_epochs), "--seed", str(seed)], out)
                 models[(method, order)] = out
         elif method == "rca":
             out = os.path.join(work, "models", "rca.pt")
-            run(["train-cost", *data, "--method", "rca", "--out", out, "--epochs", str(cfg.cost_epochs),
+            run(["train-cost", *data, *(["--val", *val_paths] if val_paths else []), "--method", "rca", "--out", out,
+                 "--epochs", str(cfg.cost_epochs),
                  "--seed", str(seed)], out)
             for order in rankings.values():
                 models[(method, order)] = out

@@ -341,7 +341,8 @@ def cmd_train_cost(args):
     from .train import TrainConfig
 
     cfg = _options(args, "train", TrainConfig.from_dict, ("epochs", "seed"))
-    diff = train_cost_baseline(args.data, args.out, args.method, args.order_terrains or "", cfg)
+    diff = train_cost_baseline(args.data, args.out, args.method, args.order_terrains or "", cfg,
+                               val_paths=args.val or None)
     print(f"wrote {args.out} (TorchScript matches eager to {diff:.1e})")
     return 0
 
@@ -622,6 +623,8 @@ def build_parser():
     tc.add_argument("--order-terrains", dest="order_terrains",
                     help='supervised: terrain preference, e.g. "cement_sidewalk>grass>bush" (costs linear in the tier)')
     tc.add_argument("--out", required=True, help="exported model file")
+    tc.add_argument("--val", nargs="+", help="validation shards: keep the epoch of lowest held-out MSE and report "
+                                            "held-out costs per preference tier")
     tc.add_argument("--epochs", type=int)
     tc.add_argument("--seed", type=int)
     tc.add_argument("--config", help="training YAML (default config/training.yaml), section train")

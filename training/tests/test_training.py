@@ -232,6 +232,27 @@ def test_baselines_export_in_the_same_contract(data, tmp_path):
         assert f"method {method}" in o
 
 
+def test_supervised_baseline_keeps_the_epoch_of_lowest_held_out_error(data, tmp_path):
+    """train-cost --val: the exported model is the epoch with the lowest held-out MSE (not the last),
+    and the held-out costs per preference tier are reported in the log and the metadata."""
+    import re
+
+    out = tmp_path / "supervised.pt"
+    p = subprocess.run([PY, "-m", "sterling", "train-cost", str(data / "train"), "--val", str(data / "val"),
+                        "--method", "supervised", "--order-terrains", PREF, "--epochs", "3", "--out", str(out)],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr[-3000:]
+    val = [float(v) for v in re.findall(r"val_mse ([0-9.]+)", p.stderr)]
+    assert len(val) == 3, p.stderr[-3000:]
+    extra = {"metadata.json": ""}
+    torch.jit.load(str(out), _extra_files=extra)
+    held = json.loads(extra["metadata.json"])["held_out"]
+    assert held["epoch_kept"] == int(np.argmin(val)) + 1
+    assert held["val_mse"] == pytest.approx(min(val), abs=1e-4)
+    assert held["tiers"] and all(line.startswith("tier ") for line in held["tiers"])
+    assert "held-out tier 0" in p.stderr
+
+
 def test_ranking_page_in_headless_chromium(data, tmp_path):
     pytest.importorskip("selenium")
     from selenium import webdriver
