@@ -88,19 +88,34 @@ TerrainCostmap CostmapTiler::assemble(const TileBatch& batch, const std::vector<
   return m;
 }
 
-OccupancyCells toOccupancy(const TerrainCostmap& m) {
-  OccupancyCells o;
-  o.resolution = m.cell_m;
-  o.width = m.rows;
-  o.height = m.cols;
-  o.origin_x = m.bev.x_max - m.rows * m.cell_m;
-  o.origin_y = m.bev.half_width - m.cols * m.cell_m;
-  o.data.assign(static_cast<std::size_t>(m.rows) * m.cols, -1);
+BaseFrameCells<float> toBaseFrame(const TerrainCostmap& m) {
+  BaseFrameCells<float> g;
+  g.resolution = m.cell_m;
+  g.width = m.rows;   // grid x = BEV x, increasing with decreasing BEV row
+  g.height = m.cols;  // grid y = BEV y, increasing with decreasing BEV column
+  g.origin_x = m.bev.x_max - m.rows * m.cell_m;
+  g.origin_y = m.bev.half_width - m.cols * m.cell_m;
+  g.data.assign(static_cast<std::size_t>(m.rows) * m.cols, TerrainCostmap::kUnseen);
   for (int iy = 0; iy < m.cols; ++iy)
-    for (int ix = 0; ix < m.rows; ++ix) {
-      const float c = m.cost[static_cast<std::size_t>(m.rows - 1 - ix) * m.cols + (m.cols - 1 - iy)];
-      if (c >= 0.0f && c <= 1.0f) o.data[static_cast<std::size_t>(iy) * m.rows + ix] = static_cast<int8_t>(std::lround(100.0f * c));
-    }
+    for (int ix = 0; ix < m.rows; ++ix)
+      g.data[static_cast<std::size_t>(iy) * m.rows + ix] =
+          m.cost[static_cast<std::size_t>(m.rows - 1 - ix) * m.cols + (m.cols - 1 - iy)];
+  return g;
+}
+
+OccupancyCells toOccupancy(const TerrainCostmap& m) {
+  const BaseFrameCells<float> g = toBaseFrame(m);
+  OccupancyCells o;
+  o.origin_x = g.origin_x;
+  o.origin_y = g.origin_y;
+  o.resolution = g.resolution;
+  o.width = g.width;
+  o.height = g.height;
+  o.data.resize(g.data.size());
+  for (std::size_t i = 0; i < g.data.size(); ++i) {
+    const float c = g.data[i];
+    o.data[i] = (c >= 0.0f && c <= 1.0f) ? static_cast<int8_t>(std::lround(100.0f * c)) : int8_t(-1);
+  }
   return o;
 }
 

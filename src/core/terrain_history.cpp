@@ -18,19 +18,14 @@ float CostGrid::at(double x, double y) const {
 }
 
 CostGrid CostGrid::fromCostmap(const TerrainCostmap& map, const Pose2D& base_in_odom, double stamp) {
+  BaseFrameCells<float> cells = toBaseFrame(map);
   CostGrid g;
-  g.resolution = map.cell_m;
-  g.width = map.rows;   // grid x = base_link x, increasing with decreasing BEV row
-  g.height = map.cols;  // grid y = base_link y, increasing with decreasing BEV column
+  g.resolution = cells.resolution;
+  g.width = cells.width;
+  g.height = cells.height;
   g.stamp = stamp;
-  const Pose2D corner{map.bev.x_max - map.rows * map.cell_m, map.bev.half_width - map.cols * map.cell_m, 0.0};
-  g.origin = base_in_odom.compose(corner);
-  g.cost.assign(static_cast<std::size_t>(g.width) * g.height, TerrainCostmap::kUnseen);
-  for (int r = 0; r < map.rows; ++r)
-    for (int col = 0; col < map.cols; ++col) {
-      const int ix = map.rows - 1 - r, iy = map.cols - 1 - col;
-      g.cost[static_cast<std::size_t>(iy) * g.width + ix] = map.cost[static_cast<std::size_t>(r) * map.cols + col];
-    }
+  g.origin = base_in_odom.compose(Pose2D{cells.origin_x, cells.origin_y, 0.0});
+  g.cost = std::move(cells.data);
   return g;
 }
 

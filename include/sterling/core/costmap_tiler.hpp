@@ -42,16 +42,23 @@ struct TileBatch {
   int count() const { return static_cast<int>(cells.size()); }
 };
 
-/// A costmap as nav_msgs/OccupancyGrid cells (the one place this layout is written): grid x = the
-/// BEV's x (width = rows, from the near edge), grid y = its y (height = cols, from the right edge);
-/// cell (ix, iy) at index iy * width + ix; values round(100 * cost) in 0..100, -1 unseen. The
-/// origin is the grid's corner (x_max - rows * cell, half_width - cols * cell) in the BEV's frame.
-struct OccupancyCells {
+/// A costmap laid out as a grid in the BEV's (base_link's) frame, the one place this layout is
+/// written (the OccupancyGrid the costmap nodelet publishes and the planner's CostGrid both use it):
+/// grid x = the BEV's x (width = rows, from the near edge), grid y = its y (height = cols, from the
+/// right edge); cell (ix, iy) at index iy * width + ix. The origin is the grid's corner
+/// (x_max - rows * cell, half_width - cols * cell) in the BEV's frame.
+template <typename T>
+struct BaseFrameCells {
   double origin_x = 0.0, origin_y = 0.0;  ///< m
   double resolution = 0.0;                ///< m per cell
   int width = 0, height = 0;
-  std::vector<int8_t> data;
+  std::vector<T> data;
 };
+/// Costs as they are (kUnseen stays kUnseen).
+BaseFrameCells<float> toBaseFrame(const TerrainCostmap& map);
+
+/// As nav_msgs/OccupancyGrid cells: round(100 * cost) in 0..100, -1 unseen (or invalid).
+using OccupancyCells = BaseFrameCells<int8_t>;
 OccupancyCells toOccupancy(const TerrainCostmap& map);
 
 /// Model outputs that are not finite or outside [0, 1] become kUnseen (never a wrapped int8 or a
