@@ -27,6 +27,20 @@ target_link_libraries(sterling_model PUBLIC ${TORCH_LIBRARIES} PRIVATE nlohmann_
 target_compile_options(sterling_model PRIVATE -Wall -Wextra)
 
 # 2. catkin glue: messages of this package, Python package, exported core.
+#    catkin makes the install space overlay every workspace on CMAKE_PREFIX_PATH at configure time;
+#    a shell that sourced this build's own devel space (scripts/test.sh, or a rebuild after
+#    `source _build/devel/setup.bash`) would chain the install to the source tree. Leave it out.
+if(NOT "$ENV{CMAKE_PREFIX_PATH}" STREQUAL "")
+  if(DEFINED CATKIN_DEVEL_PREFIX)
+    set(_sterling_devel "${CATKIN_DEVEL_PREFIX}")
+  else()
+    set(_sterling_devel "${CMAKE_BINARY_DIR}/devel")  # catkin's default
+  endif()
+  string(REPLACE ":" ";" _sterling_prefixes "$ENV{CMAKE_PREFIX_PATH}")
+  list(REMOVE_ITEM _sterling_prefixes "${_sterling_devel}" "${_sterling_devel}/")
+  string(REPLACE ";" ":" _sterling_prefixes "${_sterling_prefixes}")
+  set(ENV{CMAKE_PREFIX_PATH} "${_sterling_prefixes}")
+endif()
 find_package(catkin REQUIRED COMPONENTS
   message_generation std_msgs geometry_msgs sensor_msgs nav_msgs tf2_msgs std_srvs rosbag roscpp
   nodelet pluginlib image_transport cv_bridge tf2 tf2_ros tf2_eigen tf2_geometry_msgs visualization_msgs
@@ -74,7 +88,9 @@ set_target_properties(sterling_core_python PROPERTIES
   OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_PYTHON_DESTINATION}/sterling)
 
-# 4. Install rules (devel space is the supported way; these make `make install` usable too).
+# 4. Install rules: `cmake --build _build --target install` gives a working install space (the Python
+#    package and its subpackages come from setup.py through catkin_python_setup(); config/ and
+#    launch/ go to share/sterling, where sterling/config.py looks). training/tests/test_install_space.py.
 install(TARGETS sterling_core LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS bag_check model_check RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS sterling_model sterling_nodelets LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})

@@ -3,8 +3,38 @@ import os
 
 import yaml
 
-# The package's shared config folder: <repo>/config (source tree) — found relative to this file.
-CONFIG_DIR = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config"))
+
+def _find_config_dir():
+    """The package's shared config folder (worlds, robots, terrains, training options).
+
+    Source tree (and devel space, which runs this file from the source tree): <repo>/config, next to
+    training/. Install space (`make install`): <prefix>/share/sterling/config, this file being
+    <prefix>/lib/python3/dist-packages/sterling/config.py. Else wherever ROS finds the package
+    (rospkg); else the source-tree path, so that errors name the file looked for.
+    """
+    here = os.path.dirname(os.path.abspath(__file__))
+    root = os.path.normpath(os.path.join(here, "..", ".."))
+    source = os.path.join(root, "config")
+    if os.path.isdir(source) and os.path.isfile(os.path.join(root, "package.xml")):
+        return source
+    up = here
+    for _ in range(5):  # <prefix>/lib/python3/dist-packages/sterling (or lib/python3.X/site-packages/sterling)
+        up = os.path.dirname(up)
+        installed = os.path.join(up, "share", "sterling", "config")
+        if os.path.isdir(installed):
+            return installed
+    try:
+        import rospkg
+
+        found = os.path.join(rospkg.RosPack().get_path("sterling"), "config")
+        if os.path.isdir(found):
+            return found
+    except Exception:  # rospkg missing, or the package is not on ROS_PACKAGE_PATH
+        pass
+    return source
+
+
+CONFIG_DIR = _find_config_dir()
 
 
 class ConfigError(ValueError):
