@@ -30,6 +30,8 @@ void NavigatorParams::validate() const {
   planner.validate();
   auto positive = [](double v, double hi) { return std::isfinite(v) && v > 0.0 && v <= hi; };
   if (!positive(goal_tolerance, 10.0)) fail("goal_tolerance", "in (0, 10] m");
+  if (!positive(turn_in_place_angle, M_PI)) fail("turn_in_place_angle", "in (0, pi] rad");
+  if (!(turn_in_place_speed >= 0.0 && turn_in_place_speed <= 10.0)) fail("turn_in_place_speed", "in [0, 10] m/s");
   if (!positive(odom_timeout, 10.0)) fail("odom_timeout", "in (0, 10] s");
   if (!positive(costmap_timeout, 10.0)) fail("costmap_timeout", "in (0, 10] s");
   if (!(terrain_memory >= 0.0 && terrain_memory <= 60.0)) fail("terrain_memory", "in [0, 60] s");
@@ -51,6 +53,7 @@ const char* toString(NavStatus s) {
     case NavStatus::kStaleCostmap: return "stale_costmap";
     case NavStatus::kGoalReached: return "goal_reached";
     case NavStatus::kNoFreeArc: return "no_free_arc";
+    case NavStatus::kTurningInPlace: return "turning_in_place";
     case NavStatus::kDriving: return "driving";
   }
   return "unknown";
@@ -312,6 +315,19 @@ NavCommand Navigator::step(double now) {
     }
     terrain = [this](double x, double y) { return costAtBase(x, y); };
   }
+  const ArcPlannerParams& p = params_.planner;
+  const double heading_error = std::atan2(cmd.goal_in_base.y(), cmd.goal_in_base.x());
+  if (std::abs(heading_error) > params_.turn_in_place_angle) {
+    // As graph_navigation does: brake to turn_in_place_speed, then rotate towards the goal at the
+    // yaw-rate limit until it is back inside the field of view and the arcs take over.
+    cmd.status = NavStatus::kTurningInPlace;
+    if (speed_ > params_.turn_in_place_speed) {
+      cmd.linear = std::max(0.0, std::min(speed_, p.max_speed) - p.max_decel * p.dt);
+    } else {
+      cmd.angular = std::copysign(p.max_yaw_rate, heading_error);
+    }
+    return cmd;
+  }
   std::vector<Eigen::Vector2d> obstacles;
   obstacles.reserve(obstacles_.size());
   const Eigen::Matrix3d Ti = inv.matrix();
@@ -325,7 +341,6 @@ NavCommand Navigator::step(double now) {
     cmd.status = NavStatus::kNoFreeArc;
     return cmd;
   }
-  const ArcPlannerParams& p = params_.planner;
   // The limits hold whatever the planner computed from whatever the inputs were.
   if (std::isfinite(cmd.plan.speed) && std::isfinite(cmd.plan.yaw_rate)) {
     cmd.linear = std::clamp(cmd.plan.speed, 0.0, p.max_speed);

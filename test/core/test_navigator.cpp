@@ -201,7 +201,7 @@ TEST(Navigator, ParamsVisitEveryFieldOnceAndValidate) {
   NavigatorParams p;
   int count = 0;
   visitNavigatorFields(p, [&](const char*, auto&) { ++count; });
-  EXPECT_EQ(count, 37);
+  EXPECT_EQ(count, 39);
   p.planner.alpha = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(p.validate(), std::invalid_argument);
   p = NavigatorParams{};
@@ -212,4 +212,47 @@ TEST(Navigator, ParamsVisitEveryFieldOnceAndValidate) {
   bad.alpha = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(nav.setPlannerParams(bad), std::invalid_argument);
   EXPECT_EQ(nav.params().planner.alpha, ArcPlannerParams{}.alpha);
+}
+
+TEST(Navigator, GoalOutsideTheFieldOfViewIsTurnedToInPlace) {
+  NavigatorParams p = geometric();
+  Navigator nav(p);
+  nav.setGoal(Eigen::Vector2d(-3.0, 1.0));  // behind and to the left
+  // Moving faster than turn_in_place_speed: brake first, no rotation yet.
+  ASSERT_TRUE(nav.odometry(1.0, Pose2D{}, 0.8, 1.0).accepted());
+  NavCommand c = nav.step(1.0);
+  EXPECT_EQ(c.status, NavStatus::kTurningInPlace);
+  EXPECT_NEAR(c.linear, 0.8 - p.planner.max_decel * p.planner.dt, 1e-9);
+  EXPECT_EQ(c.angular, 0.0);
+  EXPECT_FALSE(c.planned);
+  // Slow enough: rotate towards the goal (left, positive yaw rate) without moving.
+  ASSERT_TRUE(nav.odometry(1.1, Pose2D{}, 0.05, 1.1).accepted());
+  c = nav.step(1.1);
+  EXPECT_EQ(c.status, NavStatus::kTurningInPlace);
+  EXPECT_EQ(c.linear, 0.0);
+  EXPECT_DOUBLE_EQ(c.angular, p.planner.max_yaw_rate);
+  // The same goal to the right: negative yaw rate.
+  nav.setGoal(Eigen::Vector2d(-3.0, -1.0));
+  EXPECT_DOUBLE_EQ(nav.step(1.1).angular, -p.planner.max_yaw_rate);
+  // Facing it (within turn_in_place_angle, 75 deg): the arcs drive again.
+  ASSERT_TRUE(nav.odometry(1.2, Pose2D{0.0, 0.0, -2.9}, 0.05, 1.2).accepted());
+  c = nav.step(1.2);
+  EXPECT_EQ(c.status, NavStatus::kDriving);
+  EXPECT_TRUE(c.planned);
+  // Just inside / outside the field of view.
+  nav.setGoal(Eigen::Vector2d(0.0, 0.0));
+  ASSERT_TRUE(nav.odometry(1.3, Pose2D{}, 0.0, 1.3).accepted());
+  const double a = p.turn_in_place_angle;
+  nav.setGoal(Eigen::Vector2d(5.0 * std::cos(a - 0.05), 5.0 * std::sin(a - 0.05)));
+  EXPECT_EQ(nav.step(1.3).status, NavStatus::kDriving);
+  nav.setGoal(Eigen::Vector2d(5.0 * std::cos(a + 0.05), 5.0 * std::sin(a + 0.05)));
+  EXPECT_EQ(nav.step(1.3).status, NavStatus::kTurningInPlace);
+  // pi disables it.
+  p.turn_in_place_angle = M_PI;
+  Navigator never(p);
+  never.setGoal(Eigen::Vector2d(-3.0, 0.5));
+  ASSERT_TRUE(never.odometry(1.0, Pose2D{}, 0.0, 1.0).accepted());
+  EXPECT_NE(never.step(1.0).status, NavStatus::kTurningInPlace);
+  p.turn_in_place_angle = 0.0;
+  EXPECT_THROW(Navigator bad(p), std::invalid_argument);
 }

@@ -26,6 +26,11 @@ struct NavigatorParams {
   ArcPlannerParams planner;
   bool use_terrain = true;           ///< false: geometry only (the geometric-only baseline); costmaps are not needed
   double goal_tolerance = 0.5;       ///< m, the goal is reached within this distance of base_link
+  /// rad; a goal further off the heading than this is turned to in place (graph_navigation's 75 deg
+  /// local field of view: without it a robot that passes beside its goal circles on wide arcs).
+  /// pi disables.
+  double turn_in_place_angle = 1.3089969389957472;
+  double turn_in_place_speed = 0.1;  ///< m/s, faster than this the robot first brakes, then turns
   double odom_timeout = 0.5;         ///< s, odometry older than this (against the clock) -> zero velocity
   double costmap_timeout = 1.0;      ///< s, newest costmap older than this -> zero velocity
   double terrain_memory = 3.0;       ///< s, costmaps kept in odom for the ground the camera no longer sees (0: newest only)
@@ -72,6 +77,8 @@ void visitNavigatorFields(P& p, V&& v) {
   v("max_yaw_rate", a.max_yaw_rate);
   v("use_terrain", p.use_terrain);
   v("goal_tolerance", p.goal_tolerance);
+  v("turn_in_place_angle", p.turn_in_place_angle);
+  v("turn_in_place_speed", p.turn_in_place_speed);
   v("odom_timeout", p.odom_timeout);
   v("costmap_timeout", p.costmap_timeout);
   v("terrain_memory", p.terrain_memory);
@@ -92,6 +99,7 @@ enum class NavStatus {
   kStaleCostmap,
   kGoalReached,
   kNoFreeArc,
+  kTurningInPlace,
   kDriving,
 };
 const char* toString(NavStatus status);  ///< "waiting_for_goal", "stale_odometry", ... (the nodelet's status topic)
