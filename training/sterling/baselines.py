@@ -1,4 +1,5 @@
-"""Cost-model baselines for the closed-loop benchmark, exported in the same TorchScript contract.
+"""Cost-model baselines for the closed-loop benchmark, exported in the same TorchScript contract
+(`train-cost`: fitted here, exported by sterling.pipeline.train_cost).
 
 - supervised: the visual encoder and a cost head trained end to end on ground-truth terrain labels,
   with costs linearly extrapolated from the preference order (tier i of n -> i / (n - 1)), as the
@@ -28,7 +29,7 @@ import torch
 
 from .augment import augment
 from .data.dataset import Dataset
-from .export import ConstantHead, export_model
+from .export import ConstantHead
 from .models import CostCalibration, VisualEncoder
 from .train import TrainConfig, _bar, pick_device, to_tensor
 
@@ -123,7 +124,18 @@ def tier_report(costs, y, order):
     return lines, float(gaps.min())
 
 
-def train_cost_baseline(data_paths, out_model, method, order, cfg: TrainConfig, run_dir=None, val_paths=None):
+@dataclasses.dataclass
+class FittedCost:
+    """A baseline fitted by fit_cost_baseline, ready to export."""
+    visual: torch.nn.Module  # the visual encoder, eval mode, on the CPU
+    head: torch.nn.Module  # its NormalisedHead, eval mode
+    data: Dataset  # the training shards (patch size and side, streams)
+    samples: np.ndarray  # the export's verification patches
+    normalisation: dict  # how the costs were normalised to [0, 1] (the metadata's cost_normalisation)
+    held_out: dict  # with validation shards: the epoch kept, its MSE, the tier report (the metadata's held_out)
+
+
+def fit_cost_baseline(data_paths, method, order, cfg: TrainConfig, val_paths=None):
     device = pick_device(cfg.device)
     torch.set_num_threads(cfg.threads or os.cpu_count() or 1)
     torch.use_deterministic_algorithms(True, warn_only=True)
@@ -204,10 +216,5 @@ def train_cost_baseline(data_paths, out_model, method, order, cfg: TrainConfig, 
         held_out = {"tiers": lines, "min_adjacent_gap": gap}
     if val is not None and best[2] is not None:
         held_out.update({"epoch_kept": best[1], "val_mse": best[0]})
-    samples = data.best_patch(keep[:64])
-    meta = {"patch_px": data.patch_px, "patch_m": data.patch_m, "method": method, "objective": "",
-            "training": dataclasses.asdict(cfg), "preference_order": order if method == "supervised" else "",
-            "preference_terrains": None, "streams": data.streams,
-            "cost_normalisation": {"rule": what, "raw_lo": lo, "raw_hi": hi, "samples": int(len(sub))},
-            "held_out": held_out}
-    return export_model(visual, NormalisedHead(head, calibration).eval(), out_model, meta, samples)
+    return FittedCost(visual, NormalisedHead(head, calibration).eval(), data, data.best_patch(keep[:64]),
+                      {"rule": what, "raw_lo": lo, "raw_hi": hi, "samples": int(len(sub))}, held_out)

@@ -14,7 +14,8 @@ from .train import encode, load_model
 log = logging.getLogger("sterling.cluster")
 
 
-def run_cluster(model_path, data_paths, out_dir, k_max=19, n_init=20, examples=16, seed=0, max_samples=20000):
+def run_cluster(model_path, data_paths, out_dir, *, k_max, n_init, examples, seed, max_samples=20000):
+    """The `cluster` step (settings and defaults: sterling.pipeline.ClusterConfig); returns clusters.yaml's dict."""
     from sklearn.cluster import KMeans
     from sklearn.metrics import silhouette_score
 

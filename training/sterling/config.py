@@ -71,6 +71,16 @@ def resolve_config(name, folder="", suffix=".yaml"):
     return os.path.join(CONFIG_DIR, folder, name + suffix)
 
 
+def training_section(path, name):
+    """(file, a copy of its `name` mapping) of a training YAML; `path` None is config/training.yaml.
+    A missing or empty section is {}."""
+    path = path or os.path.join(CONFIG_DIR, "training.yaml")
+    sec = load_yaml(path).get(name, {}) or {}
+    if not isinstance(sec, dict):
+        raise ConfigError(path, name, "expected a mapping")
+    return path, dict(sec)
+
+
 def dataclass_from_dict(cls, d, what):
     """cls(**d), refusing keys that are not fields (typos), e.g. what = "train" -> "unknown train option(s)"."""
     import dataclasses

@@ -267,8 +267,8 @@ def _run(world, variant, proc, out_dir, timeout, speed, saved_logging):
 
     from sterling.msg import TerrainLabel
 
-    from .benchmark import EnvSpec, ranking_of
-    from .plots import plot_env
+    from .bench.config import EnvSpec, ranking_of
+    from .bench.plots import plot_env
 
     deadline = time.monotonic() + 60.0
     while True:  # the master comes up with roslaunch

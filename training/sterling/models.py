@@ -1,5 +1,5 @@
 """STERLING's networks: visual encoder, IPT encoder, projector, cost heads (rank regression and the
-paper's utility), and the baselines' parts.
+paper's utility, the benchmark's tier ablation), and the baselines' parts.
 
 Sizes follow the paper: a 4-layer CNN with 3x3 kernels and stride 1 (max-pooling downsamples, so a
 64x64 patch costs about 11 MFLOPs) and about 0.23 M parameters; a 4-layer IPT MLP (one branch per
@@ -123,6 +123,19 @@ class UtilityHead(nn.Module):
 
     def forward(self, phi):
         return self.calibration(self.raw(phi))
+
+
+class TierHead(nn.Module):
+    """Cost head of the benchmark's `sterling-tiers` ablation: the cost of the nearest cluster centre
+    (`centers` [k, D]), given per cluster in `costs` [k] (its operator tier, linear in the tier)."""
+
+    def __init__(self, centers, costs):
+        super().__init__()
+        self.register_buffer("centers", centers)
+        self.register_buffer("costs", costs)
+
+    def forward(self, phi):
+        return self.costs[torch.cdist(phi, self.centers).argmin(dim=1)]
 
 
 class Decoder(nn.Module):

@@ -23,7 +23,8 @@ terrain has.
 Check: the held-out costs (`--val` shards, else the last `holdout` fraction of each training shard,
 in time order) are summarised per operator tier and per true terrain (simulated shards), and the
 fit fails, writing nothing, unless each tier's mean exceeds the previous tier's by `min_tier_gap`
-(default half the linear targets' spacing, 0.5 / (n - 1)).
+(default half the linear targets' spacing, 0.5 / (n - 1)); the check and its table are
+sterling.utility_report.
 """
 import logging
 import math
@@ -38,6 +39,8 @@ from .io import atomic_path
 from .models import RankHead, UtilityHead
 from .rank import load_preferences
 from .train import encode, load_model
+from .utility_report import (default_min_gap, format_cost, format_report, pairwise_agreement, separation_problems,
+                             terrain_rows, tier_gaps, tier_rows, tier_targets)
 
 log = logging.getLogger("sterling.utility")
 
@@ -61,16 +64,6 @@ def tier_of_clusters(tiers, k):
         for c in tier:
             t[c] = i
     return t
-
-
-def tier_targets(n_tiers):
-    """The linear cost of each tier: i / (n - 1), 0 for the most preferred."""
-    return np.arange(n_tiers, dtype=np.float64) / max(n_tiers - 1, 1)
-
-
-def default_min_gap(n_tiers):
-    """Half the spacing of the linear tier targets."""
-    return 0.5 / max(n_tiers - 1, 1)
 
 
 def balanced_weights(tiers, clusters):
@@ -219,101 +212,6 @@ def calibrate_tier_means(head, raw, tiers, n_tiers, rounds=20):
     head.calibration.set_knots(x, y)
 
 
-def pairwise_agreement(costs, tiers, max_pairs=200000, seed=0):
-    """Fraction of patch pairs from different tiers whose costs are ordered like their tiers."""
-    rng = np.random.default_rng(seed)
-    n = len(costs)
-    if n == 0:
-        return float("nan")
-    a, b = rng.integers(0, n, max_pairs), rng.integers(0, n, max_pairs)
-    sel = tiers[a] != tiers[b]
-    a, b = a[sel], b[sel]
-    if len(a) == 0:
-        return float("nan")
-    return float(np.mean((costs[a] < costs[b]) == (tiers[a] < tiers[b])))
-
-
-def cost_stats(c):
-    c = np.asarray(c, np.float64)
-    if len(c) == 0:
-        return {"n": 0, "mean": None, "std": None, "p5": None, "p95": None}
-    return {"n": int(len(c)), "mean": float(c.mean()), "std": float(c.std()), "p5": float(np.percentile(c, 5)),
-            "p95": float(np.percentile(c, 95))}
-
-
-def tier_rows(costs, tiers, prefs):
-    """Per operator tier: its clusters, their majority terrains, the linear target and cost stats."""
-    ranked = prefs["tiers"]
-    maj = prefs.get("tiers_majority_terrain") or [None] * len(ranked)
-    targets = tier_targets(len(ranked))
-    return [{"tier": i, "clusters": list(map(int, cl)), "terrains": sorted(set(maj[i])) if maj[i] else None,
-             "target": float(targets[i]), **cost_stats(costs[tiers == i])} for i, cl in enumerate(ranked)]
-
-
-def tier_gaps(rows):
-    """Mean of each tier minus the mean of the previous tier that has held-out patches."""
-    present = [r for r in rows if r["n"]]
-    return [{"tiers": [a["tier"], b["tier"]], "gap": b["mean"] - a["mean"]} for a, b in zip(present, present[1:])]
-
-
-def terrain_rows(costs, labels, names, prefs):
-    """Per true terrain (simulator labels): its tier in the majority-terrain ranking and cost stats."""
-    rank_t = {}
-    for i, tier in enumerate(prefs.get("tiers_majority_terrain") or []):
-        for name in tier:
-            rank_t[name] = min(rank_t.get(name, i), i)
-    rows = []
-    for lab in np.unique(labels[labels >= 0]):
-        name = names[int(lab)]
-        rows.append({"terrain": name, "tier": rank_t.get(name), **cost_stats(costs[labels == lab])})
-    return sorted(rows, key=lambda r: (r["tier"] is None, r["tier"] or 0, r["mean"]))
-
-
-def _fmt(v, width=6):
-    return f"{v:{width}.3f}" if isinstance(v, float) else f"{'-':>{width}}"
-
-
-def format_report(report):
-    """The held-out cost table (operator tiers, then true terrains when known), as text."""
-    gaps = {g["tiers"][1]: g["gap"] for g in report["tier_gaps"]}
-    lines = [f"held-out costs of the {report['head']} head ({report['heldout_samples']} patches from "
-             f"{report['heldout']}); required tier gap {report['min_tier_gap']:.3f}",
-             f"{'tier':>4}  {'clusters':<12} {'majority terrain':<28} {'target':>6} {'n':>6} {'mean':>6} {'std':>6} "
-             f"{'p5':>6} {'p95':>6} {'gap':>6}"]
-    for r in report["tiers"]:
-        lines.append(f"{r['tier']:>4}  {','.join(map(str, r['clusters'])):<12} {','.join(r['terrains'] or ['-']):<28.28} "
-                     f"{r['target']:6.3f} {r['n']:>6} {_fmt(r['mean'])} {_fmt(r['std'])} {_fmt(r['p5'])} "
-                     f"{_fmt(r['p95'])} {_fmt(gaps.get(r['tier']))}")
-    if report.get("terrains"):
-        lines.append("by true terrain (simulator labels; tier of the clusters it is the majority of):")
-        lines.append(f"{'terrain':<28} {'tier':>4} {'n':>6} {'mean':>6} {'std':>6} {'p5':>6} {'p95':>6}")
-        for r in report["terrains"]:
-            tier = "-" if r["tier"] is None else str(r["tier"])
-            lines.append(f"{r['terrain']:<28.28} {tier:>4} {r['n']:>6} {_fmt(r['mean'])} {_fmt(r['std'])} "
-                         f"{_fmt(r['p5'])} {_fmt(r['p95'])}")
-    return "\n".join(lines)
-
-
-def separation_problems(report):
-    """Messages for adjacent tiers whose held-out means are closer than min_tier_gap ([] = fine)."""
-    need = report["min_tier_gap"]
-    if need <= 0:
-        return []
-    rows = {r["tier"]: r for r in report["tiers"]}
-    present = [r for r in report["tiers"] if r["n"]]
-    if len(present) < 2:
-        return [f"the held-out patches fall in only tier(s) {[r['tier'] for r in present]}: the separation "
-                "of the tiers cannot be checked"]
-
-    def name(t):
-        r = rows[t]
-        return f"tier {t} (clusters {','.join(map(str, r['clusters']))}" + \
-            (f"; {', '.join(r['terrains'])})" if r["terrains"] else ")")
-
-    return [f"{name(g['tiers'][0])} mean {rows[g['tiers'][0]]['mean']:.3f} -> {name(g['tiers'][1])} mean "
-            f"{rows[g['tiers'][1]]['mean']:.3f}: gap {g['gap']:.3f}" for g in report["tier_gaps"] if g["gap"] < need]
-
-
 def split_holdout(data, fraction):
     """(fit, held-out) sample indices: the last `fraction` of each shard's samples (samples are in time
     order, so held-out patches overlap fitted ones only at the cut)."""
@@ -363,11 +261,11 @@ def _clean(v):
     return v
 
 
-def run_fit_utility(model_path, clusters_path, prefs_path, data_paths, out_path, val_paths=None, head="rank",
-                    epochs=300, lr=1e-3, margin=1.0, agreement_weight=1.0, min_tier_gap=None, holdout=0.2, seed=0,
-                    max_samples=20000):
+def run_fit_utility(model_path, clusters_path, prefs_path, data_paths, out_path, *, val_paths=None, head, epochs, lr,
+                    margin, agreement_weight, min_tier_gap, holdout, seed, max_samples):
     """Fits the head, checks and reports its held-out costs, writes `out_path`; returns (report, table).
-    Raises TierSeparationError (nothing written) when adjacent tiers are not separated."""
+    Raises TierSeparationError (nothing written) when adjacent tiers are not separated. The settings
+    and their defaults are sterling.pipeline.UtilityConfig's (pipeline.fit_utility calls this)."""
     if head not in HEADS:
         raise ValueError(f"unknown head {head!r} (one of {', '.join(HEADS)})")
     if not val_paths and not 0.0 < holdout < 1.0:
@@ -435,7 +333,7 @@ def run_fit_utility(model_path, clusters_path, prefs_path, data_paths, out_path,
     table = format_report(report)
     problems = separation_problems(report)
     if problems:
-        means = ", ".join(f"tier {r['tier']} {_fmt(r['mean'], 0).strip()}" for r in rows)
+        means = ", ".join(f"tier {r['tier']} {format_cost(r['mean'], 0).strip()}" for r in rows)
         raise TierSeparationError(
             f"the {head} head's held-out costs do not separate adjacent operator tiers (needed: mean of tier i+1 "
             f"- mean of tier i >= {min_gap:.3f}, --min-tier-gap): " + "; ".join(problems) +

@@ -7,8 +7,9 @@ import subprocess
 import numpy as np
 import pytest
 
-from sterling.benchmark import (BenchmarkConfig, best_tier, choose_weight, ground_truth_costs, judge, ranking_of,
-                                terrain_order, trial_start)
+from sterling.bench.calibrate import choose_weight
+from sterling.bench.config import BenchmarkConfig, ground_truth_costs, ranking_of, terrain_order
+from sterling.bench.trial import best_tier, judge, trial_start
 from sterling.config import ConfigError
 from sterling.sim.world import World
 
@@ -64,6 +65,16 @@ def test_calibration_picks_the_centre_of_the_acceptable_range():
     assert choose_weight(w, [False, False, True, True, True, True, True, False]) == 200  # centre of 50..800
     assert choose_weight(w, [True, False, True, True, True, False, False, False]) == 100  # the longest run
     assert choose_weight(w, [False] * 8) is None
+
+
+def test_the_old_benchmark_module_names_the_same_objects():
+    """`sterling.benchmark` became the subpackage `sterling.bench`; the old module re-exports its names
+    (for code written against it, and for workers of a benchmark started before the split)."""
+    import sterling.bench.run
+    import sterling.benchmark as old
+
+    assert old._job is sterling.bench.run._job and old.BenchmarkConfig is BenchmarkConfig and old.judge is judge
+    assert all(getattr(old, name) is not None for name in old.__all__)
 
 
 def test_trial_starts_are_reproducible_and_differ_between_trials():
@@ -172,7 +183,7 @@ def test_planner_yaml_keys_mean_the_same_in_the_benchmark_as_on_the_robot():
     import yaml
 
     import sterling._core as core
-    from sterling.benchmark import navigator_params
+    from sterling.bench.trial import navigator_params
     from sterling.robot import load_robot
 
     fields = core.NavigatorParams.fields()

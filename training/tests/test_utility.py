@@ -9,7 +9,7 @@ import pytest
 import torch
 import yaml
 
-from sterling import utility
+from sterling import utility, utility_report
 from sterling.models import CostCalibration, RankHead, UtilityHead, VisualEncoder
 
 TIER_OF_CLUSTER = np.array([0, 0, 1, 2, 3, 4])  # 6 clusters, 5 tiers (clusters 0 and 1 tied)
@@ -42,8 +42,8 @@ def test_rank_head_tier_costs_are_ordered_and_spread_over_0_1():
     head = utility.fit_rank_head(xa, xb, TIER_OF_CLUSTER[cl], cl, 5, epochs=150, seed=0)
     hx, _, hcl = blobs([200] * 6, seed=2)  # held out
     means, _ = utility.tier_means(costs(head, hx), TIER_OF_CLUSTER[hcl], 5)
-    targets = utility.tier_targets(5)
-    assert np.all(np.diff(means) >= utility.default_min_gap(5)), means
+    targets = utility_report.tier_targets(5)
+    assert np.all(np.diff(means) >= utility_report.default_min_gap(5)), means
     np.testing.assert_allclose(means, targets, atol=0.08)
     assert means[-1] > 0.9, means  # the rare tier reaches the top
     # The calibration sends the lowest / highest training tier mean to 0 / 1.
@@ -70,11 +70,11 @@ def test_paper_head_calibration_puts_tier_means_near_the_linear_targets():
         raw = head.raw(torch.from_numpy(hx)).numpy()
     raw_means, _ = utility.tier_means(raw, t, 5)
     means, _ = utility.tier_means(costs(head, hx), t, 5)
-    np.testing.assert_allclose(means, utility.tier_targets(5), atol=0.06)
+    np.testing.assert_allclose(means, utility_report.tier_targets(5), atol=0.06)
     assert np.all(np.diff(means) > 0.15), means
     assert np.diff(raw_means).min() < 0.1, raw_means  # exp(-u) alone compresses some tiers together
     # The knots are the training tier means of exp(-u) (monotone), mapped to i / (n - 1).
-    np.testing.assert_allclose(head.calibration.knots_y.numpy(), utility.tier_targets(5), atol=1e-6)
+    np.testing.assert_allclose(head.calibration.knots_y.numpy(), utility_report.tier_targets(5), atol=1e-6)
     assert np.all(np.diff(head.calibration.knots_x.numpy()) > 0)
     print("paper head held-out tier means, exp(-u):", raw_means.round(3), "calibrated:", means.round(3))
 
@@ -126,9 +126,10 @@ PREFS = {"tiers": [[0], [1], [2]], "tiers_majority_terrain": [["cement_sidewalk"
 
 
 def _report(c, tiers):
-    rows = utility.tier_rows(c, tiers, PREFS)
-    return {"head": "rank", "heldout": "test", "heldout_samples": len(c), "min_tier_gap": utility.default_min_gap(3),
-            "tiers": rows, "tier_gaps": utility.tier_gaps(rows), "terrains": []}
+    rows = utility_report.tier_rows(c, tiers, PREFS)
+    return {"head": "rank", "heldout": "test", "heldout_samples": len(c),
+            "min_tier_gap": utility_report.default_min_gap(3), "tiers": rows,
+            "tier_gaps": utility_report.tier_gaps(rows), "terrains": []}
 
 
 def test_tier_check_fails_on_random_features_and_labels():
@@ -136,13 +137,13 @@ def test_tier_check_fails_on_random_features_and_labels():
     x, t = _unit(rng.normal(size=(600, 64))), rng.integers(0, 3, 600)
     head = utility.fit_rank_head(x, None, t, t, 3, epochs=50, seed=0)
     hx, ht = _unit(rng.normal(size=(600, 64))), rng.integers(0, 3, 600)
-    problems = utility.separation_problems(_report(costs(head, hx), ht))
+    problems = utility_report.separation_problems(_report(costs(head, hx), ht))
     assert problems and re.search(r"tier \d \(clusters \d; \w+\) mean 0\.\d+ -> tier \d", problems[0]), problems
     # Separated tiers pass; a tier without held-out patches is skipped, one tier alone is refused.
     ok = np.array([0.0, 0.5, 1.0])[ht] + 0.05 * rng.normal(size=600)
-    assert utility.separation_problems(_report(ok, ht)) == []
-    assert utility.separation_problems(_report(ok[ht != 1], ht[ht != 1])) == []
-    assert "cannot be checked" in utility.separation_problems(_report(ok[ht == 1], ht[ht == 1]))[0]
+    assert utility_report.separation_problems(_report(ok, ht)) == []
+    assert utility_report.separation_problems(_report(ok[ht != 1], ht[ht != 1])) == []
+    assert "cannot be checked" in utility_report.separation_problems(_report(ok[ht == 1], ht[ht == 1]))[0]
 
 
 @pytest.fixture

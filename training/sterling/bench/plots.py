@@ -2,7 +2,7 @@
 trajectory.png). No ROS, no torch: imported by the benchmark and by drive."""
 import numpy as np
 
-from .io import atomic_path
+from ..io import atomic_path
 
 LABELS = {"sterling-tiers": "STERLING clusters, linear tier costs (ablation)", "geometric": "Geometric-only", "rca": "RCA-like", "ser": "SE-R-like", "supervised": "Fully-Supervised",
           "sterling": "STERLING (ours)", "demonstration": "Demonstration (ground-truth costs)"}

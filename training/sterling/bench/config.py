@@ -1,0 +1,84 @@
+"""The benchmark's configuration (config/benchmark.yaml): environments, methods, trials and seeds,
+and each environment's ranking read from its world file. No torch, no ROS: `drive` imports it too."""
+import dataclasses
+from typing import List
+
+import numpy as np
+
+from ..config import ConfigError, Section, load_yaml, resolve_config
+
+METHODS = ["geometric", "rca", "ser", "supervised", "sterling"]
+ABLATIONS = ["sterling-tiers"]  # not in Table 1: STERLING clusters costed linearly by tier (see TierHead)
+
+
+
+@dataclasses.dataclass
+class EnvSpec:
+    name: str       # column title, e.g. "6 (a)"
+    world: str      # world file
+    variant: str    # preference variant in the world's evaluation section
+
+
+@dataclasses.dataclass
+class BenchmarkConfig:
+    robot: str = "spot"
+    trials: int = 5
+    seeds: List[int] = dataclasses.field(default_factory=lambda: [0])
+    min_traverse: float = 0.5        # m on a terrain before it counts as traversed
+    time_per_metre: float = 4.0      # s of time limit per metre of straight-line distance
+    time_extra: float = 30.0         # s added to the time limit
+    envs: List[EnvSpec] = dataclasses.field(default_factory=list)
+    methods: List[str] = dataclasses.field(default_factory=lambda: list(METHODS))
+    epochs: int = 20                 # training epochs of the learned encoders (prepare step)
+    cost_epochs: int = 20            # epochs of the supervised / RCA-like cost models
+
+    @classmethod
+    def load(cls, path=None):
+        path = resolve_config(path or "benchmark")
+        d = Section(load_yaml(path), path)
+        seeds = d.raw("seeds", None)
+        if seeds is None:
+            seeds = [d.number("seed", 0, integer=True)]
+        if not isinstance(seeds, list) or not seeds or not all(isinstance(k, int) and k >= 0 for k in seeds) \
+                or len(set(seeds)) != len(seeds):
+            raise d.error("seeds", "a non-empty list of distinct non-negative integers is required")
+        c = cls(robot=d.string("robot", "spot"), trials=d.number("trials", 5, lo=1, hi=1000, integer=True),
+                seeds=list(seeds), min_traverse=d.number("min_traverse", 0.5, lo=0.0, hi=10.0),
+                time_per_metre=d.number("time_per_metre", 4.0, lo=0.5), time_extra=d.number("time_extra", 30.0, lo=0.0),
+                epochs=d.number("epochs", 20, lo=1, integer=True), cost_epochs=d.number("cost_epochs", 20, lo=1, integer=True))
+        methods = d.raw("methods", list(METHODS))
+        bad = [m for m in methods if m not in METHODS + ABLATIONS]
+        if bad:
+            raise d.error("methods", f"unknown method {bad[0]!r} (known: {', '.join(METHODS + ABLATIONS)})")
+        c.methods = list(methods)
+        envs = d.raw("envs", None)
+        if not isinstance(envs, list) or not envs:
+            raise d.error("envs", "a non-empty list of {name, world, variant} is required")
+        for i, e in enumerate(envs):
+            if not isinstance(e, dict) or "world" not in e:
+                raise d.error(f"envs[{i}]", "expected {name, world, variant (optional)}")
+            c.envs.append(EnvSpec(str(e.get("name", e["world"])), str(e["world"]), str(e.get("variant", "default"))))
+        d.reject_unknown()
+        return c
+
+
+def terrain_order(tiers):
+    """[[a, b], [c]] -> 'a=b>c' (the ranking's text form used by rank/train-cost)."""
+    return ">".join("=".join(t) for t in tiers)
+
+
+def ranking_of(world, variant):
+    if world.evaluation is None:
+        raise ConfigError(world.path, "evaluation", "the world has no evaluation section (start, goal, preferences)")
+    if variant not in world.evaluation.preferences:
+        raise ConfigError(world.path, "evaluation.preferences",
+                          f"no variant {variant!r} (has {', '.join(world.evaluation.preferences)})")
+    return world.evaluation.preferences[variant]
+
+
+def ground_truth_costs(world, tiers):
+    """terrain id -> cost in [0, 1] (tier i of n -> i / (n - 1)); terrains not ranked cost 1."""
+    n = len(tiers)
+    rank = {name: i for i, tier in enumerate(tiers) for name in tier}
+    return np.array([rank[name] / max(n - 1, 1) if name in rank else 1.0 for name in world.library.names], np.float32)
+

@@ -1,0 +1,104 @@
+"""The benchmark's preparation: the learned methods' models, trained once per seed on the same campus
+data (never per environment), for every ranking the environments ask for."""
+import logging
+import os
+import subprocess
+import sys
+
+from ..pipeline import export_tiers
+from ..sim.world import World
+from .config import ranking_of, terrain_order
+
+log = logging.getLogger("sterling.benchmark")
+
+
+def rankings_of(envs):
+    """{ranking id: ranking text} of the distinct rankings of `envs` (ids r0, r1, ... in order of first
+    appearance; they name the prepared preferences, utilities and models)."""
+    rankings = {}
+    for env in envs:
+        order = terrain_order(ranking_of(World(env.world), env.variant))
+        if order not in rankings.values():
+            rankings[f"r{len(rankings)}"] = order
+    return rankings
+
+
+def prepare_models(cfg, train_paths, val_paths, work, rankings, reuse=None):
+    """Trains / clusters / ranks / fits / exports what the methods need, once per seed of cfg.seeds
+    (in work/seed<k>); returns {(method, ranking_text, seed): model path}. Reuses what is already
+    there (the steps are the CLI's); `reuse` {method: run folder} applies to the first seed."""
+    models = {}
+    for i, seed in enumerate(cfg.seeds):
+        got = _prepare_seed(cfg, train_paths, val_paths, os.path.join(work, f"seed{seed}"), rankings, seed,
+                            (reuse or {}) if i == 0 else {})
+        models.update({(m, order, seed): path for (m, order), path in got.items()})
+    return models
+
+
+def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, reuse):
+    models = {}
+
+    def run(argv, out):
+        # Each step is the user's command, run as they would run it (a separate process: the same
+        # defaults (sterling.pipeline's, under config/training.yaml), messages and exit codes, the
+        # step's memory and threads gone when it ends, and no import of the CLI from here).
+        if os.path.exists(out):
+            log.info("benchmark: reusing %s", out)
+            return
+        log.info("benchmark: sterling %s", " ".join(argv))
+        rc = subprocess.run([sys.executable, "-m", "sterling", *argv]).returncode
+        if rc != 0 or not os.path.exists(out):
+            raise RuntimeError(f"benchmark: `python3 -m sterling {' '.join(argv)}` failed (exit {rc})")
+
+    data = list(train_paths)
+    for method in cfg.methods:
+        if method == "geometric":
+            continue
+        if method in ("sterling", "ser"):
+            run_dir = reuse.get(method) or os.path.join(work, "runs", method)
+            model_pt = os.path.join(run_dir, "model.pt")
+            run(["train", *data, *(["--val", *val_paths] if val_paths else []), "--out", run_dir, "--method", method,
+                 "--epochs", str(cfg.epochs), "--seed", str(seed)], model_pt)
+            cl = os.path.join(work, "clusters", method)
+            run(["cluster", "--model", model_pt, "--data", *data, "--out", cl], os.path.join(cl, "clusters.yaml"))
+            for rid, order in rankings.items():
+                prefs = os.path.join(cl, f"preferences_{rid}.yaml")
+                run(["rank", "--clusters", cl, "--order-terrains", order, "--out", prefs], prefs)
+                util = os.path.join(work, "utility", f"{method}_{rid}.pt")
+                # The baseline is benchmarked even when its clusters cannot separate the tiers (SE-R-like
+                # often merges terrains); STERLING is held to fit-utility's check like a user would be.
+                gap = ["--min-tier-gap", "0"] if method == "ser" else []
+                run(["fit-utility", "--model", model_pt, "--clusters", cl, "--preferences", prefs, "--data", *data,
+                     *(["--val", *val_paths] if val_paths else []), *gap, "--out", util], util)
+                out = os.path.join(work, "models", f"{method}_{rid}.pt")
+                run(["export", "--model", model_pt, "--utility", util, "--data", *data, "--out", out], out)
+                models[(method, order)] = out
+        elif method == "sterling-tiers":
+            run_dir = reuse.get("sterling") or os.path.join(work, "runs", "sterling")
+            cl = os.path.join(work, "clusters", "sterling")
+            if not os.path.exists(os.path.join(cl, "clusters.yaml")):
+                raise RuntimeError("benchmark: sterling-tiers needs the sterling method's run and clusters (list it first)")
+            for rid, order in rankings.items():
+                out = os.path.join(work, "models", f"sterling-tiers_{rid}.pt")
+                if not os.path.exists(out):
+                    export_tiers(os.path.join(run_dir, "model.pt"), cl, os.path.join(cl, f"preferences_{rid}.yaml"),
+                                 data, out)
+                models[(method, order)] = out
+        elif method == "supervised":
+            for rid, order in rankings.items():
+                out = os.path.join(work, "models", f"supervised_{rid}.pt")
+                run(["train-cost", *data, *(["--val", *val_paths] if val_paths else []), "--method", "supervised",
+                     "--order-terrains", order, "--out", out, "--epochs", str(cfg.cost_epochs), "--seed", str(seed)], out)
+                models[(method, order)] = out
+        elif method == "rca":
+            out = os.path.join(work, "models", "rca.pt")
+            run(["train-cost", *data, *(["--val", *val_paths] if val_paths else []), "--method", "rca", "--out", out,
+                 "--epochs", str(cfg.cost_epochs),
+                 "--seed", str(seed)], out)
+            for order in rankings.values():
+                models[(method, order)] = out
+    return models
+
+
+# --------------------------------------------------------------------------------------------------
+# The run

@@ -1,0 +1,69 @@
+"""The benchmark's run: every environment x seed x trial as one job (the demonstration and every
+method from the same start), in spawned worker processes, then the report."""
+import logging
+import multiprocessing as mp
+import os
+import time
+
+import cv2
+import numpy as np
+
+from ..robot import load_robot
+from ..sim.world import World
+from .config import ground_truth_costs, ranking_of, terrain_order
+from .report import write_report
+from .trial import CostSource, run_trial, trial_start
+
+log = logging.getLogger("sterling.benchmark")
+
+
+def _job(args):
+    env_index, env, trial, seed, cfg, models, threads = args
+    cv2.setNumThreads(1)
+    world = World(env.world)
+    robot = load_robot(cfg.robot)
+    tiers = ranking_of(world, env.variant)
+    order = terrain_order(tiers)
+    start, sim_seed = trial_start(world, seed, env_index, trial)
+    limit = cfg.time_extra + cfg.time_per_metre * float(np.hypot(*(world.evaluation.goal - start[:2])))
+    out = {}
+    for method in ["demonstration", *cfg.methods]:
+        if method == "demonstration":
+            source = CostSource(method, gt_costs=ground_truth_costs(world, tiers))
+        elif method == "geometric":
+            source = CostSource(method)
+        else:
+            source = CostSource(method, model_path=models[(method, order, seed)], threads=threads)
+        t = time.monotonic()
+        res = run_trial(world, robot, source, start, sim_seed, limit)
+        res["wall"] = time.monotonic() - t
+        out[method] = res
+    return env_index, trial, seed, start, sim_seed, out
+
+
+def run_benchmark(cfg, models, out_dir, workers=None, progress=None):
+    os.makedirs(out_dir, exist_ok=True)
+    workers = workers or min(os.cpu_count() or 1, 2)
+    jobs = [(i, env, k, seed, cfg, models, 1) for seed in cfg.seeds for i, env in enumerate(cfg.envs)
+            for k in range(cfg.trials)]
+    results = {}
+    t0 = time.monotonic()
+
+    def done(r):
+        results[(r[0], r[1], r[2])] = r
+        env = cfg.envs[r[0]]
+        log.info("benchmark: env %s trial %d seed %d done (%d/%d, %.1f min): %s", env.name, r[1], r[2], len(results),
+                 len(jobs), (time.monotonic() - t0) / 60,
+                 ", ".join(f"{m} {'goal' if o['reached'] else 'no goal'}" for m, o in r[5].items()))
+        if progress:
+            progress(len(results), len(jobs))
+
+    if workers > 1 and len(jobs) > 1:
+        with mp.get_context("spawn").Pool(workers) as pool:
+            for r in pool.imap_unordered(_job, jobs):
+                done(r)
+    else:
+        for j in jobs:
+            done(_job(j))
+    wall = time.monotonic() - t0
+    return write_report(cfg, results, out_dir, wall)

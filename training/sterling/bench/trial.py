@@ -1,0 +1,202 @@
+"""One benchmark trial: the runtime's logic (core.Navigator fed as the nodelets feed it) in lockstep
+with the simulator, from a start drawn per trial, and its judging against the demonstration."""
+import math
+
+import cv2
+import numpy as np
+
+import sterling._core as core
+
+from ..config import ConfigError, load_yaml
+from ..sim.simulator import Simulator
+
+def planner_fields(robot):
+    """The robot config's `planner` section (the planner nodelet's ~planner/* parameters) as a dict."""
+    raw = load_yaml(robot.path).get("planner", {}) or {}
+    if not isinstance(raw, dict):
+        raise ConfigError(robot.path, "planner", "expected a mapping of planner parameters")
+    return dict(raw)
+
+
+def navigator_params(robot, use_terrain=None, overrides=None):
+    """core.NavigatorParams from the robot YAML through the same field list as the nodelet's loader
+    (unknown keys, wrong types and out-of-range values fail, naming the file); `overrides` (a dict of
+    planner fields) is applied on top, as calibration does."""
+    fields = planner_fields(robot)
+    fields.update(overrides or {})
+    if use_terrain is not None:
+        fields["use_terrain"] = bool(use_terrain)
+    try:
+        return core.NavigatorParams.from_dict(fields)
+    except ValueError as e:
+        raise ConfigError(robot.path, "planner", str(e)) from None
+
+
+def min_valid_fraction(robot):
+    """The costmap nodelet's ~costmap/min_valid_fraction from the robot YAML."""
+    section = load_yaml(robot.path).get("costmap", {}) or {}
+    return float(section.get("min_valid_fraction", 0.5))
+
+
+
+class CostSource:
+    """Per camera frame: terrain costs of the tiled BEV cells (a TorchScript model or ground truth)."""
+
+    def __init__(self, method, model_path=None, gt_costs=None, threads=1):
+        self.method = method
+        self.model = None
+        self.gt = gt_costs
+        self._centres = None
+        if model_path is not None:
+            import torch
+
+            from ..export import load_exported
+
+            torch.set_num_threads(threads)
+            self.model, self.meta = load_exported(model_path)
+            self.torch = torch
+
+    @property
+    def uses_terrain(self):
+        return self.model is not None or self.gt is not None
+
+    def costs(self, chw, cells, tiler, world, true_pose):
+        if self.model is not None:
+            with self.torch.no_grad():
+                return self.model(self.torch.from_numpy(chw)).numpy().astype(np.float32)
+        # Ground truth: the terrain at each cell's centre, seen from the true pose at the frame.
+        if self._centres is None:
+            empty = tiler.assemble([], [])
+            self._centres = np.array([empty.cell_centre(k // tiler.cols, k % tiler.cols)
+                                      for k in range(tiler.rows * tiler.cols)])
+        bx, by = self._centres[cells, 0], self._centres[cells, 1]
+        x, y, yaw = true_pose
+        c, s = math.cos(yaw), math.sin(yaw)
+        return np.array([self.gt[world.label_at(px, py)]
+                         for px, py in zip(x + c * bx - s * by, y + s * bx + c * by)], np.float32)
+
+
+def _se2_inv(p):
+    x, y, t = p
+    c, s = math.cos(t), math.sin(t)
+    return (-c * x - s * y, s * x - c * y, -t)
+
+
+def _se2_mul(a, b):
+    c, s = math.cos(a[2]), math.sin(a[2])
+    return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], math.atan2(math.sin(a[2] + b[2]), math.cos(a[2] + b[2])))
+
+
+def run_trial(world, robot, source, start, sim_seed, time_limit, overrides=None):
+    """Drives one trial with the planner nodelet's core (core.Navigator) fed as the nodelets feed it:
+    odometry at its rate, the costmap as the OccupancyGrid cells the costmap nodelet publishes
+    (origin in base_link at the camera frame's stamp), scans in base_link, a goal re-read through
+    localisation every period. Returns the outcome and the true trajectory."""
+    ev = world.evaluation
+    sim = Simulator(world, robot, seed=sim_seed, start=start, scan=bool(world.obstacles))
+    projector = core.BevProjector(robot.camera.model(), robot.bev_spec())
+    patch_px = source.meta["patch_px"] if source.model is not None else robot.patch["px"]
+    tiler = core.CostmapTiler(robot.bev_spec(), patch_px, min_valid_fraction(robot))
+    use_terrain = source.uses_terrain
+    nav = core.Navigator(navigator_params(robot, use_terrain, overrides))
+    dt = nav.params.planner.dt
+    goal_world = (float(ev.goal[0]), float(ev.goal[1]), 0.0)
+    v = w = 0.0
+    t0 = sim.t
+    next_tick = t0
+    traj = [sim.pose[:2].copy()]
+    per_terrain = np.zeros(len(world.library.names))
+    reached, status, min_goal = False, "timeout", float("inf")
+    frames = 0
+    refused = {}
+
+    def note(report):
+        if not report["accepted"]:
+            refused[report["result"]] = refused.get(report["result"], 0) + 1
+
+    while sim.t - t0 < time_limit:
+        prev = sim.pose[:2].copy()
+        for e in sim.step(v, w):
+            if e.kind == "odom":
+                pose, twist = e.data
+                note(nav.odometry(e.stamp, tuple(pose), float(twist[0]), sim.t))
+            elif e.kind == "camera" and use_terrain:
+                jpeg = np.frombuffer(sim.camera.encode(e.data), np.uint8)
+                img = cv2.imdecode(jpeg, cv2.IMREAD_COLOR)
+                bev, valid = projector.warp(img)
+                chw, cells = tiler.tile(bev, valid, True)
+                costs = source.costs(chw, cells, tiler, world, sim.pose) if len(cells) else np.zeros(0, np.float32)
+                grid = core.to_occupancy(tiler.assemble(cells.tolist(), costs.tolist()))
+                note(nav.costmap_from_occupancy(grid["origin"], False, grid["resolution"], grid["width"],
+                                                grid["height"], grid["data"], e.stamp, sim.t))
+                frames += 1
+            elif e.kind == "scan":
+                r = np.asarray(e.data["ranges"])
+                a = e.data["angle_min"] + np.arange(len(r)) * e.data["angle_increment"]
+                ok = np.isfinite(r)
+                note(nav.obstacles_in_base(e.stamp, np.stack([r[ok] * np.cos(a[ok]), r[ok] * np.sin(a[ok])], axis=1),
+                                           sim.t))
+        step = float(np.hypot(*(sim.pose[:2] - prev)))
+        per_terrain[sim.terrain_id] += step
+        traj.append(sim.pose[:2].copy())
+        min_goal = min(min_goal, float(np.hypot(*(sim.pose[:2] - ev.goal))))
+        if min_goal <= ev.goal_tolerance:
+            reached = True
+        if sim.t + 1e-9 < next_tick:
+            continue
+        next_tick += dt
+        # The goal comes through localisation (world -> odom from the true pose, as the simulator's
+        # world -> odom transform gives the planner nodelet, which re-reads the goal every period).
+        odom = tuple(sim.odom_pose())
+        goal_odom = _se2_mul(odom, _se2_mul(_se2_inv(tuple(sim.pose)), goal_world))
+        nav.set_goal(np.array(goal_odom[:2]))
+        cmd = nav.step(sim.t)
+        v, w = cmd["linear"], cmd["angular"]
+        if cmd["status"] == "goal_reached":
+            status = "goal_reached"
+            break
+    names = world.library.names
+    distance_on = {names[i]: float(d) for i, d in enumerate(per_terrain) if d >= 0.05}
+    return {"reached": reached, "status": status, "time": sim.t - t0, "length": float(sim.distance),
+            "min_goal_distance": min_goal, "distance_on": distance_on, "collisions": sim.collisions,
+            "frames": frames, "refused_inputs": refused, "trajectory": np.array(traj, np.float32)}
+
+
+def trial_start(world, seed, env_index, trial):
+    """Start pose of a trial: the evaluation start with Gaussian noise (x, y m; yaw deg), and the
+    simulator seed (sensor noise, odometry drift, lighting) of the trial; same for every method."""
+    ev = world.evaluation
+    rng = np.random.default_rng([seed, env_index, trial])
+    n = ev.start_noise
+    start = ev.start + rng.standard_normal(3) * np.array([n[0], n[1], math.radians(n[2])])
+    return start, int(rng.integers(0, 2**31 - 1))
+
+
+def traversed(result, min_traverse):
+    """Terrains driven on for at least `min_traverse` m."""
+    return {t: d for t, d in result["distance_on"].items() if d >= min_traverse}
+
+
+def best_tier(demonstration, rank, min_traverse):
+    """Tier of the most preferred terrain the demonstration drove on (at least `min_traverse` m; the
+    start pad always counts when nothing does)."""
+    tiers = [rank.get(t, len(rank)) for t in traversed(demonstration, min_traverse)]
+    if not tiers:
+        tiers = [rank.get(t, len(rank)) for t in demonstration["distance_on"]] or [0]
+    return min(tiers)
+
+
+def judge(result, demonstration, rank, min_traverse):
+    """A trial's success: the goal reached and, on every terrain ranked below the best tier of the
+    demonstration's route, at most the demonstration's metres there plus `min_traverse`. Returns
+    (success, [terrains driven too much])."""
+    best = best_tier(demonstration, rank, min_traverse)
+    demo = demonstration["distance_on"]
+    bad = sorted(t for t, d in result["distance_on"].items()
+                 if rank.get(t, len(rank)) > best and d > demo.get(t, 0.0) + min_traverse)
+    return result["reached"] and not bad, bad
+
+
+def off_best_metres(result, rank, best):
+    """Metres driven on terrains ranked below tier `best`."""
+    return float(sum(d for t, d in result["distance_on"].items() if rank.get(t, len(rank)) > best))

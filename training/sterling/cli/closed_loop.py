@@ -1,0 +1,176 @@
+"""Closed-loop subcommands: `benchmark` (Table 1, lockstep), `calibrate` (the planner's terrain weight),
+`drive` (one run through the nodelets)."""
+import logging
+import math
+import os
+import time
+
+from .common import positive, progress_bar
+
+log = logging.getLogger("sterling")
+
+
+def add_benchmark(sub):
+    b = sub.add_parser("benchmark", help="closed-loop preference-alignment benchmark (the paper's Table 1)",
+                       description="Trains every learned method once on --train (reusing what --work holds), then "
+                                   "drives each environment of config/benchmark.yaml with every method.")
+    b.add_argument("--train", nargs="+", help="training shards (campus); not needed for geometric-only")
+    b.add_argument("--val", nargs="+", help="validation shards (loss curves, utility agreement)")
+    b.add_argument("--work", required=True, help="folder for runs, clusters, utilities and exported models")
+    b.add_argument("--out", help="results folder (default WORK/results)")
+    b.add_argument("--config", help="benchmark YAML (default config/benchmark.yaml)")
+    b.add_argument("--envs", help="comma-separated subset: names (1, '6 (a)') or worlds (env1, env6:b)")
+    b.add_argument("--methods", help="comma-separated subset of geometric,rca,ser,supervised,sterling "
+                                     "(ablation: sterling-tiers, needs sterling's run)")
+    b.add_argument("--trials", type=int, help="trials per environment, method and seed")
+    b.add_argument("--seed", type=int, help="one seed (training and trial starts) instead of the config's seeds")
+    b.add_argument("--seeds", help="comma-separated seeds, e.g. 0,1,2 (each trains the learned methods again)")
+    b.add_argument("--epochs", type=int, help="encoder training epochs (STERLING, SE-R-like)")
+    b.add_argument("--cost-epochs", dest="cost_epochs", type=int, help="supervised / RCA-like epochs")
+    b.add_argument("--reuse-run", dest="reuse_run", action="append", metavar="METHOD=RUN_DIR",
+                   help="use an existing training run (e.g. from evaluate) instead of training again")
+    b.add_argument("--workers", type=int, help="parallel trial processes (default: up to 2)")
+    b.set_defaults(func=cmd_benchmark)
+
+
+def cmd_benchmark(args):
+    from ..bench.config import ABLATIONS, METHODS, BenchmarkConfig
+    from ..bench.prepare import prepare_models, rankings_of
+    from ..bench.run import run_benchmark
+
+    cfg = BenchmarkConfig.load(args.config)
+    if args.envs:
+        wanted = [e.strip() for e in args.envs.split(",")]
+        cfg.envs = [e for e in cfg.envs if e.name in wanted or e.world in wanted or f"{e.world}:{e.variant}" in wanted]
+        if not cfg.envs:
+            log.error("benchmark: no environment matches --envs %s", args.envs)
+            return 2
+    if args.methods:
+        cfg.methods = [m.strip() for m in args.methods.split(",")]
+        bad = [m for m in cfg.methods if m not in METHODS + ABLATIONS]
+        if bad:
+            log.error("benchmark: unknown method %r (known: %s)", bad[0], ", ".join(METHODS + ABLATIONS))
+            return 2
+    for key in ("trials", "epochs"):
+        if getattr(args, key) is not None:
+            setattr(cfg, key, getattr(args, key))
+    if args.seed is not None:
+        cfg.seeds = [args.seed]
+    if args.seeds:
+        try:
+            cfg.seeds = sorted({int(k) for k in args.seeds.split(",")})
+        except ValueError:
+            log.error("benchmark: --seeds must be comma-separated integers, got %r", args.seeds)
+            return 2
+    if args.cost_epochs is not None:
+        cfg.cost_epochs = args.cost_epochs
+    rankings = rankings_of(cfg.envs)
+    reuse = dict(kv.split("=", 1) for kv in args.reuse_run or [])
+    learned = [m for m in cfg.methods if m != "geometric"]
+    if learned and not args.train:
+        log.error("benchmark: --train shards are needed for %s", ", ".join(learned))
+        return 2
+    t0 = time.monotonic()
+    models = prepare_models(cfg, args.train or [], args.val or [], args.work, rankings, reuse) if learned else {}
+    t_prep = time.monotonic() - t0
+    out = args.out or os.path.join(args.work, "results")
+    bar = progress_bar(len(cfg.envs) * cfg.trials * len(cfg.seeds), "benchmark")
+    if bar is not None:
+        bar.unit = "trial"
+
+    def progress(done, total):
+        if bar is not None:
+            bar.n = done
+            bar.refresh()
+
+    table, wall = run_benchmark(cfg, models, out, workers=args.workers, progress=progress)
+    if bar is not None:
+        bar.close()
+    print(open(os.path.join(out, "table.md")).read())
+    print(f"preparation {t_prep / 60:.1f} min, trials {wall / 60:.1f} min; results in {out} "
+          f"(table.md, table.csv, trials.csv, env_*.png)")
+    return 0
+
+
+def add_calibrate(sub):
+    cb = sub.add_parser("calibrate", help="choose the planner's terrain weight on the calibration worlds (not Table 1's)",
+                        description="Drives the ground-truth demonstration on config/worlds/calib_*.yaml for a grid of "
+                                    "terrain weights and picks the centre of the range where it keeps to the "
+                                    "preferred terrain and reaches the goal (README: planner calibration).")
+    cb.add_argument("--out", required=True, help="folder for calibration.md / calibration.json")
+    cb.add_argument("--robot", default="spot", help="robot config (config/ROBOT.yaml)")
+    cb.add_argument("--worlds", help="comma-separated calibration worlds (default calib_a,calib_b,calib_c)")
+    cb.add_argument("--weights", help="comma-separated terrain weights (default 12.5 ... 1600, doubling)")
+    cb.add_argument("--trials", type=int, default=3, help="trials per world and weight (default 3)")
+    cb.add_argument("--seed", type=int, default=0, help="trial starts and simulator seeds")
+    cb.add_argument("--workers", type=int, help="parallel trial processes (default: up to 2)")
+    cb.set_defaults(func=cmd_calibrate)
+
+
+def cmd_calibrate(args):
+    from ..bench.calibrate import CALIBRATION_WEIGHTS, CALIBRATION_WORLDS, calibrate
+
+    try:
+        weights = [float(w) for w in args.weights.split(",")] if args.weights else CALIBRATION_WEIGHTS
+        worlds = [w.strip() for w in args.worlds.split(",")] if args.worlds else CALIBRATION_WORLDS
+    except ValueError:
+        log.error("calibrate: --weights must be comma-separated numbers, got %r", args.weights)
+        return 2
+    if not all(math.isfinite(w) and w > 0 for w in weights):
+        log.error("calibrate: --weights must be positive")
+        return 2
+    bar = progress_bar(len(weights) * len(worlds) * args.trials, "calibrate")
+
+    def progress(done, total):
+        if bar is not None:
+            bar.n = done
+            bar.refresh()
+
+    try:
+        chosen, _ = calibrate(args.out, robot=args.robot, worlds=worlds, weights=weights, trials=args.trials,
+                              seed=args.seed, workers=args.workers, progress=progress)
+    except ValueError as e:
+        log.error("%s", e)
+        return 2
+    if bar is not None:
+        bar.close()
+    print(open(os.path.join(args.out, "calibration.md")).read())
+    if chosen is None:
+        log.error("calibrate: no terrain weight lets the demonstration keep to the preferred terrain")
+        return 1
+    print(f"set `planner: terrain_weight: {chosen:g}` in config/{args.robot}.yaml")
+    return 0
+
+
+def add_drive(sub):
+    dr = sub.add_parser("drive", help="one closed-loop run of the nodelet pipeline (roslaunch sim.launch) to the world's goal")
+    dr.add_argument("--world", default="env1", help="a world with an evaluation section (default env1)")
+    dr.add_argument("--variant", default="default", help="preference variant for the report (env6: a or b)")
+    dr.add_argument("--model", help="exported TorchScript cost model (`export`); required unless --geometric")
+    dr.add_argument("--geometric", action="store_true", help="planner without its terrain term")
+    dr.add_argument("--robot", default="spot")
+    dr.add_argument("--speed", type=positive, default=1.0, help="simulated seconds per wall second (default 1)")
+    dr.add_argument("--timeout", type=positive, default=120.0, help="s of simulated time before giving up")
+    dr.add_argument("--seed", type=int, default=0)
+    dr.add_argument("--out", required=True, help="folder for trajectory.png, costmap.png, summary.json")
+    dr.set_defaults(func=cmd_drive)
+
+
+def cmd_drive(args):
+    from ..drive import drive
+
+    try:
+        res = drive(args.world, args.model, args.out, robot=args.robot, speed=args.speed, timeout=args.timeout,
+                    seed=args.seed, use_terrain=not args.geometric, variant=args.variant)
+    except RuntimeError as exc:  # the run failed (roslaunch did not come up, exited early); all stopped
+        log.error("drive: %s", exc)
+        return 1
+    print(f"world {res['world']}: goal {'REACHED' if res['reached'] else 'NOT reached'} "
+          f"(closest {res['min_goal_distance_m']:.2f} m, planner status {res['status']!r}) after {res['time_s']:.1f} s "
+          f"simulated, {res['length_m']:.1f} m driven")
+    print("terrains traversed (m): " + ", ".join(f"{k} {v:.1f}" for k, v in res["traversed_m"].items()))
+    print(f"{100 * res['fraction_on_preferred']:.1f} % of the {res['length_m']:.1f} m driven on the preferred terrain "
+          f"({', '.join(res['preferred_terrains'])})")
+    for k, v in res["pictures"].items():
+        print(f"{k}: {v}")
+    return 0 if res["reached"] else 1

@@ -1,0 +1,81 @@
+"""What the subcommands share: argparse types, the progress bar, a config section with the options
+applied over it, the bags of a list of files and folders."""
+import argparse
+import os
+import sys
+
+
+def progress_bar(total, desc):
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover - python3-tqdm is installed by setup.sh
+        return None
+    return tqdm(total=total, desc=desc, unit="s", dynamic_ncols=True, leave=True, file=sys.stderr,
+                disable=None)
+
+
+def parse_pose(text):
+    import math
+
+    try:
+        x, y, yaw = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected x,y,yaw_deg (m, m, deg), got {text!r}") from None
+    if not all(math.isfinite(v) for v in (x, y, yaw)):
+        raise argparse.ArgumentTypeError(f"expected x,y,yaw_deg (m, m, deg) with finite numbers, got {text!r}")
+    return (x, y, math.radians(yaw))
+
+
+def positive(text):
+    """argparse type: a finite number > 0 (durations, scales, speeds)."""
+    import math
+
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive finite number, got {text!r}") from None
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"must be a positive finite number, got {text!r}")
+    return v
+
+
+def count(lo):
+    """argparse type: an integer >= lo."""
+
+    def parse(text):
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer >= {lo}, got {text!r}") from None
+        if v < lo:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {lo}, got {text!r}")
+        return v
+
+    parse.__name__ = f"integer >= {lo}"
+    return parse
+
+
+def from_config(args, name, build, overrides=()):
+    """`build(section)` on the `name` section of --config with the command-line `overrides` applied
+    (those not None); a bad value is a ConfigError naming the file and the section."""
+    from ..config import ConfigError, training_section
+
+    path, sec = training_section(args.config, name)
+    for key in overrides:
+        if getattr(args, key, None) is not None:
+            sec[key] = getattr(args, key)
+    try:
+        return build(sec)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(path, name, str(exc)) from None
+
+
+def find_bags(paths):
+    bags = []
+    for p in paths:
+        if os.path.isdir(p):
+            for root, _, files in os.walk(p):
+                bags += [os.path.join(root, f) for f in sorted(files) if f.endswith(".bag")]
+        else:
+            bags.append(p)
+    return sorted(bags)

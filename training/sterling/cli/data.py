@@ -1,0 +1,196 @@
+"""Subcommands from the simulator to the training data: `simulate` (rosbags), `extract` (shards),
+`gallery` (pictures of the simulator)."""
+import logging
+import os
+import sys
+import time
+
+from .common import count, find_bags, from_config, parse_pose, positive, progress_bar
+
+log = logging.getLogger("sterling")
+
+
+def add_simulate(sub):
+    s = sub.add_parser("simulate", help="write simulated rosbags (camera, IMU, joints, feet, odometry, ground truth)",
+                       description="Drive a simulated robot through a world with teleoperation-like random "
+                                   "trajectories and write a rosbag. Deterministic for a seed.")
+    s.add_argument("--world", default="campus", help="world name in config/worlds or a YAML path (default: campus)")
+    s.add_argument("--robot", default="spot", help="spot, jackal or a robot YAML path (default: spot)")
+    s.add_argument("--minutes", type=positive, help="length of the trajectory, minutes (> 0)")
+    s.add_argument("--seed", type=count(0), default=0, help="random seed, >= 0 (default 0)")
+    s.add_argument("--out", required=True, help="output bag (a folder with --recipe)")
+    s.add_argument("--terrain", help="confine the trajectory to the largest region of this terrain")
+    s.add_argument("--start", type=parse_pose, help="start pose x,y,yaw_deg (default: the world's evaluation start or centre)")
+    s.add_argument("--recipe", choices=["paper"], help="paper: per terrain 8 trajectories (4 train, 4 val) of 5 min")
+    s.add_argument("--scale", type=positive, default=1.0, help="with --recipe: scale the 5-minute length (e.g. 0.1)")
+    s.add_argument("--trajectories", type=count(1), default=8, help="with --recipe: trajectories per terrain (default 8)")
+    s.add_argument("--terrains", help="with --recipe: comma-separated subset of terrains")
+    s.add_argument("--overwrite", action="store_true", help="with --recipe: redo bags that exist")
+    s.set_defaults(func=cmd_simulate)
+
+
+def cmd_simulate(args):
+    import numpy as np
+
+    from ..robot import load_robot
+    from ..sim.rosio import write_bag
+    from ..sim.simulator import Simulator, TeleopPolicy, world_start
+    from ..sim.world import World
+
+    world = World(args.world)
+    robot = load_robot(args.robot)
+    jobs = []
+    if args.recipe == "paper":
+        # The paper's collection: per terrain, 8 trajectories of 5 minutes on that terrain only,
+        # 4 for training and 4 for validation.
+        minutes = 5.0 * args.scale if args.minutes is None else args.minutes
+        terrains = args.terrains.split(",") if args.terrains else [
+            t for t in world.terrains_present if world.regions_of(t)]
+        for name in terrains:
+            regions = world.regions_of(name)
+            if not regions:
+                raise SystemExit(f"simulate: world {world.path} has no region of terrain {name!r}")
+            region = max(regions, key=lambda r: r.area)
+            for k in range(args.trajectories):
+                split = "train" if k < args.trajectories // 2 else "val"
+                seed = args.seed * 100000 + world.library[name].id * 100 + k
+                out = os.path.join(args.out, split, f"{name}_{k}.bag")
+                jobs.append(dict(out=out, seed=seed, minutes=minutes, region=region, start=None))
+    else:
+        if args.minutes is None:
+            raise SystemExit("simulate: --minutes is required (or use --recipe paper)")
+        region = None
+        if args.terrain:
+            regions = world.regions_of(args.terrain)
+            if not regions:
+                raise SystemExit(f"simulate: world {world.path} has no region of terrain {args.terrain!r}")
+            region = max(regions, key=lambda r: r.area)
+        jobs.append(dict(out=args.out, seed=args.seed, minutes=args.minutes, region=region, start=args.start))
+
+    for job in jobs:  # argparse refuses minutes <= 0; this is the tiny end (no simulation step at all)
+        if job["minutes"] * 60.0 * robot.odom_rate < 1.0:
+            log.error("simulate: %g minutes is shorter than one simulation step (%g s): nothing to record",
+                      job["minutes"], 1.0 / robot.odom_rate)
+            return 2
+    log.info("world %s (%s), robot %s, %d bag(s)", world.name, world.path, robot.name, len(jobs))
+    t_start = time.time()
+    total_sim = 0.0
+    for i, job in enumerate(jobs):
+        if args.recipe and os.path.exists(job["out"]) and not args.overwrite:
+            log.info("%s exists: skipped (use --overwrite to redo)", job["out"])
+            continue
+        rng = np.random.default_rng(job["seed"])
+        start = job["start"]
+        if start is None and job["region"] is not None:
+            start = random_start(world, job["region"], rng)
+        elif start is None:
+            start = world_start(world)
+        sim = Simulator(world, robot, seed=job["seed"], start=start, scan=False)
+        policy = TeleopPolicy(world, np.random.default_rng([job["seed"], 1]), region=job["region"])
+        duration = job["minutes"] * 60.0
+        bar = progress_bar(int(round(duration)), f"[{i + 1}/{len(jobs)}] {os.path.basename(job['out'])}")
+        last = [0]
+
+        def progress(done, steps, bar=bar, last=last, duration=duration):
+            if bar is not None:
+                sec = int(done / steps * duration)
+                bar.update(sec - last[0])
+                last[0] = sec
+
+        t0 = time.time()
+        info = write_bag(job["out"], sim, policy, duration, progress=progress)
+        if bar is not None:
+            bar.close()
+        wall = time.time() - t0
+        total_sim += info["duration"]
+        log.info("wrote %s: %.0f s simulated (%.1fx real time), %.1f m driven, seed %d%s", job["out"], info["duration"],
+                 info["duration"] / max(wall, 1e-9), info["distance"], job["seed"],
+                 f", {info['collisions']} blocked steps" if info["collisions"] else "")
+    log.info("done: %.0f s simulated in %.0f s", total_sim, time.time() - t_start)
+    return 0
+
+
+def add_extract(sub):
+    e = sub.add_parser("extract", help="rosbags -> dataset shards of multi-viewpoint patches and IPT spectra",
+                       description="Extracts one shard per bag (resumable: finished shards are skipped) with the "
+                                   "C++ core's BEV warp, viewpoint buffer and spectral window.")
+    e.add_argument("bags", nargs="+", help="bag files or folders (searched recursively)")
+    e.add_argument("--robot", default="spot", help="robot config (default spot)")
+    e.add_argument("--out", required=True, help="output folder for the shards")
+    e.add_argument("--config", help="training YAML (default config/training.yaml), section extract")
+    e.add_argument("--sample-spacing", dest="sample_spacing", type=float, help="m between samples")
+    e.add_argument("--skip-start", dest="skip_start", type=float, help="s skipped at the start of a bag")
+    e.add_argument("--min-patches", dest="min_patches", type=int)
+    e.add_argument("--max-patches", dest="max_patches", type=int)
+    e.add_argument("--overwrite", action="store_true", help="redo shards that exist")
+    e.set_defaults(func=cmd_extract)
+
+
+def cmd_extract(args):
+    from ..data.extract import ExtractOptions, extract_bags
+    from ..robot import load_robot
+
+    options = from_config(args, "extract", ExtractOptions.from_dict,
+                          ("sample_spacing", "skip_start", "min_patches", "max_patches"))
+    robot = load_robot(args.robot)
+    bags = find_bags(args.bags)
+    if not bags:
+        log.error("extract: no .bag files in %s", ", ".join(args.bags))
+        return 1
+    missing = [b for b in bags if not os.path.isfile(b)]
+    if missing:
+        log.error("extract: no such bag: %s", ", ".join(missing))
+        return 1
+
+    def progress_factory(i, bag):
+        try:
+            from tqdm import tqdm
+        except ImportError:
+            return None
+        bar = tqdm(total=100, desc=f"[{i + 1}/{len(bags)}] {os.path.basename(bag)}", unit="%", file=sys.stderr,
+                   leave=False, disable=None)
+
+        class P:
+            def __call__(self, done, total):
+                bar.n = int(100 * done / max(total, 1))
+                bar.refresh()
+
+            def close(self):
+                bar.close()
+
+        return P()
+
+    done, failed = extract_bags(bags, robot, args.out, options, overwrite=args.overwrite,
+                                progress_factory=progress_factory)
+    log.info("extract: %d shard(s) in %s, %d bag(s) failed", len(done), args.out, len(failed))
+    for bag, why in failed:
+        log.error("failed: %s", why)
+    return 1 if failed else 0
+
+
+def add_gallery(sub):
+    g = sub.add_parser("gallery", help="pictures of the simulator: a camera frame per terrain, a BEV, the world map")
+    g.add_argument("--world", default="campus")
+    g.add_argument("--robot", default="spot")
+    g.add_argument("--seed", type=int, default=0)
+    g.add_argument("--out", default="docs/sim", help="output folder (default docs/sim)")
+    g.set_defaults(func=cmd_gallery)
+
+
+def cmd_gallery(args):
+    from ..sim.gallery import make_gallery
+
+    for path in make_gallery(args.out, args.world, args.robot, args.seed):
+        print(path)
+    return 0
+
+
+def random_start(world, region, rng):
+    import math
+
+    lo, hi = region.polygon.min(axis=0), region.polygon.max(axis=0)
+    for _ in range(1000):
+        x, y = rng.uniform(lo, hi)
+        if region.contains(x, y, margin=1.0) and world.is_free(x, y, margin=1.0):
+            return (float(x), float(y), float(rng.uniform(-math.pi, math.pi)))
+    raise SystemExit(f"simulate: region {region.name!r} has no free start pose 1 m from its edges")

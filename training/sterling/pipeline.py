@@ -1,0 +1,201 @@
+"""The offline steps after `train`, typed: cluster -> rank -> fit-utility -> export, the cost-model
+baselines' train-cost, and the benchmark's sterling-tiers export.
+
+The steps' settings and their defaults live here (ClusterConfig, UtilityConfig; `train` and
+`train-cost` use train.TrainConfig), read from a section of the training YAML (default
+config/training.yaml) which the command-line options override; ExportMetadata is the one place an
+exported model's metadata.json is assembled. The CLI handlers (sterling.cli) call these functions;
+the benchmark (sterling.bench.prepare) runs the same steps as `python3 -m sterling <step>`
+processes and calls export_tiers. torch, sklearn and the step modules are imported inside the
+functions: importing this module (as `--help` does) stays cheap.
+"""
+import dataclasses
+import os
+from typing import Optional
+
+from .config import ConfigError, training_section
+
+
+@dataclasses.dataclass
+class ClusterConfig:
+    """`cluster` settings: the `cluster` section of the training YAML over these defaults."""
+    k_max: int = 19  # k-means for k = 2..k_max (the authors), the best silhouette wins
+    n_init: int = 20
+    examples: int = 16  # example patches per cluster in the PNG grids
+    seed: int = 0
+
+    @classmethod
+    def load(cls, config=None, **overrides):
+        """From the training YAML `config` (None: config/training.yaml) and the `overrides` that are not
+        None. Keys of the section that are not settings are ignored."""
+        _, sec = training_section(config, "cluster")
+        names = [f.name for f in dataclasses.fields(cls)]
+        sec.update({k: v for k, v in overrides.items() if v is not None})
+        return cls(**{k: sec[k] for k in names if k in sec})
+
+
+@dataclasses.dataclass
+class UtilityConfig:
+    """`fit-utility` settings: the `utility` section of the training YAML over these defaults."""
+    head: str = "rank"  # rank (the authors' code) | paper (exp(-u), calibrated through the tier means)
+    epochs: int = 300
+    lr: float = 1e-3
+    margin: float = 1.0  # paper head: utility gap between adjacent tiers
+    agreement_weight: float = 1.0  # rank head: weight of the two viewpoints' squared cost difference
+    min_tier_gap: Optional[float] = None  # None: half the linear targets' spacing, 0.5 / (n - 1)
+    holdout: float = 0.2  # without validation shards: the last fraction of each training shard
+    seed: int = 0
+    max_samples: int = 20000  # fitted and held-out samples, each at most
+
+    @classmethod
+    def load(cls, config=None, **overrides):
+        """From the training YAML `config` (None: config/training.yaml) and the `overrides` that are not
+        None. A key of the section that is not a setting is a ConfigError (a typo)."""
+        path, sec = training_section(config, "utility")
+        names = [f.name for f in dataclasses.fields(cls)]
+        unknown = sorted(set(sec) - set(names))
+        if unknown:
+            raise ConfigError(path, "utility", f"unknown utility option(s): {', '.join(unknown)} "
+                                               f"(known: {', '.join(names)})")
+        sec.update({k: v for k, v in overrides.items() if v is not None})
+        return cls(**sec)
+
+
+@dataclasses.dataclass(kw_only=True)
+class ExportMetadata:
+    """What an exported cost model's metadata.json says about it (export.export_model adds the
+    format's fields: format_version, input, output, embedding_dim, px_per_m)."""
+    patch_px: int
+    patch_m: float
+    method: str
+    objective: str  # the encoder's training objective ("" for the cost baselines)
+    training: dict  # the training configuration
+    preference_order: str  # the ranking the costs follow ("" for RCA-like)
+    preference_terrains: Optional[list] = None  # the majority terrain of each tier's clusters, when known
+    utility_report: Optional[dict] = None  # fit-utility's report (utility exports only)
+    streams: dict  # the IPT streams of the training data
+    cost_normalisation: Optional[dict] = None  # the cost baselines' map of raw costs to [0, 1]
+    held_out: Optional[dict] = None  # the cost baselines' held-out epoch choice and tier report
+
+    OPTIONAL = ("utility_report", "cost_normalisation", "held_out")  # written only when set
+
+    @classmethod
+    def of_run(cls, info, method, preference_order, **fields):
+        """For an encoder of a training run (`info` from train.load_model)."""
+        return cls(patch_px=info["patch_px"], patch_m=info["patch_m"], method=method,
+                   objective=info["config"]["objective"], training=info["config"], preference_order=preference_order,
+                   streams=info["streams"], **fields)
+
+    def to_dict(self):
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if f.name not in self.OPTIONAL or getattr(self, f.name) is not None}
+
+
+def verification_patches(data):
+    """64 samples' best patches, drawn with seed 0: what an export is verified on."""
+    import numpy as np
+
+    rng = np.random.default_rng(0)
+    return data.best_patch(np.sort(rng.permutation(len(data))[:64]))
+
+
+def cluster(model_path, data_paths, out_dir, cfg=None):
+    """`cluster`: k-means on the run's features of the training patches, k by silhouette, one PNG grid
+    per cluster; writes out_dir/clusters.yaml and returns its dict."""
+    from .cluster import run_cluster
+
+    cfg = cfg or ClusterConfig()
+    return run_cluster(model_path, data_paths, out_dir, **dataclasses.asdict(cfg))
+
+
+def rank(clusters_path, out=None, order=None, order_terrains=None, port=0):
+    """`rank`: the operator's ranking of the clusters, from `order` ("2>0=3>1"), from `order_terrains`
+    (the simulated operator: each cluster by its majority terrain) or, with neither, from the page
+    served on 127.0.0.1:`port`. Writes `out` (default: preferences.yaml next to clusters.yaml);
+    returns (out, its data). An empty or blank order is a RankError, not a request for the page."""
+    from .cluster import load_clusters
+    from .rank import order_from_terrains, parse_order, save_preferences, serve
+
+    clusters = load_clusters(clusters_path)
+    out = out or os.path.join(os.path.dirname(clusters["path"]), "preferences.yaml")
+    if order is not None:
+        return out, save_preferences(out, clusters, parse_order(order, clusters["k"], "--order"), "cli")
+    if order_terrains is not None:
+        return out, save_preferences(out, clusters, order_from_terrains(clusters, order_terrains),
+                                     f"simulated operator: {order_terrains}")
+    return out, serve(clusters, out, port=port)
+
+
+def fit_utility(model_path, clusters_path, prefs_path, data_paths, out, cfg=None, val_paths=None):
+    """`fit-utility`: a cost head on the run's frozen features fitted to the ranking, checked on held-out
+    costs; writes `out` and returns (report, table), or raises utility.TierSeparationError."""
+    from .utility import run_fit_utility
+
+    cfg = cfg or UtilityConfig()
+    return run_fit_utility(model_path, clusters_path, prefs_path, data_paths, out, val_paths=val_paths,
+                           **dataclasses.asdict(cfg))
+
+
+def export(model_path, utility_path, data_paths, out):
+    """`export`: the run's encoder and the fitted utility as one TorchScript file, verified against
+    the eager model; returns the largest difference. Every input is checked before anything is
+    written: a fault is one line naming the file."""
+    from .data.dataset import Dataset
+    from .export import check_utility, export_model
+    from .io import InputError
+    from .train import load_model
+
+    model, info = load_model(model_path)
+    head, udata = check_utility(utility_path, model, model_path)
+    data = Dataset.load(data_paths)
+    if data.patch_px != info["patch_px"]:
+        raise InputError(model_path, f"trained on {info['patch_px']} px patches, but the --data shards have "
+                                     f"{data.patch_px} px patches ({data.shards[0].path})")
+    if os.path.isdir(out):
+        raise InputError(out, "is a folder; --out is the model file to write")
+    meta = ExportMetadata.of_run(info, info["config"]["method"], udata["order"],
+                                 preference_terrains=udata.get("tiers_majority_terrain"),
+                                 utility_report=udata.get("report", {}))
+    return export_model(model.visual, head, out, meta.to_dict(), verification_patches(data))
+
+
+def export_tiers(model_path, clusters_path, prefs_path, data_paths, out):
+    """The benchmark's ablation `sterling-tiers`: the run's encoder, and as cost the operator's tier of
+    the nearest cluster centre, linear in the tier (i / (n - 1), like the ground truth and the
+    supervised baseline) instead of the fitted utility's. Separates what the features know from what
+    the utility's cost shape does. Returns the export's largest difference to the eager model."""
+    import numpy as np
+    import torch
+
+    from .cluster import load_clusters
+    from .data.dataset import Dataset
+    from .export import export_model
+    from .models import TierHead
+    from .rank import load_preferences
+    from .train import load_model
+
+    model, info = load_model(model_path)
+    clusters = load_clusters(clusters_path)
+    prefs = load_preferences(prefs_path, clusters["k"])
+    n = len(prefs["tiers"])
+    cost = np.zeros(clusters["k"], np.float32)
+    for i, tier in enumerate(prefs["tiers"]):
+        cost[tier] = i / max(n - 1, 1)
+    head = TierHead(torch.tensor(clusters["centers"], dtype=torch.float32), torch.from_numpy(cost))
+    data = Dataset.load(data_paths)
+    meta = ExportMetadata.of_run(info, "sterling-tiers", prefs["order"])
+    return export_model(model.visual, head, out, meta.to_dict(), verification_patches(data))
+
+
+def train_cost(data_paths, out, method, order, cfg, val_paths=None):
+    """`train-cost`: a cost-model baseline (`supervised` on ground-truth labels with costs linear in
+    the terrain ranking `order`, or `rca` from IMU roughness) trained end to end with `cfg`
+    (train.TrainConfig) and exported; returns the export's largest difference to the eager model."""
+    from .baselines import fit_cost_baseline
+    from .export import export_model
+
+    fit = fit_cost_baseline(data_paths, method, order, cfg, val_paths=val_paths)
+    meta = ExportMetadata(patch_px=fit.data.patch_px, patch_m=fit.data.patch_m, method=method, objective="",
+                          training=dataclasses.asdict(cfg), preference_order=order if method == "supervised" else "",
+                          streams=fit.data.streams, cost_normalisation=fit.normalisation, held_out=fit.held_out)
+    return export_model(fit.visual, fit.head, out, meta.to_dict(), fit.samples)
