@@ -136,6 +136,8 @@ class FittedCost:
 
 
 def fit_cost_baseline(data_paths, method, order, cfg: TrainConfig, val_paths=None):
+    """Trains the `method` baseline (`order`: the terrain ranking, supervised) with `cfg` and
+    normalises its costs to [0, 1]; returns the FittedCost that pipeline.train_cost exports."""
     device = pick_device(cfg.device)
     torch.set_num_threads(cfg.threads or os.cpu_count() or 1)
     torch.use_deterministic_algorithms(True, warn_only=True)
