@@ -120,36 +120,30 @@ def test_geometric_only_crosses_the_lawn_where_the_demonstration_keeps_to_the_si
 
 @pytest.fixture(scope="module")
 def tiny_campus(tmp_path_factory):
-    """Tiny training data: one train and one validation trajectory of 45 s on sidewalk and on grass."""
+    """The demo's training data (scripts/demo.sh): the nine campus terrains, one train and one
+    validation trajectory of 75 s each. (A 45 s two-terrain set used before was too little data: its
+    model gave a third of held-out sidewalk patches a grass-like cost and drove 9 m of grass.)"""
     root = tmp_path_factory.mktemp("e2e")
-    run("simulate", "--recipe", "paper", "--world", "campus", "--terrains", "cement_sidewalk,grass",
-        "--trajectories", "2", "--scale", str(45 / 300), "--seed", "5", "--out", str(root / "bags"))
+    run("simulate", "--recipe", "paper", "--world", "campus", "--trajectories", "2", "--scale", "0.25", "--seed", "1",
+        "--out", str(root / "bags"))
     run("extract", str(root / "bags" / "train"), "--out", str(root / "train"))
     run("extract", str(root / "bags" / "val"), "--out", str(root / "val"))
     return root
 
 
-def known_preference_failure(what):
-    """Known failure, kept visible (issue 10 stays open): this tiny model (2 terrains, 45 s of data,
-    8 epochs) gives a third of held-out sidewalk patches a grass-like cost (sidewalk mean 0.34, std
-    0.37) and the robot drives about 9 m of grass where the demonstration drives none (lockstep,
-    deterministic, seen twice on 2026-12-14). Everything before this call is asserted strictly."""
-    pytest.xfail(f"tiny STERLING model does not yet keep off the lawn (issue 10): {what}")
-
-
 def test_end_to_end_sterling_reaches_the_goal_and_avoids_the_lawn(tiny_campus):
-    """Issue 6, item 4: train STERLING on tiny data, cluster, rank (simulated operator), fit the
-    utility, export, and drive one trial of Env. 1 with the result: the goal is reached and no terrain
-    less preferred than the demonstration's (grass) is traversed."""
+    """Issue 6, item 4: train STERLING on the demo's data (20 epochs, as the demo), cluster, rank
+    (simulated operator), fit the utility, export, and drive one trial of Env. 1 with the result: the
+    goal is reached and no terrain less preferred than the demonstration's (grass) is traversed."""
     work = tiny_campus / "work"
     run("benchmark", "--train", str(tiny_campus / "train"), "--val", str(tiny_campus / "val"), "--work", str(work),
-        "--methods", "sterling", "--envs", "env1", "--trials", "1", "--epochs", "8", "--workers", "1")
+        "--methods", "sterling", "--envs", "env1", "--trials", "1", "--epochs", "20", "--workers", "1")
     assert os.path.isfile(work / "seed0" / "models" / "sterling_r0.pt")
     trials = {r["method"]: r for r in read_csv(work / "results" / "trials.csv")}
     s = trials["sterling"]
     assert s["reached"] == "1", s
-    if s["worse_than_demonstration"] != "" or s["success"] != "1":
-        known_preference_failure(f"lockstep: {s['distance_on']} (demonstration {trials['demonstration']['distance_on']})")
+    assert s["worse_than_demonstration"] == "" and s["success"] == "1", \
+        f"lockstep: {s['distance_on']} (demonstration {trials['demonstration']['distance_on']})"
     assert read_csv(work / "results" / "table.csv") == [{"approach": "STERLING (ours)", "1": "1/1"}]
 
 
@@ -173,8 +167,8 @@ def test_end_to_end_the_nodelet_pipeline_drives_the_same_model_through_ros(tiny_
     assert "goal REACHED" in p.stdout
     # Preference-following through the nodelets: the straight route has 14 m of grass, the lockstep
     # demonstration drives none of it.
-    if res["traversed_m"].get("grass", 0.0) > 2.0 or res["fraction_on_preferred"] < 0.9:
-        known_preference_failure(f"through the nodelets: {res['traversed_m']}")
+    assert res["traversed_m"].get("grass", 0.0) <= 1.0 and res["fraction_on_preferred"] >= 0.95, \
+        f"through the nodelets: {res['traversed_m']}"
 
 
 def test_planner_yaml_keys_mean_the_same_in_the_benchmark_as_on_the_robot():
