@@ -167,7 +167,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                    cmd.linear, limits.max_speed, core::toString(cmd.status));
         FUZZ_CHECK(std::abs(cmd.angular) <= limits.max_yaw_rate, "angular %.17g, max %.17g (%s)", cmd.angular,
                    limits.max_yaw_rate, core::toString(cmd.status));
-        if (cmd.status != core::NavStatus::kDriving)
+        if (cmd.status == core::NavStatus::kTurningInPlace)  // brakes or turns, never both
+          FUZZ_CHECK(cmd.linear == 0.0 || cmd.angular == 0.0, "turning in place with command %.17g, %.17g",
+                     cmd.linear, cmd.angular);
+        else if (cmd.status != core::NavStatus::kDriving)
           FUZZ_CHECK(cmd.linear == 0.0 && cmd.angular == 0.0, "status %s with command %.17g, %.17g",
                      core::toString(cmd.status), cmd.linear, cmd.angular);
         break;
