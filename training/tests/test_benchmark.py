@@ -60,6 +60,18 @@ def test_ranking_costs_and_judging_follow_the_world_file():
         ranking_of(w, "c")
 
 
+def test_ranking_ids_do_not_depend_on_the_envs_subset():
+    """The ids name the models in the work folder: 6 (b)'s ranking keeps its id when run alone."""
+    from sterling.bench.prepare import rankings_of
+
+    cfg = BenchmarkConfig.load()
+    full = rankings_of(cfg.envs, cfg.envs)
+    assert list(full) == ["r0", "r1"] and "=grass>" in full["r1"]
+    only_b = [e for e in cfg.envs if e.name == "6 (b)"]
+    assert rankings_of(only_b, cfg.envs) == {"r1": full["r1"]}
+    assert rankings_of([cfg.envs[0]], cfg.envs) == {"r0": full["r0"]}
+
+
 def test_calibration_picks_the_centre_of_the_acceptable_range():
     w = [12.5, 25, 50, 100, 200, 400, 800, 1600]
     assert choose_weight(w, [False, False, True, True, True, True, True, False]) == 200  # centre of 50..800

@@ -12,15 +12,18 @@ from .config import ranking_of, terrain_order
 log = logging.getLogger("sterling.benchmark")
 
 
-def rankings_of(envs):
-    """{ranking id: ranking text} of the distinct rankings of `envs` (ids r0, r1, ... in order of first
-    appearance; they name the prepared preferences, utilities and models)."""
-    rankings = {}
-    for env in envs:
+def rankings_of(envs, all_envs=None):
+    """{ranking id: ranking text} of the distinct rankings of `envs`. The ids (r0, r1, ... in order of
+    first appearance) name the prepared preferences, utilities and models in the work folder, so they
+    are numbered over `all_envs` (the whole benchmark config) when given: a run of a subset
+    (`--envs "6 (b)"`) must not call 6 (b)'s ranking r0 and reuse the models fitted to Env. 1's."""
+    ids = {}
+    for env in (all_envs or []) + list(envs):
         order = terrain_order(ranking_of(World(env.world), env.variant))
-        if order not in rankings.values():
-            rankings[f"r{len(rankings)}"] = order
-    return rankings
+        if order not in ids:
+            ids[order] = f"r{len(ids)}"
+    wanted = {terrain_order(ranking_of(World(env.world), env.variant)) for env in envs}
+    return {rid: order for order, rid in ids.items() if order in wanted}
 
 
 def prepare_models(cfg, train_paths, val_paths, work, rankings, reuse=None):

@@ -39,6 +39,7 @@ def cmd_benchmark(args):
     from ..bench.run import run_benchmark
 
     cfg = BenchmarkConfig.load(args.config)
+    all_envs = list(cfg.envs)
     if args.envs:
         wanted = [e.strip() for e in args.envs.split(",")]
         cfg.envs = [e for e in cfg.envs if e.name in wanted or e.world in wanted or f"{e.world}:{e.variant}" in wanted]
@@ -64,7 +65,7 @@ def cmd_benchmark(args):
             return 2
     if args.cost_epochs is not None:
         cfg.cost_epochs = args.cost_epochs
-    rankings = rankings_of(cfg.envs)
+    rankings = rankings_of(cfg.envs, all_envs)
     reuse = dict(kv.split("=", 1) for kv in args.reuse_run or [])
     learned = [m for m in cfg.methods if m != "geometric"]
     if learned and not args.train:
