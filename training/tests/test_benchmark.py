@@ -72,6 +72,21 @@ def test_ranking_ids_do_not_depend_on_the_envs_subset():
     assert rankings_of([cfg.envs[0]], cfg.envs) == {"r0": full["r0"]}
 
 
+def test_a_subset_run_drives_from_the_full_runs_starts():
+    """Trial starts derive from the environment's position in the whole config, not in an --envs
+    subset, so the trials of a subset run are the full run's (same starts, same demonstration)."""
+    from sterling.bench.run import _job
+
+    cfg = BenchmarkConfig.load()
+    cfg.methods, cfg.trials = [], 1
+    env_b = [e for e in cfg.envs if e.name == "6 (b)"][0]
+    assert env_b.index == 6
+    full = _job((6, env_b, 0, 0, cfg, {}, 1))
+    subset = _job((0, env_b, 0, 0, cfg, {}, 1))
+    assert np.allclose(full[3], subset[3]) and full[4] == subset[4]
+    assert full[5]["demonstration"]["distance_on"] == subset[5]["demonstration"]["distance_on"]
+
+
 def test_calibration_picks_the_centre_of_the_acceptable_range():
     w = [12.5, 25, 50, 100, 200, 400, 800, 1600]
     assert choose_weight(w, [False, False, True, True, True, True, True, False]) == 200  # centre of 50..800

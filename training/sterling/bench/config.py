@@ -1,7 +1,7 @@
 """The benchmark's configuration (config/benchmark.yaml): environments, methods, trials and seeds,
 and each environment's ranking read from its world file. No torch, no ROS: `drive` imports it too."""
 import dataclasses
-from typing import List
+from typing import List, Optional
 
 import numpy as np
 
@@ -17,6 +17,9 @@ class EnvSpec:
     name: str       # column title, e.g. "6 (a)"
     world: str      # world file
     variant: str    # preference variant in the world's evaluation section
+    # Position in the whole benchmark config: trial starts and simulator seeds derive from it, so a
+    # run of a subset (`--envs`) drives from the same starts as the full run. None: its list position.
+    index: Optional[int] = None
 
 
 @dataclasses.dataclass
@@ -57,7 +60,8 @@ class BenchmarkConfig:
         for i, e in enumerate(envs):
             if not isinstance(e, dict) or "world" not in e:
                 raise d.error(f"envs[{i}]", "expected {name, world, variant (optional)}")
-            c.envs.append(EnvSpec(str(e.get("name", e["world"])), str(e["world"]), str(e.get("variant", "default"))))
+            c.envs.append(EnvSpec(str(e.get("name", e["world"])), str(e["world"]), str(e.get("variant", "default")),
+                                  index=len(c.envs)))
         d.reject_unknown()
         return c
 

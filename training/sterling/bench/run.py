@@ -24,7 +24,7 @@ def _job(args):
     robot = load_robot(cfg.robot)
     tiers = ranking_of(world, env.variant)
     order = terrain_order(tiers)
-    start, sim_seed = trial_start(world, seed, env_index, trial)
+    start, sim_seed = trial_start(world, seed, env_index if env.index is None else env.index, trial)
     limit = cfg.time_extra + cfg.time_per_metre * float(np.hypot(*(world.evaluation.goal - start[:2])))
     out = {}
     for method in ["demonstration", *cfg.methods]:
