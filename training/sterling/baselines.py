@@ -32,6 +32,7 @@ from .data.dataset import Dataset
 from .export import ConstantHead
 from .models import CostCalibration, VisualEncoder
 from .train import TrainConfig, _bar, pick_device, to_tensor
+from .utility_report import cost_stats, default_min_gap, tier_gaps, tier_targets
 
 log = logging.getLogger("sterling.baselines")
 
@@ -49,7 +50,10 @@ def imu_roughness(psd_imu, rate=200.0):
     return np.log10(psd_imu[:, freqs > 5.0, 2].sum(axis=1) + 1e-9)
 
 
-def targets(data, method, order):
+def targets(data, method, order, scale_from=None):
+    """Per-sample regression targets in [0, 1]. RCA-like's roughness is min-max scaled on the 1st / 99th
+    percentile of `scale_from` (the training set, so validation targets are scaled like training
+    ones), by default of `data` itself."""
     if method == "supervised":
         if data.terrain_names is None or not (data.label >= 0).any():
             raise ValueError("supervised: the shards carry no ground-truth labels")
@@ -60,8 +64,10 @@ def targets(data, method, order):
         y = np.array([rank[data.terrain_names[l]] / max(n - 1, 1) if l >= 0 else np.nan for l in data.label], np.float32)
         return y
     if method == "rca":
-        r = imu_roughness(data.psd["imu"], float(data.shards[0].meta["streams"]["imu"]["rate"]))
-        lo, hi = np.percentile(r, 1), np.percentile(r, 99)
+        rough = lambda d: imu_roughness(d.psd["imu"], float(d.shards[0].meta["streams"]["imu"]["rate"]))
+        r = rough(data)
+        ref = r if scale_from is None else rough(scale_from)
+        lo, hi = np.percentile(ref, 1), np.percentile(ref, 99)
         return np.clip((r - lo) / max(hi - lo, 1e-9), 0, 1).astype(np.float32)
     raise ValueError(f"unknown baseline {method!r} (supervised, rca)")
 
@@ -110,18 +116,15 @@ def held_out_mse(visual, head, data, y, indices):
 
 def tier_report(costs, y, order):
     """Lines 'tier k (names): mean +- std (n)' of normalised held-out costs, and the smallest gap
-    between adjacent tiers' means (supervised)."""
+    between adjacent tiers' means (supervised); the statistics are fit-utility's (utility_report)."""
     rank, n = terrain_tiers(order)
     tiers = np.rint(y * max(n - 1, 1)).astype(int)
     names = {k: "=".join(t for t, r in rank.items() if r == k) for k in range(n)}
-    lines, means = [], []
-    for k in range(n):
-        c = costs[tiers == k]
-        if len(c):
-            means.append(float(c.mean()))
-            lines.append(f"tier {k} ({names[k]}): {c.mean():.3f} +- {c.std():.3f} ({len(c)} samples, target {k / max(n - 1, 1):.2f})")
-    gaps = np.diff(means) if len(means) > 1 else np.array([np.inf])
-    return lines, float(gaps.min())
+    target = tier_targets(n)
+    rows = [{"tier": k, **cost_stats(costs[tiers == k])} for k in range(n)]
+    lines = [f"tier {r['tier']} ({names[r['tier']]}): {r['mean']:.3f} +- {r['std']:.3f} ({r['n']} samples, "
+             f"target {target[r['tier']]:.2f})" for r in rows if r["n"]]
+    return lines, min((g["gap"] for g in tier_gaps(rows)), default=float("inf"))
 
 
 @dataclasses.dataclass
@@ -146,12 +149,7 @@ def fit_cost_baseline(data_paths, method, order, cfg: TrainConfig, val_paths=Non
     keep = np.nonzero(np.isfinite(y_all))[0]
     val = Dataset.load(val_paths) if val_paths else None
     if val is not None:
-        y_val = targets(val, method, order)
-        if method == "rca":  # scaled like the training targets, not on its own percentiles
-            r = imu_roughness(val.psd["imu"], float(val.shards[0].meta["streams"]["imu"]["rate"]))
-            rt = imu_roughness(data.psd["imu"], float(data.shards[0].meta["streams"]["imu"]["rate"]))
-            lo, hi = np.percentile(rt, 1), np.percentile(rt, 99)
-            y_val = np.clip((r - lo) / max(hi - lo, 1e-9), 0, 1).astype(np.float32)
+        y_val = targets(val, method, order, scale_from=data)
         val_idx = np.sort(np.nonzero(np.isfinite(y_val))[0])
     best = (np.inf, -1, None)
     torch.manual_seed(cfg.seed)
@@ -211,10 +209,10 @@ def fit_cost_baseline(data_paths, method, order, cfg: TrainConfig, val_paths=Non
         lines, gap = tier_report(c, y_val[val_idx], order)
         for line in lines:
             log.info("%s held-out %s", method, line)
-        _, n = terrain_tiers(order)
-        if gap < 0.5 / max(n - 1, 1):
+        need = default_min_gap(terrain_tiers(order)[1])
+        if gap < need:
             log.warning("%s: adjacent preference tiers are within %.3f of each other on held-out data (half a "
-                        "tier step is %.3f): the planner will not tell them apart", method, gap, 0.5 / max(n - 1, 1))
+                        "tier step is %.3f): the planner will not tell them apart", method, gap, need)
         held_out = {"tiers": lines, "min_adjacent_gap": gap}
     if val is not None and best[2] is not None:
         held_out.update({"epoch_kept": best[1], "val_mse": best[0]})
