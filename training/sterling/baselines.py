@@ -15,6 +15,15 @@ cost of its preference tiers to 0 / 1 (the tier means are what the targets i / (
 percentiles would depend on how many patches each terrain has); RCA-like, which has no tiers, maps
 the 1st / 99th percentile of its training costs to 0 / 1 (as its targets were scaled).
 
+Training (both baselines): Adam at the encoder's learning rate, annealed to zero over the epoch budget
+by a cosine schedule, one step per batch. With a constant rate the held-out MSE still jumped by 2-3x
+between epochs at the end of a 20-epoch budget (supervised, campus validation split: 0.020 -> 0.050 ->
+0.020 at epochs 16-18) and the held-out tier report below found dirt at 0.095 against its target 0.20,
+closer to the sidewalks than to mulch (the gap check's warning): the model kept was wherever the noise
+happened to be. Supervised's squared error is weighted per preference tier (each tier's samples weigh
+1 / its count, mean weight 1), as fit-utility's rank head is tier-balanced: the tier of four sidewalk
+terrains would otherwise outweigh its neighbour dirt 4:1 and pull it towards cost 0.
+
 With validation shards (`--val`), the model kept is the epoch with the lowest held-out MSE (not the
 last), and the held-out costs per preference tier (supervised) are reported: a baseline that cannot
 tell two adjacent tiers apart is a result to see before any closed-loop trial, not after.
@@ -70,6 +79,21 @@ def targets(data, method, order, scale_from=None):
         lo, hi = np.percentile(ref, 1), np.percentile(ref, 99)
         return np.clip((r - lo) / max(hi - lo, 1e-9), 0, 1).astype(np.float32)
     raise ValueError(f"unknown baseline {method!r} (supervised, rca)")
+
+
+def tier_weights(y, method, order):
+    """Per-sample weights of the squared error: supervised, 1 / (samples of the sample's preference tier),
+    scaled to mean 1 over the labelled samples (tier-balanced, see the module docstring); RCA-like, 1."""
+    w = np.ones(len(y), np.float32)
+    if method != "supervised":
+        return w
+    ok = np.isfinite(y)
+    _, n = terrain_tiers(order)
+    tiers = np.rint(np.where(ok, y, 0) * max(n - 1, 1)).astype(int)
+    counts = np.bincount(tiers[ok], minlength=n).astype(np.float64)
+    w[ok] = (1.0 / counts[tiers[ok]]).astype(np.float32)
+    w[ok] *= ok.sum() / w[ok].sum()
+    return w
 
 
 class NormalisedHead(torch.nn.Module):
@@ -157,6 +181,8 @@ def fit_cost_baseline(data_paths, method, order, cfg: TrainConfig, val_paths=Non
     head = ConstantHead().to(device)
     opt = torch.optim.Adam(list(visual.parameters()) + list(head.parameters()), lr=cfg.lr, weight_decay=cfg.weight_decay)
     steps = max(1, len(keep) // cfg.batch_size)
+    schedule = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=max(1, cfg.epochs * steps))
+    weight = tier_weights(y_all, method, order)
     for epoch in range(cfg.epochs):
         visual.train()
         rng = np.random.default_rng([cfg.seed, epoch])
@@ -171,10 +197,12 @@ def fit_cost_baseline(data_paths, method, order, cfg: TrainConfig, val_paths=Non
             if cfg.augment:
                 x = augment(x, gen)
             y = torch.from_numpy(np.concatenate([y_all[idx], y_all[idx]])).to(device)
-            loss = torch.nn.functional.mse_loss(head(visual(x)), y)
+            w = torch.from_numpy(np.concatenate([weight[idx], weight[idx]])).to(device)
+            loss = (w * (head(visual(x)) - y) ** 2).sum() / w.sum()
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()
+            schedule.step()
             total += float(loss)
             if bar is not None:
                 bar.update(1)

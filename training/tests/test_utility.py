@@ -286,3 +286,17 @@ def test_baseline_costs_are_normalised_on_their_training_data():
     with torch.no_grad():
         out = s(torch.randn(50, 64) * 10)
     assert ((out >= 0) & (out <= 1)).all()
+
+
+def test_supervised_error_is_weighted_per_preference_tier():
+    from sterling.baselines import tier_weights
+
+    order = "a=b=c=d>e>f"  # 4 terrains in tier 0, as the benchmark's sidewalks
+    y = np.concatenate([np.zeros(400), np.full(100, 0.5), np.full(50, 1.0), [np.nan]]).astype(np.float32)
+    w = tier_weights(y, "supervised", order)
+    ok = np.isfinite(y)
+    assert w[ok].mean() == pytest.approx(1.0)
+    # every tier weighs the same in total, whatever its number of samples
+    totals = [w[:400].sum(), w[400:500].sum(), w[500:550].sum()]
+    np.testing.assert_allclose(totals, totals[0], rtol=1e-5)
+    assert (tier_weights(y, "rca", "") == 1).all()
