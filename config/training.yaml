@@ -24,6 +24,7 @@ train:                     # the paper's hyperparameter table unless noted
   device: auto             # auto | cpu | cuda
   rae_beta: 1.0e-3
   ser_clusters: 0          # 0 = by silhouette over 2..12
+  ser_embedding: learned   # learned: cluster a time-contrastive IPT embedding (Zurn et al.) | raw: the spectra
 
 cluster:
   k_max: 19                # k-means for k = 2..k_max (authors), best silhouette

@@ -20,7 +20,7 @@ from .config import dataclass_from_dict
 from .data.dataset import Dataset, normalise_ipt
 from .io import atomic_path, atomic_write_text
 from .losses import sterling_loss
-from .models import Decoder, IptEncoder, Projector, VisualEncoder, conv_mflops, count_parameters
+from .models import EMBED_DIM, Decoder, IptEncoder, Projector, VisualEncoder, conv_mflops, count_parameters
 
 log = logging.getLogger("sterling.train")
 
@@ -46,6 +46,7 @@ class TrainConfig:
     device: str = "auto"  # auto | cpu | cuda
     rae_beta: float = 1e-3  # RAE: weight of the latent L2 penalty
     ser_clusters: int = 0  # SE-R: IPT pseudo-label clusters, 0 = by silhouette over 2..12
+    ser_embedding: str = "learned"  # SE-R: cluster a learned IPT embedding (Zurn et al.) | raw (the normalised spectra)
 
     def validate(self):
         if self.method not in METHODS:
@@ -60,6 +61,8 @@ class TrainConfig:
             raise ValueError("train.epochs must be >= 0 and train.batch_size >= 4")
         if not (self.lr > 0):
             raise ValueError("train.lr must be > 0")
+        if self.ser_embedding not in ("learned", "raw"):
+            raise ValueError("train.ser_embedding must be learned or raw")
 
     @classmethod
     def from_dict(cls, d):
@@ -113,6 +116,57 @@ def ser_pseudo_labels(features, k, seed):
     return km.predict(features), k
 
 
+def ser_ipt_embedding(data, ipt_all, ipt_dims, cfg, device, epochs=30, batch=256, near_s=1.5, far_s=10.0):
+    """SE-R's non-visual embedding, learned as Zurn et al. learn theirs from sound: an MLP on the
+    normalised IPT spectra (the IPT encoder's architecture, 64-d, unit norm) trained with the
+    soft-margin triplet loss on time, no labels: the positive is a sample of the same bag within
+    `near_s` seconds of the anchor, the negative any sample at least `far_s` away (or of another bag),
+    since terrain changes slowly along a drive. Returns the (N, 64) embedding of every sample."""
+    stamp = np.concatenate([np.asarray(s.arrays["stamp"], np.float64) for s in data.shards])
+    bag = np.repeat(np.arange(len(data.shards)), data.sizes)
+    order = np.lexsort((stamp, bag))  # samples by bag, then time
+    key = bag[order] * 1e7 + stamp[order]  # sortable (bag, time), bags > 1e7 s apart
+    lo = np.searchsorted(key, key - near_s, side="left")
+    hi = np.searchsorted(key, key + near_s, side="right")
+    has_pos = (hi - lo) > 1
+    anchors = np.nonzero(has_pos)[0]  # positions in `order`
+    if len(anchors) < batch:
+        raise ValueError(f"SE-R: only {len(anchors)} samples have a neighbour within {near_s} s of the same bag")
+    net = IptEncoder(ipt_dims).to(device)
+    opt = torch.optim.Adam(net.parameters(), lr=1e-3, weight_decay=cfg.weight_decay)
+    x_sorted = torch.from_numpy(ipt_all[order]).to(device)
+    rng = np.random.default_rng([cfg.seed, 7])
+    steps = max(1, len(anchors) // batch)
+    net.train()
+    for epoch in range(epochs):
+        total = 0.0
+        perm = anchors[rng.permutation(len(anchors))]
+        for s in range(steps):
+            a = perm[s * batch:(s + 1) * batch]
+            p = lo[a] + (rng.random(len(a)) * (hi[a] - lo[a] - 1)).astype(np.int64)
+            p = np.where(p >= a, p + 1, p)  # a neighbour other than the anchor itself
+            n = rng.integers(0, len(order), len(a))
+            ok = np.abs(key[n] - key[a]) >= far_s
+            if not ok.any():
+                continue
+            a, p, n = a[ok], p[ok], n[ok]
+            z = net(x_sorted[np.concatenate([a, p, n])])
+            za, zp, zn = z[:len(a)], z[len(a):2 * len(a)], z[2 * len(a):]
+            loss = torch.nn.functional.softplus((za - zp).norm(dim=1) - (za - zn).norm(dim=1)).mean()
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+            total += float(loss)
+        if (epoch + 1) % 10 == 0 or epoch == 0:
+            log.info("SE-R IPT embedding epoch %d/%d: triplet loss %.4f", epoch + 1, epochs, total / steps)
+    net.eval()
+    out = np.empty((len(order), EMBED_DIM), np.float32)
+    with torch.no_grad():
+        for s in range(0, len(order), 4096):
+            out[order[s:s + 4096]] = net(x_sorted[s:s + 4096]).cpu().numpy()
+    return out
+
+
 def soft_triplet_loss(z, labels, generator):
     """Soft-margin triplet loss log(1 + exp(d(a, p) - d(a, n))) with in-batch positives/negatives."""
     n = len(z)
@@ -153,10 +207,12 @@ def train(dataset_paths, run_dir, cfg: TrainConfig, resume=False, val_paths=None
              f"; IPT encoder {count_parameters(model.ipt)} parameters" if model.ipt is not None else "")
     extra = {}
     if cfg.method == "ser":
-        labels, k = ser_pseudo_labels(ipt_all, cfg.ser_clusters, cfg.seed)
+        feats = ser_ipt_embedding(data, ipt_all, ipt_dims, cfg, device) if cfg.ser_embedding == "learned" else ipt_all
+        labels, k = ser_pseudo_labels(feats, cfg.ser_clusters, cfg.seed)
         extra["ser_clusters"] = int(k)
         pseudo = torch.from_numpy(labels.astype(np.int64))
-        log.info("SE-R pseudo-labels: %d IPT clusters", k)
+        log.info("SE-R pseudo-labels: %d clusters of the %s", k,
+                 "learned IPT embedding" if cfg.ser_embedding == "learned" else "normalised IPT spectra")
     params = [p for p in model.parameters()]
     opt_cls = torch.optim.Adam if cfg.optimizer == "adam" else torch.optim.AdamW
     optimizer = opt_cls(params, lr=cfg.lr, weight_decay=cfg.weight_decay)

@@ -10,7 +10,7 @@ import pytest
 import torch
 
 import sterling._core as core
-from sterling.data.dataset import Dataset
+from sterling.data.dataset import Dataset, normalise_ipt
 from sterling.losses import sterling_loss, vicreg
 from sterling.robot import load_robot
 
@@ -304,3 +304,24 @@ def test_ranking_page_in_headless_chromium(data, tmp_path):
     saved = yaml.safe_load((folder / "prefs.yaml").read_text())
     assert saved["order"] == "1>0=2" and saved["source"] == "web"
     assert result["order"] == "1>0=2"
+
+
+def test_ser_embedding_is_learned_from_time_alone_and_groups_near_samples(data):
+    """SE-R's IPT embedding (Zurn et al.'s recipe): trained without labels, samples a second apart end
+    up closer than random pairs, and its k-means pseudo-labels agree with the terrains above chance."""
+    from sklearn.metrics import adjusted_rand_score
+    from sterling.train import TrainConfig, ser_ipt_embedding, ser_pseudo_labels
+
+    ds = Dataset.load(sorted(str(p) for p in (data / "train").glob("*.shard")))
+    stats = ds.ipt_stats()
+    x = normalise_ipt(ds.psd, stats)
+    dims = {k: int(np.prod(ds.psd[k].shape[1:])) for k in ds.streams}
+    torch.manual_seed(0)
+    z = ser_ipt_embedding(ds, x, dims, TrainConfig(seed=0), torch.device("cpu"), epochs=15, batch=64)
+    assert z.shape == (len(ds), 64) and np.allclose(np.linalg.norm(z, axis=1), 1, atol=1e-4)
+    near = np.linalg.norm(z[1:] - z[:-1], axis=1)[np.diff(np.repeat(np.arange(len(ds.sizes)), ds.sizes)) == 0]
+    rng = np.random.default_rng(0)
+    far = np.linalg.norm(z[rng.integers(0, len(z), 2000)] - z[rng.integers(0, len(z), 2000)], axis=1)
+    assert near.mean() < 0.5 * far.mean()
+    labels, k = ser_pseudo_labels(z, 0, 0)
+    assert 2 <= k <= 12 and adjusted_rand_score(ds.label, labels) > 0.2
