@@ -3,7 +3,8 @@
 // laser points), and their sum (camera to cmd_vel, without ROS transport: the nodelets share
 // pointers). Prints medians and rates against the targets (costmap >= 15 Hz, planner >= 40 Hz).
 //
-//   runtime_bench MODEL.pt FRAMES.bin N [threads]
+//   runtime_bench MODEL.pt FRAMES.bin N [threads] [tune_allocator 1|0]
+// tune_allocator 0 leaves glibc malloc at its defaults (what the nodelet did before it tuned it).
 // FRAMES.bin: N camera frames, 480 x 640 x 3 uint8 BGR (bench/runtime_bench.py writes them).
 #include <algorithm>
 #include <chrono>
@@ -28,11 +29,12 @@ static double median(std::vector<double> v) {
 
 int main(int argc, char** argv) {
   if (argc < 4) {
-    std::fprintf(stderr, "usage: runtime_bench MODEL.pt FRAMES.bin N [threads]\n");
+    std::fprintf(stderr, "usage: runtime_bench MODEL.pt FRAMES.bin N [threads] [tune_allocator 1|0]\n");
     return 2;
   }
   const int n = std::atoi(argv[3]);
   const int threads = argc > 4 ? std::atoi(argv[4]) : 2;
+  const bool tune = argc > 5 ? std::atoi(argv[5]) != 0 : true;
   std::ifstream f(argv[2], std::ios::binary);
   std::vector<uint8_t> data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   if (data.size() != static_cast<std::size_t>(n) * 480 * 640 * 3) {
@@ -52,7 +54,7 @@ int main(int argc, char** argv) {
   T.topRightCorner<3, 1>() = Eigen::Vector3d(0.35, 0.0, 0.73);
   const sterling::core::BevSpec spec{128.0, 0.0, 5.0, 2.5};
   const sterling::core::BevProjector projector(sterling::core::GroundPlaneCamera(K, T, 640, 480), spec);
-  const sterling::model::TorchCostModel model(argv[1], threads);
+  const sterling::model::TorchCostModel model(argv[1], threads, tune);
   const sterling::core::CostmapTiler tiler(spec, {model.info().patch_px, 0.5});
   sterling::core::ArcPlannerParams pp;
   const sterling::core::ArcPlanner planner(pp);
@@ -87,7 +89,8 @@ int main(int argc, char** argv) {
     cells.push_back(batch.count());
   }
   const double b = median(t_bev), c = median(t_cost), pl = median(t_plan), tot = median(t_total);
-  std::printf("frames %d, %d threads, median cells per frame %.0f\n", n - 1, threads, median(cells));
+  std::printf("frames %d, %d threads, allocator %s, median cells per frame %.0f\n", n - 1, threads,
+              tune ? "tuned" : "glibc defaults", median(cells));
   std::printf("  BEV warp          %7.2f ms\n", b);
   std::printf("  costmap tiling    %7.2f ms\n  costmap forward   %7.2f ms\n", median(t_tile), median(t_fwd));
   std::printf("  costmap           %7.2f ms  %6.1f Hz   target 15 Hz: %.2fx\n", c, 1000.0 / c, 1000.0 / c / 15.0);

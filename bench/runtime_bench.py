@@ -1,6 +1,9 @@
 #!/usr/bin/python3
 """Runtime speed, side by side in one run: the C++ pipeline steps (runtime_bench, the nodelets'
-code) and a per-frame Python/PyTorch implementation of the same costmap step (tiling + model).
+code) and a per-frame Python/PyTorch implementation of the same costmap step (tiling + model), each
+with the allocator tuning the product applies (sterling::model::tuneAllocatorForInference,
+sterling/allocator.py) and with glibc's defaults, each in a fresh process that has done nothing else
+(the defaults' speed depends on what the process did before: see the README's Benchmarks).
 
     /usr/bin/python3 bench/runtime_bench.py [--model sterling.pt] [--frames 40] [--threads 2]
 
@@ -9,51 +12,30 @@ Without --model an untrained model of the same architecture is exported (the spe
 import argparse
 import os
 import subprocess
+import sys
 import tempfile
 import time
 
 import numpy as np
-import torch
-
-import sterling._core as core
-from sterling.export import export_model, load_exported
-from sterling.models import UtilityHead, VisualEncoder
-from sterling.robot import load_robot
-from sterling.sim.camera import CameraSim
-from sterling.sim.world import World
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--model")
-    ap.add_argument("--frames", type=int, default=40)
-    ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--world", default="campus")
-    args = ap.parse_args()
-    tmp = tempfile.mkdtemp()
-    model_path = args.model
-    if not model_path:
-        model_path = os.path.join(tmp, "model.pt")
-        torch.manual_seed(0)
-        export_model(VisualEncoder().eval(), UtilityHead().eval(), model_path, {"patch_px": 64, "patch_m": 0.5,
-                     "method": "bench"}, np.zeros((2, 64, 64, 3), np.uint8))
-    robot, world = load_robot("spot"), World(args.world)
-    cam = CameraSim(robot, np.random.default_rng(0))
-    rng = np.random.default_rng(1)
-    frames = [cam.render(world, (rng.uniform(5, 35), rng.uniform(5, 35), rng.uniform(-3, 3)), (0, 0, 0), 1.0 * k, 0.1)
-              for k in range(args.frames)]
-    path = os.path.join(tmp, "frames.bin")
-    np.stack(frames).tofile(path)
-    exe = os.path.join(os.environ.get("STERLING_BUILD", os.path.join(os.path.dirname(__file__), "..", "_build")),
-                       "devel", "lib", "sterling", "runtime_bench")
-    out = subprocess.run([exe, model_path, path, str(len(frames)), str(args.threads)], capture_output=True, text=True,
-                         check=True).stdout
-    print(out.rstrip().rsplit("\n", 1)[0])
-    cpp_ms = float(out.strip().splitlines()[-1].split()[1])
+def python_step(model_path, frames_path, n, threads, tune):
+    """The costmap step in Python/PyTorch on the frames file: numpy tiling of the core's BEV + the
+    TorchScript forward; median ms per frame (the first frame is warm-up)."""
+    if tune:
+        from sterling.allocator import tune_allocator_for_inference
 
-    # The same costmap step in Python/PyTorch: numpy tiling of the core's BEV + the TorchScript forward.
-    torch.set_num_threads(args.threads)
+        tune_allocator_for_inference()
+    import torch
+
+    import sterling._core as core
+    from sterling.export import load_exported
+    from sterling.robot import load_robot
+
+    torch.set_num_threads(threads)
+    frames = np.fromfile(frames_path, np.uint8).reshape(n, 480, 640, 3)
     model, meta = load_exported(model_path)
+    robot = load_robot("spot")
     proj = core.BevProjector(robot.camera.model(), robot.bev_spec())
     px = meta["patch_px"]
     times = []
@@ -70,9 +52,59 @@ def main():
         grid[keep] = cost.numpy()
         if k:
             times.append(1000 * (time.perf_counter() - t0))
-    py_ms = float(np.median(times))
-    print(f"costmap step, Python/PyTorch per frame: {py_ms:.2f} ms; C++ costmap nodelet step: {cpp_ms:.2f} ms; "
-          f"ratio {py_ms / cpp_ms:.2f}x")
+    return float(np.median(times))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--model")
+    ap.add_argument("--frames", type=int, default=40)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--world", default="campus")
+    ap.add_argument("--python-step", nargs=2, metavar=("FRAMES_BIN", "TUNE"), help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.python_step:  # the child process of one Python measurement
+        print(python_step(args.model, args.python_step[0], args.frames, args.threads, args.python_step[1] == "1"))
+        return
+
+    import torch
+
+    from sterling.export import export_model
+    from sterling.models import UtilityHead, VisualEncoder
+    from sterling.robot import load_robot
+    from sterling.sim.camera import CameraSim
+    from sterling.sim.world import World
+
+    tmp = tempfile.mkdtemp()
+    model_path = args.model
+    if not model_path:
+        model_path = os.path.join(tmp, "model.pt")
+        torch.manual_seed(0)
+        export_model(VisualEncoder().eval(), UtilityHead().eval(), model_path, {"patch_px": 64, "patch_m": 0.5,
+                     "method": "bench"}, np.zeros((2, 64, 64, 3), np.uint8))
+    robot, world = load_robot("spot"), World(args.world)
+    cam = CameraSim(robot, np.random.default_rng(0))
+    rng = np.random.default_rng(1)
+    frames = [cam.render(world, (rng.uniform(5, 35), rng.uniform(5, 35), rng.uniform(-3, 3)), (0, 0, 0), 1.0 * k, 0.1)
+              for k in range(args.frames)]
+    path = os.path.join(tmp, "frames.bin")
+    np.stack(frames).tofile(path)
+    exe = os.path.join(os.environ.get("STERLING_BUILD", os.path.join(os.path.dirname(__file__), "..", "_build")),
+                       "devel", "lib", "sterling", "runtime_bench")
+    cpp, py = {}, {}
+    for tune in ("1", "0"):
+        out = subprocess.run([exe, model_path, path, str(len(frames)), str(args.threads), tune], capture_output=True,
+                             text=True, check=True).stdout
+        print(out.rstrip().rsplit("\n", 1)[0])
+        cpp[tune] = float(out.strip().splitlines()[-1].split()[1])
+        child = [sys.executable, os.path.abspath(__file__), "--model", model_path, "--frames", str(len(frames)),
+                 "--threads", str(args.threads), "--python-step", path, tune]
+        py[tune] = float(subprocess.run(child, capture_output=True, text=True, check=True).stdout.split()[-1])
+    print(f"costmap step, C++ (the nodelet's code): {cpp['1']:.2f} ms tuned allocator, {cpp['0']:.2f} ms glibc "
+          f"defaults: tuning {cpp['0'] / cpp['1']:.2f}x faster")
+    print(f"costmap step, Python/PyTorch per frame: {py['1']:.2f} ms tuned allocator, {py['0']:.2f} ms glibc "
+          f"defaults: tuning {py['0'] / py['1']:.2f}x faster")
+    print(f"C++ against Python, both tuned: Python / C++ = {py['1'] / cpp['1']:.2f}x")
 
 
 if __name__ == "__main__":

@@ -4,6 +4,10 @@
 #include <torch/script.h>
 
 #include <cmath>
+#include <climits>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -32,7 +36,24 @@ int intField(const nlohmann::json& v, const char* key) {
 
 }  // namespace
 
-TorchCostModel::TorchCostModel(const std::string& path, int threads) : impl_(new Impl), path_(path) {
+bool tuneAllocatorForInference(const AllocatorTuning& tuning) {
+#if defined(__GLIBC__)
+  if (tuning.mmap_threshold > static_cast<std::size_t>(INT_MAX) || tuning.trim_threshold > static_cast<std::size_t>(INT_MAX))
+    return false;
+  // Setting either value also turns off glibc's dynamic threshold, so the behaviour no longer depends
+  // on whether some earlier large free happened to raise it (why Python looked fast after rendering).
+  const bool a = mallopt(M_MMAP_THRESHOLD, static_cast<int>(tuning.mmap_threshold)) == 1;
+  const bool b = mallopt(M_TRIM_THRESHOLD, static_cast<int>(tuning.trim_threshold)) == 1;
+  return a && b;
+#else
+  (void)tuning;
+  return false;
+#endif
+}
+
+TorchCostModel::TorchCostModel(const std::string& path, int threads, bool tune_allocator)
+    : impl_(new Impl), path_(path) {
+  if (tune_allocator) tuneAllocatorForInference();
   if (threads > 0) at::set_num_threads(threads);
   torch::jit::ExtraFilesMap extra{{"metadata.json", ""}};
   try {

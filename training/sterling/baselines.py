@@ -15,14 +15,15 @@ cost of its preference tiers to 0 / 1 (the tier means are what the targets i / (
 percentiles would depend on how many patches each terrain has); RCA-like, which has no tiers, maps
 the 1st / 99th percentile of its training costs to 0 / 1 (as its targets were scaled).
 
-Training (both baselines): Adam at the encoder's learning rate, annealed to zero over the epoch budget
-by a cosine schedule, one step per batch. With a constant rate the held-out MSE still jumped by 2-3x
-between epochs at the end of a 20-epoch budget (supervised, campus validation split: 0.020 -> 0.050 ->
-0.020 at epochs 16-18) and the held-out tier report below found dirt at 0.095 against its target 0.20,
-closer to the sidewalks than to mulch (the gap check's warning): the model kept was wherever the noise
-happened to be. Supervised's squared error is weighted per preference tier (each tier's samples weigh
+Training (both baselines): the encoder and export.RegressionHead (the rank head's MLP) end to end,
+Adam at the encoder's learning rate annealed to zero over the epoch budget by a cosine schedule (one
+step per batch); supervised's squared error is weighted per preference tier (each tier's samples weigh
 1 / its count, mean weight 1), as fit-utility's rank head is tier-balanced: the tier of four sidewalk
-terrains would otherwise outweigh its neighbour dirt 4:1 and pull it towards cost 0.
+terrains would otherwise outweigh its neighbour dirt 4:1. Why (supervised, campus shards, seed 0,
+20 epochs, judged on the validation split only): the earlier linear + sigmoid head at a constant rate
+ended with held-out MSE 0.0116, still jumping 2-3x between epochs, and dirt at 0.095 against its
+target 0.20, nearer the sidewalks than mulch (the gap check's warning); this procedure ends at
+held-out MSE 0.0089 with every tier in order (dirt 0.147, smallest adjacent gap 0.099).
 
 With validation shards (`--val`), the model kept is the epoch with the lowest held-out MSE (not the
 last), and the held-out costs per preference tier (supervised) are reported: a baseline that cannot
@@ -38,7 +39,7 @@ import torch
 
 from .augment import augment
 from .data.dataset import Dataset
-from .export import ConstantHead
+from .export import RegressionHead
 from .models import CostCalibration, VisualEncoder
 from .train import TrainConfig, _bar, pick_device, to_tensor
 from .utility_report import cost_stats, default_min_gap, tier_gaps, tier_targets
@@ -178,7 +179,7 @@ def fit_cost_baseline(data_paths, method, order, cfg: TrainConfig, val_paths=Non
     best = (np.inf, -1, None)
     torch.manual_seed(cfg.seed)
     visual = VisualEncoder(data.patch_px, activation=cfg.activation).to(device)
-    head = ConstantHead().to(device)
+    head = RegressionHead().to(device)
     opt = torch.optim.Adam(list(visual.parameters()) + list(head.parameters()), lr=cfg.lr, weight_decay=cfg.weight_decay)
     steps = max(1, len(keep) // cfg.batch_size)
     schedule = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=max(1, cfg.epochs * steps))

@@ -270,7 +270,7 @@ def test_rank_head_file_round_trips(tmp_path):
 
 def test_baseline_costs_are_normalised_on_their_training_data():
     from sterling.baselines import NormalisedHead, normalisation
-    from sterling.export import ConstantHead
+    from sterling.export import RegressionHead
 
     order = "a>b>c"
     y = np.repeat([0.0, 0.5, 1.0], 100)
@@ -282,7 +282,7 @@ def test_baseline_costs_are_normalised_on_their_training_data():
     assert "percentile" in what and (lo, hi) == (pytest.approx(0.01), pytest.approx(0.99))
     cal = CostCalibration(2)
     cal.set_knots([0.3, 0.6], [0.0, 1.0])
-    s = torch.jit.script(NormalisedHead(ConstantHead(), cal))
+    s = torch.jit.script(NormalisedHead(RegressionHead(), cal))
     with torch.no_grad():
         out = s(torch.randn(50, 64) * 10)
     assert ((out >= 0) & (out <= 1)).all()

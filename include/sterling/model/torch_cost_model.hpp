@@ -2,6 +2,7 @@
 // libtorch. ROS-free: the costmap nodelet and the tools use it; gtests can too.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -9,6 +10,23 @@
 
 namespace sterling {
 namespace model {
+
+/// glibc malloc settings for inference. Each forward allocates tens of MB of activations; with glibc's
+/// defaults (mmap threshold 128 kB, raised dynamically only after a large free) those blocks come from
+/// fresh mmap pages that the kernel faults in and zeroes on every frame, and are unmapped again when
+/// freed. Serving blocks below `mmap_threshold` from the heap and keeping up to `trim_threshold` of
+/// free heap top mapped makes the pages reused across frames (measured in bench/runtime_bench.py:
+/// the costmap step about 2x faster, see the README). Memory stays bounded: what is kept is the
+/// previous frame's activations plus at most trim_threshold per arena.
+struct AllocatorTuning {
+  std::size_t mmap_threshold = 128u << 20;  ///< bytes, blocks at least this large are mmapped
+  std::size_t trim_threshold = 256u << 20;  ///< bytes of free heap top kept before returning it to the OS
+};
+
+/// Applies `tuning` to this process's glibc malloc (mallopt M_MMAP_THRESHOLD, M_TRIM_THRESHOLD).
+/// Process-wide: every nodelet of a manager shares it. Returns false where it cannot apply
+/// (not glibc, or mallopt refused a value). Idempotent.
+bool tuneAllocatorForInference(const AllocatorTuning& tuning = {});
 
 /// What the model's metadata.json says about its input.
 struct ModelInfo {
@@ -28,8 +46,10 @@ class TorchCostModel {
   /// Loads `path` and checks its contract: metadata.json present with format_version 1, a sane
   /// patch size, `forward` returning [B] costs in [0, 1] and `embed` returning [B, D] on a probe batch.
   /// @param threads intra-op threads for inference (0 = leave libtorch's setting).
+  /// @param tune_allocator apply tuneAllocatorForInference() before loading (the default: the fast
+  ///        path needs no environment variable); false leaves malloc as it is (benchmarks compare).
   /// @throws std::runtime_error naming the file and what is wrong.
-  explicit TorchCostModel(const std::string& path, int threads = 0);
+  explicit TorchCostModel(const std::string& path, int threads = 0, bool tune_allocator = true);
   ~TorchCostModel();
   TorchCostModel(const TorchCostModel&) = delete;
   TorchCostModel& operator=(const TorchCostModel&) = delete;

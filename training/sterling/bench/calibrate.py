@@ -9,6 +9,7 @@ import time
 import cv2
 import numpy as np
 
+from ..allocator import tune_allocator_for_inference
 from ..io import atomic_write_text
 from ..robot import load_robot
 from ..sim.world import World
@@ -66,7 +67,7 @@ def calibrate(out_dir, robot="spot", worlds=None, weights=None, trials=3, seed=0
     t0 = time.monotonic()
     workers = workers or min(os.cpu_count() or 1, 2)
     if workers > 1:
-        with mp.get_context("spawn").Pool(workers) as pool:
+        with mp.get_context("spawn").Pool(workers, initializer=tune_allocator_for_inference) as pool:
             for r in pool.imap_unordered(_calibration_job, jobs):
                 results.append(r)
                 if progress:

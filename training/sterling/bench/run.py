@@ -8,6 +8,7 @@ import time
 import cv2
 import numpy as np
 
+from ..allocator import tune_allocator_for_inference
 from ..robot import load_robot
 from ..sim.world import World
 from .config import ground_truth_costs, ranking_of, terrain_order
@@ -59,7 +60,7 @@ def run_benchmark(cfg, models, out_dir, workers=None, progress=None):
             progress(len(results), len(jobs))
 
     if workers > 1 and len(jobs) > 1:
-        with mp.get_context("spawn").Pool(workers) as pool:
+        with mp.get_context("spawn").Pool(workers, initializer=tune_allocator_for_inference) as pool:
             for r in pool.imap_unordered(_job, jobs):
                 done(r)
     else:
