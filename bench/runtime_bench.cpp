@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -54,7 +55,14 @@ int main(int argc, char** argv) {
   T.topRightCorner<3, 1>() = Eigen::Vector3d(0.35, 0.0, 0.73);
   const sterling::core::BevSpec spec{128.0, 0.0, 5.0, 2.5};
   const sterling::core::BevProjector projector(sterling::core::GroundPlaneCamera(K, T, 640, 480), spec);
-  const sterling::model::TorchCostModel model(argv[1], threads, tune);
+  std::unique_ptr<sterling::model::TorchCostModel> loaded;
+  try {
+    loaded = std::make_unique<sterling::model::TorchCostModel>(argv[1], threads, tune);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 1;
+  }
+  const sterling::model::TorchCostModel& model = *loaded;
   const sterling::core::CostmapTiler tiler(spec, {model.info().patch_px, 0.5});
   sterling::core::ArcPlannerParams pp;
   const sterling::core::ArcPlanner planner(pp);

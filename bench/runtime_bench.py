@@ -100,8 +100,19 @@ def main():
         child = [sys.executable, os.path.abspath(__file__), "--model", model_path, "--frames", str(len(frames)),
                  "--threads", str(args.threads), "--python-step", path, tune]
         py[tune] = float(subprocess.run(child, capture_output=True, text=True, check=True).stdout.split()[-1])
+    # The alternatives to tuning glibc: Debian's jemalloc and tcmalloc preloaded (glibc left untuned).
+    for name, lib, package in (("jemalloc", "libjemalloc.so.2", "libjemalloc2"),
+                               ("tcmalloc", "libtcmalloc_minimal.so.4", "libtcmalloc-minimal4")):
+        so = os.path.join("/usr/lib/x86_64-linux-gnu", lib)
+        if not os.path.exists(so):
+            print(f"{name}: {so} not installed (apt install {package}), skipped")
+            continue
+        out = subprocess.run([exe, model_path, path, str(len(frames)), str(args.threads), "0"], capture_output=True,
+                             text=True, check=True, env={**os.environ, "LD_PRELOAD": so}).stdout
+        cpp[name] = float(out.strip().splitlines()[-1].split()[1])
     print(f"costmap step, C++ (the nodelet's code): {cpp['1']:.2f} ms tuned allocator, {cpp['0']:.2f} ms glibc "
-          f"defaults: tuning {cpp['0'] / cpp['1']:.2f}x faster")
+          f"defaults: tuning {cpp['0'] / cpp['1']:.2f}x faster" +
+          "".join(f"; {n} preloaded {cpp[n]:.2f} ms ({cpp['0'] / cpp[n]:.2f}x)" for n in ("jemalloc", "tcmalloc") if n in cpp))
     print(f"costmap step, Python/PyTorch per frame: {py['1']:.2f} ms tuned allocator, {py['0']:.2f} ms glibc "
           f"defaults: tuning {py['0'] / py['1']:.2f}x faster")
     print(f"C++ against Python, both tuned: Python / C++ = {py['1'] / cpp['1']:.2f}x")
