@@ -55,12 +55,21 @@ catkin_package(
   LIBRARIES sterling_core sterling_model
   CATKIN_DEPENDS message_runtime std_msgs geometry_msgs sensor_msgs nav_msgs tf2_msgs)
 
+# The ROS glue the nodelets share (include/sterling/ros/): message <-> core conversions and the
+# zero-copy record. Static, so that its gtest links it without loading the nodelet plugin library
+# (and libtorch); linked into sterling_nodelets only, so the zero-copy record stays one per process.
+add_library(sterling_ros STATIC src/ros/conversions.cpp src/ros/zero_copy.cpp)
+target_include_directories(sterling_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
+target_link_libraries(sterling_ros PUBLIC sterling_core ${catkin_LIBRARIES})
+target_compile_options(sterling_ros PRIVATE -Wall -Wextra)
+set_target_properties(sterling_ros PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_dependencies(sterling_ros ${PROJECT_NAME}_generate_messages_cpp)
+
 # The nodelets: thin ROS glue over the core (one library, one class per .cpp).
 add_library(sterling_nodelets src/nodelets/bev_nodelet.cpp src/nodelets/costmap_nodelet.cpp
-  src/nodelets/planner_nodelet.cpp src/nodelets/ipt_nodelet.cpp src/nodelets/zero_copy_probe.cpp
-  src/ros/zero_copy.cpp)
+  src/nodelets/planner_nodelet.cpp src/nodelets/ipt_nodelet.cpp src/nodelets/zero_copy_probe.cpp)
 target_include_directories(sterling_nodelets SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(sterling_nodelets sterling_core sterling_model ${catkin_LIBRARIES})
+target_link_libraries(sterling_nodelets sterling_ros sterling_core sterling_model ${catkin_LIBRARIES})
 add_dependencies(sterling_nodelets ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
 set_target_properties(sterling_nodelets PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_LIB_DESTINATION})
@@ -99,7 +108,7 @@ install(DIRECTORY include/sterling/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINAT
 install(FILES nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
-# 5. Tests: one gtest per core class (no roscore needed).
+# 5. Tests: one gtest per core class and per ROS glue unit (no roscore needed).
 if(CATKIN_ENABLE_TESTING)
   set(STERLING_CORE_GTESTS
     test_se2 test_camera_model test_bev_projector test_ground_renderer test_viewpoint_buffer
@@ -110,6 +119,13 @@ if(CATKIN_ENABLE_TESTING)
   endforeach()
   find_package(OpenCV REQUIRED COMPONENTS imgcodecs)
   target_link_libraries(test_image_check opencv_imgcodecs)  # encodes the JPEG/PNG fixtures
+
+  # gtests of the ROS glue: ROS message types and tf2's conversions, but no roscore.
+  set(STERLING_ROS_GTESTS test_conversions)
+  foreach(t ${STERLING_ROS_GTESTS})
+    catkin_add_gtest(${t} test/ros/${t}.cpp)
+    target_link_libraries(${t} sterling_ros gtest_main)
+  endforeach()
 
   # rostests: each .test starts its own master (loopback) and the nodes it tests.
   find_package(rostest REQUIRED)
@@ -122,7 +138,9 @@ if(CATKIN_ENABLE_TESTING)
 
   # scripts/test.sh reads how many result files each suite must produce, so that a suite that
   # silently did not run counts as a failure.
-  list(LENGTH STERLING_CORE_GTESTS n_gtests)
+  list(LENGTH STERLING_CORE_GTESTS n_core_gtests)
+  list(LENGTH STERLING_ROS_GTESTS n_ros_gtests)
+  math(EXPR n_gtests "${n_core_gtests} + ${n_ros_gtests}")
   list(LENGTH STERLING_ROSTESTS n_rostests)
   file(WRITE ${CMAKE_BINARY_DIR}/expected_tests.txt "gtest=${n_gtests}\nrostest=${n_rostests}\n")
 endif()

@@ -23,6 +23,7 @@
 #include "sterling/Bev.h"
 #include "sterling/core/bev_projector.hpp"
 #include "sterling/core/image_check.hpp"
+#include "sterling/ros/conversions.hpp"
 #include "sterling/ros/guard.hpp"
 #include "sterling/ros/params.hpp"
 #include "sterling/ros/zero_copy.hpp"
@@ -86,8 +87,7 @@ class BevNodelet : public nodelet::Nodelet {
 
   void info(const sensor_msgs::CameraInfo& m) {
     const sensor_msgs::CameraInfo* msg = &m;
-    Eigen::Matrix3d K;
-    for (int i = 0; i < 9; ++i) K(i / 3, i % 3) = msg->K[static_cast<std::size_t>(i)];
+    const Eigen::Matrix3d K = ros_glue::cameraMatrix(*msg);
     if (!K.allFinite() || !(K(0, 0) > 0.0) || !(K(1, 1) > 0.0) || msg->width == 0 || msg->height == 0 ||
         static_cast<double>(msg->width) * msg->height > max_image_pixels_) {
       NODELET_ERROR_THROTTLE(5.0, "%s: camera_info with unusable intrinsics (fx %.3g, fy %.3g, %u x %u px) ignored",
@@ -247,10 +247,7 @@ class BevNodelet : public nodelet::Nodelet {
       out->header = header;
       cv_bridge::CvImage(header, out_encoding, bev.image).toImageMsg(out->image);
       cv_bridge::CvImage(header, enc::MONO8, bev.valid).toImageMsg(out->valid);
-      out->resolution = spec_.resolution;
-      out->x_min = spec_.x_min;
-      out->x_max = spec_.x_max;
-      out->half_width = spec_.half_width;
+      ros_glue::setBevGeometry(spec_, *out);
       ros_glue::rememberPublished(out.get());        // lets sterling/ZeroCopyProbe verify in-process delivery
       pub_bev_.publish(sterling::BevConstPtr(out));  // shared with in-process subscribers; never touched again
     }

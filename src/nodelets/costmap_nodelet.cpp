@@ -22,6 +22,7 @@
 #include "sterling/core/costmap_tiler.hpp"
 #include "sterling/core/image_check.hpp"
 #include "sterling/model/torch_cost_model.hpp"
+#include "sterling/ros/conversions.hpp"
 #include "sterling/ros/guard.hpp"
 #include "sterling/ros/params.hpp"
 
@@ -141,7 +142,7 @@ class CostmapNodelet : public nodelet::Nodelet {
       return;
     }
     const auto& info = model_->info();
-    core::BevSpec spec{msg->resolution, msg->x_min, msg->x_max, msg->half_width};
+    core::BevSpec spec = ros_glue::toBevSpec(*msg);
     try {
       spec.validate();
     } catch (const std::exception& e) {
@@ -231,20 +232,11 @@ class CostmapNodelet : public nodelet::Nodelet {
 
   void publishGrid(const sterling::Bev& bev, const core::TerrainCostmap& m) {
     nav_msgs::OccupancyGridPtr grid(new nav_msgs::OccupancyGrid);
-    grid->header = bev.header;
-    grid->info.map_load_time = bev.header.stamp;
-    core::OccupancyCells cells = core::toOccupancy(m);
-    grid->info.resolution = static_cast<float>(cells.resolution);
-    grid->info.width = static_cast<uint32_t>(cells.width);    // along +x
-    grid->info.height = static_cast<uint32_t>(cells.height);  // along +y
-    geometry_msgs::Pose origin;  // the corner at (x_min, -half_width) in the BEV's frame
-    origin.position.x = cells.origin_x;
-    origin.position.y = cells.origin_y;
-    origin.orientation.w = 1.0;
+    ros_glue::toOccupancyGrid(m, bev.header, *grid);  // origin in the BEV's frame
     if (frame_ != bev.header.frame_id) {
       try {
         const auto tf = tf_buffer_->lookupTransform(frame_, bev.header.frame_id, bev.header.stamp);  // no wait
-        tf2::doTransform(origin, origin, tf);
+        tf2::doTransform(grid->info.origin, grid->info.origin, tf);
         grid->header.frame_id = frame_;
       } catch (const tf2::TransformException& ex) {
         NODELET_ERROR_THROTTLE(5.0, "CostmapNodelet: no transform %s <- %s at %.3f: %s; costmap not published",
@@ -252,8 +244,6 @@ class CostmapNodelet : public nodelet::Nodelet {
         return;
       }
     }
-    grid->info.origin = origin;
-    grid->data = std::move(cells.data);
     pub_grid_.publish(nav_msgs::OccupancyGridConstPtr(grid));
   }
 

@@ -1,5 +1,6 @@
 // sterling/IptNodelet: IMU, joint states and foot states -> ipt/features, the same spectral window
-// (core::SpectralWindow) and channel selection as the offline extraction (training/sterling/data/extract.py):
+// (core::SpectralWindow) and channel selection (packed by sterling/ros/conversions.hpp) as the offline
+// extraction (training/sterling/data/extract.py):
 //   imu:  angular velocity x, y and linear acceleration z (3)
 //   legs: position, velocity, effort of the 12 joints in ~ipt/joints order (36)
 //   feet: per foot position x, y, z, penetration mean, std (20)
@@ -18,6 +19,7 @@
 #include "sterling/FootStates.h"
 #include "sterling/IptFeatures.h"
 #include "sterling/core/spectral_window.hpp"
+#include "sterling/ros/conversions.hpp"
 #include "sterling/ros/guard.hpp"
 #include "sterling/ros/params.hpp"
 
@@ -42,7 +44,7 @@ class IptNodelet : public nodelet::Nodelet {
       std::vector<core::StreamSpec> specs;
       for (const auto& kv : streams) {
         const std::string& name = kv.first;
-        const int channels = name == "imu" ? 3 : name == "legs" ? 36 : name == "feet" ? 20 : 0;
+        const int channels = ros_glue::iptChannels(name);
         if (channels == 0) throw std::invalid_argument("unknown IPT stream '" + name + "' (imu, legs, feet)");
         const std::string base = "ipt/streams/" + name + "/";
         std::string topic;
@@ -55,7 +57,8 @@ class IptNodelet : public nodelet::Nodelet {
       pnh_.param("ipt/joints", joints_, std::vector<std::string>{
           "fl_hip_x", "fl_hip_y", "fl_knee", "fr_hip_x", "fr_hip_y", "fr_knee",
           "hl_hip_x", "hl_hip_y", "hl_knee", "hr_hip_x", "hr_hip_y", "hr_knee"});
-      if (joints_.size() != 12) throw std::invalid_argument("parameter ~ipt/joints must list 12 joints");
+      if (joints_.size() != static_cast<std::size_t>(ros_glue::kLegJoints))
+        throw std::invalid_argument("parameter ~ipt/joints must list 12 joints");
       window_ = std::make_unique<core::SpectralWindow>(specs, wp);
     } catch (const std::exception& e) {
       NODELET_FATAL("IptNodelet: %s; the nodelet stays idle", e.what());
@@ -103,36 +106,28 @@ class IptNodelet : public nodelet::Nodelet {
   }
 
   void imuCb(const sensor_msgs::ImuConstPtr& m) {
-    ros_glue::guarded("IptNodelet", topics_["imu"], [&] {
-      push("imu", m->header.stamp, {m->angular_velocity.x, m->angular_velocity.y, m->linear_acceleration.z});
-    });
+    ros_glue::guarded("IptNodelet", topics_["imu"], [&] { push("imu", m->header.stamp, ros_glue::packImu(*m)); });
   }
 
   void legsCb(const sensor_msgs::JointStateConstPtr& m) {
     ros_glue::guarded("IptNodelet", topics_["legs"], [&] { legs(*m); });
   }
 
+  // One throttled call site per fault, so that one fault's errors cannot hide the other's.
   void legs(const sensor_msgs::JointState& msg) {
-    const sensor_msgs::JointState* m = &msg;
-    const std::size_t n = m->name.size();
-    if (m->position.size() != n || m->velocity.size() != n || m->effort.size() != n) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: %zu names but %zu/%zu/%zu positions/velocities/efforts", topics_["legs"].c_str(),
-                             n, m->position.size(), m->velocity.size(), m->effort.size());
-      return;
-    }
-    std::vector<double> v(36);
-    for (std::size_t j = 0; j < joints_.size(); ++j) {
-      const auto it = std::find(m->name.begin(), m->name.end(), joints_[j]);
-      if (it == m->name.end()) {
-        NODELET_ERROR_THROTTLE(5.0, "%s: joint '%s' is missing", topics_["legs"].c_str(), joints_[j].c_str());
+    std::vector<double> v;
+    std::string why;
+    switch (ros_glue::packJointStates(msg, joints_, v, why)) {
+      case ros_glue::JointPacking::kOk:
+        push("legs", msg.header.stamp, v);
         return;
-      }
-      const std::size_t k = static_cast<std::size_t>(it - m->name.begin());
-      v[j] = m->position[k];
-      v[12 + j] = m->velocity[k];
-      v[24 + j] = m->effort[k];
+      case ros_glue::JointPacking::kSizeMismatch:
+        NODELET_ERROR_THROTTLE(5.0, "%s: %s", topics_["legs"].c_str(), why.c_str());
+        return;
+      case ros_glue::JointPacking::kMissingJoint:
+        NODELET_ERROR_THROTTLE(5.0, "%s: %s", topics_["legs"].c_str(), why.c_str());
+        return;
     }
-    push("legs", m->header.stamp, v);
   }
 
   void feetCb(const sterling::FootStatesConstPtr& msg) {
@@ -140,16 +135,13 @@ class IptNodelet : public nodelet::Nodelet {
   }
 
   void feet(const sterling::FootStates& msg) {
-    const sterling::FootStates* m = &msg;
-    if (m->position.size() != 4 || m->penetration_mean.size() != 4 || m->penetration_std.size() != 4) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: expected 4 feet, got %zu positions", topics_["feet"].c_str(), m->position.size());
+    std::vector<double> v;
+    std::string why;
+    if (!ros_glue::packFootStates(msg, v, why)) {
+      NODELET_ERROR_THROTTLE(5.0, "%s: %s", topics_["feet"].c_str(), why.c_str());
       return;
     }
-    std::vector<double> v;
-    v.reserve(20);
-    for (std::size_t k = 0; k < 4; ++k)
-      v.insert(v.end(), {m->position[k].x, m->position[k].y, m->position[k].z, m->penetration_mean[k], m->penetration_std[k]});
-    push("feet", m->header.stamp, v);
+    push("feet", msg.header.stamp, v);
   }
 
   void tick(const ros::TimerEvent&) {
@@ -162,25 +154,9 @@ class IptNodelet : public nodelet::Nodelet {
     const ros::Time now = ros::Time::now();
     std::lock_guard<std::mutex> lock(window_mutex_);
     const auto ws = window_->windows(now.toSec());
-    out->header.stamp = now;
-    out->window = window_->params().window;
-    double end = 0.0;
-    for (std::size_t i = 0; i < ws.size(); ++i) {
-      const auto& spec = window_->streams()[i];
-      const int bins = window_->binCount(static_cast<int>(i));
-      out->streams.push_back(spec.name);
-      out->present.push_back(ws[i].status == core::WindowStatus::kOk);
-      out->status.push_back(core::toString(ws[i].status));
-      out->bins.push_back(static_cast<uint32_t>(bins));
-      out->channels.push_back(static_cast<uint32_t>(spec.channels));
-      for (int b = 0; b < bins; ++b)
-        for (int c = 0; c < spec.channels; ++c)
-          out->psd.push_back(ws[i].status == core::WindowStatus::kOk ? static_cast<float>(ws[i].spectrum.psd(b, c)) : 0.0f);
-      if (ws[i].status != core::WindowStatus::kOk)
-        NODELET_WARN_THROTTLE(10.0, "IptNodelet: %s", ws[i].message.c_str());
-      end = std::max(end, ws[i].end_stamp);
-    }
-    if (end > 0.0) out->header.stamp = ros::Time(end);
+    for (const auto& w : ws)
+      if (w.status != core::WindowStatus::kOk) NODELET_WARN_THROTTLE(10.0, "IptNodelet: %s", w.message.c_str());
+    ros_glue::toIptFeatures(*window_, ws, now, *out);
     pub_.publish(sterling::IptFeaturesConstPtr(out));
   }
 

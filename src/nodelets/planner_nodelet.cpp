@@ -12,7 +12,6 @@
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
 #include <std_msgs/String.h>
-#include <tf2/utils.h>
 #include <tf2_eigen/tf2_eigen.h>
 #include <tf2_geometry_msgs/tf2_geometry_msgs.h>
 #include <tf2_ros/buffer.h>
@@ -28,6 +27,7 @@
 
 #include "sterling/PlannerConfig.h"
 #include "sterling/core/navigator.hpp"
+#include "sterling/ros/conversions.hpp"
 #include "sterling/ros/guard.hpp"
 #include "sterling/ros/params.hpp"
 
@@ -166,15 +166,12 @@ class PlannerNodelet : public nodelet::Nodelet {
 
   void costmapCb(const nav_msgs::OccupancyGridConstPtr& msg) {
     ros_glue::guarded("PlannerNodelet", sub_costmap_.getTopic(), [&] {
-      const auto& i = msg->info;
-      const auto& q = i.origin.orientation;
-      const double qn = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
-      if (!std::isfinite(qn) || std::abs(qn - 1.0) > 0.05) {
-        NODELET_ERROR_THROTTLE(5.0, "%s: costmap origin orientation has quaternion norm %.3g; ignored",
-                               sub_costmap_.getTopic().c_str(), qn);
+      ros_glue::OccupancyGridView grid;
+      std::string why;
+      if (!ros_glue::viewOccupancyGrid(*msg, grid, why)) {
+        NODELET_ERROR_THROTTLE(5.0, "%s: %s", sub_costmap_.getTopic().c_str(), why.c_str());
         return;
       }
-      core::Pose2D origin{i.origin.position.x, i.origin.position.y, tf2::getYaw(i.origin.orientation)};
       const std::string& frame = msg->header.frame_id;
       bool in_odom = frame == odom_frame_;
       if (!in_odom && frame != base_frame_) {
@@ -187,25 +184,22 @@ class PlannerNodelet : public nodelet::Nodelet {
                                  odom_frame_.c_str(), frame.c_str(), msg->header.stamp.toSec(), e.what());
           return;
         }
-        const core::Pose2D T{tf.transform.translation.x, tf.transform.translation.y, tf2::getYaw(tf.transform.rotation)};
-        origin = T.compose(origin);
+        grid.origin = ros_glue::toPose2D(tf.transform).compose(grid.origin);
         in_odom = true;
       }
       std::lock_guard<std::mutex> lock(mutex_);
       report(sub_costmap_.getTopic(),
-             nav_->costmapFromOccupancy(origin, in_odom, i.resolution, static_cast<int>(std::min<uint32_t>(i.width, 1u << 30)),
-                                        static_cast<int>(std::min<uint32_t>(i.height, 1u << 30)), msg->data.data(),
-                                        msg->data.size(), msg->header.stamp.toSec(), now()));
+             nav_->costmapFromOccupancy(grid.origin, in_odom, grid.resolution, grid.width, grid.height, grid.data,
+                                        grid.size, msg->header.stamp.toSec(), now()));
     });
   }
 
   void scanCb(const sensor_msgs::LaserScanConstPtr& msg) {
     ros_glue::guarded("PlannerNodelet", sub_scan_.getTopic(), [&] {
       const std::string topic = sub_scan_.getTopic();
-      if (!std::isfinite(msg->angle_min) || !std::isfinite(msg->angle_increment) || !std::isfinite(msg->range_min) ||
-          !std::isfinite(msg->range_max) || msg->ranges.size() > static_cast<std::size_t>(nav_->params().max_scan_points)) {
-        NODELET_ERROR_THROTTLE(5.0, "%s: malformed scan (non-finite angles or limits, or %zu > %d ranges) ignored",
-                               topic.c_str(), msg->ranges.size(), nav_->params().max_scan_points);
+      std::string why;
+      if (!ros_glue::checkScan(*msg, nav_->params().max_scan_points, why)) {
+        NODELET_ERROR_THROTTLE(5.0, "%s: %s", topic.c_str(), why.c_str());
         return;
       }
       // The scanner's mounting: the newest transform, no wait (it is static on every robot we know).
@@ -217,16 +211,7 @@ class PlannerNodelet : public nodelet::Nodelet {
                                msg->header.frame_id.c_str(), e.what());
         return;
       }
-      const Eigen::Isometry3d T = tf2::transformToEigen(tf);
-      std::vector<Eigen::Vector2d> pts;
-      pts.reserve(msg->ranges.size());
-      for (std::size_t k = 0; k < msg->ranges.size(); ++k) {
-        const float r = msg->ranges[k];
-        if (!std::isfinite(r) || r < msg->range_min || r > msg->range_max) continue;
-        const double a = msg->angle_min + k * msg->angle_increment;
-        const Eigen::Vector3d p = T * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0.0);
-        if (p.allFinite()) pts.emplace_back(p.x(), p.y());
-      }
+      const std::vector<Eigen::Vector2d> pts = ros_glue::scanToPoints(*msg, tf2::transformToEigen(tf));
       std::lock_guard<std::mutex> lock(mutex_);
       report(topic, nav_->obstaclesInBase(msg->header.stamp.toSec(), pts, now()));
     });

@@ -1,0 +1,132 @@
+// The one place where ROS messages become core types and back; every nodelet calls these instead of
+// keeping its own copy. ROS glue (message headers, tf2's quaternion reading) but no node handle, no
+// clock and no logging, so it runs without a roscore (test/ros/test_conversions.cpp). A check that
+// can fail returns false (or a fault) with the reason in `why`; the nodelet logs it at its own
+// throttled call site, naming the topic, so each fault keeps its own throttle.
+#pragma once
+
+#include <geometry_msgs/Pose.h>
+#include <geometry_msgs/Transform.h>
+#include <nav_msgs/OccupancyGrid.h>
+#include <ros/time.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/JointState.h>
+#include <sensor_msgs/LaserScan.h>
+#include <std_msgs/Header.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sterling/Bev.h"
+#include "sterling/FootStates.h"
+#include "sterling/IptFeatures.h"
+#include "sterling/core/camera_model.hpp"
+#include "sterling/core/costmap_tiler.hpp"
+#include "sterling/core/se2.hpp"
+#include "sterling/core/spectral_window.hpp"
+
+namespace sterling {
+namespace ros_glue {
+
+// --- SE(2) poses -------------------------------------------------------------------------------
+
+/// (x, y, yaw) of a pose in the plane; yaw as tf2::getYaw reads the quaternion (not checked or
+/// normalised here: callers that take untrusted orientations check the norm first).
+core::Pose2D toPose2D(const geometry_msgs::Pose& pose);
+/// Same for a transform (e.g. a tf lookup): the child frame's pose in the parent frame.
+core::Pose2D toPose2D(const geometry_msgs::Transform& transform);
+
+// --- the terrain costmap as nav_msgs/OccupancyGrid ---------------------------------------------
+
+/// The costmap nodelet's OccupancyGrid of a costmap: header as given (the BEV's), map_load_time its
+/// stamp, cells and origin as core::toOccupancy lays them out (0..100, -1 unseen; origin the grid's
+/// corner in header.frame_id, identity orientation).
+void toOccupancyGrid(const core::TerrainCostmap& map, const std_msgs::Header& header, nav_msgs::OccupancyGrid& grid);
+
+/// An OccupancyGrid as core::Navigator::costmapFromOccupancy takes it; `data` points into the
+/// message, which must outlive the view.
+struct OccupancyGridView {
+  core::Pose2D origin;       ///< the grid's corner in the message's frame (m, rad)
+  double resolution = 0.0;   ///< m per cell, as sent (the core checks it)
+  int width = 0;             ///< cells along the grid's x, clamped to 2^30 so that int cannot wrap;
+  int height = 0;            ///< the core refuses grids anywhere near that large
+  const int8_t* data = nullptr;
+  std::size_t size = 0;      ///< cells in `data` (the core checks it against width * height)
+};
+/// False, with the fault in `why`, when the origin orientation is not a unit quaternion (norm
+/// 1 +- 0.05, finite): its yaw would place the grid anywhere. Sizes and cell values are left to
+/// the core, which reports them itself.
+bool viewOccupancyGrid(const nav_msgs::OccupancyGrid& grid, OccupancyGridView& view, std::string& why);
+
+// --- sterling/Bev geometry ---------------------------------------------------------------------
+
+/// The BEV's ground region as sent, not validated (BevSpec::validate is the receiver's check).
+core::BevSpec toBevSpec(const sterling::Bev& bev);
+/// Writes the ground region into the message (resolution, x_min, x_max, half_width).
+void setBevGeometry(const core::BevSpec& spec, sterling::Bev& bev);
+
+// --- camera intrinsics -------------------------------------------------------------------------
+
+/// K of a camera_info (row-major in the message), not checked.
+Eigen::Matrix3d cameraMatrix(const sensor_msgs::CameraInfo& info);
+
+// --- sensor_msgs/LaserScan -> obstacle points --------------------------------------------------
+
+/// False, with the fault in `why`, when the scan's angles or range limits are not finite or it has
+/// more than `max_points` ranges: such a scan is dropped whole, before any transform is looked up.
+bool checkScan(const sensor_msgs::LaserScan& scan, int max_points, std::string& why);
+/// The scan's returns as points in the frame `base_from_scanner` maps into (m). A range that is not
+/// finite (NaN: no reading, +-inf: nothing within the limits) or outside [range_min, range_max] is
+/// no obstacle and is skipped, as is a point the transform makes non-finite. Beam k points at
+/// angle_min + k * angle_increment.
+std::vector<Eigen::Vector2d> scanToPoints(const sensor_msgs::LaserScan& scan, const Eigen::Isometry3d& base_from_scanner);
+
+// --- IPT channel packing: messages -> the SpectralWindow's channels ----------------------------
+// The same selection and order as the offline extraction (training/sterling/data/extract.py):
+//   imu:  angular velocity x, y and linear acceleration z
+//   legs: positions, then velocities, then efforts of the joints in ~ipt/joints order
+//   feet: per foot position x, y, z, penetration mean, penetration std
+
+constexpr int kImuChannels = 3;
+constexpr int kLegJoints = 12;
+constexpr int kLegChannels = 3 * kLegJoints;
+constexpr int kFeet = 4;
+constexpr int kFootChannels = 5 * kFeet;
+
+/// Channel count of an IPT stream by name (imu, legs, feet); 0 for an unknown name.
+int iptChannels(const std::string& stream);
+
+/// kImuChannels values of an IMU message.
+std::vector<double> packImu(const sensor_msgs::Imu& imu);
+
+enum class JointPacking {
+  kOk,
+  kSizeMismatch,  ///< position, velocity or effort has not one entry per name
+  kMissingJoint,  ///< a joint of `joints` is not in the message
+};
+/// 3 * joints.size() values into `channels` (kLegChannels for the 12 joints the nodelet requires),
+/// looked up by name so the message's joint order does not matter. Anything but kOk leaves the
+/// reason in `why` and `channels` unusable.
+JointPacking packJointStates(const sensor_msgs::JointState& msg, const std::vector<std::string>& joints,
+                             std::vector<double>& channels, std::string& why);
+
+/// kFootChannels values into `channels`; false (and `why`) unless the message has kFeet positions,
+/// penetration means and penetration stds.
+bool packFootStates(const sterling::FootStates& msg, std::vector<double>& channels, std::string& why);
+
+// --- IPT spectra -> sterling/IptFeatures -------------------------------------------------------
+
+/// Fills `out` from `windows` (window.windows(t), in stream order): per stream its name, status,
+/// bin and channel counts, and its PSD bins x channels row-major, all concatenated (zeros for a
+/// stream whose window is not ok). header.stamp is the latest end_stamp of the windows, or `now`
+/// when none is positive. @throws std::invalid_argument unless there is one window per stream.
+void toIptFeatures(const core::SpectralWindow& window, const std::vector<core::StreamWindow>& windows,
+                   const ros::Time& now, sterling::IptFeatures& out);
+
+}  // namespace ros_glue
+}  // namespace sterling

@@ -1,0 +1,186 @@
+#include "sterling/ros/conversions.hpp"
+
+#include <tf2/utils.h>
+#include <tf2_geometry_msgs/tf2_geometry_msgs.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <stdexcept>
+#include <utility>
+
+namespace sterling {
+namespace ros_glue {
+namespace {
+
+// printf-style, as the ROS log macros format, so a reason logged with "%s: %s" reads exactly as
+// the nodelets' messages did when they formatted it themselves.
+__attribute__((format(printf, 1, 2))) std::string format(const char* fmt, ...) {
+  va_list args;
+  va_start(args, fmt);
+  va_list again;
+  va_copy(again, args);
+  const int n = std::vsnprintf(nullptr, 0, fmt, args);
+  va_end(args);
+  std::string out(n > 0 ? static_cast<std::size_t>(n) : 0, '\0');
+  if (n > 0) std::vsnprintf(&out[0], out.size() + 1, fmt, again);
+  va_end(again);
+  return out;
+}
+
+}  // namespace
+
+core::Pose2D toPose2D(const geometry_msgs::Pose& pose) {
+  return core::Pose2D{pose.position.x, pose.position.y, tf2::getYaw(pose.orientation)};
+}
+
+core::Pose2D toPose2D(const geometry_msgs::Transform& transform) {
+  return core::Pose2D{transform.translation.x, transform.translation.y, tf2::getYaw(transform.rotation)};
+}
+
+void toOccupancyGrid(const core::TerrainCostmap& map, const std_msgs::Header& header, nav_msgs::OccupancyGrid& grid) {
+  grid.header = header;
+  grid.info.map_load_time = header.stamp;
+  core::OccupancyCells cells = core::toOccupancy(map);
+  grid.info.resolution = static_cast<float>(cells.resolution);
+  grid.info.width = static_cast<uint32_t>(cells.width);    // along +x
+  grid.info.height = static_cast<uint32_t>(cells.height);  // along +y
+  geometry_msgs::Pose origin;  // the corner at (x_min, -half_width) in the BEV's frame
+  origin.position.x = cells.origin_x;
+  origin.position.y = cells.origin_y;
+  origin.orientation.w = 1.0;
+  grid.info.origin = origin;
+  grid.data = std::move(cells.data);
+}
+
+bool viewOccupancyGrid(const nav_msgs::OccupancyGrid& grid, OccupancyGridView& view, std::string& why) {
+  const auto& i = grid.info;
+  const auto& q = i.origin.orientation;
+  const double qn = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
+  if (!std::isfinite(qn) || std::abs(qn - 1.0) > 0.05) {
+    why = format("costmap origin orientation has quaternion norm %.3g; ignored", qn);
+    return false;
+  }
+  view.origin = toPose2D(i.origin);
+  view.resolution = i.resolution;
+  view.width = static_cast<int>(std::min<uint32_t>(i.width, 1u << 30));
+  view.height = static_cast<int>(std::min<uint32_t>(i.height, 1u << 30));
+  view.data = grid.data.data();
+  view.size = grid.data.size();
+  return true;
+}
+
+core::BevSpec toBevSpec(const sterling::Bev& bev) {
+  return core::BevSpec{bev.resolution, bev.x_min, bev.x_max, bev.half_width};
+}
+
+void setBevGeometry(const core::BevSpec& spec, sterling::Bev& bev) {
+  bev.resolution = spec.resolution;
+  bev.x_min = spec.x_min;
+  bev.x_max = spec.x_max;
+  bev.half_width = spec.half_width;
+}
+
+Eigen::Matrix3d cameraMatrix(const sensor_msgs::CameraInfo& info) {
+  Eigen::Matrix3d K;
+  for (int i = 0; i < 9; ++i) K(i / 3, i % 3) = info.K[static_cast<std::size_t>(i)];
+  return K;
+}
+
+bool checkScan(const sensor_msgs::LaserScan& scan, int max_points, std::string& why) {
+  if (!std::isfinite(scan.angle_min) || !std::isfinite(scan.angle_increment) || !std::isfinite(scan.range_min) ||
+      !std::isfinite(scan.range_max) || scan.ranges.size() > static_cast<std::size_t>(max_points)) {
+    why = format("malformed scan (non-finite angles or limits, or %zu > %d ranges) ignored", scan.ranges.size(),
+                 max_points);
+    return false;
+  }
+  return true;
+}
+
+std::vector<Eigen::Vector2d> scanToPoints(const sensor_msgs::LaserScan& scan, const Eigen::Isometry3d& base_from_scanner) {
+  std::vector<Eigen::Vector2d> pts;
+  pts.reserve(scan.ranges.size());
+  for (std::size_t k = 0; k < scan.ranges.size(); ++k) {
+    const float r = scan.ranges[k];
+    if (!std::isfinite(r) || r < scan.range_min || r > scan.range_max) continue;
+    const double a = scan.angle_min + k * scan.angle_increment;  // in float, as the planner always did
+    const Eigen::Vector3d p = base_from_scanner * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0.0);
+    if (p.allFinite()) pts.emplace_back(p.x(), p.y());
+  }
+  return pts;
+}
+
+int iptChannels(const std::string& stream) {
+  return stream == "imu" ? kImuChannels : stream == "legs" ? kLegChannels : stream == "feet" ? kFootChannels : 0;
+}
+
+std::vector<double> packImu(const sensor_msgs::Imu& imu) {
+  return {imu.angular_velocity.x, imu.angular_velocity.y, imu.linear_acceleration.z};
+}
+
+JointPacking packJointStates(const sensor_msgs::JointState& msg, const std::vector<std::string>& joints,
+                             std::vector<double>& channels, std::string& why) {
+  const std::size_t n = msg.name.size();
+  if (msg.position.size() != n || msg.velocity.size() != n || msg.effort.size() != n) {
+    why = format("%zu names but %zu/%zu/%zu positions/velocities/efforts", n, msg.position.size(), msg.velocity.size(),
+                 msg.effort.size());
+    return JointPacking::kSizeMismatch;
+  }
+  const std::size_t m = joints.size();
+  channels.assign(3 * m, 0.0);
+  for (std::size_t j = 0; j < m; ++j) {
+    const auto it = std::find(msg.name.begin(), msg.name.end(), joints[j]);
+    if (it == msg.name.end()) {
+      why = format("joint '%s' is missing", joints[j].c_str());
+      return JointPacking::kMissingJoint;
+    }
+    const std::size_t k = static_cast<std::size_t>(it - msg.name.begin());
+    channels[j] = msg.position[k];
+    channels[m + j] = msg.velocity[k];
+    channels[2 * m + j] = msg.effort[k];
+  }
+  return JointPacking::kOk;
+}
+
+bool packFootStates(const sterling::FootStates& msg, std::vector<double>& channels, std::string& why) {
+  const std::size_t feet = static_cast<std::size_t>(kFeet);
+  if (msg.position.size() != feet || msg.penetration_mean.size() != feet || msg.penetration_std.size() != feet) {
+    why = format("expected %d feet, got %zu positions", kFeet, msg.position.size());
+    return false;
+  }
+  channels.clear();
+  channels.reserve(static_cast<std::size_t>(kFootChannels));
+  for (std::size_t k = 0; k < feet; ++k)
+    channels.insert(channels.end(), {msg.position[k].x, msg.position[k].y, msg.position[k].z, msg.penetration_mean[k],
+                                     msg.penetration_std[k]});
+  return true;
+}
+
+void toIptFeatures(const core::SpectralWindow& window, const std::vector<core::StreamWindow>& windows,
+                   const ros::Time& now, sterling::IptFeatures& out) {
+  if (windows.size() != window.streams().size())
+    throw std::invalid_argument("toIptFeatures: " + std::to_string(windows.size()) + " windows for " +
+                                std::to_string(window.streams().size()) + " streams");
+  out.header.stamp = now;
+  out.window = window.params().window;
+  double end = 0.0;
+  for (std::size_t i = 0; i < windows.size(); ++i) {
+    const auto& spec = window.streams()[i];
+    const auto& w = windows[i];
+    const bool ok = w.status == core::WindowStatus::kOk;
+    const int bins = window.binCount(static_cast<int>(i));
+    out.streams.push_back(spec.name);
+    out.present.push_back(ok);
+    out.status.push_back(core::toString(w.status));
+    out.bins.push_back(static_cast<uint32_t>(bins));
+    out.channels.push_back(static_cast<uint32_t>(spec.channels));
+    for (int b = 0; b < bins; ++b)
+      for (int c = 0; c < spec.channels; ++c) out.psd.push_back(ok ? static_cast<float>(w.spectrum.psd(b, c)) : 0.0f);
+    end = std::max(end, w.end_stamp);
+  }
+  if (end > 0.0) out.header.stamp = ros::Time(end);
+}
+
+}  // namespace ros_glue
+}  // namespace sterling
