@@ -91,7 +91,9 @@ set_target_properties(sterling_core sterling_model PROPERTIES
 #    nodelets are built) asks for Python3's Interpreter only; ask for Development first.
 find_package(Python3 REQUIRED COMPONENTS Interpreter Development)
 find_package(pybind11 REQUIRED)
-pybind11_add_module(sterling_core_python MODULE src/python/core_module.cpp src/python/navigator_bindings.cpp)
+pybind11_add_module(sterling_core_python MODULE src/python/core_module.cpp src/python/ipt_bindings.cpp
+  src/python/bev_bindings.cpp src/python/costmap_bindings.cpp src/python/planner_bindings.cpp
+  src/python/navigator_bindings.cpp)
 target_link_libraries(sterling_core_python PRIVATE sterling_core)
 set_target_properties(sterling_core_python PROPERTIES
   OUTPUT_NAME _core

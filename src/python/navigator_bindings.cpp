@@ -12,15 +12,15 @@
 #include <string>
 #include <type_traits>
 
+#include "bindings.hpp"
 #include "sterling/core/costmap_tiler.hpp"
 #include "sterling/core/image_check.hpp"
 #include "sterling/core/navigator.hpp"
 
-namespace py = pybind11;
 using namespace sterling::core;
+using namespace sterling::python;
 
-/// A plan as the Python side sees it (ArcPlanner.plan and Navigator.step share it).
-py::dict planToDict(const PlanResult& r) {
+py::dict sterling::python::planToDict(const PlanResult& r) {
   py::dict d;
   d["best"] = r.best;
   d["speed"] = r.speed;
@@ -37,8 +37,6 @@ py::dict planToDict(const PlanResult& r) {
 }
 
 namespace {
-
-using PoseTuple = std::array<double, 3>;
 
 NavigatorParams paramsFromDict(const py::dict& d) {
   NavigatorParams p;
@@ -85,7 +83,7 @@ py::dict reportToDict(const InputReport& r) {
 
 }  // namespace
 
-void bindNavigator(py::module& m) {
+void sterling::python::bindNavigator(py::module_& m) {
   py::class_<NavigatorParams>(m, "NavigatorParams",
                               "The planner nodelet's parameters (~planner/<field>), defaults from the core.")
       .def(py::init<>())
