@@ -44,7 +44,7 @@ endif()
 find_package(catkin REQUIRED COMPONENTS
   message_generation std_msgs geometry_msgs sensor_msgs nav_msgs tf2_msgs std_srvs rosbag roscpp
   nodelet pluginlib image_transport cv_bridge tf2 tf2_ros tf2_eigen tf2_geometry_msgs visualization_msgs
-  dynamic_reconfigure diagnostic_msgs)
+  dynamic_reconfigure diagnostic_msgs diagnostic_updater)
 catkin_python_setup()
 add_message_files(FILES Bev.msg FootStates.msg IptFeatures.msg TerrainLabel.msg TerrainMap.msg)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs sensor_msgs)
@@ -58,7 +58,7 @@ catkin_package(
 # The ROS glue the nodelets share (include/sterling/ros/): message <-> core conversions and the
 # zero-copy record. Static, so that its gtest links it without loading the nodelet plugin library
 # (and libtorch); linked into sterling_nodelets only, so the zero-copy record stays one per process.
-add_library(sterling_ros STATIC src/ros/conversions.cpp src/ros/zero_copy.cpp)
+add_library(sterling_ros STATIC src/ros/conversions.cpp src/ros/diagnostics.cpp src/ros/zero_copy.cpp)
 target_include_directories(sterling_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
 target_link_libraries(sterling_ros PUBLIC sterling_core ${catkin_LIBRARIES})
 target_compile_options(sterling_ros PRIVATE -Wall -Wextra)
@@ -129,6 +129,13 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(${t} sterling_ros gtest_main)
   endforeach()
 
+  # gtests of the model library (libtorch, no ROS).
+  set(STERLING_MODEL_GTESTS test_allocator_tuning)
+  foreach(t ${STERLING_MODEL_GTESTS})
+    catkin_add_gtest(${t} test/model/${t}.cpp)
+    target_link_libraries(${t} sterling_model gtest_main)
+  endforeach()
+
   # rostests: each .test starts its own master (loopback) and the nodes it tests.
   find_package(rostest REQUIRED)
   set(STERLING_ROSTESTS test/rostest/sim_node.test test/rostest/bev_costmap.test test/rostest/closed_loop.test test/rostest/pipeline.test
@@ -142,7 +149,8 @@ if(CATKIN_ENABLE_TESTING)
   # silently did not run counts as a failure.
   list(LENGTH STERLING_CORE_GTESTS n_core_gtests)
   list(LENGTH STERLING_ROS_GTESTS n_ros_gtests)
-  math(EXPR n_gtests "${n_core_gtests} + ${n_ros_gtests}")
+  list(LENGTH STERLING_MODEL_GTESTS n_model_gtests)
+  math(EXPR n_gtests "${n_core_gtests} + ${n_ros_gtests} + ${n_model_gtests}")
   list(LENGTH STERLING_ROSTESTS n_rostests)
   file(WRITE ${CMAKE_BINARY_DIR}/expected_tests.txt "gtest=${n_gtests}\nrostest=${n_rostests}\n")
 endif()

@@ -23,7 +23,7 @@ packages=(
   libsensor-msgs-dev libnav-msgs-dev python3-nav-msgs libgeometry-msgs-dev
   libvisualization-msgs-dev python3-visualization-msgs libstd-srvs-dev python3-std-srvs
   libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
-  libdiagnostic-msgs-dev python3-diagnostic-msgs
+  libdiagnostic-msgs-dev python3-diagnostic-msgs libdiagnostic-updater-dev
   # C++ libraries
   libopencv-dev libeigen3-dev pybind11-dev libtorch-dev libgtest-dev nlohmann-json3-dev
   # Python (Debian's /usr/bin/python3)

@@ -16,6 +16,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <atomic>
+#include <chrono>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -24,6 +26,7 @@
 #include "sterling/core/bev_projector.hpp"
 #include "sterling/core/image_check.hpp"
 #include "sterling/ros/conversions.hpp"
+#include "sterling/ros/diagnostics.hpp"
 #include "sterling/ros/guard.hpp"
 #include "sterling/ros/params.hpp"
 #include "sterling/ros/zero_copy.hpp"
@@ -53,6 +56,13 @@ class BevNodelet : public nodelet::Nodelet {
     tf_buffer_ = std::make_shared<tf2_ros::Buffer>();
     tf_listener_ = std::make_shared<tf2_ros::TransformListener>(*tf_buffer_);
     it_ = std::make_shared<image_transport::ImageTransport>(nh_);
+    diag_ = std::make_unique<ros_glue::NodeletDiagnostics>(
+        nh_, pnh_, "sterling bev (" + getName() + ")", [this](diagnostic_updater::DiagnosticStatusWrapper& s) {
+          std::lock_guard<std::mutex> lock(info_mutex_);
+          s.add("camera_info received", have_info_ ? "yes" : "no");
+          s.add("camera transform found", have_tf_ ? "yes" : "no");
+          s.add("transport", transport_);
+        });
     std::lock_guard<std::mutex> lock(connect_mutex_);
     const ros::SubscriberStatusCallback cb = boost::bind(&BevNodelet::connectCb, this);
     pub_bev_ = nh_.advertise<sterling::Bev>("bev/bev", 2, cb, cb);
@@ -82,30 +92,39 @@ class BevNodelet : public nodelet::Nodelet {
   }
 
   void infoCb(const sensor_msgs::CameraInfoConstPtr& msg) {
-    ros_glue::guarded("BevNodelet", sub_info_.getTopic(), [&] { info(*msg); });
+    const std::string topic = sub_info_.getTopic();
+    diag_->received(topic);
+    std::string why = "exception (logged)";
+    ros_glue::guarded("BevNodelet", topic, [&] { why = info(*msg); });
+    if (!why.empty()) diag_->rejected(topic, why);
   }
 
-  void info(const sensor_msgs::CameraInfo& m) {
+  std::string info(const sensor_msgs::CameraInfo& m) {
     const sensor_msgs::CameraInfo* msg = &m;
     const Eigen::Matrix3d K = ros_glue::cameraMatrix(*msg);
     if (!K.allFinite() || !(K(0, 0) > 0.0) || !(K(1, 1) > 0.0) || msg->width == 0 || msg->height == 0 ||
         static_cast<double>(msg->width) * msg->height > max_image_pixels_) {
       NODELET_ERROR_THROTTLE(5.0, "%s: camera_info with unusable intrinsics (fx %.3g, fy %.3g, %u x %u px) ignored",
                              sub_info_.getTopic().c_str(), K(0, 0), K(1, 1), msg->width, msg->height);
-      return;
+      return "camera_info with unusable intrinsics";
     }
     std::lock_guard<std::mutex> lock(info_mutex_);
     K_ = K;
     width_ = static_cast<int>(msg->width);
     height_ = static_cast<int>(msg->height);
     have_info_ = true;
+    return "";
   }
 
   void compressedCb(const sensor_msgs::CompressedImageConstPtr& msg) {
-    ros_glue::guarded("BevNodelet", sub_compressed_.getTopic(), [&] { compressed(*msg); });
+    const std::string topic = sub_compressed_.getTopic();
+    diag_->received(topic);
+    std::string why = "exception (logged)";
+    ros_glue::guarded("BevNodelet", topic, [&] { why = compressed(*msg); });
+    if (!why.empty()) diag_->rejected(topic, why);
   }
 
-  void compressed(const sensor_msgs::CompressedImage& m) {
+  std::string compressed(const sensor_msgs::CompressedImage& m) {
     const sensor_msgs::CompressedImage* msg = &m;
     const std::string topic = sub_compressed_.getTopic();
     // The header is read before decoding: a small file can claim a huge image, and a truncated
@@ -115,19 +134,19 @@ class BevNodelet : public nodelet::Nodelet {
     if (!core::inspectCompressedImage(msg->data.data(), msg->data.size(), head, why)) {
       NODELET_ERROR_THROTTLE(5.0, "%s: compressed image refused (format '%s', %zu bytes): %s", topic.c_str(),
                              msg->format.c_str(), msg->data.size(), why.c_str());
-      return;
+      return "compressed image refused";
     }
     if (static_cast<double>(head.width) * head.height > max_image_pixels_) {
       NODELET_ERROR_THROTTLE(5.0, "%s: %s of %d x %d px is larger than ~max_image_pixels %.0f; not decoded",
                              topic.c_str(), head.format.c_str(), head.width, head.height, max_image_pixels_);
-      return;
+      return "compressed image larger than ~max_image_pixels";
     }
     {
       std::lock_guard<std::mutex> lock(info_mutex_);
       if (have_info_ && (head.width != width_ || head.height != height_)) {
         NODELET_ERROR_THROTTLE(5.0, "%s: image is %d x %d px but camera_info says %d x %d px; not decoded",
                                topic.c_str(), head.width, head.height, width_, height_);
-        return;
+        return "image size differs from camera_info";
       }
     }
     cv::Mat img;
@@ -139,36 +158,40 @@ class BevNodelet : public nodelet::Nodelet {
     if (img.empty()) {
       NODELET_ERROR_THROTTLE(5.0, "%s: cannot decode the compressed image (format '%s', %zu bytes)", topic.c_str(),
                              msg->format.c_str(), msg->data.size());
-      return;
+      return "cannot decode the compressed image";
     }
-    process(msg->header, img, sensor_msgs::image_encodings::BGR8, topic);
+    return process(msg->header, img, sensor_msgs::image_encodings::BGR8, topic);
   }
 
   void imageCb(const sensor_msgs::ImageConstPtr& msg) {
-    ros_glue::guarded("BevNodelet", sub_image_.getTopic(), [&] { image(msg); });
+    const std::string topic = sub_image_.getTopic();
+    diag_->received(topic);
+    std::string why = "exception (logged)";
+    ros_glue::guarded("BevNodelet", topic, [&] { why = image(msg); });
+    if (!why.empty()) diag_->rejected(topic, why);
   }
 
-  void image(const sensor_msgs::ImageConstPtr& msg) {
+  std::string image(const sensor_msgs::ImageConstPtr& msg) {
     namespace enc = sensor_msgs::image_encodings;
     static const std::set<std::string> kAccepted{enc::BGR8, enc::RGB8, enc::MONO8, enc::BGRA8, enc::RGBA8};
     const std::string topic = sub_image_.getTopic();
     if (!kAccepted.count(msg->encoding)) {
       NODELET_ERROR_THROTTLE(5.0, "%s: unsupported image encoding '%s' (accepted: bgr8, rgb8, mono8, bgra8, rgba8)",
                              topic.c_str(), msg->encoding.c_str());
-      return;
+      return "unsupported image encoding";
     }
     std::string why;
     if (!core::checkRawImageLayout(msg->width, msg->height, msg->step, enc::numChannels(msg->encoding), msg->data.size(),
                                    static_cast<std::uint64_t>(max_image_pixels_), why)) {
       NODELET_ERROR_THROTTLE(5.0, "%s: %s image refused: %s", topic.c_str(), msg->encoding.c_str(), why.c_str());
-      return;
+      return "image layout refused";
     }
     cv_bridge::CvImageConstPtr cv;
     try {
       cv = cv_bridge::toCvShare(msg);
     } catch (const cv_bridge::Exception& e) {
       NODELET_ERROR_THROTTLE(5.0, "%s: cannot read the image: %s", topic.c_str(), e.what());
-      return;
+      return "cv_bridge cannot read the image";
     }
     cv::Mat img = cv->image;
     std::string encoding = msg->encoding;
@@ -176,20 +199,21 @@ class BevNodelet : public nodelet::Nodelet {
       cv::cvtColor(cv->image, img, cv::COLOR_BGRA2BGR);
       encoding = encoding == enc::BGRA8 ? enc::BGR8 : enc::RGB8;
     }
-    process(msg->header, img, encoding, topic);
+    return process(msg->header, img, encoding, topic);
   }
 
   // Both transports end here with an 8-bit image in `encoding` (bgr8, rgb8 or mono8).
-  void process(const std_msgs::Header& in_header, const cv::Mat& img, const std::string& out_encoding,
+  std::string process(const std_msgs::Header& in_header, const cv::Mat& img, const std::string& out_encoding,
                const std::string& topic) {
     namespace enc = sensor_msgs::image_encodings;
+    const auto t0 = std::chrono::steady_clock::now();
     Eigen::Matrix3d K;
     int width, height;
     {
       std::lock_guard<std::mutex> lock(info_mutex_);
       if (!have_info_) {
         NODELET_INFO_THROTTLE(5.0, "%s: waiting for camera_info on %s", topic.c_str(), sub_info_.getTopic().c_str());
-        return;
+        return "waiting for camera_info";
       }
       K = K_;
       width = width_;
@@ -198,7 +222,7 @@ class BevNodelet : public nodelet::Nodelet {
     if (img.cols != width || img.rows != height) {
       NODELET_ERROR_THROTTLE(5.0, "%s: image is %d x %d px but camera_info says %d x %d px", topic.c_str(), img.cols,
                              img.rows, width, height);
-      return;
+      return "image size differs from camera_info";
     }
     geometry_msgs::TransformStamped tf;
     try {
@@ -210,7 +234,7 @@ class BevNodelet : public nodelet::Nodelet {
       else
         NODELET_ERROR_THROTTLE(5.0, "%s: no transform %s <- %s at %.3f: %s", topic.c_str(), base_frame_.c_str(),
                                in_header.frame_id.c_str(), in_header.stamp.toSec(), e.what());
-      return;
+      return "no camera transform";
     }
     have_tf_ = true;
     // A static transform has stamp 0; a dynamic one must be close to the image.
@@ -218,7 +242,7 @@ class BevNodelet : public nodelet::Nodelet {
       NODELET_ERROR_THROTTLE(5.0, "%s: transform %s <- %s is stale: stamp %.3f, image stamp %.3f (tolerance %.2f s)",
                              topic.c_str(), base_frame_.c_str(), in_header.frame_id.c_str(), tf.header.stamp.toSec(),
                              in_header.stamp.toSec(), tf_tolerance_);
-      return;
+      return "stale camera transform";
     }
     const Eigen::Matrix4d T = tf2::transformToEigen(tf).matrix();
     try {
@@ -231,14 +255,14 @@ class BevNodelet : public nodelet::Nodelet {
       }
     } catch (const std::exception& e) {
       NODELET_ERROR_THROTTLE(5.0, "%s: cannot build the camera model: %s", topic.c_str(), e.what());
-      return;
+      return "cannot build the camera model";
     }
     core::BevImage bev;
     try {
       bev = projector_->warp(img);
     } catch (const std::exception& e) {
       NODELET_ERROR_THROTTLE(5.0, "%s: BEV warp failed: %s", topic.c_str(), e.what());
-      return;
+      return "BEV warp failed";
     }
     std_msgs::Header header = in_header;
     header.frame_id = base_frame_;
@@ -253,9 +277,12 @@ class BevNodelet : public nodelet::Nodelet {
     }
     if (pub_image_.getNumSubscribers() > 0)
       pub_image_.publish(cv_bridge::CvImage(header, out_encoding, bev.image).toImageMsg());
+    diag_->published("bev/bev", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    return "";
   }
 
   ros::NodeHandle nh_, pnh_;
+  std::unique_ptr<ros_glue::NodeletDiagnostics> diag_;
   core::BevSpec spec_;
   std::string base_frame_, transport_;
   double tf_tolerance_ = 0.5, max_image_pixels_ = 16777216.0;
@@ -267,7 +294,8 @@ class BevNodelet : public nodelet::Nodelet {
   ros::Subscriber sub_compressed_, sub_info_;
   bool subscribed_ = false;
   ros::Publisher pub_bev_, pub_image_;
-  bool have_info_ = false, have_tf_ = false;
+  bool have_info_ = false;              // under info_mutex_
+  std::atomic<bool> have_tf_{false};  // read by the diagnostics timer
   Eigen::Matrix3d K_;
   int width_ = 0, height_ = 0;
   std::unique_ptr<core::BevProjector> projector_;

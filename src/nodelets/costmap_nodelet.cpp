@@ -1,7 +1,7 @@
 // sterling/CostmapNodelet: BEV -> tiles of the model's patch size -> one batched TorchScript forward
 // -> nav_msgs/OccupancyGrid (0-100, -1 unseen) and a cost image for inspection.
 #include <cv_bridge/cv_bridge.h>
-#include <diagnostic_msgs/DiagnosticArray.h>
+#include <diagnostic_msgs/DiagnosticStatus.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
@@ -23,6 +23,7 @@
 #include "sterling/core/image_check.hpp"
 #include "sterling/model/torch_cost_model.hpp"
 #include "sterling/ros/conversions.hpp"
+#include "sterling/ros/diagnostics.hpp"
 #include "sterling/ros/guard.hpp"
 #include "sterling/ros/params.hpp"
 
@@ -46,43 +47,33 @@ class CostmapNodelet : public nodelet::Nodelet {
     tf_buffer_ = std::make_shared<tf2_ros::Buffer>();
     tf_listener_ = std::make_shared<tf2_ros::TransformListener>(*tf_buffer_);
     reload_srv_ = pnh_.advertiseService("reload_model", &CostmapNodelet::reloadCb, this);
+    diag_ = std::make_unique<ros_glue::NodeletDiagnostics>(
+        nh_, pnh_, "sterling costmap (" + getName() + ")",
+        [this](diagnostic_updater::DiagnosticStatusWrapper& s) { modelDiagnostics(s); });
     std::lock_guard<std::mutex> lock(connect_mutex_);
     const ros::SubscriberStatusCallback cb = boost::bind(&CostmapNodelet::connectCb, this);
     pub_grid_ = nh_.advertise<nav_msgs::OccupancyGrid>("costmap", 2, cb, cb);
     pub_image_ = nh_.advertise<sensor_msgs::Image>("costmap/image", 2, cb, cb);
-    pub_diag_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 2);
-    diag_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) {
-      ros_glue::guarded("CostmapNodelet", "/diagnostics", [this] { publishDiagnostics(); });
-    });
   }
 
-  // Counts since start-up, once a second: frames costed, model outputs that were not finite or
-  // outside [0, 1] (published as unseen), the model's state and the last inference time.
-  void publishDiagnostics() {
-    diagnostic_msgs::DiagnosticArrayPtr out(new diagnostic_msgs::DiagnosticArray);
-    out->header.stamp = ros::Time::now();
-    diagnostic_msgs::DiagnosticStatus st;
-    st.name = getName() + ": terrain costmap";
-    st.hardware_id = "sterling";
-    {
-      std::lock_guard<std::mutex> lock(model_mutex_);
-      st.level = !model_ ? diagnostic_msgs::DiagnosticStatus::ERROR
-                         : invalid_frames_ > 0 ? diagnostic_msgs::DiagnosticStatus::WARN : diagnostic_msgs::DiagnosticStatus::OK;
-      st.message = !model_ ? model_error_ : invalid_frames_ > 0 ? "model returned invalid costs (cells unseen)" : "ok";
-      auto kv = [&st](const std::string& k, const std::string& v) {
-        diagnostic_msgs::KeyValue e;
-        e.key = k;
-        e.value = v;
-        st.values.push_back(e);
-      };
-      kv("model", model_path_);
-      kv("frames", std::to_string(frames_));
-      kv("invalid_cost_cells", std::to_string(invalid_cells_));
-      kv("frames_with_invalid_costs", std::to_string(invalid_frames_));
-      kv("last_inference_ms", std::to_string(last_ms_));
+  // The model's state and the costs it returned that were not finite or outside [0, 1] (published
+  // as unseen), beside NodeletDiagnostics' counts, rates and latency.
+  void modelDiagnostics(diagnostic_updater::DiagnosticStatusWrapper& s) {
+    std::lock_guard<std::mutex> lock(model_mutex_);
+    s.add("model", model_path_.empty() ? "(none)" : model_path_);
+    s.add("model loaded", model_ ? "yes" : "no");
+    if (model_) {
+      s.add("model method", model_->info().method);
+      s.add("model preference order", model_->info().preference_order);
     }
-    out->status.push_back(st);
-    pub_diag_.publish(diagnostic_msgs::DiagnosticArrayConstPtr(out));
+    s.add("frames costed", frames_);
+    s.add("invalid cost cells", invalid_cells_);
+    s.add("frames with invalid costs", invalid_frames_);
+    s.add("last inference (ms)", last_ms_);
+    if (!model_)
+      s.mergeSummary(diagnostic_msgs::DiagnosticStatus::ERROR, model_error_);
+    else if (invalid_frames_ > 0)
+      s.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "model returned invalid costs (cells unseen)");
   }
 
   // Loads and contract-checks the model; on failure keeps none (and says so on every frame).
@@ -131,15 +122,20 @@ class CostmapNodelet : public nodelet::Nodelet {
   }
 
   void bevCb(const sterling::BevConstPtr& msg) {
-    ros_glue::guarded("CostmapNodelet", sub_bev_.getTopic(), [&] { costmap(msg); });
+    const std::string topic = sub_bev_.getTopic();
+    diag_->received(topic);
+    std::string why = "exception (logged)";
+    ros_glue::guarded("CostmapNodelet", topic, [&] { why = costmap(msg); });
+    if (!why.empty()) diag_->rejected(topic, why);
   }
 
-  void costmap(const sterling::BevConstPtr& msg) {
+  // Returns why the BEV was refused (logged here), or "" when it was costed and published.
+  std::string costmap(const sterling::BevConstPtr& msg) {
     const std::string topic = sub_bev_.getTopic();
     std::lock_guard<std::mutex> lock(model_mutex_);
     if (!model_) {
       NODELET_ERROR_THROTTLE(5.0, "CostmapNodelet: %s", model_error_.c_str());
-      return;
+      return "no model loaded";
     }
     const auto& info = model_->info();
     core::BevSpec spec = ros_glue::toBevSpec(*msg);
@@ -147,19 +143,19 @@ class CostmapNodelet : public nodelet::Nodelet {
       spec.validate();
     } catch (const std::exception& e) {
       NODELET_ERROR_THROTTLE(5.0, "%s: bad BEV geometry: %s", topic.c_str(), e.what());
-      return;
+      return "bad BEV geometry";
     }
     if (std::abs(spec.resolution - info.px_per_m) > 1e-6 * info.px_per_m) {
       NODELET_ERROR_THROTTLE(5.0, "%s: the BEV has %.3f px/m but the model %s expects %.3f px/m (patch %d px = %.3f m)",
                              topic.c_str(), spec.resolution, model_path_.c_str(), info.px_per_m, info.patch_px, info.patch_m);
-      return;
+      return "BEV resolution differs from the model's";
     }
     namespace enc = sensor_msgs::image_encodings;
     const std::string& e = msg->image.encoding;
     if ((e != enc::BGR8 && e != enc::RGB8) || msg->valid.encoding != enc::MONO8) {
       NODELET_ERROR_THROTTLE(5.0, "%s: BEV encodings '%s' / '%s' (accepted: bgr8 or rgb8, and a mono8 mask)",
                              topic.c_str(), e.c_str(), msg->valid.encoding.c_str());
-      return;
+      return "BEV encoding not accepted";
     }
     if (!tiler_ || tiler_bev_.resolution != spec.resolution || tiler_bev_.x_min != spec.x_min ||
         tiler_bev_.x_max != spec.x_max || tiler_bev_.half_width != spec.half_width) {
@@ -168,7 +164,7 @@ class CostmapNodelet : public nodelet::Nodelet {
         tiler_bev_ = spec;
       } catch (const std::exception& ex) {
         NODELET_ERROR_THROTTLE(5.0, "%s: %s", topic.c_str(), ex.what());
-        return;
+        return "no tiler for this geometry";
       }
     }
     // Sizes first (64-bit arithmetic), so cv_bridge never sees an image it cannot hold.
@@ -177,7 +173,7 @@ class CostmapNodelet : public nodelet::Nodelet {
       NODELET_ERROR_THROTTLE(5.0, "%s: BEV image %u x %u px and mask %u x %u px do not match the geometry (%d x %d px)",
                              topic.c_str(), msg->image.width, msg->image.height, msg->valid.width, msg->valid.height,
                              spec.width(), spec.height());
-      return;
+      return "BEV size does not match its geometry";
     }
     std::string why;
     const std::uint64_t max_px = static_cast<std::uint64_t>(spec.width()) * spec.height();
@@ -186,7 +182,7 @@ class CostmapNodelet : public nodelet::Nodelet {
         !core::checkRawImageLayout(msg->valid.width, msg->valid.height, msg->valid.step, 1, msg->valid.data.size(), max_px,
                                    why)) {
       NODELET_ERROR_THROTTLE(5.0, "%s: BEV refused: %s", topic.c_str(), why.c_str());
-      return;
+      return "BEV layout refused";
     }
     cv::Mat image, valid;
     try {
@@ -194,12 +190,12 @@ class CostmapNodelet : public nodelet::Nodelet {
       valid = cv_bridge::toCvShare(msg->valid, msg)->image;
     } catch (const cv_bridge::Exception& ex) {
       NODELET_ERROR_THROTTLE(5.0, "%s: cannot read the BEV: %s", topic.c_str(), ex.what());
-      return;
+      return "cv_bridge cannot read the BEV";
     }
     if (image.cols != spec.width() || image.rows != spec.height() || valid.size() != image.size()) {
       NODELET_ERROR_THROTTLE(5.0, "%s: BEV image %d x %d px and mask %d x %d px do not match the geometry (%d x %d px)",
                              topic.c_str(), image.cols, image.rows, valid.cols, valid.rows, spec.width(), spec.height());
-      return;
+      return "BEV size does not match its geometry";
     }
     const auto t0 = std::chrono::steady_clock::now();
     core::TerrainCostmap costmap;
@@ -221,16 +217,17 @@ class CostmapNodelet : public nodelet::Nodelet {
       costmap = tiler_->assemble(batch, costs);
     } catch (const std::exception& ex) {
       NODELET_ERROR_THROTTLE(5.0, "%s: cost inference failed: %s", topic.c_str(), ex.what());
-      return;
+      return "cost inference failed";
     }
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     last_ms_ = ms;
     NODELET_DEBUG_THROTTLE(5.0, "CostmapNodelet: %d cells in %.1f ms", costmap.rows * costmap.cols, ms);
-    if (pub_grid_.getNumSubscribers() > 0) publishGrid(*msg, costmap);
+    if (pub_grid_.getNumSubscribers() > 0 && publishGrid(*msg, costmap)) diag_->published("costmap", ms / 1000.0);
     if (pub_image_.getNumSubscribers() > 0) publishImage(*msg, image, costmap, e);
+    return "";
   }
 
-  void publishGrid(const sterling::Bev& bev, const core::TerrainCostmap& m) {
+  bool publishGrid(const sterling::Bev& bev, const core::TerrainCostmap& m) {
     nav_msgs::OccupancyGridPtr grid(new nav_msgs::OccupancyGrid);
     ros_glue::toOccupancyGrid(m, bev.header, *grid);  // origin in the BEV's frame
     if (frame_ != bev.header.frame_id) {
@@ -241,10 +238,11 @@ class CostmapNodelet : public nodelet::Nodelet {
       } catch (const tf2::TransformException& ex) {
         NODELET_ERROR_THROTTLE(5.0, "CostmapNodelet: no transform %s <- %s at %.3f: %s; costmap not published",
                                frame_.c_str(), bev.header.frame_id.c_str(), bev.header.stamp.toSec(), ex.what());
-        return;
+        return false;
       }
     }
     pub_grid_.publish(nav_msgs::OccupancyGridConstPtr(grid));
+    return true;
   }
 
   void publishImage(const sterling::Bev& bev, const cv::Mat& image, const core::TerrainCostmap& m, const std::string& e) {
@@ -271,8 +269,7 @@ class CostmapNodelet : public nodelet::Nodelet {
   int threads_ = 2;
   std::uint64_t frames_ = 0, invalid_frames_ = 0, invalid_cells_ = 0;
   double last_ms_ = 0.0;
-  ros::Publisher pub_diag_;
-  ros::WallTimer diag_timer_;
+  std::unique_ptr<ros_glue::NodeletDiagnostics> diag_;
   double min_valid_ = 0.5;
   std::mutex connect_mutex_, model_mutex_;
   std::unique_ptr<model::TorchCostModel> model_;

@@ -12,6 +12,7 @@
 #include <sensor_msgs/Imu.h>
 #include <sensor_msgs/JointState.h>
 
+#include <atomic>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -20,6 +21,7 @@
 #include "sterling/IptFeatures.h"
 #include "sterling/core/spectral_window.hpp"
 #include "sterling/ros/conversions.hpp"
+#include "sterling/ros/diagnostics.hpp"
 #include "sterling/ros/guard.hpp"
 #include "sterling/ros/params.hpp"
 
@@ -64,6 +66,13 @@ class IptNodelet : public nodelet::Nodelet {
       NODELET_FATAL("IptNodelet: %s; the nodelet stays idle", e.what());
       return;
     }
+    diag_ = std::make_unique<ros_glue::NodeletDiagnostics>(
+        nh_, pnh_, "sterling ipt (" + getName() + ")", [this](diagnostic_updater::DiagnosticStatusWrapper& s) {
+          const int complete = complete_windows_, streams = stream_count_;
+          s.add("complete windows in the last published features", std::to_string(complete) + " of " + std::to_string(streams));
+          if (streams > 0 && complete < streams)
+            s.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "IPT windows incomplete (a stream is late or missing)");
+        });
     std::lock_guard<std::mutex> lock(connect_mutex_);
     const ros::SubscriberStatusCallback cb = boost::bind(&IptNodelet::connectCb, this);
     pub_ = nh_.advertise<sterling::IptFeatures>("ipt/features", 5, cb, cb);
@@ -93,6 +102,9 @@ class IptNodelet : public nodelet::Nodelet {
     if (window_->lastPushClearedBuffers())
       NODELET_WARN("IptNodelet: %s: the clock (%.3f) is behind buffered samples: time jumped back, buffers cleared",
                    topic.c_str(), now);
+    if (r == core::SpectralWindow::PushResult::kRejected) diag_->rejected(topic, "non-finite values or wrong channel count");
+    if (r == core::SpectralWindow::PushResult::kFuture) diag_->rejected(topic, "stamped ahead of the clock");
+    if (r == core::SpectralWindow::PushResult::kTooOld) diag_->rejected(topic, "older than the window keeps");
     if (r == core::SpectralWindow::PushResult::kRejected && throttle_.ready(topic + "rejected"))
       NODELET_ERROR("%s: sample with non-finite values or %zu channels rejected", topic.c_str(), v.size());
     else if (r == core::SpectralWindow::PushResult::kFuture && throttle_.ready(topic + "future"))
@@ -106,10 +118,12 @@ class IptNodelet : public nodelet::Nodelet {
   }
 
   void imuCb(const sensor_msgs::ImuConstPtr& m) {
+    diag_->received(topics_["imu"]);
     ros_glue::guarded("IptNodelet", topics_["imu"], [&] { push("imu", m->header.stamp, ros_glue::packImu(*m)); });
   }
 
   void legsCb(const sensor_msgs::JointStateConstPtr& m) {
+    diag_->received(topics_["legs"]);
     ros_glue::guarded("IptNodelet", topics_["legs"], [&] { legs(*m); });
   }
 
@@ -123,14 +137,17 @@ class IptNodelet : public nodelet::Nodelet {
         return;
       case ros_glue::JointPacking::kSizeMismatch:
         NODELET_ERROR_THROTTLE(5.0, "%s: %s", topics_["legs"].c_str(), why.c_str());
+        diag_->rejected(topics_["legs"], "names and values of different sizes");
         return;
       case ros_glue::JointPacking::kMissingJoint:
         NODELET_ERROR_THROTTLE(5.0, "%s: %s", topics_["legs"].c_str(), why.c_str());
+        diag_->rejected(topics_["legs"], "a configured joint is missing");
         return;
     }
   }
 
   void feetCb(const sterling::FootStatesConstPtr& msg) {
+    diag_->received(topics_["feet"]);
     ros_glue::guarded("IptNodelet", topics_["feet"], [&] { feet(*msg); });
   }
 
@@ -139,6 +156,7 @@ class IptNodelet : public nodelet::Nodelet {
     std::string why;
     if (!ros_glue::packFootStates(msg, v, why)) {
       NODELET_ERROR_THROTTLE(5.0, "%s: %s", topics_["feet"].c_str(), why.c_str());
+      diag_->rejected(topics_["feet"], "foot states refused");
       return;
     }
     push("feet", msg.header.stamp, v);
@@ -157,10 +175,17 @@ class IptNodelet : public nodelet::Nodelet {
     for (const auto& w : ws)
       if (w.status != core::WindowStatus::kOk) NODELET_WARN_THROTTLE(10.0, "IptNodelet: %s", w.message.c_str());
     ros_glue::toIptFeatures(*window_, ws, now, *out);
+    int complete = 0;
+    for (const auto& w : ws) complete += w.status == core::WindowStatus::kOk;
+    complete_windows_ = complete;
+    stream_count_ = static_cast<int>(ws.size());
     pub_.publish(sterling::IptFeaturesConstPtr(out));
+    diag_->published("ipt/features", -1.0);
   }
 
   ros::NodeHandle nh_, pnh_;
+  std::unique_ptr<ros_glue::NodeletDiagnostics> diag_;
+  std::atomic<int> complete_windows_{0}, stream_count_{0};  // of the last features published
   double rate_ = 10.0;
   std::map<std::string, std::string> topics_;
   std::vector<std::string> joints_;

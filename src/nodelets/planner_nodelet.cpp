@@ -18,9 +18,11 @@
 #include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <type_traits>
 #include <utility>
@@ -28,6 +30,7 @@
 #include "sterling/PlannerConfig.h"
 #include "sterling/core/navigator.hpp"
 #include "sterling/ros/conversions.hpp"
+#include "sterling/ros/diagnostics.hpp"
 #include "sterling/ros/guard.hpp"
 #include "sterling/ros/params.hpp"
 
@@ -65,6 +68,17 @@ class PlannerNodelet : public nodelet::Nodelet {
     pnh_.param<std::string>("base_frame", base_frame_, "base_link");
     tf_buffer_ = std::make_shared<tf2_ros::Buffer>();
     tf_listener_ = std::make_shared<tf2_ros::TransformListener>(*tf_buffer_);
+    diag_ = std::make_unique<ros_glue::NodeletDiagnostics>(
+        nh_, pnh_, "sterling planner (" + getName() + ")", [this](diagnostic_updater::DiagnosticStatusWrapper& s) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          s.add("status", status_);
+          s.add("terrain costs used", nav_->params().use_terrain ? "yes" : "no");
+          // Stops that mean the robot cannot drive although it has a goal: something upstream is sick.
+          static const std::set<std::string> kSick{"stale_odometry", "stale_costmap", "no_free_arc", "waiting_for_odometry",
+                                                   "waiting_for_costmap", "waiting_for_goal_transform"};
+          if (kSick.count(status_))
+            s.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "planner " + status_);
+        });
     pub_cmd_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 2);
     pub_markers_ = nh_.advertise<visualization_msgs::MarkerArray>("planner/arcs", 2);
     pub_status_ = nh_.advertise<std_msgs::String>("planner/status", 2, true);
@@ -80,7 +94,10 @@ class PlannerNodelet : public nodelet::Nodelet {
     reconfigure_->updateConfig(c);
     reconfigure_->setCallback([this](PlannerConfig& c, uint32_t level) { reconfigureCb(c, level); });
     timer_ = nh_.createTimer(ros::Duration(p.planner.dt), &PlannerNodelet::tick, this);
-    setStatus("waiting_for_goal");
+    {
+      std::lock_guard<std::mutex> lock(mutex_);  // the diagnostics timer reads status_
+      setStatus("waiting_for_goal");
+    }
   }
 
   // A refused value is written back into `c`, so the server advertises what the planner uses.
@@ -100,17 +117,21 @@ class PlannerNodelet : public nodelet::Nodelet {
   void report(const std::string& topic, const core::InputReport& r) {
     if (r.result == core::InputResult::kTimeJump)
       NODELET_WARN("PlannerNodelet: %s: time jumped back; odometry, costmaps and obstacles cleared", topic.c_str());
-    else if (!r.accepted() && throttle_.ready(topic + core::toString(r.result)))
+    if (!r.accepted()) diag_->rejected(topic, core::toString(r.result));
+    if (r.result == core::InputResult::kTimeJump) {
+    } else if (!r.accepted() && throttle_.ready(topic + core::toString(r.result)))
       NODELET_ERROR("%s: %s (%s)", topic.c_str(), r.message.c_str(), core::toString(r.result));
   }
 
   static double now() { return ros::Time::now().toSec(); }
 
   void goalCb(const geometry_msgs::PoseStampedConstPtr& msg) {
+    diag_->received(sub_goal_.getTopic());
     ros_glue::guarded("PlannerNodelet", sub_goal_.getTopic(), [&] {
       const double x = msg->pose.position.x, y = msg->pose.position.y;
       if (!std::isfinite(x) || !std::isfinite(y)) {
         NODELET_ERROR_THROTTLE(5.0, "%s: goal with a non-finite position ignored", sub_goal_.getTopic().c_str());
+        diag_->rejected(sub_goal_.getTopic(), "non-finite goal position");
         return;
       }
       std::lock_guard<std::mutex> lock(mutex_);
@@ -155,6 +176,7 @@ class PlannerNodelet : public nodelet::Nodelet {
   }
 
   void odomCb(const nav_msgs::OdometryConstPtr& msg) {
+    diag_->received(sub_odom_.getTopic());
     ros_glue::guarded("PlannerNodelet", sub_odom_.getTopic(), [&] {
       const auto& p = msg->pose.pose;
       std::lock_guard<std::mutex> lock(mutex_);
@@ -165,11 +187,13 @@ class PlannerNodelet : public nodelet::Nodelet {
   }
 
   void costmapCb(const nav_msgs::OccupancyGridConstPtr& msg) {
+    diag_->received(sub_costmap_.getTopic());
     ros_glue::guarded("PlannerNodelet", sub_costmap_.getTopic(), [&] {
       ros_glue::OccupancyGridView grid;
       std::string why;
       if (!ros_glue::viewOccupancyGrid(*msg, grid, why)) {
         NODELET_ERROR_THROTTLE(5.0, "%s: %s", sub_costmap_.getTopic().c_str(), why.c_str());
+        diag_->rejected(sub_costmap_.getTopic(), "grid refused");
         return;
       }
       const std::string& frame = msg->header.frame_id;
@@ -182,6 +206,7 @@ class PlannerNodelet : public nodelet::Nodelet {
         } catch (const tf2::TransformException& e) {
           NODELET_ERROR_THROTTLE(5.0, "%s: no transform %s <- %s at %.3f: %s", sub_costmap_.getTopic().c_str(),
                                  odom_frame_.c_str(), frame.c_str(), msg->header.stamp.toSec(), e.what());
+          diag_->rejected(sub_costmap_.getTopic(), "no transform to the odometry frame");
           return;
         }
         grid.origin = ros_glue::toPose2D(tf.transform).compose(grid.origin);
@@ -195,11 +220,13 @@ class PlannerNodelet : public nodelet::Nodelet {
   }
 
   void scanCb(const sensor_msgs::LaserScanConstPtr& msg) {
+    diag_->received(sub_scan_.getTopic());
     ros_glue::guarded("PlannerNodelet", sub_scan_.getTopic(), [&] {
       const std::string topic = sub_scan_.getTopic();
       std::string why;
       if (!ros_glue::checkScan(*msg, nav_->params().max_scan_points, why)) {
         NODELET_ERROR_THROTTLE(5.0, "%s: %s", topic.c_str(), why.c_str());
+        diag_->rejected(topic, "scan refused");
         return;
       }
       // The scanner's mounting: the newest transform, no wait (it is static on every robot we know).
@@ -209,6 +236,7 @@ class PlannerNodelet : public nodelet::Nodelet {
       } catch (const tf2::TransformException& e) {
         NODELET_ERROR_THROTTLE(5.0, "%s: no transform %s <- %s: %s", topic.c_str(), base_frame_.c_str(),
                                msg->header.frame_id.c_str(), e.what());
+        diag_->rejected(topic, "no transform to the base frame");
         return;
       }
       const std::vector<Eigen::Vector2d> pts = ros_glue::scanToPoints(*msg, tf2::transformToEigen(tf));
@@ -226,13 +254,16 @@ class PlannerNodelet : public nodelet::Nodelet {
         if (goalInOdom(goal_msg_, g)) nav_->setGoal(g);  // keeps the last on failure
       }
       const bool had_goal = nav_->hasGoal();
+      const auto t0 = std::chrono::steady_clock::now();
       const core::NavCommand cmd = nav_->step(now());
+      const double step_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (cmd.planned) publishMarkers(cmd.plan);
       if (had_goal || cmd.status == core::NavStatus::kGoalReached) {
         geometry_msgs::TwistPtr out(new geometry_msgs::Twist);
         out->linear.x = cmd.linear;
         out->angular.z = cmd.angular;
         pub_cmd_.publish(geometry_msgs::TwistConstPtr(out));
+        diag_->published("cmd_vel", step_s);
       }
       setStatus(goal_pending_ ? "waiting_for_goal_transform" : core::toString(cmd.status));
     });
@@ -305,7 +336,8 @@ class PlannerNodelet : public nodelet::Nodelet {
   ros::Subscriber sub_goal_, sub_odom_, sub_scan_, sub_costmap_;
   ros::Timer timer_;
   std::mutex mutex_;
-  std::string odom_frame_, base_frame_, status_;
+  std::string odom_frame_, base_frame_, status_;  // status_ under mutex_
+  std::unique_ptr<ros_glue::NodeletDiagnostics> diag_;
   geometry_msgs::PoseStamped goal_msg_;
   bool goal_pending_ = false;  ///< goal_msg_ received, not yet transformable into odom
   ros_glue::KeyedThrottle throttle_{5.0};

@@ -852,6 +852,9 @@ class TestHostileInputs(unittest.TestCase):
         rospy.Subscriber("/ipt/features", IptFeatures, cls.on_ipt, queue_size=20)
         rospy.Subscriber("/raw/bev/image", rospy.AnyMsg, cls.on_raw_bev, queue_size=5)
         rospy.Subscriber("/planner/status", String, lambda m: cls.status.append((cls.S.t, m.data)), queue_size=50)
+        from diagnostic_msgs.msg import DiagnosticArray
+        cls.diagnostics = []  # every DiagnosticStatus the nodelets published (diagnostic_updater, 1 Hz)
+        rospy.Subscriber("/diagnostics", DiagnosticArray, lambda m: cls.diagnostics.extend(m.status), queue_size=100)
 
         cls.S = Streamer(cls)
         cls.S.start()
@@ -1333,6 +1336,36 @@ class TestHostileInputs(unittest.TestCase):
               f"{waited:.0f} s), {sum(ok for _, ok, _, _ in results)} passed", flush=True)
         failed = [f"{c['name']}: {why}" for c, ok, why, _ in results if not ok]
         self.assertFalse(failed, f"{len(failed)} of {len(results)} classes failed:\n" + "\n".join(failed))
+
+    def test_diagnostics(self):
+        """After the catalogue (test_catalogue runs first): each nodelet reported on /diagnostics, counted
+        the hostile messages it refused (a status above OK while it did), and its outputs."""
+        import re
+
+        kinds = ("sterling bev", "sterling ipt", "sterling costmap", "sterling planner")
+        seen = {k: [st for st in self.diagnostics if k + " (" in st.name] for k in kinds}  # "manager: sterling bev (/bev)"
+        for k, sts in seen.items():
+            self.assertTrue(sts, f"no /diagnostics status named '{k} (...)' in {len(self.diagnostics)} statuses")
+
+        def most(sts, pattern):  # the largest value of the keys matching pattern (counts only grow)
+            vals = [int(v.value) for st in sts for v in st.values if re.fullmatch(pattern, v.key)]
+            return max(vals, default=0)
+
+        problems = []
+        for k, sts in seen.items():
+            if most(sts, r".*: rejected") == 0:
+                problems.append(f"{k}: no rejected message counted")
+            if most(sts, r".*: published") == 0:
+                problems.append(f"{k}: no published output counted")
+            if not any(st.level >= 1 for st in sts):
+                problems.append(f"{k}: never above OK although the catalogue attacked its inputs")
+            if not any(st.level == 0 for st in sts):
+                problems.append(f"{k}: never OK")
+        if not any(v.key == "model loaded" and v.value == "yes" for st in seen["sterling costmap"] for v in st.values):
+            problems.append("costmap: never reported 'model loaded: yes'")
+        if not any(v.key == "model loaded" and v.value == "no" for st in seen["sterling costmap"] for v in st.values):
+            problems.append("costmap: never reported 'model loaded: no' (the test starts it without a model)")
+        self.assertFalse(problems, "\n".join(problems))
 
 
 def catalogue_markdown():
