@@ -168,6 +168,12 @@ def _rot_quat(R):
     return Quaternion(x, y, z, w)
 
 
+def latched_header(topic, msg):
+    """A bag connection header for `msg` on `topic` that marks the connection as latched."""
+    return {"topic": topic, "type": msg._type, "md5sum": msg._md5sum, "message_definition": msg._full_text,
+            "latching": "1"}
+
+
 def write_bag(path, sim, policy, duration, progress=None, description=""):
     """Drives `sim` with `policy` for `duration` s and writes every topic to the bag at `path`.
 
@@ -183,8 +189,11 @@ def write_bag(path, sim, policy, duration, progress=None, description=""):
     with atomic_path(path) as tmp:
         bag = rosbag.Bag(tmp, "w")
         try:
-            bag.write("/tf_static", factory.static_tf(t0), stamp(t0))
-            bag.write(TERRAIN_MAP_TOPIC, factory.terrain_map(sim.world, t0), stamp(t0))
+            # Written once, so recorded as latched (as sim_node and a robot publish them): `rosbag play`
+            # then latches them too, and a tf listener that connects after the first message still
+            # gets the camera's mounting (pipeline.test lost it for a whole replay when it did not).
+            for topic, msg in (("/tf_static", factory.static_tf(t0)), (TERRAIN_MAP_TOPIC, factory.terrain_map(sim.world, t0))):
+                bag.write(topic, msg, stamp(t0), connection_header=latched_header(topic, msg))
             pending = []
             with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
                 def render_job(ev):
