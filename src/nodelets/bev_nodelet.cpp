@@ -92,11 +92,7 @@ class BevNodelet : public nodelet::Nodelet {
   }
 
   void infoCb(const sensor_msgs::CameraInfoConstPtr& msg) {
-    const std::string topic = sub_info_.getTopic();
-    diag_->received(topic);
-    std::string why = "exception (logged)";
-    ros_glue::guarded("BevNodelet", topic, [&] { why = info(*msg); });
-    if (!why.empty()) diag_->rejected(topic, why);
+    diag_->serve("BevNodelet", sub_info_.getTopic(), [&] { return info(*msg); });
   }
 
   std::string info(const sensor_msgs::CameraInfo& m) {
@@ -117,11 +113,7 @@ class BevNodelet : public nodelet::Nodelet {
   }
 
   void compressedCb(const sensor_msgs::CompressedImageConstPtr& msg) {
-    const std::string topic = sub_compressed_.getTopic();
-    diag_->received(topic);
-    std::string why = "exception (logged)";
-    ros_glue::guarded("BevNodelet", topic, [&] { why = compressed(*msg); });
-    if (!why.empty()) diag_->rejected(topic, why);
+    diag_->serve("BevNodelet", sub_compressed_.getTopic(), [&] { return compressed(*msg); });
   }
 
   std::string compressed(const sensor_msgs::CompressedImage& m) {
@@ -164,11 +156,7 @@ class BevNodelet : public nodelet::Nodelet {
   }
 
   void imageCb(const sensor_msgs::ImageConstPtr& msg) {
-    const std::string topic = sub_image_.getTopic();
-    diag_->received(topic);
-    std::string why = "exception (logged)";
-    ros_glue::guarded("BevNodelet", topic, [&] { why = image(msg); });
-    if (!why.empty()) diag_->rejected(topic, why);
+    diag_->serve("BevNodelet", sub_image_.getTopic(), [&] { return image(msg); });
   }
 
   std::string image(const sensor_msgs::ImageConstPtr& msg) {

@@ -122,11 +122,7 @@ class CostmapNodelet : public nodelet::Nodelet {
   }
 
   void bevCb(const sterling::BevConstPtr& msg) {
-    const std::string topic = sub_bev_.getTopic();
-    diag_->received(topic);
-    std::string why = "exception (logged)";
-    ros_glue::guarded("CostmapNodelet", topic, [&] { why = costmap(msg); });
-    if (!why.empty()) diag_->rejected(topic, why);
+    diag_->serve("CostmapNodelet", sub_bev_.getTopic(), [&] { return costmap(msg); });
   }
 
   // Returns why the BEV was refused (logged here), or "" when it was costed and published.

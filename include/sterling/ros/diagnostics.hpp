@@ -12,6 +12,9 @@
 #include <map>
 #include <mutex>
 #include <string>
+#include <utility>
+
+#include "sterling/ros/guard.hpp"
 
 namespace sterling {
 namespace ros_glue {
@@ -36,6 +39,17 @@ class NodeletDiagnostics {
   void rejected(const std::string& topic, const std::string& reason);
   /// One output published, `latency_s` after its input arrived (processing time).
   void published(const std::string& topic, double latency_s);
+
+  /// One input callback: counts the message on `topic`, runs `body` inside guarded() (`who` names
+  /// the nodelet in its log) and counts a refusal when `body` returns why it refused the message
+  /// ("" when it used it) or throws.
+  template <class F>
+  void serve(const std::string& who, const std::string& topic, F&& body) {
+    received(topic);
+    std::string why = "exception (logged)";
+    guarded(who, topic, [&] { why = std::forward<F>(body)(); });
+    if (!why.empty()) rejected(topic, why);
+  }
 
   /// The status as the updater would publish it now (tests, and the timer).
   void fill(diagnostic_updater::DiagnosticStatusWrapper& status);
