@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """rostest: the closed-loop simulator node (launched by sim_node.test)."""
 import math
+import time
 import unittest
 
 import cv2
@@ -33,6 +34,13 @@ class TestSimNode(unittest.TestCase):
             "status": Recorder("/sim/status", String), "map": Recorder("/sim/terrain_map", TerrainMap),
         }
         cls.cmd = rospy.Publisher("cmd_vel", Twist, queue_size=1)
+        # The simulator's /clock starts at 1000 s: a deadline taken before its first message (time 0)
+        # would already have passed when it arrives (seen on a loaded machine). Wait for it on the
+        # wall clock, which is the only clock running before it.
+        wall_deadline = time.monotonic() + 60.0
+        while rospy.Time.now().is_zero() and time.monotonic() < wall_deadline and not rospy.is_shutdown():
+            time.sleep(0.05)
+        cls.clock_started = not rospy.Time.now().is_zero()
 
     def drive(self, v, w, seconds, bad_every=0):
         t_end = rospy.Time.now() + rospy.Duration(seconds)
@@ -47,6 +55,7 @@ class TestSimNode(unittest.TestCase):
             rospy.sleep(0.05)
 
     def test_drives_and_publishes(self):
+        self.assertTrue(self.clock_started, "no /clock from the simulator within 60 s of wall time")
         deadline = rospy.Time.now() + rospy.Duration(30.0)
         while not self.rec["odom"].msgs and rospy.Time.now() < deadline:
             rospy.sleep(0.1)
@@ -84,6 +93,7 @@ class TestSimNode(unittest.TestCase):
         self.assertEqual(len(scan.ranges), 271)
 
     def test_stops_without_commands(self):
+        self.assertTrue(self.clock_started, "no /clock from the simulator within 60 s of wall time")
         self.drive(0.8, 0.3, 2.0)
         rospy.sleep(2.0)  # > cmd_timeout: the simulator brakes to a stop
         odom = self.rec["odom"].msgs[-1]
