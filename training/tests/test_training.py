@@ -310,7 +310,8 @@ def test_ser_embedding_is_learned_from_time_alone_and_groups_near_samples(data):
     """SE-R's IPT embedding (Zurn et al.'s recipe): trained without labels, samples a second apart end
     up closer than random pairs, and its k-means pseudo-labels agree with the terrains above chance."""
     from sklearn.metrics import adjusted_rand_score
-    from sterling.train import TrainConfig, ser_ipt_embedding, ser_pseudo_labels
+    from sterling.ser import ser_ipt_embedding, ser_pseudo_labels
+    from sterling.train import TrainConfig
 
     ds = Dataset.load(sorted(str(p) for p in (data / "train").glob("*.shard")))
     stats = ds.ipt_stats()
