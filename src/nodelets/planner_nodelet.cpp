@@ -115,11 +115,10 @@ class PlannerNodelet : public nodelet::Nodelet {
   }
 
   void report(const std::string& topic, const core::InputReport& r) {
+    if (!r.accepted()) diag_->rejected(topic, core::toString(r.result));
     if (r.result == core::InputResult::kTimeJump)
       NODELET_WARN("PlannerNodelet: %s: time jumped back; odometry, costmaps and obstacles cleared", topic.c_str());
-    if (!r.accepted()) diag_->rejected(topic, core::toString(r.result));
-    if (r.result == core::InputResult::kTimeJump) {
-    } else if (!r.accepted() && throttle_.ready(topic + core::toString(r.result)))
+    else if (!r.accepted() && throttle_.ready(topic + core::toString(r.result)))
       NODELET_ERROR("%s: %s (%s)", topic.c_str(), r.message.c_str(), core::toString(r.result));
   }
 
