@@ -17,12 +17,18 @@ def rankings_of(envs, all_envs=None):
     first appearance) name the prepared preferences, utilities and models in the work folder, so they
     are numbered over `all_envs` (the whole benchmark config) when given: a run of a subset
     (`--envs "6 (b)"`) must not call 6 (b)'s ranking r0 and reuse the models fitted to Env. 1's."""
+    orders = {}  # (world, variant) -> ranking text: each world file is read once
+
+    def order_of(env):
+        key = (env.world, env.variant)
+        if key not in orders:
+            orders[key] = terrain_order(ranking_of(World(env.world), env.variant))
+        return orders[key]
+
     ids = {}
     for env in (all_envs or []) + list(envs):
-        order = terrain_order(ranking_of(World(env.world), env.variant))
-        if order not in ids:
-            ids[order] = f"r{len(ids)}"
-    wanted = {terrain_order(ranking_of(World(env.world), env.variant)) for env in envs}
+        ids.setdefault(order_of(env), f"r{len(ids)}")
+    wanted = {order_of(env) for env in envs}
     return {rid: order for order, rid in ids.items() if order in wanted}
 
 
