@@ -15,13 +15,15 @@ cost of its preference tiers to 0 / 1 (the tier means are what the targets i / (
 percentiles would depend on how many patches each terrain has); RCA-like, which has no tiers, maps
 the 1st / 99th percentile of its training costs to 0 / 1 (as its targets were scaled).
 
-Training (both baselines): the encoder and export.RegressionHead (the rank head's MLP) end to end,
+Training (both baselines): the encoder and models.RankHead (fit-utility's default head: a 2-layer MLP,
+sigmoid, and the calibration that stores the normalisation below) end to end,
 Adam at the encoder's learning rate annealed to zero over the epoch budget by a cosine schedule (one
 step per batch); supervised's squared error is weighted per preference tier (each tier's samples weigh
 1 / its count, mean weight 1), as fit-utility's rank head is tier-balanced: the tier of four sidewalk
 terrains would otherwise outweigh its neighbour dirt 4:1. Why (supervised, campus shards, seed 0,
 20 epochs, judged on the validation split only): the earlier linear + sigmoid head at a constant rate
-ended with held-out MSE 0.0116, still jumping 2-3x between epochs, and dirt at 0.095 against its
+(one linear layer + sigmoid on the unit-norm features, which needs a weight norm of about 4 to reach
+costs near 0 and 1: training tier means stayed at 0.13-0.21 ... 0.79-0.84) ended with held-out MSE 0.0116, still jumping 2-3x between epochs, and dirt at 0.095 against its
 target 0.20, nearer the sidewalks than mulch (the gap check's warning); this procedure ends at
 held-out MSE 0.0089 with every tier in order (dirt 0.147, smallest adjacent gap 0.099).
 
@@ -39,8 +41,7 @@ import torch
 
 from .augment import augment
 from .data.dataset import Dataset
-from .export import RegressionHead
-from .models import CostCalibration, VisualEncoder
+from .models import RankHead, VisualEncoder
 from .train import TrainConfig, _bar, pick_device, to_tensor
 from .utility_report import cost_stats, default_min_gap, tier_gaps, tier_targets
 
@@ -97,21 +98,10 @@ def tier_weights(y, method, order):
     return w
 
 
-class NormalisedHead(torch.nn.Module):
-    """A fitted cost head followed by its training-data normalisation (CostCalibration)."""
-
-    def __init__(self, head, calibration):
-        super().__init__()
-        self.head = head
-        self.calibration = calibration
-
-    def forward(self, phi):
-        return self.calibration(self.head(phi))
-
-
 @torch.no_grad()
 def training_costs(visual, head, data, indices, chunk=512):
-    """Costs of each sample's most complete viewpoint (what the costmap evaluates), eval mode."""
+    """Costs by `head` (a RankHead's raw costs, before calibration) of each sample's most complete
+    viewpoint (what the costmap evaluates), eval mode."""
     out = []
     for s in range(0, len(indices), chunk):
         x = to_tensor(data.best_patch(indices[s:s + chunk]), "cpu")
@@ -156,7 +146,7 @@ def tier_report(costs, y, order):
 class FittedCost:
     """A baseline fitted by fit_cost_baseline, ready to export."""
     visual: torch.nn.Module  # the visual encoder, eval mode, on the CPU
-    head: torch.nn.Module  # its NormalisedHead, eval mode
+    head: torch.nn.Module  # its RankHead with the normalisation as calibration, eval mode
     data: Dataset  # the training shards (patch size and side, streams)
     samples: np.ndarray  # the export's verification patches
     normalisation: dict  # how the costs were normalised to [0, 1] (the metadata's cost_normalisation)
@@ -179,7 +169,7 @@ def fit_cost_baseline(data_paths, method, order, cfg: TrainConfig, val_paths=Non
     best = (np.inf, -1, None)
     torch.manual_seed(cfg.seed)
     visual = VisualEncoder(data.patch_px, activation=cfg.activation).to(device)
-    head = RegressionHead().to(device)
+    head = RankHead().to(device)
     opt = torch.optim.Adam(list(visual.parameters()) + list(head.parameters()), lr=cfg.lr, weight_decay=cfg.weight_decay)
     steps = max(1, len(keep) // cfg.batch_size)
     schedule = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=max(1, cfg.epochs * steps))
@@ -199,7 +189,7 @@ def fit_cost_baseline(data_paths, method, order, cfg: TrainConfig, val_paths=Non
                 x = augment(x, gen)
             y = torch.from_numpy(np.concatenate([y_all[idx], y_all[idx]])).to(device)
             w = torch.from_numpy(np.concatenate([weight[idx], weight[idx]])).to(device)
-            loss = (w * (head(visual(x)) - y) ** 2).sum() / w.sum()
+            loss = (w * (head.raw(visual(x)) - y) ** 2).sum() / w.sum()
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()
@@ -214,7 +204,7 @@ def fit_cost_baseline(data_paths, method, order, cfg: TrainConfig, val_paths=Non
             continue
         visual.eval()
         head.eval()
-        mse = held_out_mse(visual.cpu(), head.cpu(), val, y_val, val_idx)
+        mse = held_out_mse(visual.cpu(), head.cpu().raw, val, y_val, val_idx)
         visual.to(device)
         head.to(device)
         log.info("%s epoch %d/%d: mse %.4f, val_mse %.4f", method, epoch + 1, cfg.epochs, total / steps, mse)
@@ -227,14 +217,13 @@ def fit_cost_baseline(data_paths, method, order, cfg: TrainConfig, val_paths=Non
     visual.eval().cpu()
     head.eval().cpu()
     sub = np.sort(np.random.default_rng(cfg.seed).permutation(keep)[:20000])
-    lo, hi, what = normalisation(training_costs(visual, head, data, sub), y_all[sub], method, order)
-    calibration = CostCalibration(2)
-    calibration.set_knots([lo, hi], [0.0, 1.0])
+    lo, hi, what = normalisation(training_costs(visual, head.raw, data, sub), y_all[sub], method, order)
+    head.calibration.set_knots([lo, hi], [0.0, 1.0])
     log.info("%s: costs normalised to [0, 1] on %d training samples: %s %.3f / %.3f -> 0 / 1", method, len(sub),
              what, lo, hi)
     held_out = {}
     if val is not None and method == "supervised" and len(val_idx):
-        c = np.clip((training_costs(visual, head, val, val_idx) - lo) / (hi - lo), 0.0, 1.0)
+        c = training_costs(visual, head, val, val_idx)  # calibrated: (raw - lo) / (hi - lo), clamped
         lines, gap = tier_report(c, y_val[val_idx], order)
         for line in lines:
             log.info("%s held-out %s", method, line)
@@ -245,5 +234,5 @@ def fit_cost_baseline(data_paths, method, order, cfg: TrainConfig, val_paths=Non
         held_out = {"tiers": lines, "min_adjacent_gap": gap}
     if val is not None and best[2] is not None:
         held_out.update({"epoch_kept": best[1], "val_mse": best[0]})
-    return FittedCost(visual, NormalisedHead(head, calibration).eval(), data, data.best_patch(keep[:64]),
+    return FittedCost(visual, head.eval(), data, data.best_patch(keep[:64]),
                       {"rule": what, "raw_lo": lo, "raw_hi": hi, "samples": int(len(sub))}, held_out)

@@ -40,22 +40,6 @@ class CostModel(torch.nn.Module):
         return self.visual(self._prep(x))
 
 
-class RegressionHead(torch.nn.Module):
-    """Cost head of the direct regression baselines (train-cost): the rank head's MLP (64 -> 64 -> 1,
-    sigmoid) on the features, trained end to end with the encoder. A single linear layer + sigmoid on
-    the unit-norm features was the head before: its output is sigmoid(w . phi) with |w . phi| <= |w|,
-    so reaching costs near 0 and 1 needs |w| of about 4, which weight decay and 20 epochs did not give
-    (supervised, campus training shards, seed 0: training tier means 0.13-0.21 ... 0.79-0.84 for targets
-    0 ... 1, with constant or cosine learning rate)."""
-
-    def __init__(self, dim=64, hidden=64):
-        super().__init__()
-        self.net = torch.nn.Sequential(torch.nn.Linear(dim, hidden), torch.nn.ReLU(), torch.nn.Linear(hidden, 1))
-
-    def forward(self, phi):
-        return torch.sigmoid(self.net(phi)).squeeze(1)
-
-
 def export_model(visual, head, out_path, metadata, sample_patches, threads=0):
     """Scripts, freezes, saves and verifies; returns the max abs difference to the eager model."""
     if threads:

@@ -269,8 +269,7 @@ def test_rank_head_file_round_trips(tmp_path):
 # --- baselines' normalisation ------------------------------------------------------------------------------
 
 def test_baseline_costs_are_normalised_on_their_training_data():
-    from sterling.baselines import NormalisedHead, normalisation
-    from sterling.export import RegressionHead
+    from sterling.baselines import normalisation
 
     order = "a>b>c"
     y = np.repeat([0.0, 0.5, 1.0], 100)
@@ -280,12 +279,14 @@ def test_baseline_costs_are_normalised_on_their_training_data():
     assert "tier means" in what and lo == pytest.approx(0.3, abs=0.005) and hi == pytest.approx(0.6, abs=0.005)
     lo, hi, what = normalisation(np.linspace(0, 1, 101), y[:101], "rca", "")
     assert "percentile" in what and (lo, hi) == (pytest.approx(0.01), pytest.approx(0.99))
-    cal = CostCalibration(2)
-    cal.set_knots([0.3, 0.6], [0.0, 1.0])
-    s = torch.jit.script(NormalisedHead(RegressionHead(), cal))
+    head = RankHead()  # the baselines' head: the normalisation is its calibration
+    head.calibration.set_knots([0.3, 0.6], [0.0, 1.0])
+    s = torch.jit.script(head)
+    phi = torch.randn(50, 64) * 10
     with torch.no_grad():
-        out = s(torch.randn(50, 64) * 10)
+        out, raw = s(phi), head.raw(phi)
     assert ((out >= 0) & (out <= 1)).all()
+    np.testing.assert_allclose(out.numpy(), np.clip((raw.numpy() - 0.3) / 0.3, 0, 1), atol=1e-6)
 
 
 def test_supervised_error_is_weighted_per_preference_tier():
