@@ -93,7 +93,8 @@ class IptNodelet : public nodelet::Nodelet {
     }
   }
 
-  void push(const std::string& stream, const ros::Time& stamp, const std::vector<double>& v) {
+  // Returns why the sample was refused (logged here, throttled per fault), or "" when it was kept.
+  std::string push(const std::string& stream, const ros::Time& stamp, const std::vector<double>& v) {
     std::lock_guard<std::mutex> lock(window_mutex_);
     const int i = window_->streamIndex(stream);
     const double now = ros::Time::now().toSec();
@@ -102,64 +103,65 @@ class IptNodelet : public nodelet::Nodelet {
     if (window_->lastPushClearedBuffers())
       NODELET_WARN("IptNodelet: %s: the clock (%.3f) is behind buffered samples: time jumped back, buffers cleared",
                    topic.c_str(), now);
-    if (r == core::SpectralWindow::PushResult::kRejected) diag_->rejected(topic, "non-finite values or wrong channel count");
-    if (r == core::SpectralWindow::PushResult::kFuture) diag_->rejected(topic, "stamped ahead of the clock");
-    if (r == core::SpectralWindow::PushResult::kTooOld) diag_->rejected(topic, "older than the window keeps");
-    if (r == core::SpectralWindow::PushResult::kRejected && throttle_.ready(topic + "rejected"))
-      NODELET_ERROR("%s: sample with non-finite values or %zu channels rejected", topic.c_str(), v.size());
-    else if (r == core::SpectralWindow::PushResult::kFuture && throttle_.ready(topic + "future"))
-      NODELET_ERROR("%s: sample stamped %.3f is %.3f s ahead of the clock %.3f (tolerance %.2f s); refused",
-                             topic.c_str(), stamp.toSec(), stamp.toSec() - now, now, window_->params().max_future);
-    else if (r == core::SpectralWindow::PushResult::kTooOld && throttle_.ready(topic + "old")) {
-      const auto& p = window_->params();
-      NODELET_ERROR("%s: sample stamped %.3f (clock %.3f) is older than the %.2f s kept behind the stream's newest "
-                    "sample; dropped", topic.c_str(), stamp.toSec(), now, p.window + p.max_latency + p.history);
+    if (r == core::SpectralWindow::PushResult::kRejected) {
+      if (throttle_.ready(topic + "rejected"))
+        NODELET_ERROR("%s: sample with non-finite values or %zu channels rejected", topic.c_str(), v.size());
+      return "non-finite values or wrong channel count";
     }
+    if (r == core::SpectralWindow::PushResult::kFuture) {
+      if (throttle_.ready(topic + "future"))
+        NODELET_ERROR("%s: sample stamped %.3f is %.3f s ahead of the clock %.3f (tolerance %.2f s); refused",
+                      topic.c_str(), stamp.toSec(), stamp.toSec() - now, now, window_->params().max_future);
+      return "stamped ahead of the clock";
+    }
+    if (r == core::SpectralWindow::PushResult::kTooOld) {
+      if (throttle_.ready(topic + "old")) {
+        const auto& p = window_->params();
+        NODELET_ERROR("%s: sample stamped %.3f (clock %.3f) is older than the %.2f s kept behind the stream's newest "
+                      "sample; dropped", topic.c_str(), stamp.toSec(), now, p.window + p.max_latency + p.history);
+      }
+      return "older than the window keeps";
+    }
+    return "";
   }
 
   void imuCb(const sensor_msgs::ImuConstPtr& m) {
-    diag_->received(topics_["imu"]);
-    ros_glue::guarded("IptNodelet", topics_["imu"], [&] { push("imu", m->header.stamp, ros_glue::packImu(*m)); });
+    diag_->serve("IptNodelet", topics_["imu"], [&] { return push("imu", m->header.stamp, ros_glue::packImu(*m)); });
   }
 
   void legsCb(const sensor_msgs::JointStateConstPtr& m) {
-    diag_->received(topics_["legs"]);
-    ros_glue::guarded("IptNodelet", topics_["legs"], [&] { legs(*m); });
+    diag_->serve("IptNodelet", topics_["legs"], [&] { return legs(*m); });
   }
 
   // One throttled call site per fault, so that one fault's errors cannot hide the other's.
-  void legs(const sensor_msgs::JointState& msg) {
+  std::string legs(const sensor_msgs::JointState& msg) {
     std::vector<double> v;
     std::string why;
     switch (ros_glue::packJointStates(msg, joints_, v, why)) {
       case ros_glue::JointPacking::kOk:
-        push("legs", msg.header.stamp, v);
-        return;
+        return push("legs", msg.header.stamp, v);
       case ros_glue::JointPacking::kSizeMismatch:
         NODELET_ERROR_THROTTLE(5.0, "%s: %s", topics_["legs"].c_str(), why.c_str());
-        diag_->rejected(topics_["legs"], "names and values of different sizes");
-        return;
+        return "names and values of different sizes";
       case ros_glue::JointPacking::kMissingJoint:
         NODELET_ERROR_THROTTLE(5.0, "%s: %s", topics_["legs"].c_str(), why.c_str());
-        diag_->rejected(topics_["legs"], "a configured joint is missing");
-        return;
+        return "a configured joint is missing";
     }
+    return "unknown joint packing result";
   }
 
   void feetCb(const sterling::FootStatesConstPtr& msg) {
-    diag_->received(topics_["feet"]);
-    ros_glue::guarded("IptNodelet", topics_["feet"], [&] { feet(*msg); });
+    diag_->serve("IptNodelet", topics_["feet"], [&] { return feet(*msg); });
   }
 
-  void feet(const sterling::FootStates& msg) {
+  std::string feet(const sterling::FootStates& msg) {
     std::vector<double> v;
     std::string why;
     if (!ros_glue::packFootStates(msg, v, why)) {
       NODELET_ERROR_THROTTLE(5.0, "%s: %s", topics_["feet"].c_str(), why.c_str());
-      diag_->rejected(topics_["feet"], "foot states refused");
-      return;
+      return "foot states refused";
     }
-    push("feet", msg.header.stamp, v);
+    return push("feet", msg.header.stamp, v);
   }
 
   void tick(const ros::TimerEvent&) {
