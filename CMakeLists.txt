@@ -19,11 +19,11 @@ add_subdirectory(src/core)
 #     costmap nodelet and the tools.
 find_package(Torch REQUIRED)
 find_package(nlohmann_json REQUIRED)
-add_library(sterling_model SHARED src/model/torch_cost_model.cpp)
+add_library(sterling_model SHARED src/model/torch_cost_model.cpp src/model/costmapper.cpp)
 sterling_ros_header_poison(poison_dir)  # cmake/RosHeaderPoison.cmake: proves it ROS-free too
 target_include_directories(sterling_model BEFORE PRIVATE ${poison_dir})
 target_include_directories(sterling_model PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
-target_link_libraries(sterling_model PUBLIC ${TORCH_LIBRARIES} PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(sterling_model PUBLIC sterling_core ${TORCH_LIBRARIES} PRIVATE nlohmann_json::nlohmann_json)
 target_compile_options(sterling_model PRIVATE -Wall -Wextra)
 
 # 2. catkin glue: messages of this package, Python package, exported core.

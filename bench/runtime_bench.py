@@ -7,7 +7,10 @@ sterling/allocator.py) and with glibc's defaults, each in a fresh process that h
 
     /usr/bin/python3 bench/runtime_bench.py [--model sterling.pt] [--frames 40] [--threads 2]
 
-Without --model an untrained model of the same architecture is exported (the speed is the same).
+Then the costmap modes side by side (tuned allocator, the nodelet's model::Costmapper): today's
+5 m x +-2.5 m BEV and the full view 8 m x +-4 m (config/spot_fullview.yaml), each tiled (0.5 m cells)
+and dense (~costmap/stride_px 16: 0.125 m cells). Without --model an untrained model of the same
+architecture is exported (the speed is the same).
 """
 import argparse
 import os
@@ -116,6 +119,18 @@ def main():
     print(f"costmap step, Python/PyTorch per frame: {py['1']:.2f} ms tuned allocator, {py['0']:.2f} ms glibc "
           f"defaults: tuning {py['0'] / py['1']:.2f}x faster")
     print(f"C++ against Python, both tuned: Python / C++ = {py['1'] / cpp['1']:.2f}x")
+    modes = {}
+    for view, extent in (("5 m x +-2.5 m", ("5", "2.5")), ("8 m x +-4 m", ("8", "4"))):
+        for stride in ("0", "16"):
+            out = subprocess.run([exe, model_path, path, str(len(frames)), str(args.threads), "1", stride, *extent],
+                                 capture_output=True, text=True, check=True).stdout
+            print(out.rstrip().rsplit("\n", 1)[0])
+            modes[view, stride] = float(out.strip().splitlines()[-1].split()[1])
+    base = modes["5 m x +-2.5 m", "0"]
+    print("costmap modes (C++, tuned; ratio = ms / today's tiled 5 m x +-2.5 m):")
+    for (view, stride), ms in modes.items():
+        what = "tiled, 0.5 m cells" if stride == "0" else f"dense, stride {stride} px (0.125 m cells)"
+        print(f"  {view:14s} {what:38s} {ms:7.2f} ms  {1000 / ms:6.1f} Hz  {ms / base:5.2f}x")
 
 
 if __name__ == "__main__":

@@ -11,12 +11,14 @@
   <arg name="use_terrain" default="true" doc="false: geometric planner only"/>
   <arg name="manager" default="sterling_manager"/>
   <arg name="config" default="$(find sterling)/config/$(arg robot).yaml"/>
+  <arg name="view" default="near" doc="near: the BEV of the robot config (Spot: 5 m x +-2.5 m); full: config/views/full.yaml on top (8 m x +-4 m)"/>
 
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen">
     <env name="OMP_NUM_THREADS" value="2"/>
   </node>
   <node pkg="nodelet" type="nodelet" name="bev" args="load sterling/BevNodelet $(arg manager) --no-bond" output="screen">
     <rosparam command="load" file="$(arg config)"/>
+    <rosparam if="$(eval arg('view') == 'full')" command="load" file="$(find sterling)/config/views/full.yaml"/>
     <param name="image_transport" value="$(arg transport)"/>
     <remap from="camera/image" to="$(arg camera)"/>
     <remap from="camera/camera_info" to="$(arg camera_info)"/>

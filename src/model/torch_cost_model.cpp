@@ -74,6 +74,7 @@ TorchCostModel::TorchCostModel(const std::string& path, int threads, bool tune_a
     info_.patch_m = j.at("patch_m").get<double>();
     info_.px_per_m = j.value("px_per_m", info_.patch_px / info_.patch_m);
     info_.embedding_dim = j.contains("embedding_dim") ? intField(j["embedding_dim"], "embedding_dim") : 64;
+    info_.dense_stride_px = j.contains("dense_stride_px") ? intField(j["dense_stride_px"], "dense_stride_px") : 0;
     info_.preference_order = j.value("preference_order", std::string());
     info_.method = j.value("method", std::string());
   } catch (const std::exception& e) {
@@ -105,6 +106,30 @@ TorchCostModel::TorchCostModel(const std::string& path, int threads, bool tune_a
   if (e.size() != static_cast<std::size_t>(2 * info_.embedding_dim))
     fail(path, "embed returned " + std::to_string(e.size() / 2) + " features per patch, metadata says " +
                    std::to_string(info_.embedding_dim));
+  if (info_.dense_stride_px != 0) checkDense(c);
+}
+
+void TorchCostModel::checkDense(const std::vector<float>& probe_costs) const {
+  const int px = info_.patch_px, s = info_.dense_stride_px;
+  if (s < 1 || s > px || px % s != 0)
+    fail(path_, "dense_stride_px " + std::to_string(s) + " does not divide patch_px " + std::to_string(px));
+  if (!impl_->module.find_method("dense")) fail(path_, "metadata gives dense_stride_px but the model has no `dense` method");
+  // One white patch must cost what forward says; a patch-and-a-stride wide image gives 1 x 2 costs.
+  std::vector<uint8_t> img(3 * static_cast<std::size_t>(px) * (px + s), 255);
+  int rows = 0, cols = 0;
+  std::vector<float> one, two;
+  try {
+    one = denseCost(img.data(), px, px, rows, cols);
+    if (rows != 1 || cols != 1 || one.size() != 1) fail(path_, "dense on one patch did not return 1 x 1 costs");
+    two = denseCost(img.data(), px, px + s, rows, cols);
+  } catch (const c10::Error& err) {
+    fail(path_, std::string("dense fails on a probe image: ") + err.what_without_backtrace());
+  }
+  if (!(std::abs(one[0] - probe_costs[1]) <= 1e-4f))
+    fail(path_, "dense on one patch gives " + std::to_string(one[0]) + ", forward " + std::to_string(probe_costs[1]));
+  if (rows != 1 || cols != 2) fail(path_, "dense on a " + std::to_string(px) + " x " + std::to_string(px + s) +
+                                              " image returned " + std::to_string(rows) + " x " + std::to_string(cols) +
+                                              " costs, expected 1 x 2");
 }
 
 TorchCostModel::~TorchCostModel() = default;
@@ -125,6 +150,26 @@ std::vector<float> TorchCostModel::cost(const uint8_t* chw, int batch) const {
   }
   const torch::Tensor f = out.to(torch::kFloat32);
   return std::vector<float>(f.data_ptr<float>(), f.data_ptr<float>() + batch);
+}
+
+std::vector<float> TorchCostModel::denseCost(const uint8_t* chw, int height, int width, int& rows, int& cols) const {
+  const int px = info_.patch_px, s = info_.dense_stride_px;
+  if (s == 0) throw std::logic_error(path_ + ": the model has no dense mode (export it again with this version)");
+  if (height < px || width < px)
+    throw std::invalid_argument("denseCost: a " + std::to_string(width) + " x " + std::to_string(height) +
+                                " px image is smaller than one " + std::to_string(px) + " px patch");
+  torch::NoGradGuard no_grad;
+  const torch::Tensor in = torch::from_blob(const_cast<uint8_t*>(chw), {1, 3, height, width}, torch::kUInt8);
+  const torch::Tensor out = impl_->module.get_method("dense")({in}).toTensor().to(torch::kFloat32).contiguous();
+  const int want_r = (height - px) / s + 1, want_c = (width - px) / s + 1;
+  if (out.dim() != 3 || out.size(0) != 1 || out.size(1) != want_r || out.size(2) != want_c) {
+    std::ostringstream os;
+    os << path_ << ": dense returned shape " << out.sizes() << ", expected [1, " << want_r << ", " << want_c << "]";
+    throw std::runtime_error(os.str());
+  }
+  rows = want_r;
+  cols = want_c;
+  return std::vector<float>(out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
 }
 
 std::vector<float> TorchCostModel::embed(const uint8_t* chw, int batch) const {

@@ -1,5 +1,6 @@
 // sterling/CostmapNodelet: BEV -> tiles of the model's patch size -> one batched TorchScript forward
-// -> nav_msgs/OccupancyGrid (0-100, -1 unseen) and a cost image for inspection.
+// (or, with ~costmap/stride_px below the patch size, the model's fully convolutional `dense` method
+// over the whole BEV) -> nav_msgs/OccupancyGrid (0-100, -1 unseen) and a cost image for inspection.
 #include <cv_bridge/cv_bridge.h>
 #include <diagnostic_msgs/DiagnosticStatus.h>
 #include <nav_msgs/OccupancyGrid.h>
@@ -8,7 +9,6 @@
 #include <ros/ros.h>
 #include <sensor_msgs/image_encodings.h>
 #include <std_srvs/Trigger.h>
-#include <tf2/utils.h>
 #include <tf2_geometry_msgs/tf2_geometry_msgs.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
@@ -21,6 +21,7 @@
 #include "sterling/Bev.h"
 #include "sterling/core/costmap_tiler.hpp"
 #include "sterling/core/image_check.hpp"
+#include "sterling/model/costmapper.hpp"
 #include "sterling/model/torch_cost_model.hpp"
 #include "sterling/ros/conversions.hpp"
 #include "sterling/ros/diagnostics.hpp"
@@ -37,6 +38,7 @@ class CostmapNodelet : public nodelet::Nodelet {
     try {
       threads_ = ros_glue::paramInRange(pnh_, "costmap/threads", 2, 0, 64);
       min_valid_ = ros_glue::paramInRange(pnh_, "costmap/min_valid_fraction", core::TilerParams{}.min_valid_fraction, 0.0, 1.0);
+      stride_px_ = ros_glue::paramInRange(pnh_, "costmap/stride_px", core::TilerParams{}.stride_px, 0, 1024);
     } catch (const std::exception& e) {
       NODELET_FATAL("CostmapNodelet: %s; the nodelet stays idle", e.what());
       return;
@@ -65,7 +67,11 @@ class CostmapNodelet : public nodelet::Nodelet {
     if (model_) {
       s.add("model method", model_->info().method);
       s.add("model preference order", model_->info().preference_order);
+      s.add("model dense stride (px)", model_->info().dense_stride_px);
     }
+    s.add("stride requested (px)", stride_px_);
+    if (costmapper_) s.add("stride used (px)", costmapper_->tiler().params().stride());
+    if (!stride_why_.empty()) s.add("stride refused", stride_why_);
     s.add("frames costed", frames_);
     s.add("invalid cost cells", invalid_cells_);
     s.add("frames with invalid costs", invalid_frames_);
@@ -74,13 +80,15 @@ class CostmapNodelet : public nodelet::Nodelet {
       s.mergeSummary(diagnostic_msgs::DiagnosticStatus::ERROR, model_error_);
     else if (invalid_frames_ > 0)
       s.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "model returned invalid costs (cells unseen)");
+    else if (!stride_why_.empty())
+      s.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "~costmap/stride_px not available: tiling");
   }
 
   // Loads and contract-checks the model; on failure keeps none (and says so on every frame).
   bool loadModel() {
     std::lock_guard<std::mutex> lock(model_mutex_);
+    costmapper_.reset();  // holds a reference to the model
     model_.reset();
-    tiler_.reset();
     if (model_path_.empty()) {
       model_error_ = "no model: set the ~model parameter to an exported TorchScript file";
     } else {
@@ -153,14 +161,18 @@ class CostmapNodelet : public nodelet::Nodelet {
                              topic.c_str(), e.c_str(), msg->valid.encoding.c_str());
       return "BEV encoding not accepted";
     }
-    if (!tiler_ || tiler_bev_.resolution != spec.resolution || tiler_bev_.x_min != spec.x_min ||
-        tiler_bev_.x_max != spec.x_max || tiler_bev_.half_width != spec.half_width) {
+    if (!costmapper_ || costmapper_->bev().resolution != spec.resolution || costmapper_->bev().x_min != spec.x_min ||
+        costmapper_->bev().x_max != spec.x_max || costmapper_->bev().half_width != spec.half_width) {
       try {
-        tiler_ = std::make_unique<core::CostmapTiler>(spec, core::TilerParams{info.patch_px, min_valid_});
-        tiler_bev_ = spec;
+        costmapper_.reset();
+        costmapper_ = std::make_unique<model::Costmapper>(*model_, spec, core::TilerParams{info.patch_px, min_valid_, stride_px_});
+        stride_why_ = costmapper_->strideRefusal();
+        if (!stride_why_.empty())
+          NODELET_ERROR("CostmapNodelet: ~costmap/stride_px %d with model %s: %s; tiling at %d px instead",
+                        stride_px_, model_path_.c_str(), stride_why_.c_str(), info.patch_px);
       } catch (const std::exception& ex) {
         NODELET_ERROR_THROTTLE(5.0, "%s: %s", topic.c_str(), ex.what());
-        return "no tiler for this geometry";
+        return "no costmap tiler for this geometry";
       }
     }
     // Sizes first (64-bit arithmetic), so cv_bridge never sees an image it cannot hold.
@@ -196,21 +208,18 @@ class CostmapNodelet : public nodelet::Nodelet {
     const auto t0 = std::chrono::steady_clock::now();
     core::TerrainCostmap costmap;
     try {
-      const core::TileBatch batch = tiler_->tile(image, valid, e == enc::BGR8);
-      std::vector<float> costs = model_->cost(batch.chw.data(), batch.count());
-      // Checked every frame, not only at load: a model can pass the probe patches and still
-      // return NaN or costs outside [0, 1] on real ones.
-      const int bad = core::markInvalidCostsUnseen(costs);
+      model::CostmapFrame frame = costmapper_->compute(image, valid, e == enc::BGR8);
       ++frames_;
-      if (bad > 0) {
-        invalid_cells_ += static_cast<std::uint64_t>(bad);
+      if (frame.invalid > 0) {
+        invalid_cells_ += static_cast<std::uint64_t>(frame.invalid);
         ++invalid_frames_;
         NODELET_ERROR_THROTTLE(5.0, "CostmapNodelet: model %s returned %d of %d costs that are not finite or outside "
                                "[0, 1]; those cells are unseen (%llu cells in %llu of %llu frames so far)",
-                               model_path_.c_str(), bad, batch.count(), static_cast<unsigned long long>(invalid_cells_),
+                               model_path_.c_str(), frame.invalid, frame.evaluated,
+                               static_cast<unsigned long long>(invalid_cells_),
                                static_cast<unsigned long long>(invalid_frames_), static_cast<unsigned long long>(frames_));
       }
-      costmap = tiler_->assemble(batch, costs);
+      costmap = std::move(frame.map);
     } catch (const std::exception& ex) {
       NODELET_ERROR_THROTTLE(5.0, "%s: cost inference failed: %s", topic.c_str(), ex.what());
       return "cost inference failed";
@@ -249,9 +258,16 @@ class CostmapNodelet : public nodelet::Nodelet {
         cost.at<uint8_t>(r, c) = v >= 0.0f ? static_cast<uint8_t>(std::lround(255.0f * v)) : 0;
         seen.at<uint8_t>(r, c) = v >= 0.0f ? 255 : 0;
       }
-    cv::Mat big, seen_big, colour, bgr;
-    cv::resize(cost, big, image.size(), 0, 0, cv::INTER_NEAREST);
-    cv::resize(seen, seen_big, image.size(), 0, 0, cv::INTER_NEAREST);
+    // The cells cover the BEV but for a margin of `offset` px (dense grids centre a cell on each whole
+    // square, so none lies within half a patch of the border).
+    const double res = m.bev.resolution;
+    const int off = static_cast<int>(std::lround(m.offset_m * res)), cell = static_cast<int>(std::lround(m.cell_m * res));
+    const cv::Rect roi(off, off, m.cols * cell, m.rows * cell);
+    cv::Mat big(image.size(), CV_8UC1, cv::Scalar(0)), seen_big(image.size(), CV_8UC1, cv::Scalar(0)), colour, bgr;
+    if ((roi & cv::Rect(0, 0, image.cols, image.rows)) == roi) {
+      cv::resize(cost, big(roi), roi.size(), 0, 0, cv::INTER_NEAREST);
+      cv::resize(seen, seen_big(roi), roi.size(), 0, 0, cv::INTER_NEAREST);
+    }
     cv::applyColorMap(big, colour, cv::COLORMAP_JET);  // blue = cheap, red = expensive
     if (e == sensor_msgs::image_encodings::RGB8) cv::cvtColor(image, bgr, cv::COLOR_RGB2BGR); else bgr = image;
     cv::Mat out;
@@ -267,10 +283,11 @@ class CostmapNodelet : public nodelet::Nodelet {
   double last_ms_ = 0.0;
   std::unique_ptr<ros_glue::NodeletDiagnostics> diag_;
   double min_valid_ = 0.5;
+  int stride_px_ = 0;
+  std::string stride_why_;  // why the requested stride is not used with this model ("" when it is)
   std::mutex connect_mutex_, model_mutex_;
   std::unique_ptr<model::TorchCostModel> model_;
-  std::unique_ptr<core::CostmapTiler> tiler_;
-  core::BevSpec tiler_bev_;
+  std::unique_ptr<model::Costmapper> costmapper_;  // after model_: destroyed first
   std::shared_ptr<tf2_ros::Buffer> tf_buffer_;
   std::shared_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::ServiceServer reload_srv_;

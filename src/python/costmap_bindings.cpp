@@ -20,6 +20,8 @@ void sterling::python::bindCostmap(py::module_& m) {
       .def_readonly("rows", &TerrainCostmap::rows)
       .def_readonly("cols", &TerrainCostmap::cols)
       .def_readonly("cell_m", &TerrainCostmap::cell_m)
+      .def_readonly("window_m", &TerrainCostmap::window_m)
+      .def_readonly("offset_m", &TerrainCostmap::offset_m)
       .def_readonly("bev", &TerrainCostmap::bev)
       .def_property_readonly("cost",
                              [](const TerrainCostmap& c) {
@@ -37,18 +39,19 @@ void sterling::python::bindCostmap(py::module_& m) {
            py::arg("row"), py::arg("col"));
 
   py::class_<CostmapTiler>(m, "CostmapTiler", "Cuts a BEV into the model's patches; assembles their costs.")
-      .def(py::init([](const BevSpec& bev, int patch_px, double min_valid_fraction) {
-             TilerParams p;
-             p.patch_px = patch_px;
-             p.min_valid_fraction = min_valid_fraction;
+      .def(py::init([](const BevSpec& bev, int patch_px, double min_valid_fraction, int stride_px) {
+             TilerParams p{patch_px, min_valid_fraction, stride_px};
              p.validate();
              return CostmapTiler(bev, p);
            }),
            py::arg("bev"), py::arg("patch_px") = TilerParams{}.patch_px,
-           py::arg("min_valid_fraction") = TilerParams{}.min_valid_fraction)
+           py::arg("min_valid_fraction") = TilerParams{}.min_valid_fraction, py::arg("stride_px") = TilerParams{}.stride_px)
       .def_property_readonly("rows", &CostmapTiler::rows)
       .def_property_readonly("cols", &CostmapTiler::cols)
       .def_property_readonly("cell_m", &CostmapTiler::cellMetres)
+      .def_property_readonly("offset_m", &CostmapTiler::offsetMetres)
+      .def_property_readonly("stride_px", [](const CostmapTiler& t) { return t.params().stride(); })
+      .def_property_readonly("dense", [](const CostmapTiler& t) { return t.params().dense(); })
       .def(
           "tile",
           [](const CostmapTiler& t, const py::array& bev, const py::array& valid, bool bgr) {
@@ -75,5 +78,42 @@ void sterling::python::bindCostmap(py::module_& m) {
             b.cells = cells;
             return t.assemble(b, costs);
           },
-          py::arg("cells"), py::arg("costs"));
+          py::arg("cells"), py::arg("costs"))
+      .def(
+          "whole_image",
+          [](const CostmapTiler& t, const py::array& bev, bool bgr) {
+            const MatView img = matFromArray(bev, "bev");
+            const std::vector<uint8_t> chw = t.wholeImage(img.mat, bgr);
+            py::array_t<uint8_t> out({static_cast<py::ssize_t>(1), static_cast<py::ssize_t>(3),
+                                      static_cast<py::ssize_t>(img.mat.rows), static_cast<py::ssize_t>(img.mat.cols)});
+            std::copy(chw.begin(), chw.end(), out.mutable_data());
+            return out;
+          },
+          py::arg("bev"), py::arg("bgr") = true, "The whole BEV as uint8 RGB [1, 3, H, W], the model's dense() input.")
+      .def(
+          "assemble_dense",
+          [](const CostmapTiler& t, const py::array_t<float, py::array::c_style | py::array::forcecast>& dense,
+             int model_stride_px, const py::array& valid) {
+            if (dense.ndim() != 2) throw std::invalid_argument("assemble_dense: dense costs must be [rows, cols]");
+            const MatView mask = matFromArray(valid, "valid");
+            const std::vector<float> v(dense.data(), dense.data() + dense.size());
+            return t.assembleDense(v, static_cast<int>(dense.shape(0)), static_cast<int>(dense.shape(1)), model_stride_px,
+                                   mask.mat);
+          },
+          py::arg("dense"), py::arg("model_stride_px"), py::arg("valid"),
+          "The costmap of the model's dense() output [rows, cols] (squares below min_valid_fraction seen: -1).");
+
+  m.def(
+      "tiler_stride_for",
+      [](int requested_stride_px, int patch_px, int model_dense_stride_px) {
+        std::string why;
+        TilerParams want;
+        want.patch_px = patch_px;
+        want.stride_px = requested_stride_px;
+        want.validate();
+        const TilerParams p = tilerParamsFor(want, model_dense_stride_px, why);
+        return py::make_tuple(p.stride_px, why);
+      },
+      py::arg("requested_stride_px"), py::arg("patch_px"), py::arg("model_dense_stride_px"),
+      "(stride_px the costmap uses, why the request was not honoured or '') as the costmap nodelet decides.");
 }

@@ -110,3 +110,110 @@ TEST(CostmapTiler, AssembleRefusesCellsThatAreNotItsOwn) {
   const TerrainCostmap m = tiler.assemble(batch, {0.1f, 0.2f});
   EXPECT_EQ(m.cost[99], 0.2f);
 }
+
+TEST(CostmapTiler, DenseLayoutCentresOverlappingSquaresOnFinerCells) {
+  TilerParams p{64, 0.5, 16};
+  const CostmapTiler dense(kSpec, p);
+  EXPECT_TRUE(p.dense());
+  EXPECT_EQ(dense.rows(), (640 - 64) / 16 + 1);  // 37 squares of 0.5 m every 0.125 m
+  EXPECT_EQ(dense.cols(), 37);
+  EXPECT_DOUBLE_EQ(dense.cellMetres(), 0.125);
+  EXPECT_DOUBLE_EQ(dense.offsetMetres(), 0.1875);  // (0.5 - 0.125) / 2: the first whole square's centre cell
+  const TerrainCostmap m = dense.assemble(TileBatch{}, {});
+  double x, y;
+  m.cellCentre(0, 0, x, y);  // the centre of the square [0, 64) px, as the first tiled patch
+  EXPECT_DOUBLE_EQ(x, 4.75);
+  EXPECT_DOUBLE_EQ(y, 2.25);
+  m.cellCentre(4, 8, x, y);  // square at rows [64, 128), columns [128, 192) px: tiled cell (1, 2)
+  EXPECT_DOUBLE_EQ(x, 4.25);
+  EXPECT_DOUBLE_EQ(y, 1.25);
+  EXPECT_DOUBLE_EQ(m.window_m, 0.5);
+  // A stride of the patch size is tiling; others must divide the patch.
+  EXPECT_FALSE((TilerParams{64, 0.5, 64}.dense()));
+  EXPECT_EQ(CostmapTiler(kSpec, TilerParams{64, 0.5, 64}).rows(), 10);
+  EXPECT_THROW(CostmapTiler(kSpec, TilerParams{64, 0.5, 48}), std::invalid_argument);
+  EXPECT_THROW(CostmapTiler(kSpec, TilerParams{64, 0.5, 128}), std::invalid_argument);
+  EXPECT_THROW(CostmapTiler(kSpec, TilerParams{64, 0.5, -16}), std::invalid_argument);
+}
+
+TEST(CostmapTiler, DenseTilesAreTheOverlappingSquares) {
+  const CostmapTiler dense(kSpec, TilerParams{64, 0.5, 16});
+  cv::Mat bev(640, 640, CV_8UC3);
+  for (int r = 0; r < 640; ++r)
+    for (int c = 0; c < 640; ++c) bev.at<cv::Vec3b>(r, c) = cv::Vec3b(0, static_cast<uint8_t>(r / 16), static_cast<uint8_t>(c / 16));
+  cv::Mat valid(640, 640, CV_8UC1, cv::Scalar(255));
+  const TileBatch b = dense.tile(bev, valid);
+  ASSERT_EQ(b.count(), 37 * 37);
+  const std::size_t plane = 64 * 64, k = 5 * 37 + 7;  // square (5, 7): rows from 80 px, columns from 112 px
+  ASSERT_EQ(b.cells[k], static_cast<int>(k));
+  EXPECT_EQ(b.chw[k * 3 * plane], 7);          // R = column / 16 at its top-left pixel
+  EXPECT_EQ(b.chw[k * 3 * plane + plane], 5);  // G = row / 16
+  EXPECT_EQ(b.chw[k * 3 * plane + plane + 63 * 64 + 63], 5 + 3);  // bottom-right pixel, 63 px further
+  const std::vector<uint8_t> whole = dense.wholeImage(bev);
+  ASSERT_EQ(whole.size(), 3 * 640 * 640u);
+  EXPECT_EQ(whole[81 * 640 + 113], 7);              // R plane of pixel (81, 113)
+  EXPECT_EQ(whole[640 * 640 + 81 * 640 + 113], 5);  // G plane
+}
+
+TEST(CostmapTiler, AssembleDenseSubsamplesTheModelOutputAndMasksUnseenSquares) {
+  const CostmapTiler every32(kSpec, TilerParams{64, 0.5, 32});  // 19 x 19 cells of 0.25 m
+  ASSERT_EQ(every32.rows(), 19);
+  const int n = 37;  // the model's dense output at its 16 px stride
+  std::vector<float> out(n * n);
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) out[static_cast<std::size_t>(r) * n + c] = (r * 100 + c) / 10000.0f;
+  cv::Mat valid(640, 640, CV_8UC1, cv::Scalar(255));
+  valid.rowRange(0, 96).setTo(0);  // the far 96 px unseen: squares from row 0 (0/64 seen), 32 (0), 64 (32/64)
+  const TerrainCostmap m = every32.assembleDense(out, n, n, 16, valid);
+  EXPECT_EQ(m.cost[0], TerrainCostmap::kUnseen);
+  EXPECT_EQ(m.cost[1 * 19], TerrainCostmap::kUnseen);
+  EXPECT_FLOAT_EQ(m.cost[2 * 19 + 3], (4 * 100 + 6) / 10000.0f);  // half seen (= min_valid_fraction): kept
+  EXPECT_FLOAT_EQ(m.cost[18 * 19 + 18], (36 * 100 + 36) / 10000.0f);
+  double x, y;
+  m.cellCentre(2, 3, x, y);  // square at 64 px down, 96 px across: centre 96 px / 128 px from the edges
+  EXPECT_DOUBLE_EQ(x, 5.0 - 96 / 128.0);
+  EXPECT_DOUBLE_EQ(y, 2.5 - 128 / 128.0);
+  EXPECT_FLOAT_EQ(m.at(x, y), m.cost[2 * 19 + 3]);
+  EXPECT_THROW(every32.assembleDense(out, n - 1, n, 16, valid), std::invalid_argument);
+  EXPECT_THROW(every32.assembleDense(std::vector<float>(5), n, n, 16, valid), std::invalid_argument);
+  EXPECT_THROW(every32.assembleDense(out, n, n, 64, valid), std::invalid_argument);  // 32 is not a multiple of 64
+  EXPECT_THROW(every32.assembleDense(out, n, n, 16, cv::Mat(640, 640, CV_8UC3)), std::invalid_argument);
+}
+
+TEST(CostmapTiler, DenseCellsKeepTheGridLayoutOfCostGrid) {
+  const CostmapTiler dense(kSpec, TilerParams{64, 0.5, 16});
+  TileBatch b;
+  std::vector<float> costs;
+  for (int k = 0; k < dense.rows() * dense.cols(); ++k) {
+    b.cells.push_back(k);
+    costs.push_back((k % 97) / 100.0f);
+  }
+  const TerrainCostmap m = dense.assemble(b, costs);
+  const OccupancyCells o = toOccupancy(m);
+  const CostGrid g = CostGrid::fromCostmap(m, Pose2D{}, 0.0);
+  EXPECT_DOUBLE_EQ(o.resolution, 0.125);
+  EXPECT_NEAR(o.origin_x, 5.0 - 0.1875 - 37 * 0.125, 1e-12);  // = 0.1875: the near margin
+  EXPECT_NEAR(o.origin_y, -2.5 + 0.1875, 1e-12);
+  EXPECT_NEAR(g.origin.x, o.origin_x, 1e-12);
+  for (const auto& q : {std::make_pair(1.3, -0.2), std::make_pair(4.7, 2.2), std::make_pair(0.25, -2.25)}) {
+    const int ix = static_cast<int>(std::floor((q.first - o.origin_x) / o.resolution));
+    const int iy = static_cast<int>(std::floor((q.second - o.origin_y) / o.resolution));
+    EXPECT_EQ(o.data[static_cast<std::size_t>(iy) * o.width + ix],
+              static_cast<int8_t>(std::lround(100 * m.at(q.first, q.second))));
+    EXPECT_FLOAT_EQ(g.at(q.first, q.second), m.at(q.first, q.second));
+  }
+  EXPECT_EQ(m.at(0.1, 0.0), TerrainCostmap::kUnseen);  // inside the near margin no square is centred
+}
+
+TEST(CostmapTiler, DenseModeOnlyWhereTheModelCanGiveIt) {
+  std::string why;
+  EXPECT_EQ(tilerParamsFor(TilerParams{64, 0.5, 16}, 16, why).stride(), 16);
+  EXPECT_TRUE(why.empty());
+  EXPECT_EQ(tilerParamsFor(TilerParams{64, 0.5, 32}, 16, why).stride(), 32);
+  EXPECT_EQ(tilerParamsFor(TilerParams{64, 0.5, 16}, 0, why).stride(), 64);  // no dense mode: tiling
+  EXPECT_NE(why.find("no dense mode"), std::string::npos) << why;
+  EXPECT_EQ(tilerParamsFor(TilerParams{64, 0.5, 8}, 16, why).stride(), 64);
+  EXPECT_NE(why.find("not a multiple"), std::string::npos) << why;
+  EXPECT_EQ(tilerParamsFor(TilerParams{64, 0.7, 0}, 0, why).min_valid_fraction, 0.7);  // tiling needs nothing
+  EXPECT_TRUE(why.empty());
+}

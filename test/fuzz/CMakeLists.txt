@@ -33,11 +33,11 @@ set_target_properties(sterling_core PROPERTIES OUTPUT_NAME sterling_core_sanitiz
 # The model loader (as in the top-level CMakeLists, ROS-free too).
 find_package(Torch REQUIRED)
 find_package(nlohmann_json REQUIRED)
-add_library(sterling_model SHARED ${STERLING_ROOT}/src/model/torch_cost_model.cpp)
+add_library(sterling_model SHARED ${STERLING_ROOT}/src/model/torch_cost_model.cpp ${STERLING_ROOT}/src/model/costmapper.cpp)
 set_target_properties(sterling_model PROPERTIES OUTPUT_NAME sterling_model_sanitize)
 target_include_directories(sterling_model BEFORE PRIVATE ${poison_dir})
 target_include_directories(sterling_model PUBLIC ${STERLING_ROOT}/include)
-target_link_libraries(sterling_model PUBLIC ${TORCH_LIBRARIES} PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(sterling_model PUBLIC sterling_core ${TORCH_LIBRARIES} PRIVATE nlohmann_json::nlohmann_json)
 
 # Every core gtest (test/core/test_*.cpp), named as in the catkin build.
 find_package(GTest REQUIRED)

@@ -3,6 +3,7 @@
 // batches (also ones whose cell indices did not come from this tiler). Contract: bad specs and
 // mismatched inputs throw std::invalid_argument; OccupancyGrid values are -1 or 0..100.
 #include <opencv2/core.hpp>
+#include <algorithm>
 #include <optional>
 #include <stdexcept>
 
@@ -110,5 +111,39 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   FUZZ_CHECK(grid.cost.size() == map.cost.size(), "grid of %zu cells", grid.cost.size());
   const double qx = in.real(-60.0, 60.0), qy = in.real(-60.0, 60.0);
   (void)grid.at(qx, qy);
+
+  // The dense layout (read after everything above, so older corpus entries decode as before): any
+  // stride (refused unless it divides the patch), the model's output of any size and stride.
+  core::TilerParams dense_params = params;
+  dense_params.stride_px = in.integer(-2, px + 2);
+  std::optional<core::CostmapTiler> dense;
+  try {
+    dense.emplace(bev, dense_params);
+    FUZZ_CHECK(dense_params.stride_px >= 0 && (dense_params.stride_px == 0 || px % dense_params.stride_px == 0),
+               "stride %d accepted for %d px patches", dense_params.stride_px, px);
+  } catch (const std::invalid_argument&) {
+    return 0;
+  }
+  const int s = dense_params.stride();
+  FUZZ_CHECK(dense->rows() == (bev.height() - px) / s + 1 && dense->cols() == (bev.width() - px) / s + 1,
+             "%d x %d dense cells", dense->rows(), dense->cols());
+  const int model_stride = in.integer(-1, px + 1), dr = in.integer(-1, 300), dc = in.integer(-1, 300);
+  // in.integer may return any value (raw tags): the harness's own buffer stays small.
+  std::vector<float> out(static_cast<std::size_t>(std::clamp(dr, 0, 300)) * static_cast<std::size_t>(std::clamp(dc, 0, 300)) +
+                         (in.u8() & 1));
+  for (float& c : out) c = in.real32(-0.5f, 1.5f);
+  try {
+    const core::TerrainCostmap dm = dense->assembleDense(out, dr, dc, model_stride, valid);
+    FUZZ_CHECK(dm.cost.size() == static_cast<std::size_t>(dense->rows()) * dense->cols(), "dense costmap of %zu",
+               dm.cost.size());
+    FUZZ_CHECK(model_stride > 0 && s % model_stride == 0 && dr == (bev.height() - px) / model_stride + 1,
+               "assembleDense accepted model stride %d, %d rows", model_stride, dr);
+    for (int i = 0; i < 4; ++i) {
+      const double x = in.real(bev.x_min - 1.0, bev.x_max + 1.0), y = in.real(-bev.half_width - 1, bev.half_width + 1);
+      if (!dm.contains(x, y)) FUZZ_CHECK(dm.at(x, y) == core::TerrainCostmap::kUnseen, "outside the dense grid");
+    }
+    for (std::int8_t v : core::toOccupancy(dm).data) FUZZ_CHECK(v >= -1 && v <= 100, "dense occupancy value %d", v);
+  } catch (const std::invalid_argument&) {
+  }
   return 0;
 }

@@ -57,6 +57,21 @@ TEST(TorchCostModel, LoadsTheSeedModelAndEvaluatesBatches) {
   EXPECT_EQ(m.embed(batch.data(), 3).size(), 3u * 6u);
   EXPECT_TRUE(m.cost(batch.data(), 0).empty());
   EXPECT_THROW(m.cost(batch.data(), -1), std::invalid_argument);
+  EXPECT_EQ(m.info().dense_stride_px, 0);  // exported without a dense mode: asking for it is an error, not a crash
+  int rows = 0, cols = 0;
+  EXPECT_THROW(m.denseCost(batch.data(), px, px, rows, cols), std::logic_error);
+}
+
+TEST(TorchCostModel, RefusesADenseModeItDoesNotHave) {
+  expectRefused(withMetadata("nodense.pt", R"({"format_version": 1, "patch_px": 16, "patch_m": 0.5, "embedding_dim": 6,
+                                               "dense_stride_px": 4})"),
+                "no `dense` method");
+  expectRefused(withMetadata("stride.pt", R"({"format_version": 1, "patch_px": 16, "patch_m": 0.5, "embedding_dim": 6,
+                                              "dense_stride_px": 5})"),
+                "dense_stride_px 5 does not divide patch_px 16");
+  expectRefused(withMetadata("stride0.pt", R"({"format_version": 1, "patch_px": 16, "patch_m": 0.5, "embedding_dim": 6,
+                                               "dense_stride_px": 1.5})"),
+                "dense_stride_px must be an integer");
 }
 
 TEST(TorchCostModel, RefusesFilesThatAreNotModels) {

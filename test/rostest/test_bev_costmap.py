@@ -50,9 +50,10 @@ class TestBevCostmap(unittest.TestCase):
         cls.frame = cam.render(world, (1.0, 1.2, 0.0), (0.0, 0.0, 0.0), 0.0, 0.1)
         cls.logs = []
         rospy.Subscriber("/rosout", Log, cls.logs.append, queue_size=100)
-        cls.bevs, cls.grids = [], []
+        cls.bevs, cls.grids, cls.dense_grids = [], [], []
         rospy.Subscriber("bev/bev", Bev, cls.bevs.append, queue_size=10)
         rospy.Subscriber("costmap", OccupancyGrid, cls.grids.append, queue_size=10)
+        rospy.Subscriber("costmap_dense", OccupancyGrid, cls.dense_grids.append, queue_size=10)
         cls.pub_img = rospy.Publisher("camera/image", Image, queue_size=2)
         cls.pub_info = rospy.Publisher("camera/camera_info", CameraInfo, queue_size=2, latch=True)
         cls.pub_tf = rospy.Publisher("/tf_static", TFMessage, queue_size=1, latch=True)
@@ -79,6 +80,23 @@ class TestBevCostmap(unittest.TestCase):
 
     def error_logged(self, *needles, timeout=5.0):
         return error_logged(self.logs, *needles, timeout=timeout)
+
+    def python_dense_cells(self, bev):
+        """The OccupancyGrid cells of a BEV message's dense costmap, computed in Python: the exported
+        model's dense() through torch, assembled and quantised by the core."""
+        import torch
+
+        import sterling._core as core
+        from sterling.export import load_exported
+
+        model, meta = load_exported(self.model)
+        image = np.frombuffer(bev.image.data, np.uint8).reshape(bev.image.height, bev.image.width, 3)
+        valid = np.frombuffer(bev.valid.data, np.uint8).reshape(bev.valid.height, bev.valid.width)
+        tiler = core.CostmapTiler(core.BevSpec(bev.resolution, bev.x_min, bev.x_max, bev.half_width),
+                                  meta["patch_px"], 0.5, 16)
+        with torch.no_grad():
+            dense = model.dense(torch.from_numpy(tiler.whole_image(image, bev.image.encoding == "bgr8")))[0].numpy()
+        return core.to_occupancy(tiler.assemble_dense(dense, meta["dense_stride_px"], valid))["data"]
 
     def test_pipeline(self):
         # 1. A valid image -> a BEV with the configured geometry and a plausible validity mask.
@@ -129,6 +147,26 @@ class TestBevCostmap(unittest.TestCase):
         seen = data[data >= 0]
         self.assertGreater(seen.size, 20)
         self.assertTrue(((seen >= 0) & (seen <= 100)).all())
+
+        # 4b. The dense mode: 37 x 37 cells of 0.125 m starting 0.1875 m inside the BEV, each the cost
+        # of the 0.5 m square centred on it, equal to the model's dense() run by Python on the BEV.
+        res = rospy.ServiceProxy("costmap_dense/reload_model", Trigger)()
+        self.assertTrue(res.success, res.message)
+        n_bev = len(self.bevs)
+        self.pub_img.publish(self.image())
+        self.assertTrue(self.wait(self.dense_grids, 1), "no dense costmap")
+        self.assertTrue(self.wait(self.bevs, n_bev + 1))
+        d = self.dense_grids[-1]
+        self.assertEqual((d.info.width, d.info.height), (37, 37))
+        self.assertAlmostEqual(d.info.resolution, 0.125, places=6)
+        self.assertAlmostEqual(d.info.origin.position.x, 0.1875, places=6)
+        self.assertAlmostEqual(d.info.origin.position.y, -2.3125, places=6)
+        bev = next(b for b in self.bevs if b.header.stamp == d.header.stamp)
+        mine, theirs = np.array(self.python_dense_cells(bev), int), np.array(d.data, int)
+        np.testing.assert_array_equal(mine < 0, theirs < 0)  # the same squares unseen
+        self.assertGreater((theirs >= 0).sum(), 300)
+        # libtorch and torch may round a cost at x.5 % differently: one step of 0-100 at most.
+        self.assertLessEqual(np.abs(mine - theirs).max(), 1)
 
         # 5. A broken model file: reload reports it and keeps publishing nothing.
         with open(self.model, "wb") as f:

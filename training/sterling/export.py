@@ -1,10 +1,13 @@
 """`export`: one TorchScript file for the costmap nodelet.
 
 Contract: `forward(x)` takes uint8 RGB patches [B, 3, H, W] (H = W = patch_px) and returns the
-terrain cost [B] in [0, 1]; `embed(x)` returns the L2-normalised visual features [B, 64]. The
-archive's extra file `metadata.json` carries patch_px, patch_m, px_per_m, the preference order,
-the training configuration and the format version. The export is verified: the file is loaded back
-and must match the eager model on sample patches.
+terrain cost [B] in [0, 1]; `embed(x)` returns the L2-normalised visual features [B, 64];
+`dense(x)` takes a whole uint8 RGB BEV [B, 3, H, W] (H, W >= patch_px) and returns [B, (H - patch_px)
+/ s + 1, (W - patch_px) / s + 1] costs, one per patch_px square every s = dense_stride_px px (the
+costmap nodelet's `~costmap/stride_px` mode). The archive's extra file `metadata.json` carries
+patch_px, patch_m, px_per_m, dense_stride_px, the preference order, the training configuration and
+the format version. The export is verified: the file is loaded back and must match the eager model
+on sample patches, and `dense` on one patch must equal `forward` on it.
 """
 import json
 import logging
@@ -39,6 +42,13 @@ class CostModel(torch.nn.Module):
     def embed(self, x):
         return self.visual(self._prep(x))
 
+    @torch.jit.export
+    def dense(self, x):
+        f = self.visual.dense(self._prep(x))  # [B, D, h, w]
+        b, d, h, w = f.shape
+        cost = self.head(f.permute(0, 2, 3, 1).reshape(b * h * w, d))
+        return cost.reshape(b, h, w)
+
 
 def export_model(visual, head, out_path, metadata, sample_patches, threads=0):
     """Scripts, freezes, saves and verifies; returns the max abs difference to the eager model."""
@@ -48,9 +58,9 @@ def export_model(visual, head, out_path, metadata, sample_patches, threads=0):
 
     model = CostModel(copy.deepcopy(visual).eval().to(memory_format=torch.channels_last), head).eval()
     scripted = torch.jit.script(model)
-    frozen = torch.jit.freeze(scripted, preserved_attrs=["embed"])
+    frozen = torch.jit.freeze(scripted, preserved_attrs=["embed", "dense"])
     meta = {"format_version": FORMAT_VERSION, "input": "uint8 RGB [B, 3, H, W]", "output": "cost [B] in [0, 1]",
-            "embedding_dim": 64, **metadata}
+            "embedding_dim": 64, "dense_stride_px": int(visual.stride_px), **metadata}
     meta["px_per_m"] = meta["patch_px"] / meta["patch_m"]
     x = torch.from_numpy(np.ascontiguousarray(sample_patches)).permute(0, 3, 1, 2).contiguous()
     with torch.no_grad():
@@ -62,9 +72,13 @@ def export_model(visual, head, out_path, metadata, sample_patches, threads=0):
         with torch.no_grad():
             out = loaded(x)
             emb = loaded.embed(x)
+            one = loaded.dense(x[:1]) if len(x) else torch.zeros(1, 1, 1)
         diff = float((out - eager).abs().max()) if len(x) else 0.0
         if out.shape != (len(x),) or emb.shape != (len(x), 64):
             raise RuntimeError(f"{out_path}: exported model returned {tuple(out.shape)} / {tuple(emb.shape)}")
+        if one.shape != (1, 1, 1) or (len(x) and float((one.reshape(1) - out[:1]).abs().max()) > 1e-4):
+            raise RuntimeError(f"{out_path}: dense() on one patch gives {one.flatten()[:1].tolist()} of shape "
+                               f"{tuple(one.shape)}, forward() {out[:1].tolist()}")
         if diff > 1e-4 or not torch.isfinite(out).all() or out.min() < 0 or out.max() > 1:
             raise RuntimeError(f"{out_path}: the TorchScript model differs from the eager one (max {diff:.2e}) "
                                f"or leaves [0, 1]")

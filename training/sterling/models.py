@@ -27,13 +27,25 @@ class VisualEncoder(nn.Module):
             nn.Conv2d(c2, c3, 3, stride=1, padding=1, bias=False), nn.BatchNorm2d(c3), act(), nn.MaxPool2d(pools[2]),
             nn.Conv2d(c3, c4, 3, stride=1, padding=1, bias=False), nn.BatchNorm2d(c4), act(),
         )
-        side = patch_px // (pools[0] * pools[1] * pools[2])
+        self.stride_px = pools[0] * pools[1] * pools[2]  # 16: the features' total downsampling
+        side = patch_px // self.stride_px
+        self.side = side
         self.fc = nn.Linear(c4 * side * side, dim)
         self.patch_px = patch_px
 
     def forward(self, x):
         x = self.features(x)
         return F.normalize(self.fc(torch.flatten(x, 1)), dim=1)
+
+    def dense(self, x):
+        """Features of every patch_px square at stride_px over a larger image (B, 3, H, W): the final
+        linear layer applied as a side x side convolution over the feature map, so (B, D, (H - patch_px)
+        / stride_px + 1, ...). Exact on a patch-sized input; on a larger one the squares see their
+        neighbours where per-patch evaluation sees the convolutions' zero padding (quantified in
+        bench/dense_agreement.py)."""
+        f = self.features(x)
+        w = self.fc.weight.view(self.fc.out_features, -1, self.side, self.side)  # flatten order: C, row, col
+        return F.normalize(F.conv2d(f, w, self.fc.bias), dim=1)
 
 
 class IptEncoder(nn.Module):

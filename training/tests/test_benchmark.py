@@ -226,3 +226,49 @@ def test_planner_yaml_keys_mean_the_same_in_the_benchmark_as_on_the_robot():
     for bad in ({"max_sped": 0.3}, {"num_arcs": 2.5}, {"alpha": float("nan")}, {"use_terrain": 1}):
         with pytest.raises(ValueError):
             core.NavigatorParams.from_dict(bad)
+
+
+def test_costmap_stride_from_the_robot_yaml_as_the_nodelet_decides(tmp_path, caplog):
+    """`costmap: stride_px` of the robot YAML: dense where the model has a dense mode (0.125 m cells,
+    costs from dense()), tiling with a warning where it has none, a bad value refused with the file."""
+    import torch
+    import yaml
+
+    from sterling.bench.trial import CostSource, costmap_tiler
+    from sterling.export import export_model
+    from sterling.models import RankHead, VisualEncoder
+    from sterling.robot import load_robot
+
+    spot = load_robot("spot")
+    cfg = yaml.safe_load(open(spot.path))
+    cfg["costmap"]["stride_px"] = 16
+    (tmp_path / "dense.yaml").write_text(yaml.safe_dump(cfg))
+    robot = load_robot(str(tmp_path / "dense.yaml"))
+    torch.manual_seed(0)
+    export_model(VisualEncoder().eval(), RankHead().eval(), str(tmp_path / "m.pt"),
+                 {"patch_px": 64, "patch_m": 0.5, "method": "test"}, np.zeros((2, 64, 64, 3), np.uint8))
+    source = CostSource("sterling", str(tmp_path / "m.pt"))
+    tiler = costmap_tiler(robot, source)
+    assert tiler.dense and tiler.stride_px == 16 and (tiler.rows, tiler.cols) == (37, 37)
+    bev = np.random.default_rng(0).integers(0, 256, (640, 640, 3), dtype=np.uint8)
+    valid = np.full((640, 640), 255, np.uint8)
+    valid[:200] = 0
+    m = source.costmap(tiler, bev, valid, None, (0.0, 0.0, 0.0))
+    assert m.cell_m == 0.125 and m.offset_m == 0.1875
+    cost = m.cost
+    assert (cost[:9] == -1).all() and (cost[13:] >= 0).all()  # squares reaching into the far 200 px: unseen
+    with torch.no_grad():  # a square seen whole is the dense() output there
+        d = source.model.dense(torch.from_numpy(tiler.whole_image(bev, True)))[0].numpy()
+    assert cost[20, 7] == pytest.approx(d[20, 7])
+    assert not costmap_tiler(spot, source).dense  # the default (0): tiling
+    # A model without a dense mode: tiling, and a warning that says why.
+    meta = dict(source.meta)
+    del meta["dense_stride_px"]
+    source.meta = meta
+    tiler = costmap_tiler(robot, source)
+    assert not tiler.dense and tiler.cell_m == 0.5
+    assert "no dense mode" in caplog.text
+    cfg["costmap"]["stride_px"] = 24
+    (tmp_path / "bad.yaml").write_text(yaml.safe_dump(cfg))
+    with pytest.raises(ConfigError, match="stride_px"):
+        costmap_tiler(load_robot(str(tmp_path / "bad.yaml")), source)

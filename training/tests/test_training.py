@@ -218,6 +218,20 @@ def test_cluster_rank_utility_export_and_cpp_load(data, tmp_path):
                          capture_output=True, text=True, check=True).stdout
     cpp = np.array([float(l.split()[1]) for l in out.splitlines() if l.startswith("cost ")])
     np.testing.assert_allclose(cpp, costs, atol=1e-5)
+    # The dense mode: on one patch it is forward(); on a larger image, one cost per 64 px square every
+    # 16 px, the same in libtorch as in torch.
+    assert meta["dense_stride_px"] == 16 and "dense_stride_px 16" in out
+    with torch.no_grad():
+        np.testing.assert_allclose(m.dense(x[:1]).numpy().ravel(), costs[:1], atol=1e-5)
+        image = torch.from_numpy(np.random.default_rng(0).integers(0, 256, (1, 3, 128, 192), dtype=np.uint8))
+        dense = m.dense(image).numpy()
+    assert dense.shape == (1, 5, 9) and ((dense >= 0) & (dense <= 1)).all()
+    image.numpy().tofile(tmp_path / "img.bin")
+    out = subprocess.run(["rosrun", "sterling", "model_check", str(tmp_path / "sterling.pt"), "--dense", "128", "192",
+                          str(tmp_path / "img.bin")], capture_output=True, text=True, check=True).stdout
+    cpp = {(int(l.split()[1]), int(l.split()[2])): float(l.split()[3]) for l in out.splitlines() if l.startswith("dense ")}
+    assert sorted(cpp) == [(r, c) for r in range(5) for c in range(9)]
+    np.testing.assert_allclose([cpp[r, c] for r in range(5) for c in range(9)], dense.ravel(), atol=1e-5)
     # A file that is not a model is refused with its name.
     (tmp_path / "junk.pt").write_bytes(b"not a model")
     p = subprocess.run(["rosrun", "sterling", "model_check", str(tmp_path / "junk.pt")], capture_output=True, text=True)

@@ -35,6 +35,7 @@ struct ModelInfo {
   double patch_m = 0.0;     ///< m, ground side of one patch
   double px_per_m = 0.0;    ///< px/m, the BEV resolution the model expects
   int embedding_dim = 0;
+  int dense_stride_px = 0;  ///< px between the squares `dense` costs; 0: the model has no dense mode
   std::string preference_order;  ///< the operator's ranking it was fitted to
   std::string method;            ///< sterling, supervised, rca, ...
   std::string metadata_json;     ///< the whole metadata file
@@ -44,7 +45,9 @@ struct ModelInfo {
 class TorchCostModel {
  public:
   /// Loads `path` and checks its contract: metadata.json present with format_version 1, a sane
-  /// patch size, `forward` returning [B] costs in [0, 1] and `embed` returning [B, D] on a probe batch.
+  /// patch size, `forward` returning [B] costs in [0, 1] and `embed` returning [B, D] on a probe batch;
+  /// when the metadata gives dense_stride_px, `dense` must exist and give forward's cost on one patch
+  /// and the right output size on a larger image.
   /// @param threads intra-op threads for inference (0 = leave libtorch's setting).
   /// @param tune_allocator apply tuneAllocatorForInference() before loading (the default: the fast
   ///        path needs no environment variable); false leaves malloc as it is (benchmarks compare).
@@ -62,8 +65,14 @@ class TorchCostModel {
   std::vector<float> cost(const uint8_t* chw, int batch) const;
   /// [B * D] features of the same input.
   std::vector<float> embed(const uint8_t* chw, int batch) const;
+  /// The costs of every patch_px square at dense_stride_px over one uint8 RGB image [1, 3, H, W]
+  /// (H, W >= patch_px): rows * cols values, row-major, rows = (H - patch_px) / stride + 1.
+  /// @throws std::logic_error if the model has no dense mode, std::invalid_argument on a bad size.
+  std::vector<float> denseCost(const uint8_t* chw, int height, int width, int& rows, int& cols) const;
 
  private:
+  void checkDense(const std::vector<float>& probe_costs) const;
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
   ModelInfo info_;

@@ -38,6 +38,29 @@ def min_valid_fraction(robot):
     return float(section.get("min_valid_fraction", 0.5))
 
 
+def costmap_tiler(robot, source):
+    """The core.CostmapTiler the costmap nodelet would use for this robot YAML (`costmap:
+    min_valid_fraction, stride_px`) and cost source: a stride below the patch size needs the model's
+    dense mode, decided by the same core function as the nodelet (tiling, with a warning, otherwise)."""
+    section = load_yaml(robot.path).get("costmap", {}) or {}
+    requested = section.get("stride_px", 0)
+    if isinstance(requested, bool) or not isinstance(requested, int):
+        raise ConfigError(robot.path, "costmap.stride_px", f"expected an integer number of px, got {requested!r}")
+    if source.model is not None:
+        patch_px, model_stride = source.meta["patch_px"], int(source.meta.get("dense_stride_px", 0))
+    else:  # ground truth costs any square: its cells are cut as overlapping tiles
+        patch_px, model_stride = robot.patch["px"], requested or robot.patch["px"]
+    try:
+        stride, why = core.tiler_stride_for(requested, patch_px, model_stride)
+    except ValueError as e:
+        raise ConfigError(robot.path, "costmap.stride_px", str(e)) from None
+    if why:
+        import logging
+
+        logging.getLogger("sterling.bench").warning("%s: costmap.stride_px %d: %s; tiling", robot.path, requested, why)
+    return core.CostmapTiler(robot.bev_spec(), patch_px, min_valid_fraction(robot), stride)
+
+
 
 class CostSource:
     """Per camera frame: terrain costs of the tiled BEV cells (a TorchScript model or ground truth)."""
@@ -59,6 +82,17 @@ class CostSource:
     @property
     def uses_terrain(self):
         return self.model is not None or self.gt is not None
+
+    def costmap(self, tiler, bev, valid, world, true_pose):
+        """The frame's core.TerrainCostmap as the costmap nodelet computes it: tiled patches through
+        forward(), or the whole BEV through the model's dense() when the tiler is dense."""
+        if self.model is not None and tiler.dense:
+            with self.torch.no_grad():
+                dense = self.model.dense(self.torch.from_numpy(tiler.whole_image(bev, True)))[0].numpy()
+            return tiler.assemble_dense(dense, int(self.meta["dense_stride_px"]), valid)
+        chw, cells = tiler.tile(bev, valid, True)
+        costs = self.costs(chw, cells, tiler, world, true_pose) if len(cells) else np.zeros(0, np.float32)
+        return tiler.assemble(cells.tolist(), costs.tolist())
 
     def costs(self, chw, cells, tiler, world, true_pose):
         if self.model is not None:
@@ -95,8 +129,7 @@ def run_trial(world, robot, source, start, sim_seed, time_limit, overrides=None)
     ev = world.evaluation
     sim = Simulator(world, robot, seed=sim_seed, start=start, scan=bool(world.obstacles))
     projector = core.BevProjector(robot.camera.model(), robot.bev_spec())
-    patch_px = source.meta["patch_px"] if source.model is not None else robot.patch["px"]
-    tiler = core.CostmapTiler(robot.bev_spec(), patch_px, min_valid_fraction(robot))
+    tiler = costmap_tiler(robot, source)
     use_terrain = source.uses_terrain
     nav = core.Navigator(navigator_params(robot, use_terrain, overrides))
     dt = nav.params.planner.dt
@@ -124,9 +157,7 @@ def run_trial(world, robot, source, start, sim_seed, time_limit, overrides=None)
                 jpeg = np.frombuffer(sim.camera.encode(e.data), np.uint8)
                 img = cv2.imdecode(jpeg, cv2.IMREAD_COLOR)
                 bev, valid = projector.warp(img)
-                chw, cells = tiler.tile(bev, valid, True)
-                costs = source.costs(chw, cells, tiler, world, sim.pose) if len(cells) else np.zeros(0, np.float32)
-                grid = core.to_occupancy(tiler.assemble(cells.tolist(), costs.tolist()))
+                grid = core.to_occupancy(source.costmap(tiler, bev, valid, world, sim.pose))
                 note(nav.costmap_from_occupancy(grid["origin"], False, grid["resolution"], grid["width"],
                                                 grid["height"], grid["data"], e.stamp, sim.t))
                 frames += 1

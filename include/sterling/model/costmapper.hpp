@@ -1,0 +1,49 @@
+// The costmap nodelet's per-frame step, ROS-free: a BEV image and its validity mask -> a
+// TerrainCostmap, tiled (one batched forward over the model's patches) or dense (the model's fully
+// convolutional `dense` over the whole BEV). The nodelet and bench/runtime_bench drive this class,
+// so the benchmark measures the robot's code.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <string>
+
+#include "sterling/core/costmap_tiler.hpp"
+#include "sterling/model/torch_cost_model.hpp"
+
+namespace sterling {
+namespace model {
+
+struct CostmapFrame {
+  core::TerrainCostmap map;
+  int evaluated = 0;  ///< costs the model returned (patches tiled, or squares of the dense output)
+  int invalid = 0;    ///< of those, not finite or outside [0, 1]: published as unseen
+};
+
+class Costmapper {
+ public:
+  /// `requested.patch_px` is replaced by the model's; a dense stride the model cannot give falls
+  /// back to tiling (strideRefusal() says why). @throws std::invalid_argument for a BEV that does not
+  /// split into the model's patches or a stride that does not divide them.
+  Costmapper(const TorchCostModel& model, const core::BevSpec& bev, core::TilerParams requested);
+
+  const core::CostmapTiler& tiler() const { return tiler_; }
+  const core::BevSpec& bev() const { return bev_; }
+  /// Why the requested stride is not used ("" when it is).
+  const std::string& strideRefusal() const { return why_; }
+
+  /// The costmap of one BEV (CV_8UC3, `bgr` true for OpenCV's channel order; mask CV_8UC1).
+  /// @throws std::invalid_argument on a size or type mismatch, std::runtime_error if the model fails.
+  CostmapFrame compute(const cv::Mat& bev, const cv::Mat& valid, bool bgr) const;
+
+ private:
+  static core::TilerParams resolve(const TorchCostModel& model, core::TilerParams requested, std::string& why);
+
+  const TorchCostModel& model_;
+  core::BevSpec bev_;
+  std::string why_;
+  core::CostmapTiler tiler_;
+};
+
+}  // namespace model
+}  // namespace sterling
