@@ -47,6 +47,7 @@ find_package(catkin REQUIRED COMPONENTS
   dynamic_reconfigure diagnostic_msgs diagnostic_updater)
 catkin_python_setup()
 add_message_files(FILES Bev.msg FootStates.msg IptFeatures.msg TerrainLabel.msg TerrainMap.msg)
+add_service_files(FILES SetPreferenceOrder.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs sensor_msgs)
 generate_dynamic_reconfigure_options(cfg/Planner.cfg)
 
@@ -114,7 +115,8 @@ install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   set(STERLING_CORE_GTESTS
     test_se2 test_camera_model test_bev_projector test_ground_renderer test_viewpoint_buffer
-    test_spectral_window test_periodogram test_costmap_tiler test_arc_planner test_terrain_history test_navigator test_image_check)
+    test_spectral_window test_periodogram test_costmap_tiler test_arc_planner test_terrain_history test_navigator test_image_check
+    test_preference_order)
   foreach(t ${STERLING_CORE_GTESTS})
     catkin_add_gtest(${t} test/core/${t}.cpp)
     target_link_libraries(${t} sterling_core gtest_main)

@@ -25,7 +25,8 @@ add_library(sterling_core SHARED
   arc_planner.cpp
   terrain_history.cpp
   navigator.cpp
-  image_check.cpp)
+  image_check.cpp
+  preference_order.cpp)
 target_include_directories(sterling_core BEFORE PRIVATE ${poison_dir})
 target_include_directories(sterling_core PUBLIC
   $<BUILD_INTERFACE:${sterling_root}/include>

@@ -77,6 +77,18 @@ TorchCostModel::TorchCostModel(const std::string& path, int threads, bool tune_a
     info_.dense_stride_px = j.contains("dense_stride_px") ? intField(j["dense_stride_px"], "dense_stride_px") : 0;
     info_.preference_order = j.value("preference_order", std::string());
     info_.method = j.value("method", std::string());
+    if (j.contains("clusters") && !j["clusters"].is_null()) {
+      const auto& c = j["clusters"];
+      const auto& centers = c.at("centers");
+      info_.clusters.dim = centers.empty() ? 0 : static_cast<int>(centers.at(0).size());
+      for (const auto& row : centers) {
+        if (static_cast<int>(row.size()) != info_.clusters.dim) throw std::invalid_argument("clusters.centers rows differ in length");
+        for (const auto& v : row) info_.clusters.centers.push_back(v.get<float>());
+      }
+      if (c.contains("terrains") && !c["terrains"].is_null())
+        for (const auto& n : c["terrains"]) info_.clusters.names.push_back(n.get<std::string>());
+      info_.clusters.validate();
+    }
   } catch (const std::exception& e) {
     fail(path, std::string("bad metadata.json: ") + e.what());
   }
@@ -107,6 +119,9 @@ TorchCostModel::TorchCostModel(const std::string& path, int threads, bool tune_a
     fail(path, "embed returned " + std::to_string(e.size() / 2) + " features per patch, metadata says " +
                    std::to_string(info_.embedding_dim));
   if (info_.dense_stride_px != 0) checkDense(c);
+  if (info_.clusters.size() > 0 && info_.clusters.dim != info_.embedding_dim)
+    fail(path, "metadata clusters have " + std::to_string(info_.clusters.dim) + "-d centres, the features are " +
+                   std::to_string(info_.embedding_dim) + "-d");
 }
 
 void TorchCostModel::checkDense(const std::vector<float>& probe_costs) const {
@@ -152,24 +167,40 @@ std::vector<float> TorchCostModel::cost(const uint8_t* chw, int batch) const {
   return std::vector<float>(f.data_ptr<float>(), f.data_ptr<float>() + batch);
 }
 
-std::vector<float> TorchCostModel::denseCost(const uint8_t* chw, int height, int width, int& rows, int& cols) const {
-  const int px = info_.patch_px, s = info_.dense_stride_px;
-  if (s == 0) throw std::logic_error(path_ + ": the model has no dense mode (export it again with this version)");
-  if (height < px || width < px)
-    throw std::invalid_argument("denseCost: a " + std::to_string(width) + " x " + std::to_string(height) +
-                                " px image is smaller than one " + std::to_string(px) + " px patch");
+namespace {
+// One dense method's output as [1, rows, cols(, D)] floats, after checking its shape.
+std::vector<float> runDense(torch::jit::Module& module, const std::string& path, const char* method, int patch_px,
+                            int stride, const uint8_t* chw, int height, int width, int& rows, int& cols, int depth) {
+  if (stride == 0) throw std::logic_error(path + ": the model has no dense mode (export it again with this version)");
+  if (height < patch_px || width < patch_px)
+    throw std::invalid_argument("dense: a " + std::to_string(width) + " x " + std::to_string(height) +
+                                " px image is smaller than one " + std::to_string(patch_px) + " px patch");
+  if (depth > 0 && !module.find_method(method))
+    throw std::logic_error(path + ": the model has no `" + method + "` method (export it again with this version)");
   torch::NoGradGuard no_grad;
   const torch::Tensor in = torch::from_blob(const_cast<uint8_t*>(chw), {1, 3, height, width}, torch::kUInt8);
-  const torch::Tensor out = impl_->module.get_method("dense")({in}).toTensor().to(torch::kFloat32).contiguous();
-  const int want_r = (height - px) / s + 1, want_c = (width - px) / s + 1;
-  if (out.dim() != 3 || out.size(0) != 1 || out.size(1) != want_r || out.size(2) != want_c) {
+  const torch::Tensor out = module.get_method(method)({in}).toTensor().to(torch::kFloat32).contiguous();
+  const int want_r = (height - patch_px) / stride + 1, want_c = (width - patch_px) / stride + 1;
+  if (out.dim() != (depth > 0 ? 4 : 3) || out.size(0) != 1 || out.size(1) != want_r || out.size(2) != want_c ||
+      (depth > 0 && out.size(3) != depth)) {
     std::ostringstream os;
-    os << path_ << ": dense returned shape " << out.sizes() << ", expected [1, " << want_r << ", " << want_c << "]";
+    os << path << ": " << method << " returned shape " << out.sizes() << ", expected [1, " << want_r << ", " << want_c
+       << (depth > 0 ? ", " + std::to_string(depth) : std::string()) << "]";
     throw std::runtime_error(os.str());
   }
   rows = want_r;
   cols = want_c;
   return std::vector<float>(out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
+}
+}  // namespace
+
+std::vector<float> TorchCostModel::denseCost(const uint8_t* chw, int height, int width, int& rows, int& cols) const {
+  return runDense(impl_->module, path_, "dense", info_.patch_px, info_.dense_stride_px, chw, height, width, rows, cols, 0);
+}
+
+std::vector<float> TorchCostModel::denseEmbed(const uint8_t* chw, int height, int width, int& rows, int& cols) const {
+  return runDense(impl_->module, path_, "dense_embed", info_.patch_px, info_.dense_stride_px, chw, height, width, rows,
+                  cols, info_.embedding_dim);
 }
 
 std::vector<float> TorchCostModel::embed(const uint8_t* chw, int batch) const {

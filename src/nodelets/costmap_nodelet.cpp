@@ -19,6 +19,7 @@
 #include <mutex>
 
 #include "sterling/Bev.h"
+#include "sterling/SetPreferenceOrder.h"
 #include "sterling/core/costmap_tiler.hpp"
 #include "sterling/core/image_check.hpp"
 #include "sterling/model/costmapper.hpp"
@@ -45,10 +46,12 @@ class CostmapNodelet : public nodelet::Nodelet {
     }
     pnh_.param<std::string>("model", model_path_, "");
     pnh_.param<std::string>("costmap/frame", frame_, "base_link");
+    pnh_.param<std::string>("costmap/preference_order", order_, "");
     loadModel();
     tf_buffer_ = std::make_shared<tf2_ros::Buffer>();
     tf_listener_ = std::make_shared<tf2_ros::TransformListener>(*tf_buffer_);
     reload_srv_ = pnh_.advertiseService("reload_model", &CostmapNodelet::reloadCb, this);
+    order_srv_ = pnh_.advertiseService("set_preference_order", &CostmapNodelet::orderCb, this);
     diag_ = std::make_unique<ros_glue::NodeletDiagnostics>(
         nh_, pnh_, "sterling costmap (" + getName() + ")",
         [this](diagnostic_updater::DiagnosticStatusWrapper& s) { modelDiagnostics(s); });
@@ -69,6 +72,9 @@ class CostmapNodelet : public nodelet::Nodelet {
       s.add("model preference order", model_->info().preference_order);
       s.add("model dense stride (px)", model_->info().dense_stride_px);
     }
+    s.add("preference order", order_.empty() ? "the model's own costs" : order_);
+    if (costmapper_ && costmapper_->preferenceOrder()) s.add("preference order (clusters)", costmapper_->preferenceOrder()->canonical());
+    if (!order_error_.empty()) s.add("preference order refused", order_error_);
     s.add("stride requested (px)", stride_px_);
     if (costmapper_) s.add("stride used (px)", costmapper_->tiler().params().stride());
     if (!stride_why_.empty()) s.add("stride refused", stride_why_);
@@ -80,6 +86,8 @@ class CostmapNodelet : public nodelet::Nodelet {
       s.mergeSummary(diagnostic_msgs::DiagnosticStatus::ERROR, model_error_);
     else if (invalid_frames_ > 0)
       s.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "model returned invalid costs (cells unseen)");
+    else if (!order_error_.empty())
+      s.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "~costmap/preference_order not applied: the model's own costs");
     else if (!stride_why_.empty())
       s.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "~costmap/stride_px not available: tiling");
   }
@@ -105,6 +113,57 @@ class CostmapNodelet : public nodelet::Nodelet {
     }
     NODELET_ERROR("CostmapNodelet: %s; publishing nothing until ~reload_model succeeds", model_error_.c_str());
     return false;
+  }
+
+  // The runtime preference order onto the costmapper (under model_mutex_); a refusal keeps the
+  // model's own costs and says why (a reloaded model may lack clusters the order named).
+  bool applyOrder() {
+    order_error_.clear();
+    if (!costmapper_) return true;
+    try {
+      costmapper_->setPreferenceOrder(order_);
+      return true;
+    } catch (const std::exception& e) {
+      order_error_ = e.what();
+      costmapper_->setPreferenceOrder("");
+      NODELET_ERROR("CostmapNodelet: preference order '%s' not applied: %s; using the model's own costs", order_.c_str(),
+                    order_error_.c_str());
+      return false;
+    }
+  }
+
+  // ~set_preference_order: checked against the model's clusters before it replaces the order in
+  // force, so a typo never leaves the robot with costs nobody asked for.
+  bool orderCb(sterling::SetPreferenceOrder::Request& req, sterling::SetPreferenceOrder::Response& res) {
+    res.success = false;
+    ros_glue::guarded("CostmapNodelet", pnh_.resolveName("set_preference_order"), [&] {
+      std::lock_guard<std::mutex> lock(model_mutex_);
+      if (!model_) {
+        res.message = "no model loaded: " + model_error_;
+        return;
+      }
+      try {
+        if (!req.order.empty()) core::PreferenceOrder::parse(req.order, model_->info().clusters);
+        if (!req.order.empty() && model_->info().clusters.size() == 0)
+          throw std::invalid_argument(model_path_ + " carries no feature clusters: its costs cannot be re-ranked");
+      } catch (const std::exception& e) {
+        res.message = e.what();
+        NODELET_ERROR("CostmapNodelet: %s refused '%s': %s", pnh_.resolveName("set_preference_order").c_str(),
+                      req.order.c_str(), e.what());
+        return;
+      }
+      order_ = req.order;
+      res.success = applyOrder();
+      res.clusters = costmapper_ && costmapper_->preferenceOrder() ? costmapper_->preferenceOrder()->canonical() : "";
+      res.message = order_.empty() ? "the model's own costs" : "in force from the next frame: " + order_;
+      if (costmapper_ && costmapper_->preferenceOrder() && !costmapper_->preferenceOrder()->ignored().empty()) {
+        res.message += "; terrains without a cluster in this model, ignored:";
+        for (const auto& n : costmapper_->preferenceOrder()->ignored()) res.message += " " + n;
+      }
+      NODELET_INFO("CostmapNodelet: preference order %s", res.message.c_str());
+    });
+    if (!res.success && res.message.empty()) res.message = "refused (see the log)";
+    return true;
   }
 
   bool reloadCb(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
@@ -170,6 +229,7 @@ class CostmapNodelet : public nodelet::Nodelet {
         if (!stride_why_.empty())
           NODELET_ERROR("CostmapNodelet: ~costmap/stride_px %d with model %s: %s; tiling at %d px instead",
                         stride_px_, model_path_.c_str(), stride_why_.c_str(), info.patch_px);
+        applyOrder();
       } catch (const std::exception& ex) {
         NODELET_ERROR_THROTTLE(5.0, "%s: %s", topic.c_str(), ex.what());
         return "no costmap tiler for this geometry";
@@ -273,6 +333,12 @@ class CostmapNodelet : public nodelet::Nodelet {
     cv::Mat out;
     cv::addWeighted(bgr, 0.5, colour, 0.5, 0.0, out);
     out.setTo(cv::Scalar(60, 60, 60), seen_big == 0);
+    // Legend: whose ranking these costs follow (the runtime order, or the one the model was fitted to).
+    const std::string legend = order_.empty() || !order_error_.empty()
+                                   ? "fitted: " + model_->info().preference_order
+                                   : "runtime: " + order_;
+    cv::putText(out, legend, cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+    cv::putText(out, legend, cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
     pub_image_.publish(cv_bridge::CvImage(bev.header, sensor_msgs::image_encodings::BGR8, out).toImageMsg());
   }
 
@@ -284,13 +350,14 @@ class CostmapNodelet : public nodelet::Nodelet {
   std::unique_ptr<ros_glue::NodeletDiagnostics> diag_;
   double min_valid_ = 0.5;
   int stride_px_ = 0;
+  std::string order_, order_error_;  // the runtime preference order ("" = the model's), why it was not applied
   std::string stride_why_;  // why the requested stride is not used with this model ("" when it is)
   std::mutex connect_mutex_, model_mutex_;
   std::unique_ptr<model::TorchCostModel> model_;
   std::unique_ptr<model::Costmapper> costmapper_;  // after model_: destroyed first
   std::shared_ptr<tf2_ros::Buffer> tf_buffer_;
   std::shared_ptr<tf2_ros::TransformListener> tf_listener_;
-  ros::ServiceServer reload_srv_;
+  ros::ServiceServer reload_srv_, order_srv_;
   ros::Subscriber sub_bev_;
   ros::Publisher pub_grid_, pub_image_;
 };

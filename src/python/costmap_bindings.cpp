@@ -10,6 +10,7 @@
 
 #include "bindings.hpp"
 #include "sterling/core/costmap_tiler.hpp"
+#include "sterling/core/preference_order.hpp"
 
 using namespace sterling::core;
 using namespace sterling::python;
@@ -102,6 +103,42 @@ void sterling::python::bindCostmap(py::module_& m) {
           },
           py::arg("dense"), py::arg("model_stride_px"), py::arg("valid"),
           "The costmap of the model's dense() output [rows, cols] (squares below min_valid_fraction seen: -1).");
+
+  py::class_<PreferenceOrder>(m, "PreferenceOrder",
+                              "An operator ranking of a model's feature clusters, applied at runtime (no retraining).")
+      .def(py::init([](const std::string& order, const py::array_t<float, py::array::c_style | py::array::forcecast>& centers,
+                       const std::vector<std::string>& names) {
+             if (centers.ndim() != 2) throw std::invalid_argument("centers must be [k, D]");
+             FeatureClusters c;
+             c.dim = static_cast<int>(centers.shape(1));
+             c.centers.assign(centers.data(), centers.data() + centers.size());
+             c.names = names;
+             return PreferenceOrder::parse(order, c);
+           }),
+           py::arg("order"), py::arg("centers"), py::arg("names") = std::vector<std::string>{},
+           "Parses 'a>b=c' (cluster ids, or names of `names`); ValueError naming the problem.")
+      .def_property_readonly("tiers", &PreferenceOrder::tiers)
+      .def_property_readonly("tier_of_cluster", &PreferenceOrder::tierOfCluster)
+      .def_property_readonly("cluster_costs", &PreferenceOrder::clusterCosts)
+      .def("canonical", &PreferenceOrder::canonical);
+
+  m.def(
+      "costs_by_cluster",
+      [](const py::array_t<float, py::array::c_style | py::array::forcecast>& features,
+         const py::array_t<float, py::array::c_style | py::array::forcecast>& centers, const std::vector<float>& cluster_costs) {
+        if (features.ndim() != 2 || centers.ndim() != 2 || features.shape(1) != centers.shape(1))
+          throw std::invalid_argument("costs_by_cluster: features [N, D] and centers [k, D] of the same D");
+        FeatureClusters c;
+        c.dim = static_cast<int>(centers.shape(1));
+        c.centers.assign(centers.data(), centers.data() + centers.size());
+        c.validate();
+        const std::vector<float> out = costsByCluster(features.data(), static_cast<int>(features.shape(0)), c, cluster_costs);
+        py::array_t<float> a(static_cast<py::ssize_t>(out.size()));
+        std::copy(out.begin(), out.end(), a.mutable_data());
+        return a;
+      },
+      py::arg("features"), py::arg("centers"), py::arg("cluster_costs"),
+      "The cost of each feature's nearest cluster centre, as the costmap nodelet computes it at runtime.");
 
   m.def(
       "tiler_stride_for",

@@ -62,6 +62,26 @@ TEST(TorchCostModel, LoadsTheSeedModelAndEvaluatesBatches) {
   EXPECT_THROW(m.denseCost(batch.data(), px, px, rows, cols), std::logic_error);
 }
 
+TEST(TorchCostModel, ReadsFeatureClustersAndRefusesBadOnes) {
+  const std::string ok = withMetadata("clusters.pt", R"({"format_version": 1, "patch_px": 16, "patch_m": 0.5, "embedding_dim": 6,
+      "clusters": {"centers": [[1, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0]], "terrains": ["grass", "dirt"]}})");
+  {
+    const TorchCostModel m(ok, 1);
+    EXPECT_EQ(m.info().clusters.size(), 2);
+    EXPECT_EQ(m.info().clusters.names, (std::vector<std::string>{"grass", "dirt"}));
+  }
+  std::remove(ok.c_str());
+  expectRefused(withMetadata("cdim.pt", R"({"format_version": 1, "patch_px": 16, "patch_m": 0.5, "embedding_dim": 6,
+                                            "clusters": {"centers": [[1, 0, 0], [0, 1, 0]]}})"),
+                "clusters have 3-d centres, the features are 6-d");
+  expectRefused(withMetadata("crows.pt", R"({"format_version": 1, "patch_px": 16, "patch_m": 0.5, "embedding_dim": 6,
+                                            "clusters": {"centers": [[1, 0, 0, 0, 0, 0], [0, 1]]}})"),
+                "rows differ in length");
+  expectRefused(withMetadata("cnames.pt", R"({"format_version": 1, "patch_px": 16, "patch_m": 0.5, "embedding_dim": 6,
+                                             "clusters": {"centers": [[1, 0, 0, 0, 0, 0]], "terrains": ["a", "b"]}})"),
+                "2 names for 1 clusters");
+}
+
 TEST(TorchCostModel, RefusesADenseModeItDoesNotHave) {
   expectRefused(withMetadata("nodense.pt", R"({"format_version": 1, "patch_px": 16, "patch_m": 0.5, "embedding_dim": 6,
                                                "dense_stride_px": 4})"),

@@ -32,8 +32,13 @@ def export_random_model(path):
 
     torch.manual_seed(0)
     samples = np.random.default_rng(0).integers(0, 255, (4, 64, 64, 3), dtype=np.uint8)
-    export_model(VisualEncoder().eval(), UtilityHead().eval(), path,
-                 {"patch_px": 64, "patch_m": 0.5, "method": "rostest", "preference_order": "0>1"}, samples)
+    visual = VisualEncoder().eval()
+    # Two feature clusters, as a STERLING export carries them: the features of a dark and a bright patch.
+    with torch.no_grad():
+        centers = visual(torch.stack([torch.full((3, 64, 64), 0.2), torch.full((3, 64, 64), 0.8)]))
+    export_model(visual, UtilityHead().eval(), path,
+                 {"patch_px": 64, "patch_m": 0.5, "method": "rostest", "preference_order": "0>1",
+                  "clusters": {"centers": centers.tolist(), "terrains": ["smooth", "rough"]}}, samples)
 
 
 class TestBevCostmap(unittest.TestCase):
@@ -167,6 +172,35 @@ class TestBevCostmap(unittest.TestCase):
         self.assertGreater((theirs >= 0).sum(), 300)
         # libtorch and torch may round a cost at x.5 % differently: one step of 0-100 at most.
         self.assertLessEqual(np.abs(mine - theirs).max(), 1)
+
+        # 4c. Preferences changed at runtime (no retraining): a refused order changes nothing; an order
+        # of the model's clusters makes every seen cell its nearest cluster's tier cost (0 or 100 with
+        # two tiers), the reverse order the reverse costs; "" gives the model's own costs back.
+        from sterling.srv import SetPreferenceOrder
+
+        set_order = rospy.ServiceProxy("costmap/set_preference_order", SetPreferenceOrder)
+        own = np.array(g.data, int)
+
+        def next_grid():
+            n = len(self.grids)
+            self.pub_img.publish(self.image())
+            self.assertTrue(self.wait(self.grids, n + 1), "no costmap after a preference change")
+            return np.array(self.grids[-1].data, int)
+
+        res = set_order("mud>sand")
+        self.assertFalse(res.success)
+        self.assertIn("names no cluster of this model", res.message)
+        res = set_order("rough>smooth")
+        self.assertTrue(res.success, res.message)
+        self.assertEqual(res.clusters, "1>0")
+        a = next_grid()
+        self.assertTrue(set(a[a >= 0].tolist()) <= {0, 100}, set(a.tolist()))
+        res = set_order("0>1")
+        self.assertTrue(res.success, res.message)
+        b = next_grid()
+        np.testing.assert_array_equal(b[b >= 0], 100 - a[a >= 0])
+        self.assertTrue(set_order("").success)
+        np.testing.assert_array_equal(next_grid(), own)
 
         # 5. A broken model file: reload reports it and keeps publishing nothing.
         with open(self.model, "wb") as f:

@@ -214,7 +214,7 @@ def check_model(model, use_terrain):
 
 
 def drive(world_name, model, out_dir, robot="spot", speed=1.0, timeout=120.0, seed=0, use_terrain=True,
-          variant="default"):
+          variant="default", preference_order=None):
     from .sim.world import World
 
     if not (speed > 0 and timeout > 0 and math.isfinite(speed) and math.isfinite(timeout)):
@@ -248,7 +248,7 @@ def drive(world_name, model, out_dir, robot="spot", speed=1.0, timeout=120.0, se
             signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
         saved = (list(logging.getLogger().handlers), logging.getLogger().level)
         try:
-            return _run(world, variant, proc, out_dir, timeout, speed, saved)
+            return _run(world, variant, proc, out_dir, timeout, speed, saved, preference_order)
         finally:
             _restore_logging(saved)
             if "rospy" in sys.modules:  # unregister from the master before it stops
@@ -258,7 +258,22 @@ def drive(world_name, model, out_dir, robot="spot", speed=1.0, timeout=120.0, se
                 _set_child_subreaper(False)
 
 
-def _run(world, variant, proc, out_dir, timeout, speed, saved_logging):
+def _set_preference_order(order, out_dir):
+    """One call of the costmap nodelet's ~set_preference_order (the operator changing their mind on the
+    robot, no retraining); returns its response as a dict, raises if it was refused."""
+    import rospy
+
+    from sterling.srv import SetPreferenceOrder
+
+    rospy.wait_for_service("costmap/set_preference_order", 30.0)
+    res = rospy.ServiceProxy("costmap/set_preference_order", SetPreferenceOrder)(order)
+    if not res.success:
+        raise RuntimeError(f"costmap/set_preference_order refused {order!r}: {res.message} (see {out_dir}/roslaunch.log)")
+    log.info("drive: preference order set at runtime: %s (clusters %s)", res.message, res.clusters)
+    return {"order": order, "message": res.message, "clusters": res.clusters}
+
+
+def _run(world, variant, proc, out_dir, timeout, speed, saved_logging, preference_order=None):
     import cv2
     import rospy
     from geometry_msgs.msg import PoseStamped
@@ -302,6 +317,12 @@ def _run(world, variant, proc, out_dir, timeout, speed, saved_logging):
         if time.monotonic() > deadline or proc.poll() is not None:
             raise RuntimeError(f"the simulator or the planner did not start (see {out_dir}/roslaunch.log)")
         time.sleep(0.2)
+    runtime_order = None
+    if preference_order is not None:
+        from .bench.config import terrain_order
+
+        runtime_order = _set_preference_order(terrain_order(ranking_of(world, variant)) if preference_order == "env"
+                                              else preference_order, out_dir)
     goal_pub = rospy.Publisher("move_base_simple/goal", PoseStamped, queue_size=1, latch=True)
     goal = PoseStamped()
     goal.header.frame_id = "world"
@@ -342,7 +363,8 @@ def _run(world, variant, proc, out_dir, timeout, speed, saved_logging):
            "length_m": length, "min_goal_distance_m": float(dist.min()), "traversed_m": traversed,
            "preferred_terrains": preferred, "fraction_on_preferred": round(on_best / length, 3) if length > 0 else 0.0,
            "best_tier_traversed": best,
-           "worst_traversed": max(traversed, key=lambda t: rank.get(t, len(tiers))) if traversed else None}
+           "worst_traversed": max(traversed, key=lambda t: rank.get(t, len(tiers))) if traversed else None,
+           "runtime_preference_order": runtime_order}
     pics = {"trajectory": os.path.join(out_dir, "trajectory.png")}
     plot_env(world, EnvSpec(world.name, world.name, variant), tiers, {"sterling": [xy]}, pics["trajectory"])
     if "image" in snapshot:

@@ -4,7 +4,9 @@ Contract: `forward(x)` takes uint8 RGB patches [B, 3, H, W] (H = W = patch_px) a
 terrain cost [B] in [0, 1]; `embed(x)` returns the L2-normalised visual features [B, 64];
 `dense(x)` takes a whole uint8 RGB BEV [B, 3, H, W] (H, W >= patch_px) and returns [B, (H - patch_px)
 / s + 1, (W - patch_px) / s + 1] costs, one per patch_px square every s = dense_stride_px px (the
-costmap nodelet's `~costmap/stride_px` mode). The archive's extra file `metadata.json` carries
+costmap nodelet's `~costmap/stride_px` mode), `dense_embed(x)` their features [B, h, w, 64]. A
+STERLING export's metadata also carries its feature clusters (`clusters`: centres, majority terrains)
+so that the costmap nodelet can apply another preference order at runtime. The archive's extra file `metadata.json` carries
 patch_px, patch_m, px_per_m, dense_stride_px, the preference order, the training configuration and
 the format version. The export is verified: the file is loaded back and must match the eager model
 on sample patches, and `dense` on one patch must equal `forward` on it.
@@ -43,6 +45,10 @@ class CostModel(torch.nn.Module):
         return self.visual(self._prep(x))
 
     @torch.jit.export
+    def dense_embed(self, x):
+        return self.visual.dense(self._prep(x)).permute(0, 2, 3, 1).contiguous()  # [B, h, w, D]
+
+    @torch.jit.export
     def dense(self, x):
         f = self.visual.dense(self._prep(x))  # [B, D, h, w]
         b, d, h, w = f.shape
@@ -58,7 +64,7 @@ def export_model(visual, head, out_path, metadata, sample_patches, threads=0):
 
     model = CostModel(copy.deepcopy(visual).eval().to(memory_format=torch.channels_last), head).eval()
     scripted = torch.jit.script(model)
-    frozen = torch.jit.freeze(scripted, preserved_attrs=["embed", "dense"])
+    frozen = torch.jit.freeze(scripted, preserved_attrs=["embed", "dense", "dense_embed"])
     meta = {"format_version": FORMAT_VERSION, "input": "uint8 RGB [B, 3, H, W]", "output": "cost [B] in [0, 1]",
             "embedding_dim": 64, "dense_stride_px": int(visual.stride_px), **metadata}
     meta["px_per_m"] = meta["patch_px"] / meta["patch_m"]

@@ -10,10 +10,13 @@ processes and calls export_tiers. torch, sklearn and the step modules are import
 functions: importing this module (as `--help` does) stays cheap.
 """
 import dataclasses
+import logging
 import os
 from typing import Optional
 
 from .config import ConfigError, training_section
+
+log = logging.getLogger("sterling.pipeline")
 
 
 @dataclasses.dataclass
@@ -76,8 +79,9 @@ class ExportMetadata:
     streams: dict  # the IPT streams of the training data
     cost_normalisation: Optional[dict] = None  # the cost baselines' map of raw costs to [0, 1]
     held_out: Optional[dict] = None  # the cost baselines' held-out epoch choice and tier report
+    clusters: Optional[dict] = None  # the feature clusters the ranking was of: runtime re-ranking (feature_clusters)
 
-    OPTIONAL = ("utility_report", "cost_normalisation", "held_out")  # written only when set
+    OPTIONAL = ("utility_report", "cost_normalisation", "held_out", "clusters")  # written only when set
 
     @classmethod
     def of_run(cls, info, method, preference_order, **fields):
@@ -89,6 +93,15 @@ class ExportMetadata:
     def to_dict(self):
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
                 if f.name not in self.OPTIONAL or getattr(self, f.name) is not None}
+
+
+def feature_clusters(clusters):
+    """The export metadata's `clusters` (a clusters.yaml dict): the centres in the visual feature space
+    and each cluster's majority terrain where the training data had labels, so that the costmap nodelet
+    can take a new preference order at runtime (~set_preference_order) without retraining."""
+    names = [c.get("majority_terrain") for c in sorted(clusters["clusters"], key=lambda c: c["id"])]
+    return {"centers": [[float(v) for v in row] for row in clusters["centers"]],
+            "terrains": names if names and all(names) else None}
 
 
 def verification_patches(data):
@@ -153,9 +166,17 @@ def export(model_path, utility_path, data_paths, out):
                                      f"{data.patch_px} px patches ({data.shards[0].path})")
     if os.path.isdir(out):
         raise InputError(out, "is a folder; --out is the model file to write")
+    from .cluster import load_clusters
+
+    clusters = None
+    if isinstance(udata.get("clusters"), str) and os.path.exists(udata["clusters"]):
+        clusters = feature_clusters(load_clusters(udata["clusters"]))
+    else:
+        log.warning("%s: its clusters file %s is gone: the export cannot be re-ranked at runtime", utility_path,
+                    udata.get("clusters"))
     meta = ExportMetadata.of_run(info, info["config"]["method"], udata["order"],
                                  preference_terrains=udata.get("tiers_majority_terrain"),
-                                 utility_report=udata.get("report", {}))
+                                 utility_report=udata.get("report", {}), clusters=clusters)
     return export_model(model.visual, head, out, meta.to_dict(), verification_patches(data))
 
 
@@ -183,7 +204,7 @@ def export_tiers(model_path, clusters_path, prefs_path, data_paths, out):
         cost[tier] = i / max(n - 1, 1)
     head = TierHead(torch.tensor(clusters["centers"], dtype=torch.float32), torch.from_numpy(cost))
     data = Dataset.load(data_paths)
-    meta = ExportMetadata.of_run(info, "sterling-tiers", prefs["order"])
+    meta = ExportMetadata.of_run(info, "sterling-tiers", prefs["order"], clusters=feature_clusters(clusters))
     return export_model(model.visual, head, out, meta.to_dict(), verification_patches(data))
 
 

@@ -232,6 +232,24 @@ def test_cluster_rank_utility_export_and_cpp_load(data, tmp_path):
     cpp = {(int(l.split()[1]), int(l.split()[2])): float(l.split()[3]) for l in out.splitlines() if l.startswith("dense ")}
     assert sorted(cpp) == [(r, c) for r in range(5) for c in range(9)]
     np.testing.assert_allclose([cpp[r, c] for r in range(5) for c in range(9)], dense.ravel(), atol=1e-5)
+    # The export carries its clusters: a new order applied at runtime (the costmap nodelet's
+    # ~set_preference_order, here through the benchmark's CostSource and the same core code) gives
+    # the costs of the tier ablation's export for that order, without retraining.
+    assert len(meta["clusters"]["centers"]) == k and len(meta["clusters"]["centers"][0]) == 64
+    assert sorted(set(meta["clusters"]["terrains"])) <= sorted(PREF.replace(">", "=").split("="))
+    from sterling.bench.trial import CostSource
+    from sterling.pipeline import export_tiers
+
+    export_tiers(model, str(tmp_path / "cl"), str(tmp_path / "cl" / "preferences.yaml"), [str(data / "val")],
+                 str(tmp_path / "tiers.pt"))
+    runtime = CostSource("sterling-runtime", str(tmp_path / "sterling.pt"), preference_order=prefs["order"])
+    tiers = CostSource("sterling-tiers", str(tmp_path / "tiers.pt"))
+    chw = x.numpy()
+    np.testing.assert_array_equal(runtime.costs(chw, None, None, None, None), tiers.costs(chw, None, None, None, None))
+    reversed_order = ">".join(reversed(prefs["order"].split(">")))
+    flipped = CostSource("sterling-runtime", str(tmp_path / "sterling.pt"), preference_order=reversed_order)
+    np.testing.assert_allclose(flipped.costs(chw, None, None, None, None), 1 - tiers.costs(chw, None, None, None, None),
+                               atol=1e-6)
     # A file that is not a model is refused with its name.
     (tmp_path / "junk.pt").write_bytes(b"not a model")
     p = subprocess.run(["rosrun", "sterling", "model_check", str(tmp_path / "junk.pt")], capture_output=True, text=True)

@@ -6,9 +6,11 @@
 
 #include <opencv2/core.hpp>
 
+#include <memory>
 #include <string>
 
 #include "sterling/core/costmap_tiler.hpp"
+#include "sterling/core/preference_order.hpp"
 #include "sterling/model/torch_cost_model.hpp"
 
 namespace sterling {
@@ -32,6 +34,15 @@ class Costmapper {
   /// Why the requested stride is not used ("" when it is).
   const std::string& strideRefusal() const { return why_; }
 
+  /// Costs from another operator ranking, from the next frame on, without retraining: each square
+  /// costs its nearest feature cluster's tier (core::PreferenceOrder, linear in the tier) instead of
+  /// the model's fitted head. "" goes back to the model's own costs.
+  /// @throws std::invalid_argument (nothing changed) if the model carries no clusters or the order
+  ///         does not rank each of them once.
+  void setPreferenceOrder(const std::string& order);
+  /// The runtime order in force, or nullptr when the model's own costs are used.
+  const core::PreferenceOrder* preferenceOrder() const { return order_.get(); }
+
   /// The costmap of one BEV (CV_8UC3, `bgr` true for OpenCV's channel order; mask CV_8UC1).
   /// @throws std::invalid_argument on a size or type mismatch, std::runtime_error if the model fails.
   CostmapFrame compute(const cv::Mat& bev, const cv::Mat& valid, bool bgr) const;
@@ -43,6 +54,8 @@ class Costmapper {
   core::BevSpec bev_;
   std::string why_;
   core::CostmapTiler tiler_;
+  std::shared_ptr<const core::PreferenceOrder> order_;
+  std::vector<float> cluster_costs_;
 };
 
 }  // namespace model

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "sterling/core/preference_order.hpp"
+
 namespace sterling {
 namespace model {
 
@@ -38,6 +40,7 @@ struct ModelInfo {
   int dense_stride_px = 0;  ///< px between the squares `dense` costs; 0: the model has no dense mode
   std::string preference_order;  ///< the operator's ranking it was fitted to
   std::string method;            ///< sterling, supervised, rca, ...
+  core::FeatureClusters clusters;  ///< the feature clusters it was ranked by (size() 0: none, no runtime re-ranking)
   std::string metadata_json;     ///< the whole metadata file
 };
 
@@ -69,6 +72,8 @@ class TorchCostModel {
   /// (H, W >= patch_px): rows * cols values, row-major, rows = (H - patch_px) / stride + 1.
   /// @throws std::logic_error if the model has no dense mode, std::invalid_argument on a bad size.
   std::vector<float> denseCost(const uint8_t* chw, int height, int width, int& rows, int& cols) const;
+  /// The features of the same squares: rows * cols * D values (D per square, row-major squares).
+  std::vector<float> denseEmbed(const uint8_t* chw, int height, int width, int& rows, int& cols) const;
 
  private:
   void checkDense(const std::vector<float>& probe_costs) const;

@@ -8,7 +8,10 @@ import numpy as np
 from ..config import ConfigError, Section, load_yaml, resolve_config
 
 METHODS = ["geometric", "rca", "ser", "supervised", "sterling"]
-ABLATIONS = ["sterling-tiers"]  # not in Table 1: STERLING clusters costed linearly by tier (see TierHead)
+# Not in Table 1: STERLING clusters costed linearly by tier (see TierHead), and the same costs from
+# one model whose preference order is set at runtime (core.PreferenceOrder, the costmap nodelet's
+# ~set_preference_order) to each environment's ranking.
+ABLATIONS = ["sterling-tiers", "sterling-runtime"]
 
 
 

@@ -4,9 +4,10 @@ import numpy as np
 
 from ..io import atomic_path
 
-LABELS = {"sterling-tiers": "STERLING clusters, linear tier costs (ablation)", "geometric": "Geometric-only", "rca": "RCA-like", "ser": "SE-R-like", "supervised": "Fully-Supervised",
+LABELS = {"sterling-tiers": "STERLING clusters, linear tier costs (ablation)",
+          "sterling-runtime": "STERLING, one model, preferences set at runtime", "geometric": "Geometric-only", "rca": "RCA-like", "ser": "SE-R-like", "supervised": "Fully-Supervised",
           "sterling": "STERLING (ours)", "demonstration": "Demonstration (ground-truth costs)"}
-COLOURS = {"sterling-tiers": "#17becf", "geometric": "#d62728", "rca": "#ff7f0e", "ser": "#9467bd", "supervised": "#1f77b4",
+COLOURS = {"sterling-tiers": "#17becf", "sterling-runtime": "#8c564b", "geometric": "#d62728", "rca": "#ff7f0e", "ser": "#9467bd", "supervised": "#1f77b4",
            "sterling": "#2ca02c", "demonstration": "#000000"}
 
 TERRAIN_COLOURS = {"cement_sidewalk": "#c8c8c8", "pebble_sidewalk": "#a89f91", "red_bricks": "#b5523b",

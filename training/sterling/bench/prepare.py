@@ -93,6 +93,19 @@ def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, reuse):
                     export_tiers(os.path.join(run_dir, "model.pt"), cl, os.path.join(cl, f"preferences_{rid}.yaml"),
                                  data, out)
                 models[(method, order)] = out
+        elif method == "sterling-runtime":
+            # One export (the first ranking's utility, with the clusters in its metadata); each
+            # environment's ranking is applied to it at runtime, no model per ranking.
+            rid = next(iter(rankings))
+            util = os.path.join(work, "utility", f"sterling_{rid}.pt")
+            if not os.path.exists(util):
+                raise RuntimeError("benchmark: sterling-runtime needs the sterling method's run and utility (list it first)")
+            run_dir = reuse.get("sterling") or os.path.join(work, "runs", "sterling")
+            out = os.path.join(work, "models", "sterling-runtime.pt")
+            run(["export", "--model", os.path.join(run_dir, "model.pt"), "--utility", util, "--data", *data, "--out", out],
+                out)
+            for order in rankings.values():
+                models[(method, order)] = out
         elif method == "supervised":
             for rid, order in rankings.items():
                 out = os.path.join(work, "models", f"supervised_{rid}.pt")

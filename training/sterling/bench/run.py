@@ -33,6 +33,9 @@ def _job(args):
             source = CostSource(method, gt_costs=ground_truth_costs(world, tiers))
         elif method == "geometric":
             source = CostSource(method)
+        elif method == "sterling-runtime":  # the environment's ranking set on one model at runtime
+            source = CostSource(method, model_path=models[(method, order, seed)], threads=threads,
+                                preference_order=order)
         else:
             source = CostSource(method, model_path=models[(method, order, seed)], threads=threads)
         t = time.monotonic()

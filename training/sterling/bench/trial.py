@@ -65,7 +65,8 @@ def costmap_tiler(robot, source):
 class CostSource:
     """Per camera frame: terrain costs of the tiled BEV cells (a TorchScript model or ground truth)."""
 
-    def __init__(self, method, model_path=None, gt_costs=None, threads=1):
+    def __init__(self, method, model_path=None, gt_costs=None, threads=1, preference_order=None):
+        self.meta = None
         self.method = method
         self.model = None
         self.gt = gt_costs
@@ -78,6 +79,16 @@ class CostSource:
             torch.set_num_threads(threads)
             self.model, self.meta = load_exported(model_path)
             self.torch = torch
+        # A preference order applied at runtime (the costmap nodelet's ~set_preference_order): each
+        # square costs its nearest feature cluster's tier instead of the model's fitted head.
+        self.runtime_costs = None
+        if preference_order is not None:
+            clusters = (self.meta or {}).get("clusters") if self.model is not None else None
+            if not clusters:
+                raise ValueError(f"{model_path}: carries no feature clusters; it cannot be re-ranked at runtime")
+            self.centers = np.asarray(clusters["centers"], np.float32)
+            order = core.PreferenceOrder(preference_order, self.centers, clusters.get("terrains") or [])
+            self.runtime_costs = list(order.cluster_costs)
 
     @property
     def uses_terrain(self):
@@ -87,8 +98,14 @@ class CostSource:
         """The frame's core.TerrainCostmap as the costmap nodelet computes it: tiled patches through
         forward(), or the whole BEV through the model's dense() when the tiler is dense."""
         if self.model is not None and tiler.dense:
+            x = self.torch.from_numpy(tiler.whole_image(bev, True))
             with self.torch.no_grad():
-                dense = self.model.dense(self.torch.from_numpy(tiler.whole_image(bev, True)))[0].numpy()
+                if self.runtime_costs is not None:
+                    f = self.model.dense_embed(x)[0].numpy()
+                    dense = core.costs_by_cluster(f.reshape(-1, f.shape[-1]), self.centers,
+                                                  self.runtime_costs).reshape(f.shape[:2])
+                else:
+                    dense = self.model.dense(x)[0].numpy()
             return tiler.assemble_dense(dense, int(self.meta["dense_stride_px"]), valid)
         chw, cells = tiler.tile(bev, valid, True)
         costs = self.costs(chw, cells, tiler, world, true_pose) if len(cells) else np.zeros(0, np.float32)
@@ -97,6 +114,9 @@ class CostSource:
     def costs(self, chw, cells, tiler, world, true_pose):
         if self.model is not None:
             with self.torch.no_grad():
+                if self.runtime_costs is not None:
+                    return core.costs_by_cluster(self.model.embed(self.torch.from_numpy(chw)).numpy(), self.centers,
+                                                 self.runtime_costs)
                 return self.model(self.torch.from_numpy(chw)).numpy().astype(np.float32)
         # Ground truth: the terrain at each cell's centre, seen from the true pose at the frame.
         if self._centres is None:

@@ -153,6 +153,9 @@ def add_drive(sub):
     dr.add_argument("--speed", type=positive, default=1.0, help="simulated seconds per wall second (default 1)")
     dr.add_argument("--timeout", type=positive, default=120.0, help="s of simulated time before giving up")
     dr.add_argument("--seed", type=int, default=0)
+    dr.add_argument("--preference-order", metavar="ORDER",
+                    help="before the goal, set the costmap's preference order at runtime (~set_preference_order, no "
+                         "retraining): terrain names or cluster ids ('a=b>c'), or 'env' for the --variant's ranking")
     dr.add_argument("--out", required=True, help="folder for trajectory.png, costmap.png, summary.json")
     dr.set_defaults(func=cmd_drive)
 
@@ -162,13 +165,16 @@ def cmd_drive(args):
 
     try:
         res = drive(args.world, args.model, args.out, robot=args.robot, speed=args.speed, timeout=args.timeout,
-                    seed=args.seed, use_terrain=not args.geometric, variant=args.variant)
+                    seed=args.seed, use_terrain=not args.geometric, variant=args.variant,
+                    preference_order=args.preference_order)
     except RuntimeError as exc:  # the run failed (roslaunch did not come up, exited early); all stopped
         log.error("drive: %s", exc)
         return 1
     print(f"world {res['world']}: goal {'REACHED' if res['reached'] else 'NOT reached'} "
           f"(closest {res['min_goal_distance_m']:.2f} m, planner status {res['status']!r}) after {res['time_s']:.1f} s "
           f"simulated, {res['length_m']:.1f} m driven")
+    if res.get("runtime_preference_order"):
+        print(f"preference order set at runtime: {res['runtime_preference_order']['message']}")
     print("terrains traversed (m): " + ", ".join(f"{k} {v:.1f}" for k, v in res["traversed_m"].items()))
     print(f"{100 * res['fraction_on_preferred']:.1f} % of the {res['length_m']:.1f} m driven on the preferred terrain "
           f"({', '.join(res['preferred_terrains'])})")
