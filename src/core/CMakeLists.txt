@@ -26,7 +26,8 @@ add_library(sterling_core SHARED
   terrain_history.cpp
   navigator.cpp
   image_check.cpp
-  preference_order.cpp)
+  preference_order.cpp
+  costmap_overlay.cpp)
 target_include_directories(sterling_core BEFORE PRIVATE ${poison_dir})
 target_include_directories(sterling_core PUBLIC
   $<BUILD_INTERFACE:${sterling_root}/include>

@@ -13,13 +13,13 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
-#include <opencv2/imgproc.hpp>
 #include <chrono>
 #include <memory>
 #include <mutex>
 
 #include "sterling/Bev.h"
 #include "sterling/SetPreferenceOrder.h"
+#include "sterling/core/costmap_overlay.hpp"
 #include "sterling/core/costmap_tiler.hpp"
 #include "sterling/core/image_check.hpp"
 #include "sterling/model/costmapper.hpp"
@@ -142,10 +142,16 @@ class CostmapNodelet : public nodelet::Nodelet {
         res.message = "no model loaded: " + model_error_;
         return;
       }
+      std::string canonical;
+      std::vector<std::string> ignored;
       try {
-        if (!req.order.empty()) core::PreferenceOrder::parse(req.order, model_->info().clusters);
         if (!req.order.empty() && model_->info().clusters.size() == 0)
           throw std::invalid_argument(model_path_ + " carries no feature clusters: its costs cannot be re-ranked");
+        if (!req.order.empty()) {
+          const core::PreferenceOrder parsed = core::PreferenceOrder::parse(req.order, model_->info().clusters);
+          canonical = parsed.canonical();
+          ignored = parsed.ignored();
+        }
       } catch (const std::exception& e) {
         res.message = e.what();
         NODELET_ERROR("CostmapNodelet: %s refused '%s': %s", pnh_.resolveName("set_preference_order").c_str(),
@@ -154,11 +160,11 @@ class CostmapNodelet : public nodelet::Nodelet {
       }
       order_ = req.order;
       res.success = applyOrder();
-      res.clusters = costmapper_ && costmapper_->preferenceOrder() ? costmapper_->preferenceOrder()->canonical() : "";
+      res.clusters = canonical;
       res.message = order_.empty() ? "the model's own costs" : "in force from the next frame: " + order_;
-      if (costmapper_ && costmapper_->preferenceOrder() && !costmapper_->preferenceOrder()->ignored().empty()) {
+      if (!ignored.empty()) {
         res.message += "; terrains without a cluster in this model, ignored:";
-        for (const auto& n : costmapper_->preferenceOrder()->ignored()) res.message += " " + n;
+        for (const auto& n : ignored) res.message += " " + n;
       }
       NODELET_INFO("CostmapNodelet: preference order %s", res.message.c_str());
     });
@@ -311,34 +317,10 @@ class CostmapNodelet : public nodelet::Nodelet {
   }
 
   void publishImage(const sterling::Bev& bev, const cv::Mat& image, const core::TerrainCostmap& m, const std::string& e) {
-    cv::Mat cost(m.rows, m.cols, CV_8UC1), seen(m.rows, m.cols, CV_8UC1);
-    for (int r = 0; r < m.rows; ++r)
-      for (int c = 0; c < m.cols; ++c) {
-        const float v = m.cost[static_cast<std::size_t>(r) * m.cols + c];
-        cost.at<uint8_t>(r, c) = v >= 0.0f ? static_cast<uint8_t>(std::lround(255.0f * v)) : 0;
-        seen.at<uint8_t>(r, c) = v >= 0.0f ? 255 : 0;
-      }
-    // The cells cover the BEV but for a margin of `offset` px (dense grids centre a cell on each whole
-    // square, so none lies within half a patch of the border).
-    const double res = m.bev.resolution;
-    const int off = static_cast<int>(std::lround(m.offset_m * res)), cell = static_cast<int>(std::lround(m.cell_m * res));
-    const cv::Rect roi(off, off, m.cols * cell, m.rows * cell);
-    cv::Mat big(image.size(), CV_8UC1, cv::Scalar(0)), seen_big(image.size(), CV_8UC1, cv::Scalar(0)), colour, bgr;
-    if ((roi & cv::Rect(0, 0, image.cols, image.rows)) == roi) {
-      cv::resize(cost, big(roi), roi.size(), 0, 0, cv::INTER_NEAREST);
-      cv::resize(seen, seen_big(roi), roi.size(), 0, 0, cv::INTER_NEAREST);
-    }
-    cv::applyColorMap(big, colour, cv::COLORMAP_JET);  // blue = cheap, red = expensive
-    if (e == sensor_msgs::image_encodings::RGB8) cv::cvtColor(image, bgr, cv::COLOR_RGB2BGR); else bgr = image;
-    cv::Mat out;
-    cv::addWeighted(bgr, 0.5, colour, 0.5, 0.0, out);
-    out.setTo(cv::Scalar(60, 60, 60), seen_big == 0);
     // Legend: whose ranking these costs follow (the runtime order, or the one the model was fitted to).
-    const std::string legend = order_.empty() || !order_error_.empty()
-                                   ? "fitted: " + model_->info().preference_order
-                                   : "runtime: " + order_;
-    cv::putText(out, legend, cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
-    cv::putText(out, legend, cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+    const std::string legend = order_.empty() || !order_error_.empty() ? "fitted: " + model_->info().preference_order
+                                                                       : "runtime: " + order_;
+    const cv::Mat out = core::costmapOverlay(image, e == sensor_msgs::image_encodings::BGR8, m, legend);
     pub_image_.publish(cv_bridge::CvImage(bev.header, sensor_msgs::image_encodings::BGR8, out).toImageMsg());
   }
 
