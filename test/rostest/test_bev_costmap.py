@@ -173,6 +173,27 @@ class TestBevCostmap(unittest.TestCase):
         # libtorch and torch may round a cost at x.5 % differently: one step of 0-100 at most.
         self.assertLessEqual(np.abs(mine - theirs).max(), 1)
 
+        # 4b'. A model exported before the dense mode existed (no dense_stride_px): the dense nodelet says
+        # so and falls back to tiling (0.5 m cells) instead of publishing nothing.
+        import json
+
+        import torch
+
+        old_model = self.model + ".nodense.pt"
+        extra = {"metadata.json": ""}
+        m = torch.jit.load(self.model, _extra_files=extra)
+        meta = json.loads(extra["metadata.json"])
+        del meta["dense_stride_px"]
+        torch.jit.save(m, old_model, _extra_files={"metadata.json": json.dumps(meta)})
+        rospy.set_param("costmap_dense/model", old_model)
+        res = rospy.ServiceProxy("costmap_dense/reload_model", Trigger)()
+        self.assertTrue(res.success, res.message)
+        n = len(self.dense_grids)
+        self.pub_img.publish(self.image())
+        self.assertTrue(self.wait(self.dense_grids, n + 1), "no costmap from the fallback")
+        self.assertAlmostEqual(self.dense_grids[-1].info.resolution, 0.5, places=6)
+        self.assertTrue(self.error_logged("stride_px 16", "no dense mode", "tiling"), "no error about the fallback")
+
         # 4c. Preferences changed at runtime (no retraining): a refused order changes nothing; an order
         # of the model's clusters makes every seen cell its nearest cluster's tier cost (0 or 100 with
         # two tiers), the reverse order the reverse costs; "" gives the model's own costs back.

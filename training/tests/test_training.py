@@ -232,6 +232,19 @@ def test_cluster_rank_utility_export_and_cpp_load(data, tmp_path):
     cpp = {(int(l.split()[1]), int(l.split()[2])): float(l.split()[3]) for l in out.splitlines() if l.startswith("dense ")}
     assert sorted(cpp) == [(r, c) for r in range(5) for c in range(9)]
     np.testing.assert_allclose([cpp[r, c] for r in range(5) for c in range(9)], dense.ravel(), atol=1e-5)
+    # Dense against per-patch costs of the same squares on real (rendered) BEVs. The zero-padding
+    # difference depends on the model: the 20-epoch STERLING models of Table 1 give mean 0.04, p99 0.35
+    # (README "Dense costmap"); this 4-epoch model on the small test world gave mean 0.22, p99 0.56
+    # (seed 0, 3 frames), whence the bounds; the terrains keep their order.
+    from sterling.bench.dense import dense_agreement
+    from sterling.robot import load_robot
+    from sterling.sim.world import World
+
+    agree = dense_agreement(m, meta, load_robot("spot"), World("test_small"), frames=3, seed=0)
+    print("dense agreement", agree["all"], agree["neighbour_mean"], agree["terrain_order_dense"])
+    assert agree["all"]["squares"] > 500
+    assert agree["all"]["mean"] <= 0.3 and agree["all"]["p99"] <= 0.7, agree["all"]
+    assert agree["terrain_order_dense"] == agree["terrain_order_per_patch"], agree["per_terrain"]
     # The export carries its clusters: a new order applied at runtime (the costmap nodelet's
     # ~set_preference_order, here through the benchmark's CostSource and the same core code) gives
     # the costs of the tier ablation's export for that order, without retraining.
