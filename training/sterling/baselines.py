@@ -4,8 +4,11 @@
 - supervised: the visual encoder and a cost head trained end to end on ground-truth terrain labels,
   with costs linearly extrapolated from the preference order (tier i of n -> i / (n - 1)), as the
   paper's fully-supervised baseline.
-- rca: cost regressed from the IMU spectrum's roughness (the log power of vertical acceleration
-  above 5 Hz, min-max scaled over the training set), so it ignores the operator's ranking (RCA-like).
+- rca: cost regressed from the IMU's vibration as Castro et al. (RCA) compute it: the power of the
+  vertical acceleration in the 1-30 Hz band divided by the speed (log10, min-max scaled over the
+  training set; samples slower than RCA_MIN_SPEED carry no target), so it ignores the operator's
+  ranking (RCA-like). The simulated vibration grows with speed, as a robot's does: without the speed
+  normalisation a terrain driven fast looks rough.
 The SE-R-like baseline needs no code here: its encoder (train --method ser) goes through the same
 cluster -> rank -> fit-utility -> export path as STERLING.
 
@@ -54,11 +57,19 @@ def terrain_tiers(order):
     return {t: i for i, tier in enumerate(tiers) for t in tier}, len(tiers)
 
 
-def imu_roughness(psd_imu, rate=200.0):
-    """Log power of the vertical acceleration (channel 2) above 5 Hz, per sample."""
+RCA_BAND_HZ = (1.0, 30.0)  # Hz, the vibration band of Castro et al.
+RCA_MIN_SPEED = 0.2        # m/s, slower samples (standing, turning in place) carry no vibration target
+
+
+def imu_roughness(psd_imu, speed, rate=200.0, band=RCA_BAND_HZ, min_speed=RCA_MIN_SPEED):
+    """log10 of the vertical acceleration's (channel 2) power in `band` per m/s of `speed`, per sample;
+    NaN where the robot moved slower than `min_speed` (no vibration to normalise)."""
     n_bins = psd_imu.shape[1]
     freqs = np.arange(n_bins) * rate / (2 * (n_bins - 1))
-    return np.log10(psd_imu[:, freqs > 5.0, 2].sum(axis=1) + 1e-9)
+    sel = (freqs >= band[0]) & (freqs <= band[1])
+    speed = np.asarray(speed, np.float64)
+    power = psd_imu[:, sel, 2].sum(axis=1) / np.maximum(speed, min_speed)
+    return np.where(speed >= min_speed, np.log10(power + 1e-9), np.nan)
 
 
 def targets(data, method, order, scale_from=None):
@@ -75,11 +86,14 @@ def targets(data, method, order, scale_from=None):
         y = np.array([rank[data.terrain_names[l]] / max(n - 1, 1) if l >= 0 else np.nan for l in data.label], np.float32)
         return y
     if method == "rca":
-        rough = lambda d: imu_roughness(d.psd["imu"], float(d.shards[0].meta["streams"]["imu"]["rate"]))
+        rough = lambda d: imu_roughness(d.psd["imu"], d.speed, float(d.shards[0].meta["streams"]["imu"]["rate"]))
         r = rough(data)
         ref = r if scale_from is None else rough(scale_from)
+        ref = ref[np.isfinite(ref)]
+        if not len(ref):
+            raise ValueError(f"rca: no sample moved at {RCA_MIN_SPEED} m/s or faster: no vibration to learn from")
         lo, hi = np.percentile(ref, 1), np.percentile(ref, 99)
-        return np.clip((r - lo) / max(hi - lo, 1e-9), 0, 1).astype(np.float32)
+        return np.clip((r - lo) / max(hi - lo, 1e-9), 0, 1).astype(np.float32)  # NaN stays NaN: no target
     raise ValueError(f"unknown baseline {method!r} (supervised, rca)")
 
 

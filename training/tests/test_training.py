@@ -371,3 +371,19 @@ def test_ser_embedding_is_learned_from_time_alone_and_groups_near_samples(data):
     assert near.mean() < 0.5 * far.mean()
     labels, k = ser_pseudo_labels(z, 0, 0)
     assert 2 <= k <= 12 and adjusted_rand_score(ds.label, labels) > 0.2
+
+
+def test_rca_vibration_is_the_1_to_30_hz_power_per_metre_per_second():
+    """RCA-like's target as Castro et al.: z-acceleration power in 1-30 Hz divided by speed; power
+    outside the band does not count, and samples too slow to vibrate carry no target."""
+    from sterling.baselines import RCA_MIN_SPEED, imu_roughness
+
+    psd = np.zeros((4, 101, 3))  # 0..100 Hz in 1 Hz bins at 200 Hz
+    psd[0, 10, 2] = 1.0                 # 10 Hz, 1 m/s
+    psd[1, 10, 2] = 2.0                 # twice the power at twice the speed: the same roughness
+    psd[2, 10, 2], psd[2, 60, 2] = 1.0, 50.0  # plus 60 Hz, outside the band
+    psd[3, 10, 2] = 1.0
+    psd[:, 10, 0] = 99.0                # other channels do not count
+    r = imu_roughness(psd, np.array([1.0, 2.0, 1.0, RCA_MIN_SPEED / 2]), rate=200.0)
+    assert r[0] == pytest.approx(0.0, abs=1e-6) and r[1] == pytest.approx(r[0]) and r[2] == pytest.approx(r[0])
+    assert np.isnan(r[3])
