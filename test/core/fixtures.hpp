@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "sterling/core/camera_model.hpp"
+#include "sterling/core/costmap_tiler.hpp"
 #include "sterling/core/ground_renderer.hpp"
 
 namespace sterling {
@@ -66,6 +67,18 @@ inline cv::Vec3f sampleTexture(const core::GroundTexture& t, double x, double y)
                       static_cast<float>((t.y_max - y) * t.resolution));
   cv::getRectSubPix(t.image, cv::Size(1, 1), p, patch, CV_32F);
   return patch.at<cv::Vec3f>(0, 0);
+}
+
+/// A costmap with every cell costed by `cost(k)` (k = row * cols + col), as a full batch would give it.
+template <typename CostOf>
+core::TerrainCostmap everyCell(const core::CostmapTiler& tiler, CostOf cost) {
+  core::TileBatch all;
+  std::vector<float> costs;
+  for (int k = 0; k < tiler.rows() * tiler.cols(); ++k) {
+    all.cells.push_back(k);
+    costs.push_back(cost(k));
+  }
+  return tiler.assemble(all, costs);
 }
 
 }  // namespace test

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "sterling/core/costmap_overlay.hpp"
+#include "fixtures.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -12,14 +13,10 @@ const BevSpec kSpec{128.0, 0.0, 5.0, 2.5};  // 640 x 640 px
 
 TEST(CostmapOverlay, CheapBlueExpensiveRedUnseenGreyWhereTheCellsLie) {
   const CostmapTiler dense(kSpec, TilerParams{64, 0.5, 16});
-  TileBatch all;
-  std::vector<float> costs;
-  for (int k = 0; k < dense.rows() * dense.cols(); ++k) {
-    all.cells.push_back(k);
-    costs.push_back(k % dense.cols() < 18 ? 0.0f : 1.0f);  // left half cheap, right half expensive
-  }
-  costs[20 * dense.cols() + 5] = TerrainCostmap::kUnseen;
-  const TerrainCostmap m = dense.assemble(all, costs);
+  const int unseen = 20 * dense.cols() + 5;
+  const TerrainCostmap m = sterling::test::everyCell(dense, [&](int k) {  // left half cheap, right half expensive
+    return k == unseen ? TerrainCostmap::kUnseen : (k % dense.cols() < 18 ? 0.0f : 1.0f);
+  });
   const cv::Mat bev(640, 640, CV_8UC3, cv::Scalar(128, 128, 128));
   const cv::Mat out = costmapOverlay(bev, true, m, "fitted: a>b");
   ASSERT_EQ(out.size(), bev.size());

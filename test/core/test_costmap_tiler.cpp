@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "sterling/core/costmap_tiler.hpp"
+#include "fixtures.hpp"
 #include "sterling/core/terrain_history.hpp"
 
 using namespace sterling::core;
@@ -182,13 +183,7 @@ TEST(CostmapTiler, AssembleDenseSubsamplesTheModelOutputAndMasksUnseenSquares) {
 
 TEST(CostmapTiler, DenseCellsKeepTheGridLayoutOfCostGrid) {
   const CostmapTiler dense(kSpec, TilerParams{64, 0.5, 16});
-  TileBatch b;
-  std::vector<float> costs;
-  for (int k = 0; k < dense.rows() * dense.cols(); ++k) {
-    b.cells.push_back(k);
-    costs.push_back((k % 97) / 100.0f);
-  }
-  const TerrainCostmap m = dense.assemble(b, costs);
+  const TerrainCostmap m = sterling::test::everyCell(dense, [](int k) { return (k % 97) / 100.0f; });
   const OccupancyCells o = toOccupancy(m);
   const CostGrid g = CostGrid::fromCostmap(m, Pose2D{}, 0.0);
   EXPECT_DOUBLE_EQ(o.resolution, 0.125);
