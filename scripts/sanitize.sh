@@ -40,6 +40,7 @@ declare -A ci_runs=(
   [fuzz_image_check]=300000
   [fuzz_model_reader]=400
   [fuzz_navigator]=2500
+  [fuzz_preference_order]=20000
   [fuzz_spectral_window]=4000
   [fuzz_viewpoint_buffer]=2000
 )

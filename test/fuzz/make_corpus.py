@@ -399,7 +399,18 @@ def bag_reader():
                 bag.write(topic, msg, t)
 
 
+def preference_order():
+    """Operator orders as typed: cluster ids, terrain names (the 0x20 bit names the clusters), ties,
+    spaces, and the faults the parser must refuse."""
+    for name, how, text in (("ids", 0x0d, "2>0=3>1"), ("names", 0x2d, "sidewalk>grass=dirt>bush"),
+                            ("spaces", 0x0d, " 1 = 0 > 2>3 "), ("unknown", 0x2d, "sidewalk=red_bricks>grass>dirt=bush"),
+                            ("twice", 0x0d, "0>1>0>2>3"), ("empty_tier", 0x0d, "0>>1=2=3"), ("big_id", 0x0d, "0>1>2>3>999999")):
+        centers = b"".join(bytes([0x10, 0x40 * i & 0xff, 0x80]) for i in range(((how >> 2) & 7) + 1) for _ in range((how & 3) + 1))
+        write("fuzz_preference_order", name, bytes([how]) + centers + text.encode())
+
+
 TARGETS = {
+    "fuzz_preference_order": preference_order,
     "fuzz_camera_bev": camera_bev,
     "fuzz_spectral_window": spectral_window,
     "fuzz_viewpoint_buffer": viewpoint_buffer,
