@@ -18,6 +18,7 @@ import yaml
 from .augment import augment
 from .config import dataclass_from_dict
 from .data.dataset import Dataset, normalise_ipt
+from .distributed import Ranks
 from .io import atomic_path, atomic_write_text
 from .losses import sterling_loss
 from .models import Decoder, IptEncoder, Projector, VisualEncoder, conv_mflops, count_parameters
@@ -97,28 +98,51 @@ class Model(torch.nn.Module):
         self.projector = Projector() if cfg.method == "sterling" else None
         self.decoder = Decoder(patch_px=patch_px) if cfg.method == "rae" else None
 
+    def forward(self, v1, v2, ipt):
+        """STERLING's projected embeddings of two views and the IPT (zi None without the mm term); a
+        forward of its own so that DistributedDataParallel sees every parameter used in a step."""
+        z1, z2 = self.projector(self.visual(v1)), self.projector(self.visual(v2))
+        return z1, z2, (self.projector(self.ipt(ipt)) if self.ipt is not None else None)
+
 
 def train(dataset_paths, run_dir, cfg: TrainConfig, resume=False, val_paths=None, progress=True):
+    """Trains `cfg.method` on the shards; under `torchrun` every rank runs this on its share of the
+    shards (sterling.distributed) and rank 0 writes the run folder. Returns model.pt's path."""
     cfg.validate()
-    device = pick_device(cfg.device)
+    ranks = Ranks()
+    if ranks.distributed and cfg.method != "sterling":
+        raise ValueError(f"train: --method {cfg.method} does not run under torchrun (only sterling does; SE-R-like's "
+                         "pseudo-labels need all the data in one process); run it as one process")
+    if ranks.distributed and cfg.batch_size % ranks.world:
+        raise ValueError(f"train: batch_size {cfg.batch_size} is not divisible by the {ranks.world} ranks")
+    device = ranks.start(pick_device(cfg.device))
+    try:
+        return _train(dataset_paths, run_dir, cfg, resume, val_paths, progress, ranks, device)
+    finally:
+        ranks.stop()
+
+
+def _train(dataset_paths, run_dir, cfg, resume, val_paths, progress, ranks, device):
     if cfg.threads > 0:
         torch.set_num_threads(cfg.threads)
     elif device.type == "cpu":
-        torch.set_num_threads(os.cpu_count() or 1)  # Debian's torch starts with 1 thread here
+        torch.set_num_threads(max(1, (os.cpu_count() or 1) // ranks.world))  # Debian's torch starts with 1 thread
     torch.use_deterministic_algorithms(True, warn_only=True)
-    data = Dataset.load(dataset_paths)
-    val = Dataset.load(val_paths) if val_paths else None
-    os.makedirs(run_dir, exist_ok=True)  # after the inputs are known good: a refused run leaves nothing
-    stats = data.ipt_stats()
+    data = Dataset.load(ranks.share(dataset_paths))
+    val = Dataset.load(val_paths) if val_paths and ranks.main else None
+    if ranks.main:
+        os.makedirs(run_dir, exist_ok=True)  # after the inputs are known good: a refused run leaves nothing
+    stats = ranks.reduce_stats(data.ipt_stats())
     ipt_all = normalise_ipt(data.psd, stats, cfg.ipt_log)
     ipt_dims = {k: int(np.prod(data.psd[k].shape[1:])) for k in data.streams}
     torch.manual_seed(cfg.seed)
     model = Model(cfg, data.patch_px, ipt_dims).to(device)
     n_vis = count_parameters(model.visual)
     mflops = conv_mflops(model.visual, data.patch_px)
-    log.info("%s on %d samples (%d patches) from %d shards; visual encoder %d parameters, %.1f MFLOPs per %dx%d patch%s",
-             cfg.name, len(data), int(data.n_patches.sum()), len(data.shards), n_vis, mflops, data.patch_px, data.patch_px,
-             f"; IPT encoder {count_parameters(model.ipt)} parameters" if model.ipt is not None else "")
+    log.info("%s on %d samples (%d patches) from %d shards%s; visual encoder %d parameters, %.1f MFLOPs per %dx%d patch%s",
+             cfg.name, len(data), int(data.n_patches.sum()), len(data.shards),
+             f" (rank {ranks.rank} of {ranks.world}, {ranks.backend})" if ranks.distributed else "", n_vis, mflops,
+             data.patch_px, data.patch_px, f"; IPT encoder {count_parameters(model.ipt)} parameters" if model.ipt is not None else "")
     extra = {}
     if cfg.method == "ser":
         feats = ser_ipt_embedding(data, ipt_all, ipt_dims, cfg, device) if cfg.ser_embedding == "learned" else ipt_all
@@ -141,33 +165,41 @@ def train(dataset_paths, run_dir, cfg: TrainConfig, resume=False, val_paths=None
         optimizer.load_state_dict(ck["optimizer"])
         start_epoch, history = ck["epoch"], ck["history"]
         log.info("resumed %s after epoch %d", ckpt_path, start_epoch)
-    atomic_write_text(os.path.join(run_dir, "config.yaml"), yaml.safe_dump(
-        {"train": dataclasses.asdict(cfg), "data": [os.path.abspath(p) for p in dataset_paths],
-         "val": [os.path.abspath(p) for p in (val_paths or [])]}, sort_keys=False))
+    if ranks.main:
+        atomic_write_text(os.path.join(run_dir, "config.yaml"), yaml.safe_dump(
+            {"train": dataclasses.asdict(cfg), "data": [os.path.abspath(p) for p in dataset_paths],
+             "val": [os.path.abspath(p) for p in (val_paths or [])], "world_size": ranks.world}, sort_keys=False))
+    net = ranks.wrap(model, device)  # the model itself in one process
 
     n = len(data)
-    steps = max(1, n // cfg.batch_size) if cfg.method != "random" else 0
+    batch = cfg.batch_size // ranks.world  # each rank's part of the global batch
+    # An epoch is all the samples once, in global batches, as one process would take them.
+    steps = max(1, ranks.sum_int(n) // cfg.batch_size) if cfg.method != "random" else 0
     for epoch in range(start_epoch, cfg.epochs if cfg.method != "random" else 0):
         t0 = time.time()
         model.train()
         # Every random stream is seeded by (seed, epoch), so a resumed run continues exactly as an
         # uninterrupted one (batches, patch draws, augmentations, dropout).
-        rng = np.random.default_rng([cfg.seed, epoch])
-        gen = torch.Generator(device=device).manual_seed(cfg.seed * 1000 + epoch)
-        torch.manual_seed(cfg.seed * 7919 + epoch)
-        order = rng.permutation(n)
+        # Under torchrun each rank draws its own (rank 0 as one process would).
+        rng = np.random.default_rng([cfg.seed, epoch] + ([ranks.rank] if ranks.rank else []))
+        gen = torch.Generator(device=device).manual_seed(cfg.seed * 1000 + epoch + 1_000_003 * ranks.rank)
+        torch.manual_seed(cfg.seed * 7919 + epoch + 1_000_003 * ranks.rank)
+        order = rng.permutation(n)  # one process: steps * batch <= n; a rank short of its share repeats
+        while len(order) < steps * batch:
+            order = np.concatenate([order, rng.permutation(n)])
         sums = {}
-        bar = _bar(steps, f"epoch {epoch + 1}/{cfg.epochs}") if progress else None
+        bar = _bar(steps, f"epoch {epoch + 1}/{cfg.epochs}") if progress and ranks.main else None
         for s in range(steps):
-            idx = order[s * cfg.batch_size:(s + 1) * cfg.batch_size]
+            idx = order[s * batch:(s + 1) * batch]
             pair = data.two_patches(idx, rng)
             v1, v2 = to_tensor(pair[0], device), to_tensor(pair[1], device)
             if cfg.augment:
                 v1, v2 = augment(v1, gen), augment(v2, gen)
             if cfg.method == "sterling":
-                z1, z2 = model.projector(model.visual(v1)), model.projector(model.visual(v2))
-                zi = model.projector(model.ipt(torch.from_numpy(ipt_all[idx]).to(device))) if model.ipt is not None else None
-                loss, parts = sterling_loss(z1, z2, zi, cfg.objective, cfg.loss_weights)
+                z1, z2, zi = net(v1, v2, torch.from_numpy(ipt_all[idx]).to(device))
+                # On the global batch: VICReg's variance and covariance over batch_size samples, as one process.
+                loss, parts = sterling_loss(ranks.gather(z1), ranks.gather(z2), ranks.gather(zi), cfg.objective,
+                                            cfg.loss_weights)
             elif cfg.method == "rae":
                 code = model.visual.fc(torch.flatten(model.visual.features(v1), 1))
                 rec = model.decoder(code)
@@ -194,6 +226,8 @@ def train(dataset_paths, run_dir, cfg: TrainConfig, resume=False, val_paths=None
         if val is not None and cfg.method == "sterling":
             row["val_loss"] = validation_loss(model, val, stats, cfg, device)
         history.append(row)
+        if not ranks.main:
+            continue
         log.info("epoch %d/%d: %s", epoch + 1, cfg.epochs, ", ".join(f"{k} {v:.4g}" for k, v in row.items() if k != "epoch"))
         with atomic_path(ckpt_path) as tmp:
             torch.save({"config": dataclasses.asdict(cfg), "model": model.state_dict(), "optimizer": optimizer.state_dict(),
@@ -203,9 +237,10 @@ def train(dataset_paths, run_dir, cfg: TrainConfig, resume=False, val_paths=None
               "streams": data.streams, "ipt_dims": ipt_dims, "ipt_stats": {k: (lo.tolist(), hi.tolist()) for k, (lo, hi) in stats.items()},
               "terrain_names": data.terrain_names, "visual_parameters": n_vis, "visual_mflops": mflops,
               "model": model.state_dict(), "history": history, **extra}
-    with atomic_path(os.path.join(run_dir, "model.pt")) as tmp:
-        torch.save(result, tmp)
-    write_curves(run_dir, history)
+    if ranks.main:
+        with atomic_path(os.path.join(run_dir, "model.pt")) as tmp:
+            torch.save(result, tmp)
+        write_curves(run_dir, history)
     return os.path.join(run_dir, "model.pt")
 
 

@@ -387,3 +387,43 @@ def test_rca_vibration_is_the_1_to_30_hz_power_per_metre_per_second():
     r = imu_roughness(psd, np.array([1.0, 2.0, 1.0, RCA_MIN_SPEED / 2]), rate=200.0)
     assert r[0] == pytest.approx(0.0, abs=1e-6) and r[1] == pytest.approx(r[0]) and r[2] == pytest.approx(r[0])
     assert np.isnan(r[3])
+
+
+def test_two_ranks_under_torchrun_follow_the_loss_curve_of_one_process(data, tmp_path):
+    """`train` under torchrun (2 ranks, gloo, each reading its share of the shards, the loss on the
+    all-gathered global batch, DDP's averaged gradients): the same global batch gives one process's
+    loss curve within 2 % per epoch (measured: 0.4-0.9 %; the ranks draw their own patches and
+    augmentations, and BatchNorm uses each rank's statistics on CPU). Only rank 0 writes the run."""
+    import csv
+    import socket
+
+    common = [str(data / "train"), "--epochs", "3", "--batch-size", "32", "--threads", "1"]
+    run("train", *common, "--out", str(tmp_path / "one"))
+    def torchrun(*args):
+        with socket.socket() as s:  # a free rendezvous port (not torchrun's fixed 29400: tests run side by side)
+            s.bind(("127.0.0.1", 0))
+            port = s.getsockname()[1]
+        return subprocess.run([PY, "-m", "sterling.torchrun", "--nnodes", "1", "--nproc_per_node", "2", "--rdzv_backend",
+                               "c10d", "--rdzv_endpoint", f"127.0.0.1:{port}", "-m", "sterling", "train", *common, *args],
+                              capture_output=True, text=True, timeout=600)
+
+    p = torchrun("--out", str(tmp_path / "two"))
+    assert p.returncode == 0, p.stderr[-3000:]
+    assert "rank 1 of 2, gloo" in p.stderr and "rank 0 of 2, gloo" in p.stderr
+
+    def curve(run_dir):
+        with open(run_dir / "losses.csv") as f:
+            return [float(r["loss"]) for r in csv.DictReader(f)]
+
+    one, two = curve(tmp_path / "one"), curve(tmp_path / "two")
+    assert len(one) == len(two) == 3 and two[-1] < two[0], (one, two)
+    for a, b in zip(one, two):
+        assert abs(a - b) <= 0.02 * a, (one, two)
+    from sterling.train import load_model
+
+    model, info = load_model(str(tmp_path / "two" / "model.pt"))
+    assert len(info["history"]) == 3
+    # A method that needs all the data in one process is refused with the reason.
+    p = torchrun("--method", "ser", "--out", str(tmp_path / "ser"))
+    assert p.returncode != 0 and "does not run under torchrun" in p.stderr
+    assert not (tmp_path / "ser").exists()
