@@ -6,6 +6,8 @@
 #include <vector>
 
 #include "sterling/core/arc_planner.hpp"
+#include "sterling/core/costmap_tiler.hpp"
+#include "fixtures.hpp"
 
 using namespace sterling::core;
 
@@ -218,6 +220,54 @@ TEST(ArcPlanner, ChosenArcKeepsTheFootprintInsideTheLane) {
   ASSERT_GE(rc.best, 0);
   EXPECT_GT(body_out(body, rc.arcs[rc.best]), 0.02);
   EXPECT_GT(rc.arcs[rc.best].curvature, rb.arcs[rb.best].curvature);
+}
+
+// A 0.8 m cheap lane as the costmap nodelet publishes it in the dense mode (~costmap/stride_px 16:
+// 0.125 m cells starting 0.1875 m inside the BEV): the footprint cost reads the finer grid and holds
+// the body to the lane, where the goal alone (alpha 1) would take it off.
+TEST(ArcPlanner, TheFootprintCostReadsTheDenseCostmapsFinerCells) {
+  ArcPlannerParams p;
+  p.robot_length = 1.1;
+  p.robot_width = 0.5;
+  p.alpha = 0.2;
+  p.terrain_weight = 20.0;
+  p.terrain_samples = 9;
+  p.terrain_spacing = 0.25;
+  p.footprint_step = 0.125;
+  const double half_lane = 0.4;
+  const CostmapTiler dense(BevSpec{128.0, 0.0, 5.0, 2.5}, TilerParams{64, 0.5, 16});
+  const TerrainCostmap cells = dense.assemble(TileBatch{}, {});
+  const TerrainCostmap m = sterling::test::everyCell(dense, [&](int k) {
+    double x, y;
+    cells.cellCentre(k / dense.cols(), k % dense.cols(), x, y);
+    return std::abs(y) < half_lane ? 0.0f : 1.0f;
+  });
+  ASSERT_DOUBLE_EQ(m.cell_m, 0.125);
+  const TerrainQuery terrain = [&](double x, double y) {
+    const float c = m.at(x, y);
+    return c < 0.0f ? 1.0 : static_cast<double>(c);
+  };
+  auto body_out = [&](const ArcPlanner& planner, const Arc& a) {
+    double worst = 0.0;
+    for (int i = 1; i < p.terrain_samples; ++i) {
+      const Pose2D q = a.poseAt(std::min(i * p.terrain_spacing, a.free_length));
+      for (const auto& f : planner.footprintPoints()) {
+        const double y = q.y + std::sin(q.theta) * f.x() + std::cos(q.theta) * f.y();
+        worst = std::max(worst, std::abs(y) - half_lane);
+      }
+    }
+    return worst;
+  };
+  const Eigen::Vector2d goal(6.0, 2.0);
+  const ArcPlanner with_terrain(p);
+  const PlanResult r = with_terrain.plan(goal, {}, terrain, 0.5);
+  ASSERT_GE(r.best, 0);
+  EXPECT_LE(body_out(with_terrain, r.arcs[r.best]), 0.0625 + 1e-9) << "within half a dense cell of the lane";
+  p.alpha = 1.0;
+  const ArcPlanner goal_only(p);
+  const PlanResult g = goal_only.plan(goal, {}, terrain, 0.5);
+  ASSERT_GE(g.best, 0);
+  EXPECT_GT(body_out(goal_only, g.arcs[g.best]), 0.2);
 }
 
 TEST(ArcPlanner, CommandsStayWithinTheLimitsWhateverTheMeasuredSpeed) {
