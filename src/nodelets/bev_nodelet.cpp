@@ -270,7 +270,6 @@ class BevNodelet : public nodelet::Nodelet {
   }
 
   ros::NodeHandle nh_, pnh_;
-  std::unique_ptr<ros_glue::NodeletDiagnostics> diag_;
   core::BevSpec spec_;
   std::string base_frame_, transport_;
   double tf_tolerance_ = 0.5, max_image_pixels_ = 16777216.0;
@@ -287,6 +286,8 @@ class BevNodelet : public nodelet::Nodelet {
   Eigen::Matrix3d K_;
   int width_ = 0, height_ = 0;
   std::unique_ptr<core::BevProjector> projector_;
+  // Last: destroyed first, so its timer callback never reads a member already gone.
+  std::unique_ptr<ros_glue::NodeletDiagnostics> diag_;
 };
 
 }  // namespace sterling

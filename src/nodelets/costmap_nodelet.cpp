@@ -329,7 +329,6 @@ class CostmapNodelet : public nodelet::Nodelet {
   int threads_ = 2;
   std::uint64_t frames_ = 0, invalid_frames_ = 0, invalid_cells_ = 0;
   double last_ms_ = 0.0;
-  std::unique_ptr<ros_glue::NodeletDiagnostics> diag_;
   double min_valid_ = 0.5;
   int stride_px_ = 0;
   std::string order_, order_error_;  // the runtime preference order ("" = the model's), why it was not applied
@@ -342,6 +341,8 @@ class CostmapNodelet : public nodelet::Nodelet {
   ros::ServiceServer reload_srv_, order_srv_;
   ros::Subscriber sub_bev_;
   ros::Publisher pub_grid_, pub_image_;
+  // Last: destroyed first, so its timer callback never reads a member already gone.
+  std::unique_ptr<ros_glue::NodeletDiagnostics> diag_;
 };
 
 }  // namespace sterling

@@ -186,7 +186,6 @@ class IptNodelet : public nodelet::Nodelet {
   }
 
   ros::NodeHandle nh_, pnh_;
-  std::unique_ptr<ros_glue::NodeletDiagnostics> diag_;
   std::atomic<int> complete_windows_{0}, stream_count_{0};  // of the last features published
   double rate_ = 10.0;
   std::map<std::string, std::string> topics_;
@@ -197,6 +196,8 @@ class IptNodelet : public nodelet::Nodelet {
   ros::Publisher pub_;
   ros::Timer timer_;
   ros_glue::KeyedThrottle throttle_{5.0};
+  // Last: destroyed first, so its timer callback never reads a member already gone.
+  std::unique_ptr<ros_glue::NodeletDiagnostics> diag_;
 };
 
 }  // namespace sterling

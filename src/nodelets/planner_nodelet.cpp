@@ -336,10 +336,11 @@ class PlannerNodelet : public nodelet::Nodelet {
   ros::Timer timer_;
   std::mutex mutex_;
   std::string odom_frame_, base_frame_, status_;  // status_ under mutex_
-  std::unique_ptr<ros_glue::NodeletDiagnostics> diag_;
   geometry_msgs::PoseStamped goal_msg_;
   bool goal_pending_ = false;  ///< goal_msg_ received, not yet transformable into odom
   ros_glue::KeyedThrottle throttle_{5.0};
+  // Last: destroyed first, so its timer callback never reads a member already gone.
+  std::unique_ptr<ros_glue::NodeletDiagnostics> diag_;
 };
 
 }  // namespace sterling
