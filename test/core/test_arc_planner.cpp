@@ -184,10 +184,8 @@ TEST(ArcPlanner, FootprintSeesTheBodyLeaveTheLaneWhereTheCentreLineDoesNot) {
   EXPECT_GT(body.terrainCost(curve, lane), 0.01);
 }
 
-// Planning with the goal ahead and to the left of a straight cheap lane: the geometric term pulls the
-// robot left; with the footprint the chosen arc keeps the body on the lane over the terrain horizon,
-// with the centre line only it lets the body out (which is what the footprint is for).
-TEST(ArcPlanner, ChosenArcKeepsTheFootprintInsideTheLane) {
+// The lane tests' planner: a Spot-sized box, terrain dominant (alpha 0.2), 9 states 0.25 m apart.
+static ArcPlannerParams laneParams() {
   ArcPlannerParams p;
   p.robot_length = 1.1;
   p.robot_width = 0.5;
@@ -195,30 +193,41 @@ TEST(ArcPlanner, ChosenArcKeepsTheFootprintInsideTheLane) {
   p.terrain_weight = 20.0;
   p.terrain_samples = 9;
   p.terrain_spacing = 0.25;
+  return p;
+}
+
+// How far the body leaves the lane |y| <= half_lane at the arc's states (0 when it stays inside).
+static double bodyOut(const ArcPlanner& planner, const Arc& a, double half_lane, int first_state = 0) {
+  const ArcPlannerParams& p = planner.params();
+  double worst = 0.0;
+  for (int i = first_state; i < p.terrain_samples; ++i) {
+    const Pose2D q = a.poseAt(std::min(i * p.terrain_spacing, a.free_length));
+    for (const auto& f : planner.footprintPoints()) {
+      const double y = q.y + std::sin(q.theta) * f.x() + std::cos(q.theta) * f.y();
+      worst = std::max(worst, std::abs(y) - half_lane);
+    }
+  }
+  return worst;
+}
+
+// Planning with the goal ahead and to the left of a straight cheap lane: the geometric term pulls the
+// robot left; with the footprint the chosen arc keeps the body on the lane over the terrain horizon,
+// with the centre line only it lets the body out (which is what the footprint is for).
+TEST(ArcPlanner, ChosenArcKeepsTheFootprintInsideTheLane) {
+  ArcPlannerParams p = laneParams();
   const double half_lane = 0.4;
   const TerrainQuery lane = [half_lane](double, double y) { return std::abs(y) <= half_lane ? 0.0 : 1.0; };
   const Eigen::Vector2d goal(6.0, 2.0);
-  auto body_out = [&](const ArcPlanner& planner, const Arc& a) {
-    double worst = 0.0;
-    for (int i = 0; i < p.terrain_samples; ++i) {
-      const Pose2D q = a.poseAt(std::min(i * p.terrain_spacing, a.free_length));
-      for (const auto& f : planner.footprintPoints()) {
-        const double y = q.y + std::sin(q.theta) * f.x() + std::cos(q.theta) * f.y();
-        worst = std::max(worst, std::abs(y) - half_lane);
-      }
-    }
-    return worst;
-  };
   p.footprint_step = 0.25;
   const ArcPlanner body(p);
   const PlanResult rb = body.plan(goal, {}, lane, 0.5);
   ASSERT_GE(rb.best, 0);
-  EXPECT_LE(body_out(body, rb.arcs[rb.best]), 1e-9);
+  EXPECT_LE(bodyOut(body, rb.arcs[rb.best], half_lane), 1e-9);
   p.footprint_step = 0.0;
   const ArcPlanner centre(p);
   const PlanResult rc = centre.plan(goal, {}, lane, 0.5);
   ASSERT_GE(rc.best, 0);
-  EXPECT_GT(body_out(body, rc.arcs[rc.best]), 0.02);
+  EXPECT_GT(bodyOut(body, rc.arcs[rc.best], half_lane), 0.02);
   EXPECT_GT(rc.arcs[rc.best].curvature, rb.arcs[rb.best].curvature);
 }
 
@@ -226,13 +235,7 @@ TEST(ArcPlanner, ChosenArcKeepsTheFootprintInsideTheLane) {
 // 0.125 m cells starting 0.1875 m inside the BEV): the footprint cost reads the finer grid and holds
 // the body to the lane, where the goal alone (alpha 1) would take it off.
 TEST(ArcPlanner, TheFootprintCostReadsTheDenseCostmapsFinerCells) {
-  ArcPlannerParams p;
-  p.robot_length = 1.1;
-  p.robot_width = 0.5;
-  p.alpha = 0.2;
-  p.terrain_weight = 20.0;
-  p.terrain_samples = 9;
-  p.terrain_spacing = 0.25;
+  ArcPlannerParams p = laneParams();
   p.footprint_step = 0.125;
   const double half_lane = 0.4;
   const CostmapTiler dense(BevSpec{128.0, 0.0, 5.0, 2.5}, TilerParams{64, 0.5, 16});
@@ -247,27 +250,17 @@ TEST(ArcPlanner, TheFootprintCostReadsTheDenseCostmapsFinerCells) {
     const float c = m.at(x, y);
     return c < 0.0f ? 1.0 : static_cast<double>(c);
   };
-  auto body_out = [&](const ArcPlanner& planner, const Arc& a) {
-    double worst = 0.0;
-    for (int i = 1; i < p.terrain_samples; ++i) {
-      const Pose2D q = a.poseAt(std::min(i * p.terrain_spacing, a.free_length));
-      for (const auto& f : planner.footprintPoints()) {
-        const double y = q.y + std::sin(q.theta) * f.x() + std::cos(q.theta) * f.y();
-        worst = std::max(worst, std::abs(y) - half_lane);
-      }
-    }
-    return worst;
-  };
   const Eigen::Vector2d goal(6.0, 2.0);
   const ArcPlanner with_terrain(p);
   const PlanResult r = with_terrain.plan(goal, {}, terrain, 0.5);
   ASSERT_GE(r.best, 0);
-  EXPECT_LE(body_out(with_terrain, r.arcs[r.best]), 0.0625 + 1e-9) << "within half a dense cell of the lane";
+  // From state 1 on (at state 0 the body's rear is under the robot, where no camera cell lies).
+  EXPECT_LE(bodyOut(with_terrain, r.arcs[r.best], half_lane, 1), 0.0625 + 1e-9) << "within half a dense cell";
   p.alpha = 1.0;
   const ArcPlanner goal_only(p);
   const PlanResult g = goal_only.plan(goal, {}, terrain, 0.5);
   ASSERT_GE(g.best, 0);
-  EXPECT_GT(body_out(goal_only, g.arcs[g.best]), 0.2);
+  EXPECT_GT(bodyOut(goal_only, g.arcs[g.best], half_lane, 1), 0.2);
 }
 
 TEST(ArcPlanner, CommandsStayWithinTheLimitsWhateverTheMeasuredSpeed) {
