@@ -129,22 +129,19 @@ void TorchCostModel::checkDense(const std::vector<float>& probe_costs) const {
   if (s < 1 || s > px || px % s != 0)
     fail(path_, "dense_stride_px " + std::to_string(s) + " does not divide patch_px " + std::to_string(px));
   if (!impl_->module.find_method("dense")) fail(path_, "metadata gives dense_stride_px but the model has no `dense` method");
-  // One white patch must cost what forward says; a patch-and-a-stride wide image gives 1 x 2 costs.
+  // One white patch must cost what forward says; a patch-and-a-stride wide image must give 1 x 2
+  // costs (denseCost throws, naming the file, when the shape is not the one the stride implies).
   std::vector<uint8_t> img(3 * static_cast<std::size_t>(px) * (px + s), 255);
   int rows = 0, cols = 0;
-  std::vector<float> one, two;
+  std::vector<float> one;
   try {
     one = denseCost(img.data(), px, px, rows, cols);
-    if (rows != 1 || cols != 1 || one.size() != 1) fail(path_, "dense on one patch did not return 1 x 1 costs");
-    two = denseCost(img.data(), px, px + s, rows, cols);
+    denseCost(img.data(), px, px + s, rows, cols);
   } catch (const c10::Error& err) {
     fail(path_, std::string("dense fails on a probe image: ") + err.what_without_backtrace());
   }
   if (!(std::abs(one[0] - probe_costs[1]) <= 1e-4f))
     fail(path_, "dense on one patch gives " + std::to_string(one[0]) + ", forward " + std::to_string(probe_costs[1]));
-  if (rows != 1 || cols != 2) fail(path_, "dense on a " + std::to_string(px) + " x " + std::to_string(px + s) +
-                                              " image returned " + std::to_string(rows) + " x " + std::to_string(cols) +
-                                              " costs, expected 1 x 2");
 }
 
 TorchCostModel::~TorchCostModel() = default;

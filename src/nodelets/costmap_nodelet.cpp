@@ -142,16 +142,9 @@ class CostmapNodelet : public nodelet::Nodelet {
         res.message = "no model loaded: " + model_error_;
         return;
       }
-      std::string canonical;
-      std::vector<std::string> ignored;
+      std::shared_ptr<const core::PreferenceOrder> parsed;
       try {
-        if (!req.order.empty() && model_->info().clusters.size() == 0)
-          throw std::invalid_argument(model_path_ + " carries no feature clusters: its costs cannot be re-ranked");
-        if (!req.order.empty()) {
-          const core::PreferenceOrder parsed = core::PreferenceOrder::parse(req.order, model_->info().clusters);
-          canonical = parsed.canonical();
-          ignored = parsed.ignored();
-        }
+        if (!req.order.empty()) parsed = model::Costmapper::parseOrder(*model_, req.order);
       } catch (const std::exception& e) {
         res.message = e.what();
         NODELET_ERROR("CostmapNodelet: %s refused '%s': %s", pnh_.resolveName("set_preference_order").c_str(),
@@ -160,11 +153,11 @@ class CostmapNodelet : public nodelet::Nodelet {
       }
       order_ = req.order;
       res.success = applyOrder();
-      res.clusters = canonical;
+      res.clusters = parsed ? parsed->canonical() : "";
       res.message = order_.empty() ? "the model's own costs" : "in force from the next frame: " + order_;
-      if (!ignored.empty()) {
+      if (parsed && !parsed->ignored().empty()) {
         res.message += "; terrains without a cluster in this model, ignored:";
-        for (const auto& n : ignored) res.message += " " + n;
+        for (const auto& n : parsed->ignored()) res.message += " " + n;
       }
       NODELET_INFO("CostmapNodelet: preference order %s", res.message.c_str());
     });

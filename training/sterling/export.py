@@ -4,11 +4,11 @@ Contract: `forward(x)` takes uint8 RGB patches [B, 3, H, W] (H = W = patch_px) a
 terrain cost [B] in [0, 1]; `embed(x)` returns the L2-normalised visual features [B, 64];
 `dense(x)` takes a whole uint8 RGB BEV [B, 3, H, W] (H, W >= patch_px) and returns [B, (H - patch_px)
 / s + 1, (W - patch_px) / s + 1] costs, one per patch_px square every s = dense_stride_px px (the
-costmap nodelet's `~costmap/stride_px` mode), `dense_embed(x)` their features [B, h, w, 64]. A
-STERLING export's metadata also carries its feature clusters (`clusters`: centres, majority terrains)
-so that the costmap nodelet can apply another preference order at runtime. The archive's extra file `metadata.json` carries
-patch_px, patch_m, px_per_m, dense_stride_px, the preference order, the training configuration and
-the format version. The export is verified: the file is loaded back and must match the eager model
+costmap nodelet's `~costmap/stride_px` mode), `dense_embed(x)` their features [B, h, w, 64]. The
+archive's extra file `metadata.json` carries patch_px, patch_m, px_per_m, dense_stride_px, the
+preference order, the training configuration and the format version; a STERLING export's also its
+feature clusters (`clusters`: centres, majority terrains), so that the costmap nodelet can apply
+another preference order at runtime. The export is verified: the file is loaded back and must match the eager model
 on sample patches, and `dense` on one patch must equal `forward` on it.
 """
 import json
@@ -50,10 +50,9 @@ class CostModel(torch.nn.Module):
 
     @torch.jit.export
     def dense(self, x):
-        f = self.visual.dense(self._prep(x))  # [B, D, h, w]
-        b, d, h, w = f.shape
-        cost = self.head(f.permute(0, 2, 3, 1).reshape(b * h * w, d))
-        return cost.reshape(b, h, w)
+        f = self.dense_embed(x)
+        b, h, w, d = f.shape
+        return self.head(f.reshape(b * h * w, d)).reshape(b, h, w)
 
 
 def export_model(visual, head, out_path, metadata, sample_patches, threads=0):

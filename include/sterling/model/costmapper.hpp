@@ -42,6 +42,9 @@ class Costmapper {
   void setPreferenceOrder(const std::string& order);
   /// The runtime order in force, or nullptr when the model's own costs are used.
   const core::PreferenceOrder* preferenceOrder() const { return order_.get(); }
+  /// `order` parsed against `model`'s clusters, as setPreferenceOrder() applies it (the nodelet checks
+  /// a request with it before anything changes). @throws std::invalid_argument as setPreferenceOrder().
+  static std::shared_ptr<const core::PreferenceOrder> parseOrder(const TorchCostModel& model, const std::string& order);
 
   /// The costmap of one BEV (CV_8UC3, `bgr` true for OpenCV's channel order; mask CV_8UC1).
   /// @throws std::invalid_argument on a size or type mismatch, std::runtime_error if the model fails.
@@ -55,7 +58,6 @@ class Costmapper {
   std::string why_;
   core::CostmapTiler tiler_;
   std::shared_ptr<const core::PreferenceOrder> order_;
-  std::vector<float> cluster_costs_;
 };
 
 }  // namespace model

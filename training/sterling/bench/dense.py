@@ -31,6 +31,7 @@ def dense_agreement(model, meta, robot, world, frames, seed, stride=16, progress
     centres = np.array([empty.cell_centre(k // tiler.cols, k % tiler.cols) for k in range(tiler.rows * tiler.cols)])
     half = 0.5 * px / robot.bev_spec().resolution - 0.05  # m, the square's corners, just inside
     offsets = [(0.0, 0.0), (half, half), (half, -half), (-half, half), (-half, -half)]
+    step = px // tiler.stride_px  # cells per patch width
     m = min(6.0, 0.25 * (world.x_max - world.x_min), 0.25 * (world.y_max - world.y_min))  # m, small worlds too
     lo, hi = (world.x_min + m, world.y_min + m), (world.x_max - m, world.y_max - m)
     diffs, whole, terrain, dense_all, patch_all, shifted = [], [], [], [], [], []
@@ -49,7 +50,6 @@ def dense_agreement(model, meta, robot, world, frames, seed, stride=16, progress
         diffs.append(np.abs(dense[cells] - per_patch))
         # The reference a misaligned grid would give: each square against the per-patch cost of the
         # square one patch to its right (a patch width apart: no pixel in common).
-        step = px // tiler.stride_px
         pos = {int(cell): i for i, cell in enumerate(cells)}
         pairs = [(i, pos[int(cell) + step]) for i, cell in enumerate(cells)
                  if int(cell) % tiler.cols + step < tiler.cols and int(cell) + step in pos]

@@ -32,17 +32,20 @@ def navigator_params(robot, use_terrain=None, overrides=None):
         raise ConfigError(robot.path, "planner", str(e)) from None
 
 
-def min_valid_fraction(robot):
-    """The costmap nodelet's ~costmap/min_valid_fraction from the robot YAML."""
-    section = load_yaml(robot.path).get("costmap", {}) or {}
-    return float(section.get("min_valid_fraction", 0.5))
+def _costmap_section(robot):
+    return load_yaml(robot.path).get("costmap", {}) or {}
+
+
+def min_valid_fraction(robot, section=None):
+    """The costmap nodelet's ~costmap/min_valid_fraction from the robot YAML (or its `costmap` section)."""
+    return float((_costmap_section(robot) if section is None else section).get("min_valid_fraction", 0.5))
 
 
 def costmap_tiler(robot, source):
     """The core.CostmapTiler the costmap nodelet would use for this robot YAML (`costmap:
     min_valid_fraction, stride_px`) and cost source: a stride below the patch size needs the model's
     dense mode, decided by the same core function as the nodelet (tiling, with a warning, otherwise)."""
-    section = load_yaml(robot.path).get("costmap", {}) or {}
+    section = _costmap_section(robot)
     requested = section.get("stride_px", 0)
     if isinstance(requested, bool) or not isinstance(requested, int):
         raise ConfigError(robot.path, "costmap.stride_px", f"expected an integer number of px, got {requested!r}")
@@ -58,7 +61,7 @@ def costmap_tiler(robot, source):
         import logging
 
         logging.getLogger("sterling.bench").warning("%s: costmap.stride_px %d: %s; tiling", robot.path, requested, why)
-    return core.CostmapTiler(robot.bev_spec(), patch_px, min_valid_fraction(robot), stride)
+    return core.CostmapTiler(robot.bev_spec(), patch_px, min_valid_fraction(robot, section), stride)
 
 
 
