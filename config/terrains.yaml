@@ -1,7 +1,7 @@
 # Terrain library of the simulator: how each terrain looks and how it feels.
 #
 # appearance:
-#   pattern      procedural generator: slabs, aggregate, bricks, chips, blades, rocks, foliage, soil
+#   pattern      procedural generator: slabs, aggregate, bricks, chips, blades, rocks, foliage, soil, sand
 #   colors       BGR base colours (0-255) the generator draws from
 #   image        optional photograph from Debian's python3-skimage (skimage/data/<name>.png) used as a
 #                luminance detail layer; image_weight in [0, 1] is how strongly it modulates
@@ -165,6 +165,23 @@ terrains:
       contact_loss: 0.0
       drag: 0.03
       wheel_slip: 0.04
+  # Not in any training world: the unseen terrain of the novelty experiment (README "Unseen terrain",
+  # config/worlds/env_sand.yaml). Appended last so that the other terrains keep their ids.
+  sand:
+    appearance: {pattern: sand, colors: [[150, 190, 215], [125, 168, 198], [170, 205, 228]], scale: 0.08, contrast: 1.0}
+    feel:
+      vibration: [[9.0, 6.0, 0.05]]
+      impulse_rate: 0.05
+      impulse_gain: 0.1
+      unevenness: 0.02
+      compliance: 0.75
+      sinkage_mean: 0.05
+      sinkage_std: 0.02
+      resistance: 3.0
+      slip: 0.04
+      contact_loss: 0.0
+      drag: 0.2
+      wheel_slip: 0.25
 
 # Visual overlays that hide the terrain's own look without changing its feel.
 overlays:

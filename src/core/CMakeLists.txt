@@ -27,6 +27,7 @@ add_library(sterling_core SHARED
   navigator.cpp
   image_check.cpp
   preference_order.cpp
+  novelty.cpp
   costmap_overlay.cpp)
 target_include_directories(sterling_core BEFORE PRIVATE ${poison_dir})
 target_include_directories(sterling_core PUBLIC

@@ -31,10 +31,23 @@ cv::Mat costmapOverlay(const cv::Mat& bev, bool bgr, const TerrainCostmap& m, co
   cv::Mat out;
   cv::addWeighted(image, 0.5, colour, 0.5, 0.0, out);
   out.setTo(cv::Scalar(60, 60, 60), seen_big == 0);
+  // Novel terrain is drawn apart from the colour scale: magenta with a cross, so that a novel cell
+  // costed as the worst tier is not read as a known expensive terrain.
+  if (!m.novel.empty() && (roi & cv::Rect(0, 0, bev.cols, bev.rows)) == roi)
+    for (int r = 0; r < m.rows; ++r)
+      for (int c = 0; c < m.cols; ++c) {
+        if (!m.isNovel(r, c) || m.cost[static_cast<std::size_t>(r) * m.cols + c] < 0.0f) continue;
+        const cv::Rect box(off + c * cell, off + r * cell, cell, cell);
+        cv::Mat patch = out(box);
+        cv::addWeighted(patch, 0.4, cv::Mat(patch.size(), patch.type(), cv::Scalar(255, 0, 255)), 0.6, 0.0, patch);
+        cv::line(out, box.tl(), box.br() - cv::Point(1, 1), cv::Scalar(255, 255, 255), 1);
+        cv::line(out, cv::Point(box.x + box.width - 1, box.y), cv::Point(box.x, box.y + box.height - 1),
+                 cv::Scalar(255, 255, 255), 1);
+      }
   std::vector<std::string> lines{""};
   std::size_t from = 0;
   while (from < legend.size()) {
-    const std::size_t gt = legend.find('>', from);
+    const std::size_t gt = legend.find_first_of(">|", from);
     const std::string piece = legend.substr(from, gt == std::string::npos ? std::string::npos : gt + 1 - from);
     int base = 0;
     if (!lines.back().empty() &&

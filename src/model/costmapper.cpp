@@ -9,8 +9,18 @@ core::TilerParams Costmapper::resolve(const TorchCostModel& model, core::TilerPa
   return core::tilerParamsFor(requested, model.info().dense_stride_px, why);
 }
 
-Costmapper::Costmapper(const TorchCostModel& model, const core::BevSpec& bev, core::TilerParams requested)
-    : model_(model), bev_(bev), tiler_(bev, resolve(model, requested, why_)) {}
+Costmapper::Costmapper(const TorchCostModel& model, const core::BevSpec& bev, core::TilerParams requested,
+                       core::NoveltyParams novelty)
+    : model_(model), bev_(bev), tiler_(bev, resolve(model, requested, why_)), novelty_params_(novelty) {
+  novelty_params_.validate();
+  if (!novelty_params_.enabled) return;
+  const ModelInfo& info = model.info();
+  if (info.novelty.size() == 0)
+    novelty_why_ = model.path() + " carries no novelty bank (method '" + info.method +
+                   "'; a STERLING export of this version does): unseen terrain costs as the features it resembles";
+  else
+    novelty_ = std::make_unique<core::NoveltyDetector>(info.novelty);
+}
 
 std::shared_ptr<const core::PreferenceOrder> Costmapper::parseOrder(const TorchCostModel& model, const std::string& order) {
   const core::FeatureClusters& clusters = model.info().clusters;
@@ -28,10 +38,9 @@ CostmapFrame Costmapper::compute(const cv::Mat& bev, const cv::Mat& valid, bool 
   const bool dense = tiler_.params().dense();
   core::TileBatch batch;
   int rows = 0, cols = 0;
-  std::vector<float> costs;
-  if (order_) {  // the runtime order: each square costs its nearest cluster's tier
-    std::vector<float> features;
-    int n = 0;
+  std::vector<float> costs, features;
+  int n = 0;
+  if (order_ || novelty_) {  // one encoder pass: the features, then their costs
     if (dense) {
       features = model_.denseEmbed(tiler_.wholeImage(bev, bgr).data(), bev.rows, bev.cols, rows, cols);
       n = rows * cols;
@@ -40,7 +49,9 @@ CostmapFrame Costmapper::compute(const cv::Mat& bev, const cv::Mat& valid, bool 
       features = model_.embed(batch.chw.data(), batch.count());
       n = batch.count();
     }
-    costs = core::costsByCluster(features.data(), n, model_.info().clusters, order_->clusterCosts());
+    // The runtime order: each square costs its nearest cluster's tier; else the model's fitted head.
+    costs = order_ ? core::costsByCluster(features.data(), n, model_.info().clusters, order_->clusterCosts())
+                   : model_.costOfFeatures(features.data(), n);
   } else if (dense) {
     costs = model_.denseCost(tiler_.wholeImage(bev, bgr).data(), bev.rows, bev.cols, rows, cols);
   } else {
@@ -52,8 +63,22 @@ CostmapFrame Costmapper::compute(const cv::Mat& bev, const cv::Mat& valid, bool 
   // outside [0, 1] on real images.
   out.invalid = core::markInvalidCostsUnseen(costs);
   out.evaluated = static_cast<int>(costs.size());
-  out.map = dense ? tiler_.assembleDense(costs, rows, cols, model_.info().dense_stride_px, valid)
-                  : tiler_.assemble(batch, costs);
+  const auto assemble = [&](const std::vector<float>& values) {
+    return dense ? tiler_.assembleDense(values, rows, cols, model_.info().dense_stride_px, valid)
+                 : tiler_.assemble(batch, values);
+  };
+  std::vector<uint8_t> flags;
+  if (novelty_) flags = novelty_->apply(features.data(), n, static_cast<float>(novelty_params_.novel_cost), costs);
+  out.map = assemble(costs);
+  if (novelty_) {
+    // The flags go through the same layout as the costs (dense: every k-th square, unseen masked).
+    const core::TerrainCostmap flag_map = assemble(std::vector<float>(flags.begin(), flags.end()));
+    out.map.novel.resize(flag_map.cost.size());
+    for (std::size_t i = 0; i < flag_map.cost.size(); ++i) {
+      out.map.novel[i] = flag_map.cost[i] > 0.5f && out.map.cost[i] >= 0.0f;
+      out.novel += out.map.novel[i];
+    }
+  }
   return out;
 }
 

@@ -67,6 +67,7 @@ TorchCostModel::TorchCostModel(const std::string& path, int threads, bool tune_a
   const std::string& meta = extra["metadata.json"];
   if (meta.empty()) fail(path, "no metadata.json in the archive (export it with `python3 -m sterling export`)");
   nlohmann::json j;
+  bool novelty_meta = false;
   try {
     j = nlohmann::json::parse(meta);
     info_.format_version = intField(j.at("format_version"), "format_version");
@@ -88,6 +89,13 @@ TorchCostModel::TorchCostModel(const std::string& path, int threads, bool tune_a
       if (c.contains("terrains") && !c["terrains"].is_null())
         for (const auto& n : c["terrains"]) info_.clusters.names.push_back(n.get<std::string>());
       info_.clusters.validate();
+    }
+    if (j.contains("novelty") && !j["novelty"].is_null()) {
+      const auto& n = j["novelty"];
+      novelty_meta = true;
+      info_.novelty.k = intField(n.at("k"), "novelty.k");
+      info_.novelty.threshold = n.at("threshold").get<float>();
+      info_.novelty_quantile = n.value("quantile", 0.0);
     }
   } catch (const std::exception& e) {
     fail(path, std::string("bad metadata.json: ") + e.what());
@@ -119,6 +127,34 @@ TorchCostModel::TorchCostModel(const std::string& path, int threads, bool tune_a
     fail(path, "embed returned " + std::to_string(e.size() / 2) + " features per patch, metadata says " +
                    std::to_string(info_.embedding_dim));
   if (info_.dense_stride_px != 0) checkDense(c);
+  if (novelty_meta) {
+    if (!hasCostOfFeatures() || !impl_->module.find_method("novelty_bank_features"))
+      fail(path, "metadata gives novelty but the model has no `cost_of_features` / `novelty_bank_features` method");
+    try {
+      torch::NoGradGuard no_grad;
+      const torch::Tensor b =
+          impl_->module.get_method("novelty_bank_features")({}).toTensor().to(torch::kFloat32).contiguous();
+      if (b.dim() != 2 || b.size(1) != info_.embedding_dim)
+        fail(path, "novelty_bank_features is not [N, " + std::to_string(info_.embedding_dim) + "]");
+      info_.novelty.dim = info_.embedding_dim;
+      info_.novelty.bank.assign(b.data_ptr<float>(), b.data_ptr<float>() + b.numel());
+      info_.novelty.validate(true);  // a model whose novelty cannot be scored is refused at load
+    } catch (const c10::Error& err) {
+      fail(path, std::string("novelty_bank_features fails: ") + err.what_without_backtrace());
+    } catch (const std::invalid_argument& err) {
+      fail(path, std::string("bad novelty: ") + err.what());
+    }
+    std::vector<float> again;
+    try {
+      again = costOfFeatures(e.data(), 2);
+    } catch (const std::exception& err) {
+      fail(path, std::string("cost_of_features fails on the probe features: ") + err.what());
+    }
+    for (int i = 0; i < 2; ++i)
+      if (!(std::abs(again[static_cast<std::size_t>(i)] - c[static_cast<std::size_t>(i)]) <= 1e-4f))
+        fail(path, "cost_of_features(embed(x)) gives " + std::to_string(again[static_cast<std::size_t>(i)]) +
+                       ", forward(x) " + std::to_string(c[static_cast<std::size_t>(i)]));
+  }
   if (info_.clusters.size() > 0 && info_.clusters.dim != info_.embedding_dim)
     fail(path, "metadata clusters have " + std::to_string(info_.clusters.dim) + "-d centres, the features are " +
                    std::to_string(info_.embedding_dim) + "-d");
@@ -198,6 +234,25 @@ std::vector<float> TorchCostModel::denseCost(const uint8_t* chw, int height, int
 std::vector<float> TorchCostModel::denseEmbed(const uint8_t* chw, int height, int width, int& rows, int& cols) const {
   return runDense(impl_->module, path_, "dense_embed", info_.patch_px, info_.dense_stride_px, chw, height, width, rows,
                   cols, info_.embedding_dim);
+}
+
+bool TorchCostModel::hasCostOfFeatures() const { return impl_->module.find_method("cost_of_features").has_value(); }
+
+std::vector<float> TorchCostModel::costOfFeatures(const float* features, int n) const {
+  if (n < 0) throw std::invalid_argument("costOfFeatures: n must be >= 0");
+  if (n == 0) return {};
+  if (!hasCostOfFeatures())
+    throw std::logic_error(path_ + ": the model has no `cost_of_features` method (export it again with this version)");
+  torch::NoGradGuard no_grad;
+  const torch::Tensor in =
+      torch::from_blob(const_cast<float*>(features), {n, info_.embedding_dim}, torch::kFloat32);
+  const torch::Tensor out = impl_->module.get_method("cost_of_features")({in}).toTensor().to(torch::kFloat32).contiguous();
+  if (out.dim() != 1 || out.size(0) != n) {
+    std::ostringstream os;
+    os << path_ << ": cost_of_features returned shape " << out.sizes() << ", expected [" << n << "]";
+    throw std::runtime_error(os.str());
+  }
+  return std::vector<float>(out.data_ptr<float>(), out.data_ptr<float>() + n);
 }
 
 std::vector<float> TorchCostModel::embed(const uint8_t* chw, int batch) const {

@@ -14,6 +14,7 @@
 #include <tf2_ros/transform_listener.h>
 
 #include <chrono>
+#include <cstdio>
 #include <memory>
 #include <mutex>
 
@@ -40,6 +41,8 @@ class CostmapNodelet : public nodelet::Nodelet {
       threads_ = ros_glue::paramInRange(pnh_, "costmap/threads", 2, 0, 64);
       min_valid_ = ros_glue::paramInRange(pnh_, "costmap/min_valid_fraction", core::TilerParams{}.min_valid_fraction, 0.0, 1.0);
       stride_px_ = ros_glue::paramInRange(pnh_, "costmap/stride_px", core::TilerParams{}.stride_px, 0, 1024);
+      novelty_.enabled = ros_glue::paramBool(pnh_, "costmap/novelty", core::NoveltyParams{}.enabled);
+      novelty_.novel_cost = ros_glue::paramInRange(pnh_, "costmap/novel_cost", core::NoveltyParams{}.novel_cost, 0.0, 1.0);
     } catch (const std::exception& e) {
       NODELET_FATAL("CostmapNodelet: %s; the nodelet stays idle", e.what());
       return;
@@ -78,6 +81,12 @@ class CostmapNodelet : public nodelet::Nodelet {
     s.add("stride requested (px)", stride_px_);
     if (costmapper_) s.add("stride used (px)", costmapper_->tiler().params().stride());
     if (!stride_why_.empty()) s.add("stride refused", stride_why_);
+    s.add("novelty", !novelty_.enabled ? "off (~costmap/novelty false)"
+                     : costmapper_ && costmapper_->scoresNovelty() ? "scored, novel cost " + std::to_string(novelty_.novel_cost)
+                     : novelty_why_.empty() ? "not yet known (no frame)" : "not available");
+    if (!novelty_why_.empty()) s.add("novelty refused", novelty_why_);
+    s.add("novel cells (last frame)", last_novel_);
+    s.add("novel cells", novel_cells_);
     s.add("frames costed", frames_);
     s.add("invalid cost cells", invalid_cells_);
     s.add("frames with invalid costs", invalid_frames_);
@@ -90,6 +99,8 @@ class CostmapNodelet : public nodelet::Nodelet {
       s.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "~costmap/preference_order not applied: the model's own costs");
     else if (!stride_why_.empty())
       s.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "~costmap/stride_px not available: tiling");
+    else if (!novelty_why_.empty())
+      s.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "model scores no novelty: unseen terrain costs as its nearest cluster");
   }
 
   // Loads and contract-checks the model; on failure keeps none (and says so on every frame).
@@ -223,8 +234,11 @@ class CostmapNodelet : public nodelet::Nodelet {
         costmapper_->bev().x_max != spec.x_max || costmapper_->bev().half_width != spec.half_width) {
       try {
         costmapper_.reset();
-        costmapper_ = std::make_unique<model::Costmapper>(*model_, spec, core::TilerParams{info.patch_px, min_valid_, stride_px_});
+        costmapper_ = std::make_unique<model::Costmapper>(*model_, spec, core::TilerParams{info.patch_px, min_valid_, stride_px_},
+                                                          novelty_);
         stride_why_ = costmapper_->strideRefusal();
+        novelty_why_ = costmapper_->noveltyRefusal();
+        if (!novelty_why_.empty()) NODELET_WARN("CostmapNodelet: ~costmap/novelty: %s", novelty_why_.c_str());
         if (!stride_why_.empty())
           NODELET_ERROR("CostmapNodelet: ~costmap/stride_px %d with model %s: %s; tiling at %d px instead",
                         stride_px_, model_path_.c_str(), stride_why_.c_str(), info.patch_px);
@@ -278,6 +292,8 @@ class CostmapNodelet : public nodelet::Nodelet {
                                static_cast<unsigned long long>(invalid_cells_),
                                static_cast<unsigned long long>(invalid_frames_), static_cast<unsigned long long>(frames_));
       }
+      last_novel_ = frame.novel;
+      novel_cells_ += static_cast<std::uint64_t>(frame.novel);
       costmap = std::move(frame.map);
     } catch (const std::exception& ex) {
       NODELET_ERROR_THROTTLE(5.0, "%s: cost inference failed: %s", topic.c_str(), ex.what());
@@ -311,8 +327,13 @@ class CostmapNodelet : public nodelet::Nodelet {
 
   void publishImage(const sterling::Bev& bev, const cv::Mat& image, const core::TerrainCostmap& m, const std::string& e) {
     // Legend: whose ranking these costs follow (the runtime order, or the one the model was fitted to).
-    const std::string legend = order_.empty() || !order_error_.empty() ? "fitted: " + model_->info().preference_order
-                                                                       : "runtime: " + order_;
+    std::string legend = order_.empty() || !order_error_.empty() ? "fitted: " + model_->info().preference_order
+                                                                 : "runtime: " + order_;
+    if (costmapper_ && costmapper_->scoresNovelty()) {
+      char cost[16];
+      std::snprintf(cost, sizeof cost, "%.2f", novelty_.novel_cost);
+      legend += " | magenta x: novel terrain, cost " + std::string(cost);
+    }
     const cv::Mat out = core::costmapOverlay(image, e == sensor_msgs::image_encodings::BGR8, m, legend);
     pub_image_.publish(cv_bridge::CvImage(bev.header, sensor_msgs::image_encodings::BGR8, out).toImageMsg());
   }
@@ -326,6 +347,10 @@ class CostmapNodelet : public nodelet::Nodelet {
   int stride_px_ = 0;
   std::string order_, order_error_;  // the runtime preference order ("" = the model's), why it was not applied
   std::string stride_why_;  // why the requested stride is not used with this model ("" when it is)
+  core::NoveltyParams novelty_;  // ~costmap/novelty, ~costmap/novel_cost
+  std::string novelty_why_;      // why novelty is not scored with this model ("" when it is or is off)
+  int last_novel_ = 0;
+  std::uint64_t novel_cells_ = 0;
   std::mutex connect_mutex_, model_mutex_;
   std::unique_ptr<model::TorchCostModel> model_;
   std::unique_ptr<model::Costmapper> costmapper_;  // after model_: destroyed first

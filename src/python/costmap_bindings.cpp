@@ -10,10 +10,52 @@
 
 #include "bindings.hpp"
 #include "sterling/core/costmap_tiler.hpp"
+#include "sterling/core/novelty.hpp"
 #include "sterling/core/preference_order.hpp"
 
 using namespace sterling::core;
 using namespace sterling::python;
+
+namespace {
+
+using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
+
+FeatureClusters clustersFromArray(const FloatArray& centers, const std::vector<std::string>& names = {}) {
+  if (centers.ndim() != 2) throw std::invalid_argument("centers must be [k, D]");
+  FeatureClusters c;
+  c.dim = static_cast<int>(centers.shape(1));
+  c.centers.assign(centers.data(), centers.data() + centers.size());
+  c.names = names;
+  c.validate();
+  return c;
+}
+
+// features [N, dim]; returns N.
+int featureRows(const FloatArray& features, int dim, const char* what) {
+  if (features.ndim() != 2 || features.shape(1) != dim)
+    throw std::invalid_argument(std::string(what) + ": features must be [N, " + std::to_string(dim) + "]");
+  return static_cast<int>(features.shape(0));
+}
+
+NoveltyBank bankFromArray(const FloatArray& bank, int k, float threshold) {
+  if (bank.ndim() != 2) throw std::invalid_argument("bank must be [N, D]");
+  NoveltyBank b;
+  b.dim = static_cast<int>(bank.shape(1));
+  b.bank.assign(bank.data(), bank.data() + bank.size());
+  b.k = k;
+  b.threshold = threshold;
+  b.validate(threshold != 0.0f);
+  return b;
+}
+
+template <typename T>
+py::array_t<T> toArray(const std::vector<T>& v) {
+  py::array_t<T> a(static_cast<py::ssize_t>(v.size()));
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+
+}  // namespace
 
 void sterling::python::bindCostmap(py::module_& m) {
   py::class_<TerrainCostmap>(m, "TerrainCostmap",
@@ -30,6 +72,13 @@ void sterling::python::bindCostmap(py::module_& m) {
                                std::copy(c.cost.begin(), c.cost.end(), a.mutable_data());
                                return a;
                              })
+      .def_property_readonly("novel",
+                             [](const TerrainCostmap& c) {
+                               py::array_t<bool> a({c.rows, c.cols});
+                               for (std::size_t i = 0; i < c.cost.size(); ++i) a.mutable_data()[i] = !c.novel.empty() && c.novel[i];
+                               return a;
+                             },
+                             "[rows, cols] True where the terrain is novel (all False when novelty is not scored).")
       .def("at", &TerrainCostmap::at, py::arg("x"), py::arg("y"), "Cost at a base_link point; -1 when unseen.")
       .def("cell_centre",
            [](const TerrainCostmap& c, int row, int col) {
@@ -106,14 +155,8 @@ void sterling::python::bindCostmap(py::module_& m) {
 
   py::class_<PreferenceOrder>(m, "PreferenceOrder",
                               "An operator ranking of a model's feature clusters, applied at runtime (no retraining).")
-      .def(py::init([](const std::string& order, const py::array_t<float, py::array::c_style | py::array::forcecast>& centers,
-                       const std::vector<std::string>& names) {
-             if (centers.ndim() != 2) throw std::invalid_argument("centers must be [k, D]");
-             FeatureClusters c;
-             c.dim = static_cast<int>(centers.shape(1));
-             c.centers.assign(centers.data(), centers.data() + centers.size());
-             c.names = names;
-             return PreferenceOrder::parse(order, c);
+      .def(py::init([](const std::string& order, const FloatArray& centers, const std::vector<std::string>& names) {
+             return PreferenceOrder::parse(order, clustersFromArray(centers, names));
            }),
            py::arg("order"), py::arg("centers"), py::arg("names") = std::vector<std::string>{},
            "Parses 'a>b=c' (cluster ids, or names of `names`); ValueError naming the problem.")
@@ -124,18 +167,9 @@ void sterling::python::bindCostmap(py::module_& m) {
 
   m.def(
       "costs_by_cluster",
-      [](const py::array_t<float, py::array::c_style | py::array::forcecast>& features,
-         const py::array_t<float, py::array::c_style | py::array::forcecast>& centers, const std::vector<float>& cluster_costs) {
-        if (features.ndim() != 2 || centers.ndim() != 2 || features.shape(1) != centers.shape(1))
-          throw std::invalid_argument("costs_by_cluster: features [N, D] and centers [k, D] of the same D");
-        FeatureClusters c;
-        c.dim = static_cast<int>(centers.shape(1));
-        c.centers.assign(centers.data(), centers.data() + centers.size());
-        c.validate();
-        const std::vector<float> out = costsByCluster(features.data(), static_cast<int>(features.shape(0)), c, cluster_costs);
-        py::array_t<float> a(static_cast<py::ssize_t>(out.size()));
-        std::copy(out.begin(), out.end(), a.mutable_data());
-        return a;
+      [](const FloatArray& features, const FloatArray& centers, const std::vector<float>& cluster_costs) {
+        const FeatureClusters c = clustersFromArray(centers);
+        return toArray(costsByCluster(features.data(), featureRows(features, c.dim, "costs_by_cluster"), c, cluster_costs));
       },
       py::arg("features"), py::arg("centers"), py::arg("cluster_costs"),
       "The cost of each feature's nearest cluster centre, as the costmap nodelet computes it at runtime.");
@@ -153,4 +187,51 @@ void sterling::python::bindCostmap(py::module_& m) {
       },
       py::arg("requested_stride_px"), py::arg("patch_px"), py::arg("model_dense_stride_px"),
       "(stride_px the costmap uses, why the request was not honoured or '') as the costmap nodelet decides.");
+
+  py::class_<NoveltyParams>(m, "NoveltyParams", "What a costmap does with novel terrain (~costmap/novelty, novel_cost).")
+      .def(py::init([](bool enabled, double novel_cost) {
+             NoveltyParams p{enabled, novel_cost};
+             p.validate();
+             return p;
+           }),
+           py::arg("enabled") = NoveltyParams{}.enabled, py::arg("novel_cost") = NoveltyParams{}.novel_cost)
+      .def_readonly("enabled", &NoveltyParams::enabled)
+      .def_readonly("novel_cost", &NoveltyParams::novel_cost);
+
+  py::class_<NoveltyDetector>(m, "NoveltyDetector",
+                              "Novel terrain: a feature whose k-th nearest training feature is farther than the "
+                              "calibrated threshold (as the costmap nodelet scores it).")
+      .def(py::init([](const FloatArray& bank, int k, float threshold) {
+             return NoveltyDetector(bankFromArray(bank, k, threshold));
+           }),
+           py::arg("bank"), py::arg("k"), py::arg("threshold"))
+      .def_property_readonly("threshold", [](const NoveltyDetector& d) { return d.bank().threshold; })
+      .def(
+          "scores",
+          [](const NoveltyDetector& d, const FloatArray& features) {
+            return toArray(d.scores(features.data(), featureRows(features, d.bank().dim, "scores")));
+          },
+          py::arg("features"), "k-th neighbour distance over the threshold, per feature [N] (> 1: novel).")
+      .def(
+          "apply",
+          [](const NoveltyDetector& d, const FloatArray& features, const std::vector<float>& costs, float novel_cost) {
+            std::vector<float> c = costs;
+            const std::vector<uint8_t> flags =
+                d.apply(features.data(), featureRows(features, d.bank().dim, "apply"), novel_cost, c);
+            py::array_t<bool> f(static_cast<py::ssize_t>(flags.size()));
+            std::copy(flags.begin(), flags.end(), f.mutable_data());
+            return py::make_tuple(toArray(c), f);
+          },
+          py::arg("features"), py::arg("costs"), py::arg("novel_cost"),
+          "(costs with novel_cost where the feature is novel and the cost seen, novel flags [N]).");
+
+  m.def(
+      "calibrate_novelty_threshold",
+      [](const FloatArray& bank, int k, const FloatArray& held_out, double quantile) {
+        const NoveltyBank b = bankFromArray(bank, k, 0.0f);
+        return calibrateNoveltyThreshold(b, held_out.data(), featureRows(held_out, b.dim, "calibrate_novelty_threshold"),
+                                         quantile);
+      },
+      py::arg("bank"), py::arg("k"), py::arg("held_out"), py::arg("quantile"),
+      "The novelty threshold: the quantile of the held-out features' k-th neighbour distances in the bank.");
 }

@@ -30,6 +30,8 @@ int main(int argc, char** argv) {
                 "method %s\norder %s\n",
                 i.format_version, i.patch_px, i.patch_m, i.px_per_m, i.embedding_dim, i.dense_stride_px,
                 i.method.c_str(), i.preference_order.c_str());
+    std::printf("novelty_bank %d\nnovelty_k %d\nnovelty_threshold %.6f\n", i.novelty.size(), i.novelty.k,
+                static_cast<double>(i.novelty.threshold));
     if (data_path) {
       std::ifstream f(data_path, std::ios::binary);
       if (!f) {

@@ -4,11 +4,14 @@ Contract: `forward(x)` takes uint8 RGB patches [B, 3, H, W] (H = W = patch_px) a
 terrain cost [B] in [0, 1]; `embed(x)` returns the L2-normalised visual features [B, 64];
 `dense(x)` takes a whole uint8 RGB BEV [B, 3, H, W] (H, W >= patch_px) and returns [B, (H - patch_px)
 / s + 1, (W - patch_px) / s + 1] costs, one per patch_px square every s = dense_stride_px px (the
-costmap nodelet's `~costmap/stride_px` mode), `dense_embed(x)` their features [B, h, w, 64]. The
+costmap nodelet's `~costmap/stride_px` mode), `dense_embed(x)` their features [B, h, w, 64], `cost_of_features(f)` the cost [B] of features [B, 64]
+(features and costs from one encoder pass: the costmap nodelet's novelty scoring). The
 archive's extra file `metadata.json` carries patch_px, patch_m, px_per_m, dense_stride_px, the
 preference order, the training configuration and the format version; a STERLING export's also its
 feature clusters (`clusters`: centres, majority terrains), so that the costmap nodelet can apply
-another preference order at runtime. The export is verified: the file is loaded back and must match the eager model
+another preference order at runtime, and `novelty` (k and the threshold of core::NoveltyDetector,
+calibrated on held-out patches; `novelty_bank_features()` returns the training features it scores
+against) so that unseen terrain is not costed as the known terrain it resembles. The export is verified: the file is loaded back and must match the eager model
 on sample patches, and `dense` on one patch must equal `forward` on it.
 """
 import json
@@ -27,10 +30,13 @@ METADATA = "metadata.json"
 
 
 class CostModel(torch.nn.Module):
-    def __init__(self, visual, head):
+    def __init__(self, visual, head, novelty_bank=None):
         super().__init__()
         self.visual = visual
         self.head = head
+        # Training features for novelty scoring (core::NoveltyDetector); [0, 64] when there are none.
+        bank = torch.zeros(0, 64) if novelty_bank is None else torch.as_tensor(novelty_bank, dtype=torch.float32)
+        self.register_buffer("bank", bank.contiguous())
 
     def _prep(self, x):
         # channels_last: about 1.5x faster on this CPU for the small channel counts (measured in
@@ -49,21 +55,33 @@ class CostModel(torch.nn.Module):
         return self.visual.dense(self._prep(x)).permute(0, 2, 3, 1).contiguous()  # [B, h, w, D]
 
     @torch.jit.export
+    def cost_of_features(self, f):
+        return self.head(f)
+
+    @torch.jit.export
+    def novelty_bank_features(self):
+        return self.bank
+
+    @torch.jit.export
     def dense(self, x):
         f = self.dense_embed(x)
         b, h, w, d = f.shape
         return self.head(f.reshape(b * h * w, d)).reshape(b, h, w)
 
 
-def export_model(visual, head, out_path, metadata, sample_patches, threads=0):
-    """Scripts, freezes, saves and verifies; returns the max abs difference to the eager model."""
+def export_model(visual, head, out_path, metadata, sample_patches, threads=0, novelty_bank=None):
+    """Scripts, freezes, saves and verifies; returns the max abs difference to the eager model.
+    `novelty_bank` [N, 64]: the training features novelty is scored against (metadata["novelty"])."""
     if threads:
         torch.set_num_threads(threads)
     import copy
 
-    model = CostModel(copy.deepcopy(visual).eval().to(memory_format=torch.channels_last), head).eval()
+    if (novelty_bank is None) != (metadata.get("novelty") is None):
+        raise ValueError("export_model: a novelty bank needs metadata['novelty'] and the other way round")
+    model = CostModel(copy.deepcopy(visual).eval().to(memory_format=torch.channels_last), head, novelty_bank).eval()
     scripted = torch.jit.script(model)
-    frozen = torch.jit.freeze(scripted, preserved_attrs=["embed", "dense", "dense_embed"])
+    frozen = torch.jit.freeze(scripted, preserved_attrs=["embed", "dense", "dense_embed", "cost_of_features",
+                                                            "novelty_bank_features"])
     meta = {"format_version": FORMAT_VERSION, "input": "uint8 RGB [B, 3, H, W]", "output": "cost [B] in [0, 1]",
             "embedding_dim": 64, "dense_stride_px": int(visual.stride_px), **metadata}
     meta["px_per_m"] = meta["patch_px"] / meta["patch_m"]
@@ -79,6 +97,8 @@ def export_model(visual, head, out_path, metadata, sample_patches, threads=0):
             emb = loaded.embed(x)
             one = loaded.dense(x[:1]) if len(x) else torch.zeros(1, 1, 1)
         diff = float((out - eager).abs().max()) if len(x) else 0.0
+        if len(x):
+            diff = max(diff, float((loaded.cost_of_features(emb) - eager).abs().max()))
         if out.shape != (len(x),) or emb.shape != (len(x), 64):
             raise RuntimeError(f"{out_path}: exported model returned {tuple(out.shape)} / {tuple(emb.shape)}")
         if one.shape != (1, 1, 1) or (len(x) and float((one.reshape(1) - out[:1]).abs().max()) > 1e-4):

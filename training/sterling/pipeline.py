@@ -80,8 +80,9 @@ class ExportMetadata:
     cost_normalisation: Optional[dict] = None  # the cost baselines' map of raw costs to [0, 1]
     held_out: Optional[dict] = None  # the cost baselines' held-out epoch choice and tier report
     clusters: Optional[dict] = None  # the feature clusters the ranking was of: runtime re-ranking (feature_clusters)
+    novelty: Optional[dict] = None  # novelty scoring: k, threshold, calibration (novelty_of; the bank is in the model)
 
-    OPTIONAL = ("utility_report", "cost_normalisation", "held_out", "clusters")  # written only when set
+    OPTIONAL = ("utility_report", "cost_normalisation", "held_out", "clusters", "novelty")  # written only when set
 
     @classmethod
     def of_run(cls, info, method, preference_order, **fields):
@@ -102,6 +103,49 @@ def feature_clusters(clusters):
     names = [c.get("majority_terrain") for c in sorted(clusters["clusters"], key=lambda c: c["id"])]
     return {"centers": [[float(v) for v in row] for row in clusters["centers"]],
             "terrains": names if names and all(names) else None}
+
+
+NOVELTY_QUANTILE = 0.99  # held-out known patches scored novel: 1 %, fixed before any novel terrain was seen
+NOVELTY_K = 5            # the k-th nearest bank feature (k / bank size ~ 0.1 %, as Sun et al. for small banks)
+NOVELTY_BANK = 4096      # training features the exported model carries (1 MB)
+
+
+def novelty_of(model, train_paths, held_out_paths, quantile=NOVELTY_QUANTILE, k=NOVELTY_K, bank_size=NOVELTY_BANK,
+               max_held_out=20000, seed=0):
+    """(bank [bank_size, D] of training features, the export metadata's `novelty`): `bank_size` training
+    patches of `train_paths` drawn with `seed` (one random viewpoint each), and the threshold as the `quantile` of the k-th
+    neighbour distances in that bank of up to `max_held_out` patches of `held_out_paths`
+    (core.calibrate_novelty_threshold, the nodelet's code). Held-out shards that are the training
+    shards give a bank-excluded but not held-out calibration: tighter, more false novelty."""
+    import numpy as np
+
+    import sterling._core as core
+
+    from .data.dataset import Dataset
+    from .train import encode
+
+    train = Dataset.load(train_paths)
+    rng = np.random.default_rng(seed)
+    order = rng.permutation(len(train))
+    # One viewpoint per sample drawn at random: the runtime costmap sees terrain from every distance
+    # of the view, and a bank or calibration of the best (nearest, sharpest) views only makes far,
+    # blurred squares of known terrain look novel.
+    bank = encode(model, train.random_patch(np.sort(order[:bank_size]), rng)).astype(np.float32)
+    same = [os.path.abspath(p) for p in held_out_paths] == [os.path.abspath(p) for p in train_paths]
+    if same:  # the training patches the bank does not hold
+        held = encode(model, train.random_patch(np.sort(order[bank_size:bank_size + max_held_out]), rng))
+    else:
+        data = Dataset.load(held_out_paths)
+        held = encode(model, data.random_patch(np.sort(rng.permutation(len(data))[:max_held_out]), rng))
+    if len(held) < 100 or len(bank) <= k:
+        raise ValueError(f"novelty: {len(bank)} bank and {len(held)} held-out patches are too few to calibrate")
+    th = core.calibrate_novelty_threshold(bank, k, held, quantile)
+    log.info("novelty: %d training features, k = %d, threshold %.4f at the %.3f quantile of %d %s patches", len(bank),
+             k, th, quantile, len(held), "training (not in the bank)" if same else "held-out")
+    return bank, {"k": k, "threshold": float(th), "quantile": quantile, "bank_size": int(len(bank)),
+                  "calibration_patches": int(len(held)), "held_out": not same,
+                  "data": [os.path.abspath(p) for p in (held_out_paths)],
+                  "score": "distance to the k-th nearest bank feature over the threshold (> 1: novel)"}
 
 
 def verification_patches(data):
@@ -149,10 +193,12 @@ def fit_utility(model_path, clusters_path, prefs_path, data_paths, out, cfg=None
                            **dataclasses.asdict(cfg))
 
 
-def export(model_path, utility_path, data_paths, out):
+def export(model_path, utility_path, data_paths, out, novelty_data=None):
     """`export`: the run's encoder and the fitted utility as one TorchScript file, verified against
-    the eager model; returns the largest difference. Every input is checked before anything is
-    written: a fault is one line naming the file."""
+    the eager model; returns the largest difference. With the clusters, a bank of training features
+    goes in for novelty, its threshold calibrated on `novelty_data` (held-out shards; default the
+    `data_paths` patches outside the bank, with a warning). Every
+    input is checked before anything is written: a fault is one line naming the file."""
     from .data.dataset import Dataset
     from .export import check_utility, export_model
     from .io import InputError
@@ -174,10 +220,16 @@ def export(model_path, utility_path, data_paths, out):
     else:
         log.warning("%s: its clusters file %s is gone: the export cannot be re-ranked at runtime", utility_path,
                     udata.get("clusters"))
+    bank, novelty = None, None
+    if clusters is not None:
+        if not novelty_data:
+            log.warning("export: no --novelty-data (held-out shards): novelty is calibrated on --data patches "
+                        "outside the bank")
+        bank, novelty = novelty_of(model, data_paths, novelty_data or data_paths)
     meta = ExportMetadata.of_run(info, info["config"]["method"], udata["order"],
                                  preference_terrains=udata.get("tiers_majority_terrain"),
-                                 utility_report=udata.get("report", {}), clusters=clusters)
-    return export_model(model.visual, head, out, meta.to_dict(), verification_patches(data))
+                                 utility_report=udata.get("report", {}), clusters=clusters, novelty=novelty)
+    return export_model(model.visual, head, out, meta.to_dict(), verification_patches(data), novelty_bank=bank)
 
 
 def export_tiers(model_path, clusters_path, prefs_path, data_paths, out):

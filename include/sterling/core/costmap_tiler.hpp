@@ -26,7 +26,14 @@ struct TerrainCostmap {
   double window_m = 0.0;          ///< m, side of the ground square each cost is for (the model's patch)
   double offset_m = 0.0;          ///< m, from the BEV's x_max and half_width edges to the grid
   std::vector<float> cost;        ///< rows * cols, row-major; `unseen` where the camera saw too little
+  /// rows * cols flags, 1 where the terrain is novel (core::NoveltyDetector; its cost is then the
+  /// novel cost); empty when novelty is not scored.
+  std::vector<uint8_t> novel;
   static constexpr float kUnseen = -1.0f;
+
+  bool isNovel(int row, int col) const {
+    return !novel.empty() && novel[static_cast<std::size_t>(row) * cols + col] != 0;
+  }
 
   /// Cost at a base_link point; kUnseen outside the grid or in an unseen cell.
   float at(double x, double y) const;

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "sterling/core/costmap_tiler.hpp"
+#include "sterling/core/novelty.hpp"
 #include "sterling/core/preference_order.hpp"
 #include "sterling/model/torch_cost_model.hpp"
 
@@ -20,19 +21,27 @@ struct CostmapFrame {
   core::TerrainCostmap map;
   int evaluated = 0;  ///< costs the model returned (patches tiled, or squares of the dense output)
   int invalid = 0;    ///< of those, not finite or outside [0, 1]: published as unseen
+  int novel = 0;      ///< cells of the map costed as novel terrain
 };
 
 class Costmapper {
  public:
   /// `requested.patch_px` is replaced by the model's; a dense stride the model cannot give falls
-  /// back to tiling (strideRefusal() says why). @throws std::invalid_argument for a BEV that does not
-  /// split into the model's patches or a stride that does not divide them.
-  Costmapper(const TorchCostModel& model, const core::BevSpec& bev, core::TilerParams requested);
+  /// back to tiling (strideRefusal() says why). Novel terrain is scored when `novelty.enabled` and the
+  /// model carries a novelty bank (noveltyRefusal() says why not otherwise).
+  /// @throws std::invalid_argument for a BEV that does not split into the model's patches, a stride
+  /// that does not divide them, or a novel cost outside [0, 1].
+  Costmapper(const TorchCostModel& model, const core::BevSpec& bev, core::TilerParams requested,
+             core::NoveltyParams novelty = {});
 
   const core::CostmapTiler& tiler() const { return tiler_; }
   const core::BevSpec& bev() const { return bev_; }
   /// Why the requested stride is not used ("" when it is).
   const std::string& strideRefusal() const { return why_; }
+  /// Whether novel terrain is scored, and why not when it was asked for ("" when it is or was not asked).
+  bool scoresNovelty() const { return static_cast<bool>(novelty_); }
+  const std::string& noveltyRefusal() const { return novelty_why_; }
+  const core::NoveltyParams& noveltyParams() const { return novelty_params_; }
 
   /// Costs from another operator ranking, from the next frame on, without retraining: each square
   /// costs its nearest feature cluster's tier (core::PreferenceOrder, linear in the tier) instead of
@@ -57,6 +66,9 @@ class Costmapper {
   core::BevSpec bev_;
   std::string why_;
   core::CostmapTiler tiler_;
+  core::NoveltyParams novelty_params_;
+  std::unique_ptr<core::NoveltyDetector> novelty_;
+  std::string novelty_why_;
   std::shared_ptr<const core::PreferenceOrder> order_;
 };
 

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "sterling/core/novelty.hpp"
 #include "sterling/core/preference_order.hpp"
 
 namespace sterling {
@@ -41,6 +42,10 @@ struct ModelInfo {
   std::string preference_order;  ///< the operator's ranking it was fitted to
   std::string method;            ///< sterling, supervised, rca, ...
   core::FeatureClusters clusters;  ///< the feature clusters it was ranked by (size() 0: none, no runtime re-ranking)
+  /// Training features, k and the threshold calibrated at export on held-out patches at
+  /// `novelty_quantile` (core::NoveltyDetector); size() 0: the model does not score novelty.
+  core::NoveltyBank novelty;
+  double novelty_quantile = 0.0;
   std::string metadata_json;     ///< the whole metadata file
 };
 
@@ -68,6 +73,11 @@ class TorchCostModel {
   std::vector<float> cost(const uint8_t* chw, int batch) const;
   /// [B * D] features of the same input.
   std::vector<float> embed(const uint8_t* chw, int batch) const;
+  /// The costs of `n` features (n * D values, from embed() or denseEmbed()): the model's cost head
+  /// alone (`cost_of_features`), so that features and costs come from one encoder pass.
+  /// @throws std::logic_error if the model has no such method (exports before novelty).
+  std::vector<float> costOfFeatures(const float* features, int n) const;
+  bool hasCostOfFeatures() const;
   /// The costs of every patch_px square at dense_stride_px over one uint8 RGB image [1, 3, H, W]
   /// (H, W >= patch_px): rows * cols values, row-major, rows = (H - patch_px) / stride + 1.
   /// @throws std::logic_error if the model has no dense mode, std::invalid_argument on a bad size.

@@ -40,6 +40,16 @@ inline int paramInRange(const ros::NodeHandle& pnh, const std::string& name, int
   return v;
 }
 
+/// ~name (private handle) or `def`; throws std::invalid_argument when it is set but not a boolean
+/// (a "false" string would otherwise read as the default).
+inline bool paramBool(const ros::NodeHandle& pnh, const std::string& name, bool def) {
+  XmlRpc::XmlRpcValue v;
+  if (!pnh.getParam(name, v)) return def;
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeBoolean)
+    throw std::invalid_argument("parameter " + pnh.resolveName(name) + " must be true or false");
+  return static_cast<bool>(v);
+}
+
 /// The BEV's ground region from ~bev/{resolution, x_min, x_max, half_width} (core defaults).
 inline core::BevSpec loadBevSpec(const ros::NodeHandle& pnh) {
   const core::BevSpec d;

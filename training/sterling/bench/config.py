@@ -10,8 +10,9 @@ from ..config import ConfigError, Section, load_yaml, resolve_config
 METHODS = ["geometric", "rca", "ser", "supervised", "sterling"]
 # Not in Table 1: STERLING clusters costed linearly by tier (see TierHead), and the same costs from
 # one model whose preference order is set at runtime (core.PreferenceOrder, the costmap nodelet's
-# ~set_preference_order) to each environment's ranking.
-ABLATIONS = ["sterling-tiers", "sterling-runtime"]
+# ~set_preference_order) to each environment's ranking; and STERLING's models with novelty scoring on
+# (~costmap/novelty true: squares unlike every training feature cost ~costmap/novel_cost).
+ABLATIONS = ["sterling-tiers", "sterling-runtime", "sterling-novelty"]
 
 
 

@@ -7,6 +7,16 @@ import numpy as np
 import sterling._core as core
 
 
+def square_terrains(world, pose, centres, half):
+    """The terrain id of each square (base_link centres [N, 2], `half` m from centre to just inside its
+    corners) seen from `pose`, or -1 where its centre and corners are not all on one terrain."""
+    offsets = [(0.0, 0.0), (half, half), (half, -half), (-half, half), (-half, -half)]
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    ids = np.array([[world.label_at(pose[0] + c * (bx + ox) - s * (by + oy), pose[1] + s * (bx + ox) + c * (by + oy))
+                     for ox, oy in offsets] for bx, by in centres])
+    return np.where((ids == ids[:, :1]).all(axis=1), ids[:, 0], -1)
+
+
 def _stats(x):
     if not len(x):
         return {"squares": 0, "mean": None, "p99": None, "max": None, "share_above_0.1": None}
@@ -30,7 +40,6 @@ def dense_agreement(model, meta, robot, world, frames, seed, stride=16, progress
     empty = tiler.assemble([], [])
     centres = np.array([empty.cell_centre(k // tiler.cols, k % tiler.cols) for k in range(tiler.rows * tiler.cols)])
     half = 0.5 * px / robot.bev_spec().resolution - 0.05  # m, the square's corners, just inside
-    offsets = [(0.0, 0.0), (half, half), (half, -half), (-half, half), (-half, -half)]
     step = px // tiler.stride_px  # cells per patch width
     m = min(6.0, 0.25 * (world.x_max - world.x_min), 0.25 * (world.y_max - world.y_min))  # m, small worlds too
     lo, hi = (world.x_min + m, world.y_min + m), (world.x_max - m, world.y_max - m)
@@ -59,10 +68,7 @@ def dense_agreement(model, meta, robot, world, frames, seed, stride=16, progress
         dense_all.append(dense[cells])
         patch_all.append(per_patch)
         whole.append((chw.reshape(len(cells), 3, -1).max(axis=1) > 0).mean(axis=1) >= 0.999)  # no black pixel
-        c, s = np.cos(pose[2]), np.sin(pose[2])
-        ids = np.array([[world.label_at(pose[0] + c * (bx + ox) - s * (by + oy), pose[1] + s * (bx + ox) + c * (by + oy))
-                         for ox, oy in offsets] for bx, by in centres[cells]])
-        terrain.append(np.where((ids == ids[:, :1]).all(axis=1), ids[:, 0], -1))
+        terrain.append(square_terrains(world, pose, centres[cells], half))
     d, w = np.concatenate(diffs), np.concatenate(whole)
     t, dn, pp = np.concatenate(terrain), np.concatenate(dense_all), np.concatenate(patch_all)
     names = world.library.names

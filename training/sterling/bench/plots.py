@@ -5,14 +5,15 @@ import numpy as np
 from ..io import atomic_path
 
 LABELS = {"sterling-tiers": "STERLING clusters, linear tier costs (ablation)",
-          "sterling-runtime": "STERLING, one model, preferences set at runtime", "geometric": "Geometric-only", "rca": "RCA-like", "ser": "SE-R-like", "supervised": "Fully-Supervised",
+          "sterling-runtime": "STERLING, one model, preferences set at runtime",
+          "sterling-novelty": "STERLING with novelty scoring (~costmap/novelty)", "geometric": "Geometric-only", "rca": "RCA-like", "ser": "SE-R-like", "supervised": "Fully-Supervised",
           "sterling": "STERLING (ours)", "demonstration": "Demonstration (ground-truth costs)"}
-COLOURS = {"sterling-tiers": "#17becf", "sterling-runtime": "#8c564b", "geometric": "#d62728", "rca": "#ff7f0e", "ser": "#9467bd", "supervised": "#1f77b4",
+COLOURS = {"sterling-tiers": "#17becf", "sterling-runtime": "#8c564b", "sterling-novelty": "#e377c2", "geometric": "#d62728", "rca": "#ff7f0e", "ser": "#9467bd", "supervised": "#1f77b4",
            "sterling": "#2ca02c", "demonstration": "#000000"}
 
 TERRAIN_COLOURS = {"cement_sidewalk": "#c8c8c8", "pebble_sidewalk": "#a89f91", "red_bricks": "#b5523b",
                    "yellow_bricks": "#d9b84a", "dirt": "#8b6b4a", "mulch": "#5a3a22", "grass": "#6aa84f",
-                   "marble_rocks": "#e8e4dc", "bush": "#2f5d2a"}
+                   "marble_rocks": "#e8e4dc", "bush": "#2f5d2a", "sand": "#e6cf9a"}
 
 
 def plot_env(world, env, tiers, trajs, path):

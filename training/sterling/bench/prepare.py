@@ -80,7 +80,8 @@ def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, reuse):
                 run(["fit-utility", "--model", model_pt, "--clusters", cl, "--preferences", prefs, "--data", *data,
                      *(["--val", *val_paths] if val_paths else []), *gap, "--out", util], util)
                 out = os.path.join(work, "models", f"{method}_{rid}.pt")
-                run(["export", "--model", model_pt, "--utility", util, "--data", *data, "--out", out], out)
+                run(["export", "--model", model_pt, "--utility", util, "--data", *data,
+                     *(["--novelty-data", *val_paths] if val_paths else []), "--out", out], out)
                 models[(method, order)] = out
         elif method == "sterling-tiers":
             run_dir = reuse.get("sterling") or os.path.join(work, "runs", "sterling")
@@ -93,6 +94,12 @@ def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, reuse):
                     export_tiers(os.path.join(run_dir, "model.pt"), cl, os.path.join(cl, f"preferences_{rid}.yaml"),
                                  data, out)
                 models[(method, order)] = out
+        elif method == "sterling-novelty":  # STERLING's own exports, driven with novelty on
+            for rid, order in rankings.items():
+                out = os.path.join(work, "models", f"sterling_{rid}.pt")
+                if not os.path.exists(out):
+                    raise RuntimeError("benchmark: sterling-novelty needs the sterling method's exports (list it first)")
+                models[(method, order)] = out
         elif method == "sterling-runtime":
             # One export (the first ranking's utility, with the clusters in its metadata); each
             # environment's ranking is applied to it at runtime, no model per ranking.
@@ -102,8 +109,8 @@ def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, reuse):
                 raise RuntimeError("benchmark: sterling-runtime needs the sterling method's run and utility (list it first)")
             run_dir = reuse.get("sterling") or os.path.join(work, "runs", "sterling")
             out = os.path.join(work, "models", "sterling-runtime.pt")
-            run(["export", "--model", os.path.join(run_dir, "model.pt"), "--utility", util, "--data", *data, "--out", out],
-                out)
+            run(["export", "--model", os.path.join(run_dir, "model.pt"), "--utility", util, "--data", *data,
+                 *(["--novelty-data", *val_paths] if val_paths else []), "--out", out], out)
             for order in rankings.values():
                 models[(method, order)] = out
         elif method == "supervised":

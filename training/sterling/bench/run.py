@@ -8,12 +8,14 @@ import time
 import cv2
 import numpy as np
 
+import sterling._core as core
+
 from ..allocator import tune_allocator_for_inference
 from ..robot import load_robot
 from ..sim.world import World
 from .config import ground_truth_costs, ranking_of, terrain_order
 from .report import write_report
-from .trial import CostSource, run_trial, trial_start
+from .trial import CostSource, novelty_params, run_trial, trial_start
 
 log = logging.getLogger("sterling.benchmark")
 
@@ -27,6 +29,7 @@ def _job(args):
     order = terrain_order(tiers)
     start, sim_seed = trial_start(world, seed, env_index if env.index is None else env.index, trial)
     limit = cfg.time_extra + cfg.time_per_metre * float(np.hypot(*(world.evaluation.goal - start[:2])))
+    novelty = novelty_params(robot)  # the robot YAML's costmap.novelty / novel_cost, as the nodelet reads them
     out = {}
     for method in ["demonstration", *cfg.methods]:
         if method == "demonstration":
@@ -35,12 +38,16 @@ def _job(args):
             source = CostSource(method)
         elif method == "sterling-runtime":  # the environment's ranking set on one model at runtime
             source = CostSource(method, model_path=models[(method, order, seed)], threads=threads,
-                                preference_order=order)
+                                preference_order=order, novelty=novelty)
+        elif method == "sterling-novelty":
+            source = CostSource(method, model_path=models[(method, order, seed)], threads=threads,
+                                novelty=core.NoveltyParams(True, novelty.novel_cost))
         else:
-            source = CostSource(method, model_path=models[(method, order, seed)], threads=threads)
+            source = CostSource(method, model_path=models[(method, order, seed)], threads=threads, novelty=novelty)
         t = time.monotonic()
         res = run_trial(world, robot, source, start, sim_seed, limit)
         res["wall"] = time.monotonic() - t
+        res["novel_cells"] = source.novel_cells
         out[method] = res
     return env_index, trial, seed, start, sim_seed, out
 

@@ -41,6 +41,22 @@ def min_valid_fraction(robot, section=None):
     return float((_costmap_section(robot) if section is None else section).get("min_valid_fraction", 0.5))
 
 
+def novelty_params(robot, section=None):
+    """The costmap nodelet's ~costmap/novelty and ~costmap/novel_cost from the robot YAML, as core.NoveltyParams
+    (defaults from the core)."""
+    section = _costmap_section(robot) if section is None else section
+    d = core.NoveltyParams()
+    enabled, cost = section.get("novelty", d.enabled), section.get("novel_cost", d.novel_cost)
+    if not isinstance(enabled, bool):
+        raise ConfigError(robot.path, "costmap.novelty", f"expected true or false, got {enabled!r}")
+    if isinstance(cost, bool) or not isinstance(cost, (int, float)):
+        raise ConfigError(robot.path, "costmap.novel_cost", f"expected a cost in [0, 1], got {cost!r}")
+    try:
+        return core.NoveltyParams(enabled, float(cost))
+    except ValueError as e:
+        raise ConfigError(robot.path, "costmap.novel_cost", str(e)) from None
+
+
 def costmap_tiler(robot, source):
     """The core.CostmapTiler the costmap nodelet would use for this robot YAML (`costmap:
     min_valid_fraction, stride_px`) and cost source: a stride below the patch size needs the model's
@@ -68,7 +84,7 @@ def costmap_tiler(robot, source):
 class CostSource:
     """Per camera frame: terrain costs of the tiled BEV cells (a TorchScript model or ground truth)."""
 
-    def __init__(self, method, model_path=None, gt_costs=None, threads=1, preference_order=None):
+    def __init__(self, method, model_path=None, gt_costs=None, threads=1, preference_order=None, novelty=None):
         self.meta = None
         self.method = method
         self.model = None
@@ -82,31 +98,39 @@ class CostSource:
             torch.set_num_threads(threads)
             self.model, self.meta = load_exported(model_path)
             self.torch = torch
+        clusters = (self.meta or {}).get("clusters") if self.model is not None else None
+        self.centers = np.asarray(clusters["centers"], np.float32) if clusters else None
         # A preference order applied at runtime (the costmap nodelet's ~set_preference_order): each
         # square costs its nearest feature cluster's tier instead of the model's fitted head.
         self.runtime_costs = None
         if preference_order is not None:
-            clusters = (self.meta or {}).get("clusters") if self.model is not None else None
             if not clusters:
                 raise ValueError(f"{model_path}: carries no feature clusters; it cannot be re-ranked at runtime")
-            self.centers = np.asarray(clusters["centers"], np.float32)
             order = core.PreferenceOrder(preference_order, self.centers, clusters.get("terrains") or [])
             self.runtime_costs = list(order.cluster_costs)
+        # Novel terrain (the costmap nodelet's ~costmap/novelty): when asked for (`novelty`, a
+        # core.NoveltyParams) and the model carries a bank, novel squares cost novelty.novel_cost.
+        self.novelty, self.detector = novelty, None
+        nov = (self.meta or {}).get("novelty") if self.model is not None else None
+        if novelty is not None and novelty.enabled and nov:
+            self.detector = core.NoveltyDetector(self.model.novelty_bank_features().numpy(), int(nov["k"]),
+                                                 float(nov["threshold"]))
+        self.novel_cells = 0  # cells costed as novel so far
 
     @property
     def uses_terrain(self):
         return self.model is not None or self.gt is not None
 
     def costmap(self, tiler, bev, valid, world, true_pose):
-        """The frame's core.TerrainCostmap as the costmap nodelet computes it: tiled patches through
-        forward(), or the whole BEV through the model's dense() when the tiler is dense."""
+        """The frame's core.TerrainCostmap as the costmap nodelet (model::Costmapper) computes it: tiled
+        patches, or the whole BEV through the model's dense methods when the tiler is dense; with a
+        runtime order or novelty, features first and their costs from them (one encoder pass)."""
         if self.model is not None and tiler.dense:
             x = self.torch.from_numpy(tiler.whole_image(bev, True))
             with self.torch.no_grad():
-                if self.runtime_costs is not None:
+                if self.runtime_costs is not None or self.detector is not None:
                     f = self.model.dense_embed(x)[0].numpy()
-                    dense = core.costs_by_cluster(f.reshape(-1, f.shape[-1]), self.centers,
-                                                  self.runtime_costs).reshape(f.shape[:2])
+                    dense = self._costs_of(f.reshape(-1, f.shape[-1])).reshape(f.shape[:2])
                 else:
                     dense = self.model.dense(x)[0].numpy()
             return tiler.assemble_dense(dense, int(self.meta["dense_stride_px"]), valid)
@@ -114,12 +138,24 @@ class CostSource:
         costs = self.costs(chw, cells, tiler, world, true_pose) if len(cells) else np.zeros(0, np.float32)
         return tiler.assemble(cells.tolist(), costs.tolist())
 
+    def _costs_of(self, features):
+        """Costs of encoder features: the runtime order's cluster costs or the model's head, then novelty."""
+        if self.runtime_costs is not None:
+            costs = core.costs_by_cluster(features, self.centers, self.runtime_costs)
+        else:
+            costs = self.model.cost_of_features(self.torch.from_numpy(features)).numpy().astype(np.float32)
+        # As the nodelet: invalid costs are unseen before novelty, which leaves unseen cells alone.
+        costs = np.where(np.isfinite(costs) & (costs >= 0) & (costs <= 1), costs, -1.0).astype(np.float32)
+        if self.detector is not None:
+            costs, novel = self.detector.apply(features, costs, self.novelty.novel_cost)
+            self.novel_cells += int(novel.sum())
+        return costs
+
     def costs(self, chw, cells, tiler, world, true_pose):
         if self.model is not None:
             with self.torch.no_grad():
-                if self.runtime_costs is not None:
-                    return core.costs_by_cluster(self.model.embed(self.torch.from_numpy(chw)).numpy(), self.centers,
-                                                 self.runtime_costs)
+                if self.runtime_costs is not None or self.detector is not None:
+                    return self._costs_of(self.model.embed(self.torch.from_numpy(chw)).numpy())
                 return self.model(self.torch.from_numpy(chw)).numpy().astype(np.float32)
         # Ground truth: the terrain at each cell's centre, seen from the true pose at the frame.
         if self._centres is None:

@@ -180,12 +180,15 @@ def add_export(sub):
     x.add_argument("--model", required=True)
     x.add_argument("--utility", required=True)
     x.add_argument("--data", nargs="+", required=True, help="shards for the verification patches")
+    x.add_argument("--novelty-data", dest="novelty_data", nargs="+",
+                   help="held-out shards (e.g. the validation split) the novelty thresholds are calibrated on "
+                        "(default: --data, which makes them tighter)")
     x.add_argument("--out", required=True, help="model file, e.g. sterling.pt")
     x.set_defaults(func=cmd_export)
 
 
 def cmd_export(args):
-    diff = pipeline.export(args.model, args.utility, args.data, args.out)
+    diff = pipeline.export(args.model, args.utility, args.data, args.out, novelty_data=args.novelty_data)
     print(f"wrote {args.out} (TorchScript matches eager to {diff:.1e})")
     return 0
 

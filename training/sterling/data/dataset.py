@@ -187,6 +187,15 @@ class Dataset:
             out[0, b], out[1, b] = p[a], p[c]
         return out
 
+    def random_patch(self, indices, rng):
+        """(B, px, px, 3): one viewpoint of each sample drawn at random (the views at every distance
+        the runtime costmap sees terrain from, not only the best one)."""
+        out = np.zeros((len(indices), self.patch_px, self.patch_px, 3), np.uint8)
+        for b, i in enumerate(indices):
+            p = self.patches(int(i))
+            out[b] = p[int(rng.integers(len(p)))]
+        return out
+
     def first_patch(self, indices):
         """(B, px, px, 3): the newest viewpoint of each sample."""
         return np.stack([self.patches(int(i))[0] for i in indices]) if len(indices) else \

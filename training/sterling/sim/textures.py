@@ -208,6 +208,26 @@ def soil(rng, size, res, a):
     return img
 
 
+def sand(rng, size, res, a):
+    """Wind-rippled sand: fine grain over ripples `scale` m apart (crests run across a random
+    direction, bent by low-frequency noise), periodic like every tile."""
+    colors = np.asarray(a["colors"], np.float32)
+    periods = max(1, int(round(size / max(2.0, a["scale"] * res))))
+    ang = rng.uniform(0, np.pi)
+    m, n = int(round(periods * np.cos(ang))), int(round(periods * np.sin(ang)))
+    if m == 0 and n == 0:
+        m = periods
+    ys, xs = np.mgrid[0:size, 0:size].astype(np.float32)
+    phase = 2 * np.pi * (m * xs + n * ys) / size + 2.0 * fft_noise(rng, size, 0.5 * res)
+    ripple = np.sin(phase) + 0.35 * np.sin(2 * phase + 1.0)  # asymmetric crests
+    tone = fft_noise(rng, size, 0.3 * res, beta=1.5)
+    img = colors[0] + tone[..., None] * (colors[2] - colors[1]) * 0.5
+    img *= (1.0 + 0.08 * a["contrast"] * ripple)[..., None]
+    grain = band_noise(rng, size, max(1.0, 0.002 * res))
+    img += (6.0 * a["contrast"] * grain)[..., None]
+    return img
+
+
 GENERATORS = {
     "slabs": slabs,
     "aggregate": aggregate,
@@ -217,6 +237,7 @@ GENERATORS = {
     "rocks": rocks,
     "foliage": foliage,
     "soil": soil,
+    "sand": sand,
 }
 
 
