@@ -48,7 +48,8 @@ def main(argv=None):
           f"{result['quantile']} quantile of held-out patches")
     for n, r in sorted(result["per_terrain"].items(), key=lambda kv: kv[1]["mean_score"]):
         print(f"  {n:16s} {r['squares']:6d} squares: score mean {r['mean_score']:.3f}, p99 {r['p99_score']:.3f}, "
-              f"novel {100 * r['novel_share']:.1f} %")
+              f"novel {100 * r['novel_share']:.1f} %; nearest clusters' terrains "
+              + ", ".join(f"{k} {100 * v:.0f} %" for k, v in list(r["nearest_cluster_terrain"].items())[:3]))
     if args.out:
         from sterling.io import atomic_write_text
 

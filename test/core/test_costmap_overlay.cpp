@@ -40,3 +40,22 @@ TEST(CostmapOverlay, CheapBlueExpensiveRedUnseenGreyWhereTheCellsLie) {
   cv::absdiff(costmapOverlay(rgb, false, m, "fitted: a>b"), out, diff);
   EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0);
 }
+
+TEST(CostmapOverlay, NovelCellsAreMagentaWithACrossWhateverTheirCost) {
+  const CostmapTiler tiled(kSpec, TilerParams{64, 0.5, 0});  // 10 x 10 cells of 64 px
+  TerrainCostmap m = sterling::test::everyCell(tiled, [](int) { return 1.0f; });
+  m.novel.assign(m.cost.size(), 0);
+  m.novel[3 * m.cols + 4] = 1;  // costed 1.0 like its neighbours, but novel
+  const cv::Mat bev(640, 640, CV_8UC3, cv::Scalar(128, 128, 128));
+  const cv::Mat out = costmapOverlay(bev, true, m, "fitted: a>b");
+  const cv::Vec3b novel = out.at<cv::Vec3b>(3 * 64 + 20, 4 * 64 + 40), known = out.at<cv::Vec3b>(3 * 64 + 20, 5 * 64 + 40);
+  EXPECT_GT(novel[0], 150);  // magenta: blue and red high, green low
+  EXPECT_GT(novel[2], 150);
+  EXPECT_LT(novel[1], 80);
+  EXPECT_LT(known[0], 100);  // the expensive known cell stays red
+  EXPECT_EQ(out.at<cv::Vec3b>(3 * 64 + 10, 4 * 64 + 10), cv::Vec3b(255, 255, 255)) << "the cross's diagonal";
+  // Without flags the same map draws no magenta.
+  m.novel.clear();
+  const cv::Vec3b plain = costmapOverlay(bev, true, m, "fitted: a>b").at<cv::Vec3b>(3 * 64 + 20, 4 * 64 + 40);
+  EXPECT_EQ(plain, known);
+}

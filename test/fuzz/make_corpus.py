@@ -320,6 +320,26 @@ def model_reader():
     os.makedirs(d, exist_ok=True)
     path = os.path.join(d, "valid_model.pt")
     torch.jit.save(torch.jit.script(Tiny().eval()), path, _extra_files={"metadata.json": json.dumps(meta)})
+    # The same model with the novelty contract (cost_of_features, novelty_bank_features): its bank is
+    # the features of grey patches 40..120, so grey is known and saturated colour novel.
+
+    class TinyNovelty(Tiny):
+        def __init__(self):
+            super().__init__()
+            g = torch.arange(40.0, 121.0, 4.0) / 255.0
+            self.register_buffer("bank", torch.stack([g, g, g, g * g, g * g, g * g], 1))
+
+        @torch.jit.export
+        def cost_of_features(self, f):
+            return torch.sigmoid((f[:, :3] * self.w).sum(1) * 4.0 - 1.0)
+
+        @torch.jit.export
+        def novelty_bank_features(self):
+            return self.bank
+
+    nmeta = dict(meta, method="fuzz-novelty", novelty={"k": 2, "threshold": 0.05, "quantile": 0.99})
+    torch.jit.save(torch.jit.script(TinyNovelty().eval()), os.path.join(d, "novelty_model.pt"),
+                   _extra_files={"metadata.json": json.dumps(nmeta)})
     # metadata.json variants (inputs that do not start with "PK" are the metadata of the seed model)
     write("fuzz_model_reader", "meta_valid.json", json.dumps(meta).encode())
     write("fuzz_model_reader", "meta_minimal.json", b'{"format_version": 1, "patch_px": 16, "patch_m": 0.5, '

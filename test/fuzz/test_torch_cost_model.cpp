@@ -9,6 +9,7 @@
 #include <string>
 #include <unistd.h>
 
+#include "sterling/model/costmapper.hpp"
 #include "sterling/model/torch_cost_model.hpp"
 
 using sterling::model::TorchCostModel;
@@ -129,4 +130,81 @@ TEST(TorchCostModel, MetadataNumbersOutOfIntRangeAreRefusedNotCast) {
   const std::string ok = withMetadata("float16.pt", R"({"format_version": 1, "patch_px": 16.0, "patch_m": 0.5, "embedding_dim": 6})");
   EXPECT_EQ(TorchCostModel(ok, 1).info().patch_px, 16);
   std::remove(ok.c_str());
+}
+
+// The novelty contract: the corpus's novelty_model.pt (make_corpus.py) has a bank of grey patches'
+// features, so a grey BEV half is known and a saturated red half novel.
+namespace {
+std::string noveltyModelPath() {
+  std::string p = STERLING_TEST_MODEL;
+  return p.substr(0, p.rfind('/') + 1) + "novelty_model.pt";
+}
+
+// A 2 m x 2 m BEV at 32 px/m (4 x 4 cells of the model's 16 px patches): the left half (y > 0)
+// grey, the right half red, all seen.
+sterling::core::BevSpec smallBev() {
+  sterling::core::BevSpec s;
+  s.resolution = 32.0;
+  s.x_min = 0.0;
+  s.x_max = 2.0;
+  s.half_width = 1.0;
+  return s;
+}
+}  // namespace
+
+TEST(Costmapper, ScoresNovelTerrainWhenAskedAndTheModelCarriesABank) {
+  using sterling::model::Costmapper;
+  const TorchCostModel m(noveltyModelPath(), 1);
+  ASSERT_EQ(m.info().novelty.size(), 21);
+  EXPECT_EQ(m.info().novelty.k, 2);
+  const auto bev = smallBev();
+  cv::Mat img(bev.height(), bev.width(), CV_8UC3, cv::Scalar(80, 80, 80)), valid(img.size(), CV_8UC1, cv::Scalar(255));
+  img(cv::Rect(img.cols / 2, 0, img.cols / 2, img.rows)).setTo(cv::Scalar(0, 0, 230));  // BGR red on the right
+  sterling::core::NoveltyParams on;
+  on.enabled = true;
+  on.novel_cost = 0.95;
+  const Costmapper with(m, bev, sterling::core::TilerParams{16, 0.5, 0}, on);
+  ASSERT_TRUE(with.scoresNovelty()) << with.noveltyRefusal();
+  const auto frame = with.compute(img, valid, true);
+  ASSERT_EQ(frame.map.novel.size(), frame.map.cost.size());
+  EXPECT_EQ(frame.novel, 8);  // the red half: 4 rows x 2 columns
+  for (int r = 0; r < frame.map.rows; ++r)
+    for (int c = 0; c < frame.map.cols; ++c) {
+      double x, y;
+      frame.map.cellCentre(r, c, x, y);
+      EXPECT_EQ(frame.map.isNovel(r, c), y < 0) << r << "," << c;
+      if (y < 0) EXPECT_FLOAT_EQ(frame.map.cost[r * frame.map.cols + c], 0.95f);
+    }
+  // Off (the default): the same frame is costed by the model's head alone, nothing novel, and the
+  // costs of the known half agree with the novelty path's (one encoder pass gives the same costs).
+  const Costmapper without(m, bev, sterling::core::TilerParams{16, 0.5, 0});
+  EXPECT_FALSE(without.scoresNovelty());
+  EXPECT_TRUE(without.noveltyRefusal().empty());
+  const auto plain = without.compute(img, valid, true);
+  EXPECT_EQ(plain.novel, 0);
+  EXPECT_TRUE(plain.map.novel.empty());
+  for (std::size_t i = 0; i < plain.map.cost.size(); ++i)
+    if (!frame.map.novel[i]) EXPECT_NEAR(plain.map.cost[i], frame.map.cost[i], 1e-5f);
+  // A model without a bank: asked for novelty, it says why not, and costs as before.
+  const TorchCostModel old(STERLING_TEST_MODEL, 1);
+  const Costmapper none(old, bev, sterling::core::TilerParams{16, 0.5, 0}, on);
+  EXPECT_FALSE(none.scoresNovelty());
+  EXPECT_NE(none.noveltyRefusal().find("carries no novelty bank"), std::string::npos) << none.noveltyRefusal();
+  EXPECT_EQ(none.compute(img, valid, true).novel, 0);
+}
+
+TEST(TorchCostModel, RefusesNoveltyItCannotScore) {
+  const std::string base = R"({"format_version": 1, "patch_px": 16, "patch_m": 0.5, "embedding_dim": 6, )";
+  // metadata claiming novelty on the plain seed model: no bank method
+  expectRefused(withMetadata("nobank.pt", base + R"("novelty": {"k": 2, "threshold": 0.05}})"),
+                "no `cost_of_features` / `novelty_bank_features` method");
+  // the novelty model with a k larger than its bank, or no threshold
+  const auto resave = [](const std::string& name, const std::string& meta) {
+    const std::string path = tempPath(name);
+    torch::jit::load(noveltyModelPath()).save(path, {{"metadata.json", meta}});
+    return path;
+  };
+  expectRefused(resave("bigk.pt", base + R"("novelty": {"k": 50, "threshold": 0.05}})"), "fewer than k = 50");
+  expectRefused(resave("noth.pt", base + R"("novelty": {"k": 2, "threshold": 0}})"), "threshold must be a positive");
+  expectRefused(resave("kfrac.pt", base + R"("novelty": {"k": 2.5, "threshold": 0.05}})"), "novelty.k must be an integer");
 }

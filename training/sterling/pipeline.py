@@ -127,17 +127,17 @@ def novelty_of(model, train_paths, held_out_paths, quantile=NOVELTY_QUANTILE, k=
     train = Dataset.load(train_paths)
     rng = np.random.default_rng(seed)
     order = rng.permutation(len(train))
-    # One viewpoint per sample drawn at random: the runtime costmap sees terrain from every distance
-    # of the view, and a bank or calibration of the best (nearest, sharpest) views only makes far,
-    # blurred squares of known terrain look novel.
-    bank = encode(model, train.random_patch(np.sort(order[:bank_size]), rng)).astype(np.float32)
     same = [os.path.abspath(p) for p in held_out_paths] == [os.path.abspath(p) for p in train_paths]
+    n_bank = min(bank_size, len(train) // 2 if same else len(train))  # small data: half bank, half calibration
+    # One viewpoint per sample drawn at random, not the best one: the costmap sees terrain from every
+    # distance of its view.
+    bank = encode(model, train.random_patch(np.sort(order[:n_bank]), rng)).astype(np.float32)
     if same:  # the training patches the bank does not hold
-        held = encode(model, train.random_patch(np.sort(order[bank_size:bank_size + max_held_out]), rng))
+        held = encode(model, train.random_patch(np.sort(order[n_bank:n_bank + max_held_out]), rng))
     else:
         data = Dataset.load(held_out_paths)
         held = encode(model, data.random_patch(np.sort(rng.permutation(len(data))[:max_held_out]), rng))
-    if len(held) < 100 or len(bank) <= k:
+    if len(held) < 50 or len(bank) <= k:
         raise ValueError(f"novelty: {len(bank)} bank and {len(held)} held-out patches are too few to calibrate")
     th = core.calibrate_novelty_threshold(bank, k, held, quantile)
     log.info("novelty: %d training features, k = %d, threshold %.4f at the %.3f quantile of %d %s patches", len(bank),
@@ -225,7 +225,10 @@ def export(model_path, utility_path, data_paths, out, novelty_data=None):
         if not novelty_data:
             log.warning("export: no --novelty-data (held-out shards): novelty is calibrated on --data patches "
                         "outside the bank")
-        bank, novelty = novelty_of(model, data_paths, novelty_data or data_paths)
+        try:
+            bank, novelty = novelty_of(model, data_paths, novelty_data or data_paths)
+        except ValueError as e:  # too little data: the export stands, without novelty scoring
+            log.warning("export: %s; the model scores no novelty", e)
     meta = ExportMetadata.of_run(info, info["config"]["method"], udata["order"],
                                  preference_terrains=udata.get("tiers_majority_terrain"),
                                  utility_report=udata.get("report", {}), clusters=clusters, novelty=novelty)

@@ -263,6 +263,33 @@ def test_cluster_rank_utility_export_and_cpp_load(data, tmp_path):
     flipped = CostSource("sterling-runtime", str(tmp_path / "sterling.pt"), preference_order=reversed_order)
     np.testing.assert_allclose(flipped.costs(chw, None, None, None, None), 1 - tiers.costs(chw, None, None, None, None),
                                atol=1e-6)
+    # Novelty: the export carries a bank of training features and a threshold calibrated on patches
+    # outside it; the C++ loader reads both. Sand, in no training world, scores higher than each
+    # known terrain seen the same way (BEV squares rendered in test_sand: the training world with a
+    # block of sand), and CostSource (the
+    # benchmark's, through the core's NoveltyDetector) costs novel squares at novel_cost.
+    nov = meta["novelty"]
+    assert nov["k"] == 5 and nov["threshold"] > 0 and nov["quantile"] == 0.99 and not nov["held_out"]
+    bank = m.novelty_bank_features().numpy()
+    assert bank.shape[1] == 64 and bank.shape[0] == nov["bank_size"] > nov["k"]
+    assert f"novelty_bank {bank.shape[0]}" in out and "novelty_k 5" in out
+    from sterling.bench.novelty import novelty_by_terrain
+
+    scores = novelty_by_terrain(m, meta, load_robot("spot"), World("test_sand"), frames=12, seed=0)["per_terrain"]
+    print("novelty by terrain", scores)
+    assert {"sand", "grass", "cement_sidewalk", "bush"} <= set(scores)
+    for known in ("grass", "cement_sidewalk", "bush"):
+        assert scores["sand"]["mean_score"] > scores[known]["mean_score"], scores
+    novel = CostSource("sterling", str(tmp_path / "sterling.pt"), novelty=core.NoveltyParams(True, 0.7))
+    plain = CostSource("sterling", str(tmp_path / "sterling.pt"), novelty=core.NoveltyParams(False, 0.7))
+    far = np.full((4, 3, 64, 64), 255, np.uint8)
+    far[:, 1:] = 0  # saturated red: far from every bank feature of sidewalk, grass and bush
+    chw2 = np.concatenate([chw, far])
+    c_novel, c_plain = novel.costs(chw2, None, None, None, None), plain.costs(chw2, None, None, None, None)
+    with torch.no_grad():
+        s = core.NoveltyDetector(bank, nov["k"], nov["threshold"]).scores(m.embed(torch.from_numpy(chw2)).numpy())
+    np.testing.assert_allclose(c_novel, np.where(s > 1, 0.7, c_plain), atol=1e-6)
+    assert novel.novel_cells == int((s > 1).sum()) and plain.novel_cells == 0
     # A file that is not a model is refused with its name.
     (tmp_path / "junk.pt").write_bytes(b"not a model")
     p = subprocess.run(["rosrun", "sterling", "model_check", str(tmp_path / "junk.pt")], capture_output=True, text=True)

@@ -11,7 +11,8 @@ from .dense import square_terrains
 
 
 def novelty_by_terrain(model, meta, robot, world, frames, seed, progress=None):
-    """Per terrain of `world`: squares, mean and 99th-percentile score and the share scored novel."""
+    """Per terrain of `world`: squares, mean and 99th-percentile score, the share scored novel, and
+    the majority terrains of the clusters its squares are nearest to (what they are costed as)."""
     import torch
 
     from ..sim.camera import CameraSim
@@ -30,7 +31,10 @@ def novelty_by_terrain(model, meta, robot, world, frames, seed, progress=None):
     half = 0.5 * px / robot.bev_spec().resolution - 0.05
     m = min(6.0, 0.25 * (world.x_max - world.x_min), 0.25 * (world.y_max - world.y_min))
     lo, hi = (world.x_min + m, world.y_min + m), (world.x_max - m, world.y_max - m)
-    scores, terrain = [], []
+    clusters = meta.get("clusters") or {}
+    centers = np.asarray(clusters.get("centers") or [], np.float32)
+    names_of = clusters.get("terrains") or [str(c) for c in range(len(centers))]
+    scores, terrain, nearest = [], [], []
     for k in range(frames):
         pose = (rng.uniform(lo[0], hi[0]), rng.uniform(lo[1], hi[1]), rng.uniform(-np.pi, np.pi))
         bev, valid = projector.warp(cam.render(world, pose, (0, 0, 0), 1.0 * k, 0.1))
@@ -42,11 +46,24 @@ def novelty_by_terrain(model, meta, robot, world, frames, seed, progress=None):
         with torch.no_grad():
             feats = model.embed(torch.from_numpy(chw)).numpy()
         scores.append(detector.scores(feats))
+        if len(centers):  # the cluster each square would be costed as (the core's nearest centre)
+            nearest.append(core.costs_by_cluster(feats, centers, [float(c) for c in range(len(centers))]).astype(int))
         terrain.append(square_terrains(world, pose, centres[cells], half))
     sc, t = np.concatenate(scores), np.concatenate(terrain)
+    near = np.concatenate(nearest) if nearest else None
     names = world.library.names
+
+    def clusters_of(sel):  # share of the squares per majority terrain of their nearest cluster
+        if near is None:
+            return {}
+        got = {}
+        for c in near[sel]:
+            got[names_of[c]] = got.get(names_of[c], 0) + 1
+        return {n: round(v / int(sel.sum()), 3) for n, v in sorted(got.items(), key=lambda kv: -kv[1])}
+
     per = {names[i]: {"squares": int((t == i).sum()), "mean_score": float(sc[t == i].mean()),
-                      "p99_score": float(np.percentile(sc[t == i], 99)), "novel_share": float((sc[t == i] > 1).mean())}
+                      "p99_score": float(np.percentile(sc[t == i], 99)), "novel_share": float((sc[t == i] > 1).mean()),
+                      "nearest_cluster_terrain": clusters_of(t == i)}
            for i in sorted(set(t.tolist()) - {-1})}
     return {"world": world.name, "frames": frames, "seed": seed, "quantile": nov.get("quantile"), "k": nov.get("k"),
             "per_terrain": per}
