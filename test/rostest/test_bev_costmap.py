@@ -46,8 +46,9 @@ class TestBevCostmap(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node("test_bev_costmap")
         cls.model = rospy.get_param("~model")
-        if os.path.exists(cls.model):
-            os.remove(cls.model)
+        for stale in (cls.model, cls.model + ".novelty.pt"):
+            if os.path.exists(stale):
+                os.remove(stale)
         cls.robot = load_robot("spot")
         cls.factory = MessageFactory(cls.robot)
         world = World("test_small")
@@ -59,6 +60,8 @@ class TestBevCostmap(unittest.TestCase):
         rospy.Subscriber("bev/bev", Bev, cls.bevs.append, queue_size=10)
         rospy.Subscriber("costmap", OccupancyGrid, cls.grids.append, queue_size=10)
         rospy.Subscriber("costmap_dense", OccupancyGrid, cls.dense_grids.append, queue_size=10)
+        cls.novel_grids = []
+        rospy.Subscriber("costmap_novel", OccupancyGrid, cls.novel_grids.append, queue_size=10)
         cls.pub_img = rospy.Publisher("camera/image", Image, queue_size=2)
         cls.pub_info = rospy.Publisher("camera/camera_info", CameraInfo, queue_size=2, latch=True)
         cls.pub_tf = rospy.Publisher("/tf_static", TFMessage, queue_size=1, latch=True)
@@ -222,6 +225,44 @@ class TestBevCostmap(unittest.TestCase):
         np.testing.assert_array_equal(b[b >= 0], 100 - a[a >= 0])
         self.assertTrue(set_order("").success)
         np.testing.assert_array_equal(next_grid(), own)
+
+        # 4d. Novelty (~costmap/novelty true, novel_cost 0.77): the same model with a bank holding the
+        # features of this very BEV's squares in its left half (y > 0) and a tiny threshold, so those
+        # cells keep the model's own cost and the right half's cost 77.
+        import sterling._core as core
+        from sterling.export import export_model, load_exported
+
+        n_bev = len(self.bevs)
+        self.pub_img.publish(self.image())
+        self.assertTrue(self.wait(self.bevs, n_bev + 1))
+        bev = self.bevs[-1]
+        model, meta = load_exported(self.model)
+        image = np.frombuffer(bev.image.data, np.uint8).reshape(bev.image.height, bev.image.width, 3)
+        valid = np.frombuffer(bev.valid.data, np.uint8).reshape(bev.valid.height, bev.valid.width)
+        tiler = core.CostmapTiler(core.BevSpec(bev.resolution, bev.x_min, bev.x_max, bev.half_width), 64, 0.5, 0)
+        chw, cells = tiler.tile(image, valid, bev.image.encoding == "bgr8")
+        left = np.array([tiler.assemble([], []).cell_centre(c // tiler.cols, c % tiler.cols)[1] > 0 for c in cells])
+        with torch.no_grad():
+            bank = model.embed(torch.from_numpy(chw[left])).numpy()
+        torch.manual_seed(0)
+        samples = np.random.default_rng(0).integers(0, 255, (4, 64, 64, 3), dtype=np.uint8)
+        from sterling.models import UtilityHead, VisualEncoder
+
+        visual = VisualEncoder().eval()  # the same seed-0 weights as export_random_model's
+        export_model(visual, UtilityHead().eval(), self.model + ".novelty.pt",
+                     dict(meta, novelty={"k": 1, "threshold": 1e-3, "quantile": 0.99}), samples, novelty_bank=bank)
+        res = rospy.ServiceProxy("costmap_novel/reload_model", Trigger)()
+        self.assertTrue(res.success, res.message)
+        self.pub_img.publish(self.image())
+        self.assertTrue(self.wait(self.novel_grids, 1), "no costmap with novelty on")
+        nov = self.novel_grids[-1]
+        plain = next(gg for gg in reversed(self.grids) if gg.header.stamp <= nov.header.stamp)
+        a, b = np.array(nov.data, int).reshape(10, 10), np.array(plain.data, int).reshape(10, 10)
+        np.testing.assert_array_equal(a < 0, b < 0)
+        # grid rows are BEV y from the right edge: rows 5-9 are y > 0 (left)
+        self.assertTrue((a[5:][a[5:] >= 0] == b[5:][b[5:] >= 0]).all(), (a, b))
+        self.assertTrue((a[:5][a[:5] >= 0] == 77).all(), a)
+        self.assertGreater((a[:5] >= 0).sum(), 5)
 
         # 5. A broken model file: reload reports it and keeps publishing nothing.
         with open(self.model, "wb") as f:
