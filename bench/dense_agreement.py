@@ -13,43 +13,19 @@ squares seen whole and squares at the edge of the camera's view, the share of sq
 moves by more than 0.1 (about the gap between adjacent preference tiers), and the mean cost per
 terrain both ways.
 """
-import argparse
-import json
-import os
-import sys
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--model", required=True, help="exported TorchScript model with a dense mode")
-    ap.add_argument("--robot", default="spot")
-    ap.add_argument("--world", default="campus")
-    ap.add_argument("--frames", type=int, default=30)
-    ap.add_argument("--stride", type=int, default=16, help="px between the compared squares")
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--out", help="JSON file for the numbers")
-    args = ap.parse_args(argv)
-
-    import torch
-    from tqdm import tqdm
-
-    from sterling.allocator import tune_allocator_for_inference
     from sterling.bench.dense import dense_agreement
-    from sterling.export import check_exported
-    from sterling.robot import load_robot
-    from sterling.sim.world import World
+    from sterling.bench.frames import frame_tool_parser, run_frame_tool
 
-    tune_allocator_for_inference()
-    torch.set_num_threads(args.threads)
-    model, meta = check_exported(args.model)
-    if not meta.get("dense_stride_px"):
-        sys.exit(f"{args.model}: no dense mode (dense_stride_px missing): export it again with this version")
-    bar = tqdm(total=args.frames, desc="frames", unit="frame", disable=not sys.stderr.isatty())
-    result = dense_agreement(model, meta, load_robot(args.robot), World(args.world), args.frames, args.seed,
-                             stride=args.stride, progress=lambda k, n: bar.update(1))
-    bar.close()
-    result["model"] = os.path.abspath(args.model)
+    ap = frame_tool_parser(__doc__, "exported TorchScript model with a dense mode", "campus", 30)
+    ap.add_argument("--stride", type=int, default=16, help="px between the compared squares")
+    args = ap.parse_args(argv)
+    result = run_frame_tool(
+        args, lambda *a, **k: dense_agreement(*a, stride=args.stride, **k),
+        needs=lambda meta: None if meta.get("dense_stride_px") else
+        "no dense mode (dense_stride_px missing): export it again with this version")
     for name in ("all", "seen_whole", "edge_of_view"):
         s = result[name]
         if s["squares"]:
@@ -63,12 +39,6 @@ def main(argv=None):
     print(f"terrains by mean cost, dense:     {' < '.join(result['terrain_order_dense'])}")
     print(f"correlation of dense and per-patch costs over all squares: {result['pearson']:.3f}")
     print(f"for scale, |dense - per-patch cost of the square one patch to the right|: mean {result['neighbour_mean']:.4f}")
-    if args.out:
-        from sterling.io import atomic_path
-
-        with atomic_path(args.out) as tmp:
-            with open(tmp, "w") as f:
-                json.dump(result, f, indent=1)
     return result
 
 

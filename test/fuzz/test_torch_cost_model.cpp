@@ -142,14 +142,7 @@ std::string noveltyModelPath() {
 
 // A 2 m x 2 m BEV at 32 px/m (4 x 4 cells of the model's 16 px patches): the left half (y > 0)
 // grey, the right half red, all seen.
-sterling::core::BevSpec smallBev() {
-  sterling::core::BevSpec s;
-  s.resolution = 32.0;
-  s.x_min = 0.0;
-  s.x_max = 2.0;
-  s.half_width = 1.0;
-  return s;
-}
+const sterling::core::BevSpec kSmallBev{32.0, 0.0, 2.0, 1.0};  // resolution, x_min, x_max, half_width
 }  // namespace
 
 TEST(Costmapper, ScoresNovelTerrainWhenAskedAndTheModelCarriesABank) {
@@ -157,7 +150,7 @@ TEST(Costmapper, ScoresNovelTerrainWhenAskedAndTheModelCarriesABank) {
   const TorchCostModel m(noveltyModelPath(), 1);
   ASSERT_EQ(m.info().novelty.size(), 21);
   EXPECT_EQ(m.info().novelty.k, 2);
-  const auto bev = smallBev();
+  const auto& bev = kSmallBev;
   cv::Mat img(bev.height(), bev.width(), CV_8UC3, cv::Scalar(80, 80, 80)), valid(img.size(), CV_8UC1, cv::Scalar(255));
   img(cv::Rect(img.cols / 2, 0, img.cols / 2, img.rows)).setTo(cv::Scalar(0, 0, 230));  // BGR red on the right
   sterling::core::NoveltyParams on;
