@@ -281,3 +281,64 @@ def test_all_shipped_worlds_load():
             ys = np.linspace(ev.start[1], ev.goal[1], 200)
             crossed = {w.library[w.label_at(x, y)].name for x, y in zip(xs, ys)}
             assert max(rank.get(t, len(rank)) for t in crossed) > 0, (name, crossed)
+
+
+def _lag_correlation(img, mask, lag):
+    """Autocorrelation of the grey texture at `lag` px along rows, inside the mask's bounding box
+    (larger elements: higher)."""
+    rows, cols = np.nonzero(mask)
+    t = img[rows.min() + 8:rows.max() - 8, cols.min() + 8:cols.max() - 8].astype(float).mean(axis=2)
+    t -= t.mean()
+    return float((t[:, lag:] * t[:, :-lag]).mean() / (t * t).mean())
+
+
+def _hsv_of(img, mask):
+    hsv = cv2.cvtColor(img, cv2.COLOR_BGR2HSV_FULL).astype(float)
+    return hsv[mask]
+
+
+@pytest.mark.parametrize("knob, stat", [
+    # each knob moves a statistic of the base texture that ignoring the knob leaves where it was
+    ("hue_deg: 40.0", lambda a, b, m: ((_hsv_of(b, m["grass"])[:, 0].mean() - _hsv_of(a, m["grass"])[:, 0].mean())
+                                       * 360 / 256) > 20),
+    ("brightness: 0.6", lambda a, b, m: b[m["cement_sidewalk"]].mean() < 0.75 * a[m["cement_sidewalk"]].mean()),
+    ("saturation: 0.3", lambda a, b, m: _hsv_of(b, m["grass"])[:, 1].mean() < 0.6 * _hsv_of(a, m["grass"])[:, 1].mean()),
+    ("element_scale: 3.0", lambda a, b, m: _lag_correlation(b, m["bush"], 4) > _lag_correlation(a, m["bush"], 4) + 0.08),
+    ("detail_photos: false", lambda a, b, m: np.abs(b.astype(float) - a.astype(float))[m["grass"]].mean() > 3.0),
+    ("wetness: 1.0", lambda a, b, m: b[m["cement_sidewalk"]].mean() < 0.85 * a[m["cement_sidewalk"]].mean()),
+    ("colour_temperature: 3000.0", lambda a, b, m: (b[..., 2].mean() / b[..., 0].mean()) > 1.2 * (a[..., 2].mean() / a[..., 0].mean())),
+])
+def test_a_shifted_world_renders_differently_with_the_same_labels(tmp_path, knob, stat):
+    base = World("test_small")
+    shifted = World(write_world(tmp_path, f"base: test_small\nname: shifted\nappearance: {{{knob}}}\n", "shifted"))
+    la, _ = base.label_map(resolution=5.0)
+    lb, _ = shifted.label_map(resolution=5.0)
+    np.testing.assert_array_equal(la, lb)
+    assert shifted.evaluation is not None and [r.name for r in shifted.regions] == [r.name for r in base.regions]
+    a, b = base.texture_image(), shifted.texture_image()
+    assert a.shape == b.shape
+    # the texture's pixels per terrain (texture pixel -> world point -> label), away from region edges
+    res, (h, w) = base.texture_resolution, a.shape[:2]
+    ys, xs = np.mgrid[0:h:4, 0:w:4]
+    wx, wy = base.tex_x_min + (xs + 0.5) / res, base.tex_y_max - (ys + 0.5) / res
+    ok = (wx > base.x_min) & (wx < base.x_max) & (wy > base.y_min) & (wy < base.y_max)
+    lab = np.full(xs.shape, -1)
+    lab[ok] = [base.label_at(x, y) for x, y in zip(wx[ok], wy[ok])]
+    full = {}
+    for name in ("grass", "cement_sidewalk", "bush"):
+        m = np.zeros((h, w), bool)
+        m[ys[lab == base.library.names.index(name)], xs[lab == base.library.names.index(name)]] = True
+        full[name] = m
+    assert stat(a, b, full), knob
+    # ignoring the knob (the identity shift) gives the base texture exactly
+    same = World(write_world(tmp_path, "base: test_small\nname: same\nappearance: {}\n", "same"))
+    np.testing.assert_array_equal(same.texture_image(), a)
+
+
+def test_a_base_world_must_exist_and_appearance_keys_are_checked(tmp_path):
+    with pytest.raises(ConfigError, match="base: no_such_world"):
+        World(write_world(tmp_path, "base: no_such_world\nname: x\n", "x"))
+    with pytest.raises(ConfigError, match="appearance.hue: unknown key"):
+        World(write_world(tmp_path, "base: test_small\nname: x\nappearance: {hue: 3}\n", "y"))
+    with pytest.raises(ConfigError, match="appearance.wetness: must be <= 1.0"):
+        World(write_world(tmp_path, "base: test_small\nname: x\nappearance: {wetness: 2}\n", "z"))

@@ -90,11 +90,12 @@ class TerrainLibrary:
                           [self.overlays], sort_keys=True)
         return hashlib.sha1(blob.encode()).hexdigest()[:16]
 
-    def tile(self, name, size, res, seed):
-        """A seamless texture tile of a terrain (uint8 BGR), cached on disk by content."""
+    def tile(self, name, size, res, seed, appearance=None):
+        """A seamless texture tile of a terrain (uint8 BGR), cached on disk by content; `appearance`
+        replaces the terrain's own (a world's appearance domain, sim.appearance)."""
         t = self[name]
-        return _cached(("tile", t.name, t.appearance, size, res, seed),
-                       lambda: textures.terrain_tile(t.appearance, size, res, seed))
+        a = t.appearance if appearance is None else appearance
+        return _cached(("tile", t.name, a, size, res, seed), lambda: textures.terrain_tile(a, size, res, seed))
 
     def overlay_tile(self, name, size, res, seed):
         if name not in self.overlays:

@@ -14,6 +14,7 @@ import numpy as np
 import sterling._core as core
 
 from ..config import ConfigError, Section, load_yaml, resolve_config
+from .appearance import AppearanceShift
 from .terrain import TerrainLibrary
 from .textures import fft_noise
 
@@ -76,8 +77,11 @@ class World:
     def __init__(self, path, library: Optional[TerrainLibrary] = None):
         self.path = resolve_config(path, "worlds")
         self.library = library or TerrainLibrary()
-        d = Section(load_yaml(self.path), self.path)
+        d = Section(self._with_base(self.path), self.path)
         self.name = d.string("name")
+        self.base = d.raw("base", None)  # the world file whose layout this one shares, if any
+        # An appearance domain (sterling.sim.appearance): the same terrains, looking different.
+        self.appearance = AppearanceShift.parse(d.section("appearance")) if d.has("appearance") else AppearanceShift()
         ext = d.vector("extent", 4)
         if ext[2] <= ext[0] or ext[3] <= ext[1]:
             raise d.error("extent", f"expected [x_min, y_min, x_max, y_max] with max > min, got {ext}")
@@ -106,6 +110,26 @@ class World:
         self._texture = None
 
     # --- parsing ---------------------------------------------------------------------------------
+    @staticmethod
+    def _with_base(path):
+        """The world file's mapping; with `base: WORLD`, the base world's mapping under this file's keys
+        (the same regions, obstacles and evaluation unless this file gives its own)."""
+        data = load_yaml(path)
+        base = data.get("base")
+        if base is None:
+            return data
+        if not isinstance(base, str):
+            raise ConfigError(path, "base", f"expected a world name or file, got {base!r}")
+        base_path = resolve_config(base, "worlds")
+        try:
+            merged = load_yaml(base_path)
+        except ConfigError as e:
+            raise ConfigError(path, "base", f"{base}: {e}") from None
+        if "base" in merged:
+            raise ConfigError(path, "base", f"{base} has a base of its own (one level only)")
+        merged.update(data)
+        return merged
+
     def _region(self, d, i, raw):
         r = Section(raw, self.path, f"regions[{i}]")
         terrain = r.string("terrain")
@@ -273,7 +297,8 @@ class World:
         present = sorted(set(lut[np.unique(fine)].tolist()))
         tiles = np.zeros((len(names), T, T, 3), np.uint8)
         for tid in present:
-            tiles[tid] = self.library.tile(names[tid], T, res, seed=self.seed * 100 + tid)
+            tiles[tid] = self.library.tile(names[tid], T, res, seed=self.seed * 100 + tid,
+                                           appearance=self.appearance.terrain_appearance(self.library[tid].appearance))
         rng = np.random.default_rng(self.seed + 7)
         offsets = rng.integers(0, T, size=(256, 2))  # per region: the same terrain differs between regions
         leaves = {r.leaves for r in self.regions if r.leaves > 0}
@@ -310,7 +335,7 @@ class World:
         for ob in self.obstacles:  # footprint only (see the module docstring)
             px = np.round(self._world_to_px(ob.corners(), res)).astype(np.int32)
             cv2.fillPoly(out, [px.reshape(-1, 1, 2)], (45, 50, 55))
-        return out
+        return self.appearance.light(out, np.random.default_rng(self.seed + 13))
 
 
 def _normal_quantile(p):
