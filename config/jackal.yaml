@@ -98,7 +98,7 @@ planner:
   obstacle_margin: 0.15         # m
   alpha: 0.5                    # J = alpha J_geom + (1 - alpha) J_terrain
   gamma: 0.8
-  terrain_weight: 200.0         # m; calibrated once on the ground-truth demonstration (README, benchmark)
+  terrain_weight: 200.0         # m; Spot's calibrated weight: the Jackal's calibration accepted none, 200 had the lowest mean off-tier metres (README "The Jackal")
   terrain_samples: 20           # N + 1 states along each arc (Eq. 2)
   terrain_spacing: 0.5          # m of arc between states: one 0.5 m patch (past the free end they stay at the end)
   footprint_step: 0.25          # m between footprint sample points; a state's cost is the footprint's mean (0: centre only)
