@@ -10,7 +10,7 @@ rows = []
 for p in paths:
     rows += [dict(r, file=p) for r in csv.DictReader(open(p))]
 envs = ["1", "2", "3", "4", "5", "6 (a)", "6 (b)"]
-order = ["geometric", "rca", "ser", "supervised", "sterling", "sterling-tiers"]
+order = ["geometric", "ganav", "rca", "ser", "supervised", "sterling", "sterling-tiers"]
 methods = [m for m in order if any(r["method"] == m for r in rows)]
 seeds = sorted({int(r["seed"]) for r in rows if r["method"] != "demonstration"})
 parse = lambda s: {k: float(v) for k, v in (x.split(":") for x in s.split(";") if x)}

@@ -270,8 +270,9 @@ def train_cost(data_paths, out, method, order, cfg, val_paths=None):
     from .baselines import fit_cost_baseline
     from .export import export_model
 
-    fit = fit_cost_baseline(data_paths, method, order, cfg, val_paths=val_paths)
+    # GA-Nav-like is the fully-supervised model trained on another domain's labels (README): the same fit.
+    fit = fit_cost_baseline(data_paths, "supervised" if method == "ganav" else method, order, cfg, val_paths=val_paths)
     meta = ExportMetadata(patch_px=fit.data.patch_px, patch_m=fit.data.patch_m, method=method, objective="",
-                          training=dataclasses.asdict(cfg), preference_order=order if method == "supervised" else "",
+                          training=dataclasses.asdict(cfg), preference_order=order if method in ("supervised", "ganav") else "",
                           streams=fit.data.streams, cost_normalisation=fit.normalisation, held_out=fit.held_out)
     return export_model(fit.visual, fit.head, out, meta.to_dict(), fit.samples)

@@ -297,11 +297,15 @@ def test_cluster_rank_utility_export_and_cpp_load(data, tmp_path):
 
 
 def test_baselines_export_in_the_same_contract(data, tmp_path):
-    for method in ("supervised", "rca"):
+    # ganav: the GA-Nav-like baseline (fully-supervised, trained on another domain's shards in the
+    # benchmark); here on the test shards, to check that it exports and loads in C++ under its name
+    for method in ("supervised", "rca", "ganav"):
         out = tmp_path / f"{method}.pt"
         run("train-cost", str(data / "train"), "--method", method, "--order-terrains", PREF, "--epochs", "2", "--out", str(out))
         o = subprocess.run(["rosrun", "sterling", "model_check", str(out)], capture_output=True, text=True, check=True).stdout
         assert f"method {method}" in o
+        if method == "ganav":
+            assert f"order {PREF}" in o
 
 
 def test_supervised_baseline_keeps_the_epoch_of_lowest_held_out_error(data, tmp_path):

@@ -8,6 +8,8 @@ import numpy as np
 from ..config import ConfigError, Section, load_yaml, resolve_config
 
 METHODS = ["geometric", "rca", "ser", "supervised", "sterling"]
+# Table 1's GA-Nav row: fully-supervised on another, labelled domain (benchmark --other-train).
+METHODS_OTHER_DOMAIN = ["ganav"]
 # Not in Table 1: STERLING clusters costed linearly by tier (see TierHead), and the same costs from
 # one model whose preference order is set at runtime (core.PreferenceOrder, the costmap nodelet's
 # ~set_preference_order) to each environment's ranking; and STERLING's models with novelty scoring on
@@ -54,9 +56,10 @@ class BenchmarkConfig:
                 time_per_metre=d.number("time_per_metre", 4.0, lo=0.5), time_extra=d.number("time_extra", 30.0, lo=0.0),
                 epochs=d.number("epochs", 20, lo=1, integer=True), cost_epochs=d.number("cost_epochs", 20, lo=1, integer=True))
         methods = d.raw("methods", list(METHODS))
-        bad = [m for m in methods if m not in METHODS + ABLATIONS]
+        known = METHODS + METHODS_OTHER_DOMAIN + ABLATIONS
+        bad = [m for m in methods if m not in known]
         if bad:
-            raise d.error("methods", f"unknown method {bad[0]!r} (known: {', '.join(METHODS + ABLATIONS)})")
+            raise d.error("methods", f"unknown method {bad[0]!r} (known: {', '.join(known)})")
         c.methods = list(methods)
         envs = d.raw("envs", None)
         if not isinstance(envs, list) or not envs:

@@ -7,8 +7,9 @@ from ..io import atomic_path
 LABELS = {"sterling-tiers": "STERLING clusters, linear tier costs (ablation)",
           "sterling-runtime": "STERLING, one model, preferences set at runtime",
           "sterling-novelty": "STERLING with novelty scoring (~costmap/novelty)", "geometric": "Geometric-only", "rca": "RCA-like", "ser": "SE-R-like", "supervised": "Fully-Supervised",
+          "ganav": "GA-Nav-like (supervised on another domain)",
           "sterling": "STERLING (ours)", "demonstration": "Demonstration (ground-truth costs)"}
-COLOURS = {"sterling-tiers": "#17becf", "sterling-runtime": "#8c564b", "sterling-novelty": "#e377c2", "geometric": "#d62728", "rca": "#ff7f0e", "ser": "#9467bd", "supervised": "#1f77b4",
+COLOURS = {"sterling-tiers": "#17becf", "sterling-runtime": "#8c564b", "sterling-novelty": "#e377c2", "geometric": "#d62728", "rca": "#ff7f0e", "ser": "#9467bd", "supervised": "#1f77b4", "ganav": "#7f7f7f",
            "sterling": "#2ca02c", "demonstration": "#000000"}
 
 TERRAIN_COLOURS = {"cement_sidewalk": "#c8c8c8", "pebble_sidewalk": "#a89f91", "red_bricks": "#b5523b",

@@ -32,19 +32,20 @@ def rankings_of(envs, all_envs=None):
     return {rid: order for order, rid in ids.items() if order in wanted}
 
 
-def prepare_models(cfg, train_paths, val_paths, work, rankings, reuse=None):
+def prepare_models(cfg, train_paths, val_paths, work, rankings, reuse=None, other_train=None, other_val=None):
     """Trains / clusters / ranks / fits / exports what the methods need, once per seed of cfg.seeds
     (in work/seed<k>); returns {(method, ranking_text, seed): model path}. Reuses what is already
     there (the steps are the CLI's); `reuse` {method: run folder} applies to the first seed."""
     models = {}
     for i, seed in enumerate(cfg.seeds):
         got = _prepare_seed(cfg, train_paths, val_paths, os.path.join(work, f"seed{seed}"), rankings, seed,
+                            other_train, other_val,
                             (reuse or {}) if i == 0 else {})
         models.update({(m, order, seed): path for (m, order), path in got.items()})
     return models
 
 
-def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, reuse):
+def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, other_train, other_val, reuse):
     models = {}
 
     def run(argv, out):
@@ -117,6 +118,14 @@ def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, reuse):
             for rid, order in rankings.items():
                 out = os.path.join(work, "models", f"supervised_{rid}.pt")
                 run(["train-cost", *data, *(["--val", *val_paths] if val_paths else []), "--method", "supervised",
+                     "--order-terrains", order, "--out", out, "--epochs", str(cfg.cost_epochs), "--seed", str(seed)], out)
+                models[(method, order)] = out
+        elif method == "ganav":  # fully-supervised on the other domain's labelled shards only
+            if not other_train:
+                raise RuntimeError("benchmark: ganav needs the other domain's shards (--other-train, e.g. offroad)")
+            for rid, order in rankings.items():
+                out = os.path.join(work, "models", f"ganav_{rid}.pt")
+                run(["train-cost", *other_train, *(["--val", *other_val] if other_val else []), "--method", "ganav",
                      "--order-terrains", order, "--out", out, "--epochs", str(cfg.cost_epochs), "--seed", str(seed)], out)
                 models[(method, order)] = out
         elif method == "rca":

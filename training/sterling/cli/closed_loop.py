@@ -16,12 +16,16 @@ def add_benchmark(sub):
                                    "drives each environment of config/benchmark.yaml with every method.")
     b.add_argument("--train", nargs="+", help="training shards (campus); not needed for geometric-only")
     b.add_argument("--val", nargs="+", help="validation shards (loss curves, utility agreement)")
+    b.add_argument("--other-train", dest="other_train", nargs="+",
+                   help="the other domain's labelled training shards (GA-Nav-like: --methods ganav, e.g. offroad)")
+    b.add_argument("--other-val", dest="other_val", nargs="+", help="the other domain's validation shards")
     b.add_argument("--work", required=True, help="folder for runs, clusters, utilities and exported models")
     b.add_argument("--out", help="results folder (default WORK/results)")
     b.add_argument("--config", help="benchmark YAML (default config/benchmark.yaml)")
     b.add_argument("--envs", help="comma-separated subset: names (1, '6 (a)') or worlds (env1, env6:b)")
-    b.add_argument("--methods", help="comma-separated subset of geometric,rca,ser,supervised,sterling "
-                                     "(ablation: sterling-tiers, needs sterling's run)")
+    b.add_argument("--methods", help="comma-separated subset of geometric,rca,ser,supervised,sterling, and ganav "
+                                     "(with --other-train); ablations: sterling-tiers, sterling-runtime, "
+                                     "sterling-novelty (need sterling's run, listed first)")
     b.add_argument("--trials", type=int, help="trials per environment, method and seed")
     b.add_argument("--seed", type=int, help="one seed (training and trial starts) instead of the config's seeds")
     b.add_argument("--seeds", help="comma-separated seeds, e.g. 0,1,2 (each trains the learned methods again)")
@@ -34,7 +38,7 @@ def add_benchmark(sub):
 
 
 def cmd_benchmark(args):
-    from ..bench.config import ABLATIONS, METHODS, BenchmarkConfig
+    from ..bench.config import ABLATIONS, METHODS, METHODS_OTHER_DOMAIN, BenchmarkConfig
     from ..bench.prepare import prepare_models, rankings_of
     from ..bench.run import run_benchmark
 
@@ -48,9 +52,10 @@ def cmd_benchmark(args):
             return 2
     if args.methods:
         cfg.methods = [m.strip() for m in args.methods.split(",")]
-        bad = [m for m in cfg.methods if m not in METHODS + ABLATIONS]
+        known = METHODS + METHODS_OTHER_DOMAIN + ABLATIONS
+        bad = [m for m in cfg.methods if m not in known]
         if bad:
-            log.error("benchmark: unknown method %r (known: %s)", bad[0], ", ".join(METHODS + ABLATIONS))
+            log.error("benchmark: unknown method %r (known: %s)", bad[0], ", ".join(known))
             return 2
     for key in ("trials", "epochs"):
         if getattr(args, key) is not None:
@@ -72,7 +77,11 @@ def cmd_benchmark(args):
         log.error("benchmark: --train shards are needed for %s", ", ".join(learned))
         return 2
     t0 = time.monotonic()
-    models = prepare_models(cfg, args.train or [], args.val or [], args.work, rankings, reuse) if learned else {}
+    if "ganav" in cfg.methods and not args.other_train:
+        log.error("benchmark: ganav (GA-Nav-like) is trained on another domain: give its shards with --other-train")
+        return 2
+    models = prepare_models(cfg, args.train or [], args.val or [], args.work, rankings, reuse,
+                            other_train=args.other_train, other_val=args.other_val) if learned else {}
     t_prep = time.monotonic() - t0
     out = args.out or os.path.join(args.work, "results")
     bar = progress_bar(len(cfg.envs) * cfg.trials * len(cfg.seeds), "benchmark")

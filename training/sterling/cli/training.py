@@ -197,7 +197,9 @@ def add_train_cost(sub):
     tc = sub.add_parser("train-cost", help="cost-model baselines: fully-supervised (ground truth) or RCA-like (IMU roughness)",
                         description="Trains a visual cost regressor end to end and exports it in the costmap contract.")
     tc.add_argument("data", nargs="+", help="training shards")
-    tc.add_argument("--method", required=True, choices=["supervised", "rca"])
+    tc.add_argument("--method", required=True, choices=["supervised", "rca", "ganav"],
+                    help="supervised: ground-truth labels; rca: IMU roughness; ganav: supervised, named for the "
+                         "GA-Nav-like baseline (train it on another domain's labelled shards)")
     tc.add_argument("--order-terrains", dest="order_terrains",
                     help='supervised: terrain preference, e.g. "cement_sidewalk>grass>bush" (costs linear in the tier)')
     tc.add_argument("--out", required=True, help="exported model file")
