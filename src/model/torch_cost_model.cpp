@@ -95,7 +95,6 @@ TorchCostModel::TorchCostModel(const std::string& path, int threads, bool tune_a
       novelty_meta = true;
       info_.novelty.k = intField(n.at("k"), "novelty.k");
       info_.novelty.threshold = n.at("threshold").get<float>();
-      info_.novelty_quantile = n.value("quantile", 0.0);
     }
   } catch (const std::exception& e) {
     fail(path, std::string("bad metadata.json: ") + e.what());

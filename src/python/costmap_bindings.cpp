@@ -226,6 +226,14 @@ void sterling::python::bindCostmap(py::module_& m) {
           "(costs with novel_cost where the feature is novel and the cost seen, novel flags [N]).");
 
   m.def(
+      "mark_invalid_costs_unseen",
+      [](std::vector<float> costs) {
+        const int invalid = markInvalidCostsUnseen(costs);
+        return py::make_tuple(toArray(costs), invalid);
+      },
+      py::arg("costs"), "(costs with the non-finite or out-of-[0, 1] ones -1, how many), as the costmap nodelet does.");
+
+  m.def(
       "calibrate_novelty_threshold",
       [](const FloatArray& bank, int k, const FloatArray& held_out, double quantile) {
         const NoveltyBank b = bankFromArray(bank, k, 0.0f);

@@ -41,7 +41,6 @@ class Costmapper {
   /// Whether novel terrain is scored, and why not when it was asked for ("" when it is or was not asked).
   bool scoresNovelty() const { return static_cast<bool>(novelty_); }
   const std::string& noveltyRefusal() const { return novelty_why_; }
-  const core::NoveltyParams& noveltyParams() const { return novelty_params_; }
 
   /// Costs from another operator ranking, from the next frame on, without retraining: each square
   /// costs its nearest feature cluster's tier (core::PreferenceOrder, linear in the tier) instead of

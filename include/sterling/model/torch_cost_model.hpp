@@ -42,10 +42,9 @@ struct ModelInfo {
   std::string preference_order;  ///< the operator's ranking it was fitted to
   std::string method;            ///< sterling, supervised, rca, ...
   core::FeatureClusters clusters;  ///< the feature clusters it was ranked by (size() 0: none, no runtime re-ranking)
-  /// Training features, k and the threshold calibrated at export on held-out patches at
-  /// `novelty_quantile` (core::NoveltyDetector); size() 0: the model does not score novelty.
+  /// Training features, k and the threshold calibrated at export on held-out patches
+  /// (core::NoveltyDetector); size() 0: the model does not score novelty.
   core::NoveltyBank novelty;
-  double novelty_quantile = 0.0;
   std::string metadata_json;     ///< the whole metadata file
 };
 

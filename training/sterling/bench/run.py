@@ -36,14 +36,13 @@ def _job(args):
             source = CostSource(method, gt_costs=ground_truth_costs(world, tiers))
         elif method == "geometric":
             source = CostSource(method)
-        elif method == "sterling-runtime":  # the environment's ranking set on one model at runtime
-            source = CostSource(method, model_path=models[(method, order, seed)], threads=threads,
-                                preference_order=order, novelty=novelty)
-        elif method == "sterling-novelty":
-            source = CostSource(method, model_path=models[(method, order, seed)], threads=threads,
-                                novelty=core.NoveltyParams(True, novelty.novel_cost))
         else:
-            source = CostSource(method, model_path=models[(method, order, seed)], threads=threads, novelty=novelty)
+            # sterling-runtime: the environment's ranking set on one model at runtime; sterling-novelty:
+            # STERLING's models with novelty scoring on whatever the robot YAML says.
+            source = CostSource(method, model_path=models[(method, order, seed)], threads=threads,
+                                preference_order=order if method == "sterling-runtime" else None,
+                                novelty=core.NoveltyParams(True, novelty.novel_cost) if method == "sterling-novelty"
+                                else novelty)
         t = time.monotonic()
         res = run_trial(world, robot, source, start, sim_seed, limit)
         res["wall"] = time.monotonic() - t

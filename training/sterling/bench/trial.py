@@ -145,7 +145,7 @@ class CostSource:
         else:
             costs = self.model.cost_of_features(self.torch.from_numpy(features)).numpy().astype(np.float32)
         # As the nodelet: invalid costs are unseen before novelty, which leaves unseen cells alone.
-        costs = np.where(np.isfinite(costs) & (costs >= 0) & (costs <= 1), costs, -1.0).astype(np.float32)
+        costs, _ = core.mark_invalid_costs_unseen(costs)
         if self.detector is not None:
             costs, novel = self.detector.apply(features, costs, self.novelty.novel_cost)
             self.novel_cells += int(novel.sum())
