@@ -21,6 +21,9 @@
 #   contact_loss     probability that a stance foot reports no contact (tall, springy vegetation)
 #   drag             fraction of commanded speed lost on this terrain
 #   wheel_slip       extra odometry scale error on wheels (wheeled robots)
+# A world file can shift the feel of every terrain in it, or of one region only (its `feel` key:
+# multipliers of vibration rms and frequency, impacts, unevenness, sinkage, resistance, slip, drag,
+# and a compliance offset; training/sterling/sim/feel_shift.py), e.g. a wetter, softer lawn.
 # Look-alike pairs on purpose: grass vs bush (both green foliage: bush is darker and coarser but
 # feels completely different), and any terrain under the `leaves` overlay (world files put fallen
 # leaves on sidewalk and on grass). Red and yellow bricks feel alike but look different.

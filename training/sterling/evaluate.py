@@ -113,6 +113,75 @@ def evaluate(train_paths, val_paths, out_dir, methods, base_cfg: dict, seed=0, t
     return rows
 
 
+SUBSETS = (("accuracy", "accuracy"), ("accuracy_leaf_covered", "leaf-covered"), ("accuracy_grass_bush", "grass vs bush"))
+
+
+def evaluate_seeds(train_paths, val_paths, out_dir, methods, base_cfg: dict, seeds, tsne=True):
+    """The study once per training seed (OUT/seed<N>/, models reused from OUT/seed<N>/runs), then
+    OUT/evaluate.md and evaluate.csv: per method and subset the mean, the sample standard deviation
+    and the range over the seeds, and each seed's rank of the methods by accuracy."""
+    seeds = list(seeds)
+    if not seeds or len(set(seeds)) != len(seeds):
+        raise ValueError(f"expected distinct seeds, got {seeds}")
+    per_seed = {}
+    for s in seeds:
+        log.info("seed %d of %s", s, seeds)
+        per_seed[s] = evaluate(train_paths, val_paths, os.path.join(out_dir, f"seed{s}"), methods, base_cfg,
+                               seed=s, tsne=tsne)
+    val = Dataset.load(val_paths)
+    keep = val.label >= 0
+    summary = summarize(per_seed)
+    write_summary(out_dir, summary, seeds, int(keep.sum()), int(val.overlay[keep].sum()),
+                  len(np.unique(val.label[keep])), val_paths)
+    return summary
+
+
+def summarize(per_seed):
+    """{seed: rows} -> one row per method: mean/sd/min/max of each subset, accuracies and ranks per seed."""
+    seeds = list(per_seed)
+    ranks = {}
+    for s in seeds:  # rank 1 = the highest accuracy in that seed
+        order = sorted(per_seed[s], key=lambda r: -r["accuracy"])
+        ranks[s] = {r["method"]: i + 1 for i, r in enumerate(order)}
+    out = []
+    for i, first in enumerate(per_seed[seeds[0]]):
+        rows = [per_seed[s][i] for s in seeds]
+        row = {"method": first["method"], "seeds": len(seeds), "epochs": first["epochs"]}
+        for key, _ in SUBSETS:
+            v = np.array([r[key] for r in rows], float)
+            row[f"{key}_mean"] = float(np.mean(v))
+            row[f"{key}_sd"] = float(np.std(v, ddof=1)) if len(v) > 1 else 0.0
+            row[f"{key}_min"] = float(np.min(v))
+            row[f"{key}_max"] = float(np.max(v))
+        row["accuracy_per_seed"] = " ".join(f"{r['accuracy']:.3f}" for r in rows)
+        row["rank_per_seed"] = " ".join(str(ranks[s][first["method"]]) for s in seeds)
+        out.append(row)
+    order = sorted(out, key=lambda r: -r["accuracy_mean"])
+    for i, r in enumerate(order):
+        r["rank_of_mean"] = i + 1
+    return out
+
+
+def write_summary(out_dir, rows, seeds, n, n_leafy, k, val_paths):
+    with atomic_path(os.path.join(out_dir, "evaluate.csv")) as tmp:
+        with open(tmp, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+    lines = [f"Unsupervised classification over training seeds {', '.join(map(str, seeds))}: k-means (k = {k}) on "
+             f"{n} held-out patches ({n_leafy} leaf-covered) of {', '.join(map(str, val_paths))}, accuracy after "
+             "Hungarian matching; mean +- sample standard deviation [min, max] over the seeds.", "",
+             "| method | accuracy | leaf-covered | grass vs bush | per seed | rank per seed | rank of the mean | epochs |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        cells = [f"{r[f'{key}_mean']:.3f} +- {r[f'{key}_sd']:.3f} [{r[f'{key}_min']:.3f}, {r[f'{key}_max']:.3f}]"
+                 for key, _ in SUBSETS]
+        lines.append(f"| {r['method']} | {' | '.join(cells)} | {r['accuracy_per_seed']} | {r['rank_per_seed']} | "
+                     f"{r['rank_of_mean']} | {r['epochs']} |")
+    lines += ["", "Per seed: seed<N>/evaluate.md and seed<N>/tsne.png."]
+    atomic_write_text(os.path.join(out_dir, "evaluate.md"), "\n".join(lines) + "\n")
+
+
 def write_table(out_dir, rows, n, n_leafy, k, note):
     with atomic_path(os.path.join(out_dir, "evaluate.csv")) as tmp:
         with open(tmp, "w", newline="") as f:

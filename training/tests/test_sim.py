@@ -342,3 +342,80 @@ def test_a_base_world_must_exist_and_appearance_keys_are_checked(tmp_path):
         World(write_world(tmp_path, "base: test_small\nname: x\nappearance: {hue: 3}\n", "y"))
     with pytest.raises(ConfigError, match="appearance.wetness: must be <= 1.0"):
         World(write_world(tmp_path, "base: test_small\nname: x\nappearance: {wetness: 2}\n", "z"))
+
+
+def straight_on(world, region_name, seconds=12.0, v=1.0, seed=4):
+    """(IMU (n, 3), foot penetrations) driving straight at v m/s along a region's long axis."""
+    reg = next(r for r in world.regions if r.name == region_name)
+    x0, y0 = reg.polygon.min(axis=0)
+    y1 = reg.polygon[:, 1].max()
+    sim = Simulator(world, SPOT, seed=seed, start=(x0 + 1.0, 0.5 * (y0 + y1), 0.0), camera=False)
+    imu, pen = [], []
+    for _ in range(int(seconds * sim.rate)):
+        for e in sim.step(v, 0.0):
+            if e.kind == "imu":
+                imu.append([e.data[2][0], e.data[2][1], e.data[1][2]])
+            elif e.kind == "feet":
+                pen += [p for p in e.data[4] if p >= 0]
+    assert sim.world.region_at(*sim.pose[:2]).name == region_name  # stayed in the region
+    return np.array(imu[400:]), np.array(pen)
+
+
+def test_per_region_feel_changes_the_ipt_spectra(tmp_path):
+    """Issue 12: a region's `feel` shifts its terrain's IPT response; the labels and the other
+    regions are unchanged, and a region without `feel` feels exactly like the library's terrain."""
+    world = World(write_world(tmp_path, """
+name: feel_regions
+extent: [0, 0, 20, 20]
+texture_resolution: 20
+tile_size: 64
+default_terrain: dirt
+regions:
+  - {name: lawn, terrain: grass, polygon: [[0, 16.5], [20, 16.5], [20, 20], [0, 20]]}
+  - {name: plain, terrain: pebble_sidewalk, polygon: [[0, 0], [20, 0], [20, 3.5], [0, 3.5]]}
+  - {name: louder, terrain: pebble_sidewalk, polygon: [[0, 4], [20, 4], [20, 7.5], [0, 7.5]], feel: {vibration_gain: 2.0}}
+  - {name: lower, terrain: pebble_sidewalk, polygon: [[0, 8], [20, 8], [20, 11.5], [0, 11.5]], feel: {vibration_frequency: 0.5}}
+  - {name: softer_lawn, terrain: grass, polygon: [[0, 12], [20, 12], [20, 16], [0, 16]], feel: {sinkage: 2.0}}
+""", "feel_regions"))
+    pebbles = world.library["pebble_sidewalk"]
+    assert {world.label_at(5, y) for y in (2, 6, 10)} == {pebbles.id}  # one terrain, one label
+    assert {world.label_at(5, y) for y in (14, 18)} == {world.library["grass"].id}
+    assert world.ground_at(5, 2)[1] == pebbles.feel
+    fs = SPOT.streams["imu"].rate
+    plain, louder, lower, lawn, softer = (straight_on(world, n) for n in ("plain", "louder", "lower", "lawn", "softer_lawn"))
+    # The 60 Hz band (25 Hz wide) of pebble sidewalk: twice the rms is about four times the power ...
+    high = band_power(plain[0], fs, 50, 75, 2)
+    assert 3.0 < band_power(louder[0], fs, 50, 75, 2) / high < 5.0
+    # ... half the frequency moves it to 30 Hz (12.5 Hz wide), out of the 50-75 Hz band and into 15-45 Hz ...
+    assert band_power(lower[0], fs, 50, 75, 2) < 0.3 * high
+    assert band_power(lower[0], fs, 15, 45, 2) - band_power(plain[0], fs, 15, 45, 2) > 0.5 * high
+    assert np.mean(louder[1]) == pytest.approx(np.mean(plain[1]), rel=0.1)  # the feet feel the same
+    # A softer lawn sinks the feet deeper, with the lawn's vibration.
+    assert np.mean(softer[1]) > 1.7 * np.mean(lawn[1])
+    assert band_power(softer[0], fs, 10, 30, 2) == pytest.approx(band_power(lawn[0], fs, 10, 30, 2), rel=0.2)
+
+
+def test_world_and_region_feel_compose_and_keys_are_checked(tmp_path):
+    world = World(write_world(tmp_path, """
+name: feel_world
+extent: [0, 0, 10, 10]
+texture_resolution: 20
+tile_size: 64
+default_terrain: dirt
+feel: {compliance: 0.2, impulse_rate: 2.0}
+regions:
+  - {name: g, terrain: grass, polygon: [[0, 0], [5, 0], [5, 10], [0, 10]], feel: {compliance: 0.5, impulse_rate: 1.5}}
+""", "feel_world"))
+    grass, dirt = world.library["grass"].feel, world.library["dirt"].feel
+    g = world.ground_at(2, 5)[1]
+    assert g.compliance == pytest.approx(min(1.0, grass.compliance + 0.7))
+    assert g.impulse_rate == pytest.approx(grass.impulse_rate * 3.0)
+    d = world.ground_at(8, 5)[1]  # the background: the world's shift only
+    assert d.compliance == pytest.approx(min(1.0, dirt.compliance + 0.2))
+    assert d.vibration == dirt.vibration
+    with pytest.raises(ConfigError, match=r"feel_bad.yaml.*regions\[0\].*softness"):
+        World(write_world(tmp_path, "name: x\nextent: [0, 0, 10, 10]\ndefault_terrain: dirt\nregions:\n"
+                          "  - {terrain: grass, polygon: [[0, 0], [5, 0], [5, 5]], feel: {softness: 1}}\n", "feel_bad"))
+    with pytest.raises(ConfigError, match=r"feel_bad2.yaml.*vibration_gain"):
+        World(write_world(tmp_path, "name: x\nextent: [0, 0, 10, 10]\ndefault_terrain: dirt\n"
+                          "feel: {vibration_gain: -1}\n", "feel_bad2"))

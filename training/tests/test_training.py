@@ -458,3 +458,31 @@ def test_two_ranks_under_torchrun_follow_the_loss_curve_of_one_process(data, tmp
     p = torchrun("--method", "ser", "--out", str(tmp_path / "ser"))
     assert p.returncode != 0 and "does not run under torchrun" in p.stderr
     assert not (tmp_path / "ser").exists()
+
+
+def test_evaluate_summarises_seeds_with_mean_spread_and_ranks():
+    from sterling.evaluate import summarize
+
+    def rows(a, b):
+        return [{"method": "A", "accuracy": a, "accuracy_leaf_covered": 0.5, "accuracy_grass_bush": a, "epochs": 3},
+                {"method": "B", "accuracy": b, "accuracy_leaf_covered": 0.2, "accuracy_grass_bush": b, "epochs": 3}]
+
+    out = summarize({0: rows(0.8, 0.6), 1: rows(0.6, 0.7), 2: rows(0.7, 0.5)})
+    a, b = out
+    assert a["accuracy_mean"] == pytest.approx(0.7) and a["accuracy_sd"] == pytest.approx(0.1)
+    assert (a["accuracy_min"], a["accuracy_max"]) == (0.6, 0.8)
+    assert a["rank_per_seed"] == "1 2 1" and b["rank_per_seed"] == "2 1 2"
+    assert (a["rank_of_mean"], b["rank_of_mean"]) == (1, 2)
+    assert b["accuracy_leaf_covered_sd"] == pytest.approx(0.0) and a["seeds"] == 3
+
+
+def test_evaluate_over_seeds_writes_each_seed_and_the_summary(data, tmp_path):
+    out = tmp_path / "eval_seeds"
+    run("evaluate", "--train", str(data / "train"), "--val", str(data / "val"), "--out", str(out),
+        "--methods", "random", "--seeds", "0,1", "--no-tsne")
+    assert (out / "seed0" / "evaluate.csv").exists() and (out / "seed1" / "evaluate.csv").exists()
+    md = (out / "evaluate.md").read_text()
+    assert "training seeds 0, 1" in md and "random init" in md and "+-" in md
+    p = run("evaluate", "--train", str(data / "train"), "--val", str(data / "val"), "--out", str(tmp_path / "x"),
+            "--methods", "random", "--seeds", "0,0", check=False)
+    assert p.returncode != 0 and "distinct seeds" in p.stderr

@@ -25,6 +25,8 @@ def add_simulate(sub):
     s.add_argument("--scale", type=positive, default=1.0, help="with --recipe: scale the 5-minute length (e.g. 0.1)")
     s.add_argument("--trajectories", type=count(1), default=8, help="with --recipe: trajectories per terrain (default 8)")
     s.add_argument("--terrains", help="with --recipe: comma-separated subset of terrains")
+    s.add_argument("--split", choices=["train", "val"],
+                   help="with --recipe: write only this split (e.g. val bags of a separate world instance)")
     s.add_argument("--overwrite", action="store_true", help="with --recipe: redo bags that exist")
     s.set_defaults(func=cmd_simulate)
 
@@ -53,6 +55,8 @@ def cmd_simulate(args):
             region = max(regions, key=lambda r: r.area)
             for k in range(args.trajectories):
                 split = "train" if k < args.trajectories // 2 else "val"
+                if args.split and split != args.split:
+                    continue
                 seed = args.seed * 100000 + world.library[name].id * 100 + k
                 out = os.path.join(args.out, split, f"{name}_{k}.bag")
                 jobs.append(dict(out=out, seed=seed, minutes=minutes, region=region, start=None))

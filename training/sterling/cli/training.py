@@ -56,13 +56,15 @@ def add_evaluate(sub):
     ev.add_argument("--methods", help="comma-separated subset of sterling,vi,mm,rae,ser,random")
     ev.add_argument("--epochs", type=int)
     ev.add_argument("--batch-size", dest="batch_size", type=int)
-    ev.add_argument("--seed", type=int, default=0)
+    ev.add_argument("--seed", type=int, default=0, help="training and clustering seed of a single run (default 0)")
+    ev.add_argument("--seeds", help="comma-separated seeds, e.g. 0,1,2: one run per seed in OUT/seed<N> and a "
+                                    "summary (mean +- sd, range, ranks) in OUT/evaluate.md")
     ev.add_argument("--no-tsne", action="store_true")
     ev.set_defaults(func=cmd_evaluate)
 
 
 def cmd_evaluate(args):
-    from ..evaluate import METHODS, evaluate
+    from ..evaluate import METHODS, evaluate, evaluate_seeds
 
     _, sec = training_section(args.config, "train")
     if args.epochs is not None:
@@ -70,7 +72,16 @@ def cmd_evaluate(args):
     if args.batch_size is not None:
         sec["batch_size"] = args.batch_size
     methods = args.methods.split(",") if args.methods else list(METHODS)
-    rows = evaluate(args.train, args.val, args.out, methods, sec, seed=args.seed, tsne=not args.no_tsne)
+    if args.seeds:
+        try:
+            seeds = [int(x) for x in args.seeds.split(",")]
+        except ValueError:
+            raise SystemExit(f"evaluate: --seeds expects comma-separated integers, got {args.seeds!r}")
+        if any(x < 0 for x in seeds) or len(set(seeds)) != len(seeds):
+            raise SystemExit(f"evaluate: --seeds expects distinct seeds >= 0, got {args.seeds!r}")
+        rows = evaluate_seeds(args.train, args.val, args.out, methods, sec, seeds, tsne=not args.no_tsne)
+    else:
+        rows = evaluate(args.train, args.val, args.out, methods, sec, seed=args.seed, tsne=not args.no_tsne)
     print(open(os.path.join(args.out, "evaluate.md")).read())
     return 0 if rows else 1
 

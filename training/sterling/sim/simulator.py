@@ -58,12 +58,13 @@ class Simulator:
         self.radius = 0.5 * float(min(robot.footprint))
         self.collisions = 0
         self.distance = 0.0
-        self.terrain_id = world.label_at(*self.pose[:2])
+        self.terrain_id, self._feel = world.ground_at(*self.pose[:2])
 
     # --- state -----------------------------------------------------------------------------------
     @property
     def feel(self):
-        return self.library[self.terrain_id].feel
+        """The Feel under the robot: its terrain's, shifted by the world's and the region's `feel`."""
+        return self._feel
 
     def odom_pose(self):
         return self.odom.copy()
@@ -92,7 +93,7 @@ class Simulator:
             nx, ny = x, y
         self.pose = np.array([nx, ny, _wrap(yaw + self.w * dt)])
         self.distance += abs(v_true) * dt
-        self.terrain_id = self.world.label_at(nx, ny)
+        self.terrain_id, self._feel = self.world.ground_at(nx, ny)
         # Odometry: scale error, terrain slip and a yaw-rate bias make it drift from the truth.
         slip = feel.wheel_slip if not self.robot.legged else 0.5 * feel.slip * 10.0
         vm = v_true * self.odom_scale * (1.0 + slip * abs(self.rng_odom.standard_normal())) \

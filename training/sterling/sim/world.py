@@ -15,6 +15,7 @@ import sterling._core as core
 
 from ..config import ConfigError, Section, load_yaml, resolve_config
 from .appearance import AppearanceShift
+from .feel_shift import FeelShift
 from .terrain import TerrainLibrary
 from .textures import fft_noise
 
@@ -26,6 +27,7 @@ class Region:
     polygon: np.ndarray  # (n, 2) m, world frame
     leaves: float  # fallen-leaf density in [0, 1]
     shadows: float  # static tree-shadow density in [0, 1]
+    feel: FeelShift = FeelShift()  # how this region's ground differs from its terrain's usual feel
 
     @property
     def area(self):
@@ -82,6 +84,8 @@ class World:
         self.base = d.raw("base", None)  # the world file whose layout this one shares, if any
         # An appearance domain (sterling.sim.appearance): the same terrains, looking different.
         self.appearance = AppearanceShift.parse(d.section("appearance")) if d.has("appearance") else AppearanceShift()
+        # A feel domain (sterling.sim.feel_shift): the same terrains, feeling different (world-wide).
+        self.feel_shift = FeelShift.parse(d.section("feel")) if d.has("feel") else FeelShift()
         ext = d.vector("extent", 4)
         if ext[2] <= ext[0] or ext[3] <= ext[1]:
             raise d.error("extent", f"expected [x_min, y_min, x_max, y_max] with max > min, got {ext}")
@@ -140,7 +144,8 @@ class World:
                                    all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in p) for p in pts):
             raise r.error("polygon", "expected a list of at least 3 [x, y] points")
         region = Region(r.string("name", f"region{i}"), terrain, np.array(pts, float),
-                        r.number("leaves", 0.0, lo=0.0, hi=1.0), r.number("shadows", 0.0, lo=0.0, hi=1.0))
+                        r.number("leaves", 0.0, lo=0.0, hi=1.0), r.number("shadows", 0.0, lo=0.0, hi=1.0),
+                        FeelShift.parse(r.section("feel")) if r.has("feel") else FeelShift())
         if region.area <= 0:
             raise r.error("polygon", "the polygon has zero area")
         r.reject_unknown()
@@ -262,6 +267,19 @@ class World:
     def label_at(self, x, y):
         """Terrain id under a world point (the default terrain outside the world)."""
         return int(self._region_terrain_lut()[self._region_index(x, y)])
+
+    def ground_at(self, x, y):
+        """(terrain id, Feel) under a world point: the terrain's feel under the world's and the
+        region's feel shifts (built once per region: the simulator asks every step)."""
+        k = self._region_index(x, y)
+        feels = getattr(self, "_feels", None)
+        if feels is None:
+            feels = self._feels = {}
+        if k not in feels:
+            tid = int(self._region_terrain_lut()[k])
+            shift = self.feel_shift.then(self.regions[k - 1].feel) if k > 0 else self.feel_shift
+            feels[k] = (tid, shift.apply(self.library[tid].feel))
+        return feels[k]
 
     def region_at(self, x, y):
         k = self._region_index(x, y)
