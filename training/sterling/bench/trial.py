@@ -180,76 +180,101 @@ def _se2_mul(a, b):
     return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], math.atan2(math.sin(a[2] + b[2]), math.cos(a[2] + b[2])))
 
 
-def run_trial(world, robot, source, start, sim_seed, time_limit, overrides=None):
-    """Drives one trial with the planner nodelet's core (core.Navigator) fed as the nodelets feed it:
-    odometry at its rate, the costmap as the OccupancyGrid cells the costmap nodelet publishes
-    (origin in base_link at the camera frame's stamp), scans in base_link, a goal re-read through
-    localisation every period. Returns the outcome and the true trajectory."""
-    ev = world.evaluation
-    sim = Simulator(world, robot, seed=sim_seed, start=start, scan=bool(world.obstacles))
-    projector = core.BevProjector(robot.camera.model(), robot.bev_spec())
-    tiler = costmap_tiler(robot, source)
-    use_terrain = source.uses_terrain
-    nav = core.Navigator(navigator_params(robot, use_terrain, overrides))
-    dt = nav.params.planner.dt
-    goal_world = (float(ev.goal[0]), float(ev.goal[1]), 0.0)
-    v = w = 0.0
-    t0 = sim.t
-    next_tick = t0
-    traj = [sim.pose[:2].copy()]
-    per_terrain = np.zeros(len(world.library.names))
-    reached, status, min_goal = False, "timeout", float("inf")
-    frames = 0
-    refused = {}
+class Lockstep:
+    """The runtime's logic (core.Navigator) in lockstep with the simulator, fed as the nodelets feed
+    it: odometry at its rate, the costmap as the OccupancyGrid cells the costmap nodelet publishes
+    (origin in base_link at the camera frame's stamp), scans in base_link, and a world goal re-read
+    through localisation every planner period. Table 1's trials and the trail hike both drive it."""
 
-    def note(report):
+    def __init__(self, world, robot, source, start, sim_seed, overrides=None):
+        self.world, self.source = world, source
+        self.sim = Simulator(world, robot, seed=sim_seed, start=start, scan=bool(world.obstacles))
+        self.projector = core.BevProjector(robot.camera.model(), robot.bev_spec())
+        self.tiler = costmap_tiler(robot, source)
+        self.use_terrain = source.uses_terrain
+        self.nav = core.Navigator(navigator_params(robot, self.use_terrain, overrides))
+        self.dt = self.nav.params.planner.dt
+        self.v = self.w = 0.0
+        self.next_tick = self.sim.t
+        self.per_terrain = np.zeros(len(world.library.names))
+        self.frames = 0
+        self.refused = {}
+
+    def _note(self, report):
         if not report["accepted"]:
-            refused[report["result"]] = refused.get(report["result"], 0) + 1
+            self.refused[report["result"]] = self.refused.get(report["result"], 0) + 1
 
-    while sim.t - t0 < time_limit:
+    def step(self):
+        """One simulator step with the last command; feeds its sensor events to the navigator and
+        books the distance on the terrain under the robot. Returns the metres driven."""
+        sim, nav = self.sim, self.nav
         prev = sim.pose[:2].copy()
-        for e in sim.step(v, w):
+        for e in sim.step(self.v, self.w):
             if e.kind == "odom":
                 pose, twist = e.data
-                note(nav.odometry(e.stamp, tuple(pose), float(twist[0]), sim.t))
-            elif e.kind == "camera" and use_terrain:
+                self._note(nav.odometry(e.stamp, tuple(pose), float(twist[0]), sim.t))
+            elif e.kind == "camera" and self.use_terrain:
                 jpeg = np.frombuffer(sim.camera.encode(e.data), np.uint8)
                 img = cv2.imdecode(jpeg, cv2.IMREAD_COLOR)
-                bev, valid = projector.warp(img)
-                grid = core.to_occupancy(source.costmap(tiler, bev, valid, world, sim.pose))
-                note(nav.costmap_from_occupancy(grid["origin"], False, grid["resolution"], grid["width"],
-                                                grid["height"], grid["data"], e.stamp, sim.t))
-                frames += 1
+                bev, valid = self.projector.warp(img)
+                grid = core.to_occupancy(self.source.costmap(self.tiler, bev, valid, self.world, sim.pose))
+                self._note(nav.costmap_from_occupancy(grid["origin"], False, grid["resolution"], grid["width"],
+                                                      grid["height"], grid["data"], e.stamp, sim.t))
+                self.frames += 1
             elif e.kind == "scan":
                 r = np.asarray(e.data["ranges"])
                 a = e.data["angle_min"] + np.arange(len(r)) * e.data["angle_increment"]
                 ok = np.isfinite(r)
-                note(nav.obstacles_in_base(e.stamp, np.stack([r[ok] * np.cos(a[ok]), r[ok] * np.sin(a[ok])], axis=1),
-                                           sim.t))
+                self._note(nav.obstacles_in_base(e.stamp, np.stack([r[ok] * np.cos(a[ok]), r[ok] * np.sin(a[ok])], axis=1),
+                                                 sim.t))
         step = float(np.hypot(*(sim.pose[:2] - prev)))
-        per_terrain[sim.terrain_id] += step
+        self.per_terrain[sim.terrain_id] += step
+        return step
+
+    def plan_due(self):
+        return self.sim.t + 1e-9 >= self.next_tick
+
+    def plan(self, goal_world):
+        """One planner period toward a world (x, y): the goal comes through localisation (world -> odom
+        from the true pose, as the simulator's world -> odom transform gives the planner nodelet, which
+        re-reads the goal every period). Returns the navigator's command."""
+        sim = self.sim
+        self.next_tick += self.dt
+        odom = tuple(sim.odom_pose())
+        goal_odom = _se2_mul(odom, _se2_mul(_se2_inv(tuple(sim.pose)), (float(goal_world[0]), float(goal_world[1]), 0.0)))
+        self.nav.set_goal(np.array(goal_odom[:2]))
+        cmd = self.nav.step(sim.t)
+        self.v, self.w = cmd["linear"], cmd["angular"]
+        return cmd
+
+    def distance_on(self):
+        names = self.world.library.names
+        return {names[i]: float(d) for i, d in enumerate(self.per_terrain) if d >= 0.05}
+
+
+def run_trial(world, robot, source, start, sim_seed, time_limit, overrides=None):
+    """Drives one trial (Lockstep) to the world's evaluation goal. Returns the outcome and the true
+    trajectory."""
+    ev = world.evaluation
+    drive = Lockstep(world, robot, source, start, sim_seed, overrides)
+    sim = drive.sim
+    t0 = sim.t
+    traj = [sim.pose[:2].copy()]
+    reached, status, min_goal = False, "timeout", float("inf")
+    while sim.t - t0 < time_limit:
+        drive.step()
         traj.append(sim.pose[:2].copy())
         min_goal = min(min_goal, float(np.hypot(*(sim.pose[:2] - ev.goal))))
         if min_goal <= ev.goal_tolerance:
             reached = True
-        if sim.t + 1e-9 < next_tick:
+        if not drive.plan_due():
             continue
-        next_tick += dt
-        # The goal comes through localisation (world -> odom from the true pose, as the simulator's
-        # world -> odom transform gives the planner nodelet, which re-reads the goal every period).
-        odom = tuple(sim.odom_pose())
-        goal_odom = _se2_mul(odom, _se2_mul(_se2_inv(tuple(sim.pose)), goal_world))
-        nav.set_goal(np.array(goal_odom[:2]))
-        cmd = nav.step(sim.t)
-        v, w = cmd["linear"], cmd["angular"]
-        if cmd["status"] == "goal_reached":
+        if drive.plan(ev.goal)["status"] == "goal_reached":
             status = "goal_reached"
             break
-    names = world.library.names
-    distance_on = {names[i]: float(d) for i, d in enumerate(per_terrain) if d >= 0.05}
     return {"reached": reached, "status": status, "time": sim.t - t0, "length": float(sim.distance),
-            "min_goal_distance": min_goal, "distance_on": distance_on, "collisions": sim.collisions,
-            "frames": frames, "refused_inputs": refused, "trajectory": np.array(traj, np.float32)}
+            "min_goal_distance": min_goal, "distance_on": drive.distance_on(), "collisions": sim.collisions,
+            "frames": drive.frames, "refused_inputs": drive.refused, "trajectory": np.array(traj, np.float32)}
 
 
 def trial_start(world, seed, env_index, trial):

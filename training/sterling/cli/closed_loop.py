@@ -102,6 +102,94 @@ def cmd_benchmark(args):
     return 0
 
 
+def add_hike(sub):
+    h = sub.add_parser("hike", help="semi-autonomous hike on the long trail: interventions per km (issue 14)",
+                       description="Prepares the methods' models as the benchmark does (reusing --work), then drives "
+                                   "the trail of config/hike.yaml with a goal 6 m ahead updated every second and a "
+                                   "simulated operator who intervenes; writes hike.md, hike.csv, trajectory.png.")
+    h.add_argument("--train", nargs="+", help="training shards (campus); not needed for geometric-only")
+    h.add_argument("--val", nargs="+", help="validation shards")
+    h.add_argument("--work", required=True, help="folder for runs and exported models (shared with benchmark)")
+    h.add_argument("--out", required=True, help="results folder")
+    h.add_argument("--config", help="hike YAML (default config/hike.yaml)")
+    h.add_argument("--methods", help="comma-separated subset (default: the config's)")
+    h.add_argument("--seeds", help="comma-separated training seeds (default: the config's)")
+    h.add_argument("--length", type=positive, help="m of trail to drive from the start (default: all)")
+    h.add_argument("--reuse-run", dest="reuse_run", action="append", metavar="METHOD=RUN_DIR",
+                   help="use an existing training run instead of training again")
+    h.set_defaults(func=cmd_hike)
+
+
+def cmd_hike(args):
+    from ..bench.config import BenchmarkConfig, EnvSpec
+    from ..bench.hike import HikeConfig, per_km, run_hike, write_hike_report
+    from ..bench.prepare import prepare_models, rankings_of
+    from ..bench.trial import CostSource
+    from ..robot import load_robot
+    from ..sim.world import World
+
+    cfg = HikeConfig.load(args.config)
+    if args.methods:
+        cfg.methods = [m.strip() for m in args.methods.split(",")]
+    if args.seeds:
+        try:
+            cfg.seeds = sorted({int(k) for k in args.seeds.split(",")})
+        except ValueError:
+            log.error("hike: --seeds must be comma-separated integers, got %r", args.seeds)
+            return 2
+    world = World(cfg.world)
+    if world.trail is None:
+        log.error("hike: world %s has no trail section", world.path)
+        return 2
+    robot = load_robot(cfg.robot)
+    bench = BenchmarkConfig(robot=cfg.robot, seeds=cfg.seeds, methods=cfg.methods, epochs=cfg.epochs,
+                            cost_epochs=cfg.cost_epochs, envs=[EnvSpec("trail", cfg.world, "default", 0)])
+    rankings = rankings_of(bench.envs)
+    order = next(iter(rankings.values()))
+    learned = [m for m in cfg.methods if m != "geometric"]
+    if learned and not args.train:
+        log.error("hike: --train shards are needed for %s", ", ".join(learned))
+        return 2
+    reuse = dict(kv.split("=", 1) for kv in args.reuse_run or [])
+    models = prepare_models(bench, args.train or [], args.val or [], args.work, rankings, reuse) if learned else {}
+    t0 = time.monotonic()
+    rows, trajs = [], {}
+    total = (args.length or world.trail.length)
+    for seed in cfg.seeds:
+        for method in cfg.methods:
+            source = CostSource(method) if method == "geometric" else \
+                CostSource(method, model_path=models[(method, order, seed)], threads=2)
+            bar = progress_bar(int(total), f"hike {method} seed {seed}")
+            if bar is not None:
+                bar.unit = "m"
+            last = [0]
+
+            def progress(s, bar=bar, last=last):
+                if bar is not None and int(s) > last[0]:
+                    bar.update(int(s) - last[0])
+                    last[0] = int(s)
+
+            t = time.monotonic()
+            res = run_hike(world, robot, source, cfg.sim_seed, cfg.params, length=args.length, progress=progress)
+            if bar is not None:
+                bar.close()
+            reasons = [i[2] for i in res["interventions"]]
+            rows.append(dict(method=method, seed=seed, covered_m=res["covered_m"], planned_m=res["planned_m"],
+                             finished=res["finished"], interventions=len(reasons), per_km=per_km(res),
+                             off_trail=reasons.count("off_trail"), hazard=reasons.count("hazard"),
+                             wrong_fork=reasons.count("wrong_fork"), stuck=reasons.count("stuck"),
+                             time_s=res["time"], wall_s=time.monotonic() - t, lookahead_m=cfg.params.lookahead,
+                             tolerance_m=cfg.params.tolerance, sim_seed=cfg.sim_seed,
+                             distance_on=" ".join(f"{k}:{v:.1f}" for k, v in sorted(res["distance_on"].items()))))
+            trajs[(method, seed)] = (res["trajectory"], res["interventions"])
+            log.info("hike: %s seed %d: %d interventions in %.0f m (%.2f per km; %s), %.0f s simulated, %.1f min",
+                     method, seed, len(reasons), res["covered_m"], per_km(res), ", ".join(reasons) or "none",
+                     res["time"], rows[-1]["wall_s"] / 60)
+    write_hike_report(world, rows, trajs, args.out, time.monotonic() - t0)
+    print(open(os.path.join(args.out, "hike.md")).read())
+    return 0
+
+
 def add_calibrate(sub):
     cb = sub.add_parser("calibrate", help="choose the planner's terrain weight on the calibration worlds (not Table 1's)",
                         description="Drives the ground-truth demonstration on config/worlds/calib_*.yaml for a grid of "

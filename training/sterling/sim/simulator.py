@@ -66,6 +66,14 @@ class Simulator:
         """The Feel under the robot: its terrain's, shifted by the world's and the region's `feel`."""
         return self._feel
 
+    def place(self, pose):
+        """Carry the robot to a world pose and stand it still (an operator's intervention). The
+        odometry does not see it: its estimate continues, so world -> odom jumps, as after a
+        relocalisation."""
+        self.pose = np.array(pose, float)
+        self.v = self.w = 0.0
+        self.terrain_id, self._feel = self.world.ground_at(*self.pose[:2])
+
     def odom_pose(self):
         return self.odom.copy()
 

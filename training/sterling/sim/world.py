@@ -107,6 +107,18 @@ class World:
         if max(w, h) > 32000:
             raise d.error("texture_resolution", f"the texture would be {w:.0f} x {h:.0f} px; at most 32000 per side")
         self.regions = [self._region(d, i, r) for i, r in enumerate(d.list("regions", []))]
+        self.trail = None  # a procedural trail (sterling.sim.trail): its regions paint under the listed ones
+        if d.has("trail"):
+            from .trail import TrailSpec, build
+
+            generated, self.trail = build(TrailSpec.parse(d.section("trail"), self.library))
+            self.regions = [Region(g["name"], g["terrain"], g["polygon"], 0.0, 0.0) for g in generated] + self.regions
+            if len(self.regions) > 255:
+                raise d.error("trail", f"{len(self.regions)} regions; at most 255 (shorter stretches or fewer forks)")
+            lo, hi = self.trail.centreline.min(axis=0), self.trail.centreline.max(axis=0)
+            if not (self.inside(*lo) and self.inside(*hi)):
+                raise d.error("trail", f"the trail spans {lo.round(1).tolist()} to {hi.round(1).tolist()}, "
+                                       "outside the world's extent")
         self.obstacles = [self._obstacle(d, i, o) for i, o in enumerate(d.list("obstacles", []))]
         self.evaluation = self._evaluation(d.section("evaluation")) if d.has("evaluation") else None
         d.reject_unknown()
@@ -242,8 +254,17 @@ class World:
             dx = cv2.resize(fft_noise(rng, n, max(2.0, n / 40)), (w, h), interpolation=cv2.INTER_CUBIC)
             dy = cv2.resize(fft_noise(rng, n, max(2.0, n / 40)), (w, h), interpolation=cv2.INTER_CUBIC)
             amp = self.boundary_noise * res
-            gx, gy = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
-            idx = cv2.remap(idx, gx + amp * dx, gy + amp * dy, cv2.INTER_NEAREST, borderMode=cv2.BORDER_REPLICATE)
+            # In bands of rows (the same pixels as one remap: nearest-neighbour lookups of one source),
+            # so a large world does not hold four full-size float maps at once.
+            out = np.empty_like(idx)
+            gx = np.arange(w, dtype=np.float32)[None, :]
+            for r0 in range(0, h, 1024):
+                r1 = min(h, r0 + 1024)
+                gy = np.arange(r0, r1, dtype=np.float32)[:, None]
+                mx = np.ascontiguousarray(gx + amp * dx[r0:r1])
+                my = np.ascontiguousarray(gy + amp * dy[r0:r1])
+                out[r0:r1] = cv2.remap(idx, mx, my, cv2.INTER_NEAREST, borderMode=cv2.BORDER_REPLICATE)
+            idx = out
         self._fine = idx
         return idx
 
@@ -267,6 +288,17 @@ class World:
     def label_at(self, x, y):
         """Terrain id under a world point (the default terrain outside the world)."""
         return int(self._region_terrain_lut()[self._region_index(x, y)])
+
+    def labels_at(self, xy):
+        """Terrain ids under world points (n, 2), vectorised label_at."""
+        fine = self._fine_regions()
+        xy = np.asarray(xy, float).reshape(-1, 2)
+        c = ((xy[:, 0] - self.tex_x_min) * self.texture_resolution).astype(np.int64)
+        r = ((self.tex_y_max - xy[:, 1]) * self.texture_resolution).astype(np.int64)
+        ok = (r >= 0) & (r < fine.shape[0]) & (c >= 0) & (c < fine.shape[1])
+        k = np.zeros(len(xy), np.int64)
+        k[ok] = fine[r[ok], c[ok]]
+        return self._region_terrain_lut()[k].astype(int)
 
     def ground_at(self, x, y):
         """(terrain id, Feel) under a world point: the terrain's feel under the world's and the
