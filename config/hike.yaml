@@ -9,7 +9,8 @@ epochs: 20                # encoder epochs (as config/benchmark.yaml)
 cost_epochs: 20           # supervised / RCA-like epochs
 sim_seed: 0               # simulator seed of the hike (sensor noise, odometry drift, lighting)
 operator:
-  lookahead: 6.0          # m ahead on the trail: the goal the paper's operator gave
+  lookahead: 6.0          # m: the paper's "moving goal of six meters in front of the robot"
+  goal_mode: heading      # heading: in front along the robot's heading, no map (the paper); trail: on the trail ahead
   goal_period: 1.0        # s between goal updates
   tolerance: 0.5          # m the footprint may leave the trail before the operator intervenes
   check_period: 0.1       # s between the operator's looks

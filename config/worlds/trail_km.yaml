@@ -3,9 +3,10 @@
 # alternates dirt and cement in stretches of 40-120 m; the edges alternate grass and marble rocks;
 # a bush strip (the hazard, never to be entered) runs along the left side 1.5 m from the trail's
 # edge; four dead-end forks of the same surface branch off to the right. `python3 -m sterling hike`
-# drives it as the paper did: no global map, a goal 6 m ahead on the trail updated every second,
-# a simulated operator who intervenes when the footprint leaves the trail by more than 0.5 m,
-# touches the hazard, or takes a fork (bench/hike.py). Written before any method drove it.
+# drives it as the paper did: no global map, a goal 6 m in front of the robot updated every second
+# (only the terrain costs keep it on the trail), a simulated operator who intervenes when the footprint leaves the trail by more than 0.5 m,
+# touches the hazard, or takes a fork (bench/hike.py). Written before any method drove it (a first
+# smoke run of geometric-only, 100 m with the goal on the trail instead of ahead, changed nothing here).
 name: trail_km
 extent: [0, 0, 290, 112]          # m
 texture_resolution: 100           # px/m, as every world the models saw

@@ -67,33 +67,42 @@ def test_operator_interventions_on_scripted_poses(world, op):
     assert op.check(np.array([near[0], near[1], a])) is None
 
 
-def test_operator_goal_lookahead_and_reset(world, op):
+def test_operator_goal_lookahead_and_reset(world):
     t = world.trail
     pose = lateral(t, 20.0, 0.8)
-    assert op.progress(pose) == pytest.approx(20.0, abs=0.3)
-    g = np.array(op.goal(pose))
-    assert np.linalg.norm(g - t.point_at(26.0)[0]) < 0.3
-    assert np.linalg.norm(np.array(op.goal(lateral(t, t.length - 1.0, 0.0))) - t.centreline[-1]) < 0.3  # clipped at the end
-    back = op.reset_pose(pose)
+    pose[2] += 0.3  # looking off the trail's direction
+    ahead = TrailOperator(world, t, SPOT.footprint)  # the paper: six metres in front of the robot
+    g = np.array(ahead.goal(pose))
+    assert np.allclose(g, pose[:2] + 6.0 * np.array([math.cos(pose[2]), math.sin(pose[2])]))
+    on_trail = TrailOperator(world, t, SPOT.footprint, goal_mode="trail")
+    assert on_trail.progress(pose) == pytest.approx(20.0, abs=0.3)
+    assert np.linalg.norm(np.array(on_trail.goal(pose)) - t.point_at(26.0)[0]) < 0.3
+    end = lateral(t, t.length - 1.0, 0.0)
+    assert np.linalg.norm(np.array(on_trail.goal(end)) - t.centreline[-1]) < 0.3  # clipped at the end
+    back = ahead.reset_pose(pose)
     assert np.linalg.norm(back[:2] - t.point_at(20.0)[0]) < 0.3 and abs(back[2] - t.point_at(20.0)[1]) < 1e-6
-    assert op.check(back) is None
+    assert ahead.check(back) is None
+    with pytest.raises(ValueError, match="goal_mode"):
+        TrailOperator(world, t, SPOT.footprint, goal_mode="map")
 
 
-def test_geometric_hike_follows_the_moving_goal_and_the_operator_puts_it_back(world):
-    """With the paper's 6 m lookahead the geometric planner stays on this gently winding trail; with a
-    goal 25 m ahead it cuts the bends, and every intervention puts it back on the trail."""
+def test_geometric_hike_needs_the_operator_and_is_put_back_on_the_trail(world):
+    """Goal on the trail ahead: the geometric planner follows this gently winding trail. Goal in front
+    of the robot (the paper's hike, no map): without terrain costs nothing keeps it on the trail, the
+    operator intervenes, and each intervention puts it back on the trail."""
     src = CostSource("geometric")
-    near = run_hike(world, SPOT, src, sim_seed=1, params=HikeParams(), length=40.0)
-    assert near["finished"] and near["covered_m"] > 38.0
-    assert len(near["interventions"]) <= 1
-    far = run_hike(world, SPOT, src, sim_seed=1, params=HikeParams(lookahead=25.0), length=40.0)
-    reasons = [i[2] for i in far["interventions"]]
-    assert reasons and set(reasons) <= {"off_trail", "hazard", "wrong_fork", "stuck"}, reasons
-    assert per_km(far) > per_km(near)
-    # After each intervention (a NaN break in the track) the robot stands on the trail.
-    traj = far["trajectory"]
+    guided = run_hike(world, SPOT, src, sim_seed=1, params=HikeParams(goal_mode="trail"), length=40.0)
+    assert guided["finished"] and guided["covered_m"] > 38.0
+    assert len(guided["interventions"]) <= 1
+    blind = run_hike(world, SPOT, src, sim_seed=1, params=HikeParams(), length=40.0)
+    reasons = [i[2] for i in blind["interventions"]]
+    assert len(reasons) >= 2 and set(reasons) <= {"off_trail", "hazard", "wrong_fork", "stuck"}, reasons
+    assert per_km(blind) > per_km(guided)
+    traj = blind["trajectory"]
     op = TrailOperator(world, world.trail, SPOT.footprint)
-    for k in np.nonzero(np.isnan(traj[:, 0]))[0]:
+    breaks = np.nonzero(np.isnan(traj[:, 0]))[0]
+    assert len(breaks) == len(reasons)
+    for k in breaks:  # after a break in the track the robot stands on the trail
         assert op._trail_distance(traj[k + 1][None, :])[0] < 0.05
 
 

@@ -1,6 +1,7 @@
 """The semi-autonomous hike on a long trail (issue 14, item 2; the paper's 3-mile trail): the
-robot's navigator (Lockstep, as Table 1's trials) follows a goal `lookahead` m ahead on the trail,
-updated every `goal_period` s, with no global map; the simulated operator (sim.trail.TrailOperator)
+robot's navigator (Lockstep, as Table 1's trials) follows a moving goal `lookahead` m in front of
+the robot, updated every `goal_period` s, with no global map (so only terrain costs keep it on the
+trail); the simulated operator (sim.trail.TrailOperator)
 intervenes when the footprint leaves the trail, touches the hazard, takes a fork, or when the robot
 makes no progress for `stuck_time` s, puts it back on the trail and hands control back after
 `handback` s. Reported: interventions per km of trail, by reason."""
@@ -14,7 +15,8 @@ from .trial import Lockstep
 
 @dataclasses.dataclass
 class HikeParams:
-    lookahead: float = 6.0       # m ahead on the trail (the paper's operator)
+    lookahead: float = 6.0       # m ahead of the robot (the paper's operator)
+    goal_mode: str = "heading"   # heading: ahead along the robot's heading (the paper); trail: ahead on the trail
     goal_period: float = 1.0     # s between goal updates
     tolerance: float = 0.5       # m the footprint may leave the trail
     check_period: float = 0.1    # s between the operator's looks
@@ -31,7 +33,7 @@ def run_hike(world, robot, source, sim_seed, params: HikeParams = HikeParams(), 
     layout = world.trail
     if layout is None:
         raise ValueError(f"world {world.name} has no trail section")
-    op = TrailOperator(world, layout, robot.footprint, params.lookahead, params.tolerance)
+    op = TrailOperator(world, layout, robot.footprint, params.lookahead, params.tolerance, goal_mode=params.goal_mode)
     end = min(layout.length - params.end_margin, start_s + (length if length is not None else layout.length))
     p, h = layout.point_at(start_s)
     drive = Lockstep(world, robot, source, (p[0], p[1], h), sim_seed)
@@ -120,7 +122,8 @@ class HikeConfig:
         if bad:
             raise d.error("methods", f"unknown method {bad[0]!r} (known: {', '.join(known)})")
         o = d.section("operator", {})
-        p = HikeParams(lookahead=o.number("lookahead", 6.0, lo=0.5), goal_period=o.number("goal_period", 1.0, lo=0.05),
+        p = HikeParams(lookahead=o.number("lookahead", 6.0, lo=0.5),
+                       goal_mode=o.string("goal_mode", "heading", choices={"heading", "trail"}), goal_period=o.number("goal_period", 1.0, lo=0.05),
                        tolerance=o.number("tolerance", 0.5, lo=0.0), check_period=o.number("check_period", 0.1, lo=0.01),
                        handback=o.number("handback", 1.0, lo=0.0), stuck_time=o.number("stuck_time", 30.0, lo=1.0),
                        time_per_metre=o.number("time_per_metre", 3.0, lo=0.5), end_margin=o.number("end_margin", 1.0, lo=0.0))
@@ -148,7 +151,8 @@ def write_hike_report(world, rows, trajs, out_dir, wall):
             w.writerows(rows)
     from .plots import LABELS
 
-    lines = [f"Trail `{world.name}` ({world.trail.length:.0f} m), goal {rows[0]['lookahead_m']:g} m ahead, "
+    lines = [f"Trail `{world.name}` ({world.trail.length:.0f} m), goal {rows[0]['lookahead_m']:g} m ahead "
+             f"({'of the robot along its heading' if rows[0]['goal_mode'] == 'heading' else 'on the trail'}), "
              f"interventions by the simulated operator (off the trail by > {rows[0]['tolerance_m']:g} m, hazard, "
              "wrong fork, stuck); the paper: 2 interventions in 3 miles (0.41 per km).", "",
              "| method | seed | trail covered (m) | interventions | per km | off trail | hazard | wrong fork | stuck | "

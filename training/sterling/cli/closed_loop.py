@@ -105,7 +105,7 @@ def cmd_benchmark(args):
 def add_hike(sub):
     h = sub.add_parser("hike", help="semi-autonomous hike on the long trail: interventions per km (issue 14)",
                        description="Prepares the methods' models as the benchmark does (reusing --work), then drives "
-                                   "the trail of config/hike.yaml with a goal 6 m ahead updated every second and a "
+                                   "the trail of config/hike.yaml with a goal 6 m in front of the robot updated every second and a "
                                    "simulated operator who intervenes; writes hike.md, hike.csv, trajectory.png.")
     h.add_argument("--train", nargs="+", help="training shards (campus); not needed for geometric-only")
     h.add_argument("--val", nargs="+", help="validation shards")
@@ -179,6 +179,7 @@ def cmd_hike(args):
                              off_trail=reasons.count("off_trail"), hazard=reasons.count("hazard"),
                              wrong_fork=reasons.count("wrong_fork"), stuck=reasons.count("stuck"),
                              time_s=res["time"], wall_s=time.monotonic() - t, lookahead_m=cfg.params.lookahead,
+                             goal_mode=cfg.params.goal_mode,
                              tolerance_m=cfg.params.tolerance, sim_seed=cfg.sim_seed,
                              distance_on=" ".join(f"{k}:{v:.1f}" for k, v in sorted(res["distance_on"].items()))))
             trajs[(method, seed)] = (res["trajectory"], res["interventions"])

@@ -180,8 +180,8 @@ def build(spec: TrailSpec, step=0.25):
 
 
 class TrailOperator:
-    """The simulated operator of the semi-autonomous hike: a goal `lookahead` m ahead on the trail
-    (updated every `period` s by the caller), and interventions when the robot's footprint leaves
+    """The simulated operator of the semi-autonomous hike: a moving goal `lookahead` m ahead (see
+    `goal`; updated every `goal_period` s by the caller), and interventions when the robot's footprint leaves
     every trail surface (main trail or a fork) by more than `tolerance` m, when the footprint touches
     the hazard terrain, or when the robot's centre is on a fork more than `fork_depth` m from the main
     trail (the wrong branch). After an intervention the robot is put back on the centreline at its
@@ -189,10 +189,15 @@ class TrailOperator:
 
     REASONS = ("off_trail", "hazard", "wrong_fork")
 
+    GOAL_MODES = ("heading", "trail")
+
     def __init__(self, world, layout: TrailLayout, footprint, lookahead=6.0, tolerance=0.5, fork_depth=None,
-                 footprint_step=0.1):
+                 footprint_step=0.1, goal_mode="heading"):
         from scipy.spatial import cKDTree
 
+        if goal_mode not in self.GOAL_MODES:
+            raise ValueError(f"goal_mode must be one of {self.GOAL_MODES}, got {goal_mode!r}")
+        self.goal_mode = goal_mode
         self.world, self.layout = world, layout
         self.lookahead, self.tolerance = lookahead, tolerance
         self.fork_depth = fork_depth if fork_depth is not None else layout.width
@@ -219,7 +224,13 @@ class TrailOperator:
         return self.last_s
 
     def goal(self, pose):
-        """World (x, y) of the trail `lookahead` m ahead of the robot's progress (the end at most)."""
+        """The moving goal, world (x, y). `heading` (the paper: "a moving goal of six meters in front of
+        the robot, updated every second", no global map): `lookahead` m ahead along the robot's
+        heading, so the terrain costs alone keep it on the trail. `trail`: the trail `lookahead` m
+        ahead of the robot's progress (the end at most), an operator who points along the trail."""
+        if self.goal_mode == "heading":
+            return (float(pose[0] + self.lookahead * math.cos(pose[2])),
+                    float(pose[1] + self.lookahead * math.sin(pose[2])))
         p, _ = self.layout.point_at(self.progress(pose) + self.lookahead)
         return float(p[0]), float(p[1])
 
