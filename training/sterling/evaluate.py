@@ -5,7 +5,6 @@ of each sample, Dataset.best_patch); k-means with k = the number of ground-truth
 them; accuracy is measured after the Hungarian matching of clusters to terrains. Reported on all samples, on the leaf-covered
 samples (the look-alike case the multi-modal objective is for), and on grass vs bush.
 """
-import csv
 import glob
 import logging
 import os
@@ -16,7 +15,7 @@ import numpy as np
 import torch
 
 from .data.dataset import Dataset
-from .io import atomic_path, atomic_write_text
+from .io import atomic_path, atomic_write_csv, atomic_write_text
 from .train import TrainConfig, encode, load_model, train
 
 log = logging.getLogger("sterling.evaluate")
@@ -163,11 +162,7 @@ def summarize(per_seed):
 
 
 def write_summary(out_dir, rows, seeds, n, n_leafy, k, val_paths):
-    with atomic_path(os.path.join(out_dir, "evaluate.csv")) as tmp:
-        with open(tmp, "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
+    atomic_write_csv(os.path.join(out_dir, "evaluate.csv"), rows)
     lines = [f"Unsupervised classification over training seeds {', '.join(map(str, seeds))}: k-means (k = {k}) on "
              f"{n} held-out patches ({n_leafy} leaf-covered) of {', '.join(map(str, val_paths))}, accuracy after "
              "Hungarian matching; mean +- sample standard deviation [min, max] over the seeds.", "",
@@ -183,11 +178,7 @@ def write_summary(out_dir, rows, seeds, n, n_leafy, k, val_paths):
 
 
 def write_table(out_dir, rows, n, n_leafy, k, note):
-    with atomic_path(os.path.join(out_dir, "evaluate.csv")) as tmp:
-        with open(tmp, "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
+    atomic_write_csv(os.path.join(out_dir, "evaluate.csv"), rows)
     lines = [f"Unsupervised classification: k-means (k = {k}) on {n} held-out patches ({n_leafy} leaf-covered), "
              "accuracy after Hungarian matching.", "",
              "| method | accuracy | leaf-covered | grass vs bush | epochs |", "|---|---|---|---|---|"]

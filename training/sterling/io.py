@@ -48,6 +48,17 @@ def atomic_write_text(path, text):
     atomic_write_bytes(path, text.encode("utf-8"))
 
 
+def atomic_write_csv(path, rows):
+    """A CSV of dicts (the first row's keys are the columns), written atomically."""
+    import csv
+
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+
+
 # --- input files ---------------------------------------------------------------------------------------
 
 class InputError(ValueError):

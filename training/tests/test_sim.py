@@ -138,9 +138,15 @@ def run_on(world, terrain, seconds=30.0, seed=1, robot=SPOT):
     c = reg.polygon.mean(axis=0)
     sim = Simulator(world, robot, seed=seed, start=(c[0], c[1], 0.3), camera=False)
     policy = TeleopPolicy(world, np.random.default_rng(seed), region=reg)
+    return record_ipt(sim, seconds, lambda: policy(sim.pose, sim.dt))
+
+
+def record_ipt(sim, seconds, command):
+    """(IMU (n, 3) [gyro x, gyro y, acc z], knee efforts, foot penetrations) over `seconds` of
+    simulation with `command()` -> (v, w) every step."""
     imu, eff, pen = [], [], []
     for _ in range(int(seconds * sim.rate)):
-        for e in sim.step(*policy(sim.pose, sim.dt)):
+        for e in sim.step(*command()):
             if e.kind == "imu":
                 imu.append([e.data[2][0], e.data[2][1], e.data[1][2]])
             elif e.kind == "legs":
@@ -190,12 +196,8 @@ def test_vibration_grows_with_speed(feel_world):
     for v in (0.4, 1.4):
         reg = feel_world.regions_of("pebble_sidewalk")[0]
         sim = Simulator(feel_world, SPOT, seed=3, start=(reg.polygon[0][0] + 1, 1.0, np.pi / 2), camera=False)
-        imu = []
-        for _ in range(int(8 * sim.rate)):
-            for e in sim.step(v, 0.0):
-                if e.kind == "imu":
-                    imu.append([e.data[2][0], e.data[2][1], e.data[1][2]])
-        powers.append(band_power(np.array(imu[400:]), fs, 50, 100, 2))
+        imu = record_ipt(sim, 8.0, lambda: (v, 0.0))[0]
+        powers.append(band_power(imu[400:], fs, 50, 100, 2))
     assert powers[1] > 3 * powers[0]
 
 
@@ -350,15 +352,9 @@ def straight_on(world, region_name, seconds=12.0, v=1.0, seed=4):
     x0, y0 = reg.polygon.min(axis=0)
     y1 = reg.polygon[:, 1].max()
     sim = Simulator(world, SPOT, seed=seed, start=(x0 + 1.0, 0.5 * (y0 + y1), 0.0), camera=False)
-    imu, pen = [], []
-    for _ in range(int(seconds * sim.rate)):
-        for e in sim.step(v, 0.0):
-            if e.kind == "imu":
-                imu.append([e.data[2][0], e.data[2][1], e.data[1][2]])
-            elif e.kind == "feet":
-                pen += [p for p in e.data[4] if p >= 0]
+    imu, _, pen = record_ipt(sim, seconds, lambda: (v, 0.0))
     assert sim.world.region_at(*sim.pose[:2]).name == region_name  # stayed in the region
-    return np.array(imu[400:]), np.array(pen)
+    return imu[400:], pen
 
 
 def test_per_region_feel_changes_the_ipt_spectra(tmp_path):

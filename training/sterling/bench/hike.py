@@ -138,17 +138,12 @@ class HikeConfig:
 
 def write_hike_report(world, rows, trajs, out_dir, wall):
     """hike.csv (one row per method and seed), hike.md (the table) and trajectory.png."""
-    import csv
     import os
 
-    from ..io import atomic_path, atomic_write_text
+    from ..io import atomic_write_csv, atomic_write_text
 
     os.makedirs(out_dir, exist_ok=True)
-    with atomic_path(os.path.join(out_dir, "hike.csv")) as tmp:
-        with open(tmp, "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
+    atomic_write_csv(os.path.join(out_dir, "hike.csv"), rows)
     from .plots import LABELS
 
     lines = [f"Trail `{world.name}` ({world.trail.length:.0f} m), goal {rows[0]['lookahead_m']:g} m ahead "
@@ -171,26 +166,15 @@ def plot_hike(world, trajs, path):
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.colors import ListedColormap
 
-    from ..io import atomic_path
-    from .plots import COLOURS, LABELS, TERRAIN_COLOURS
+    from .plots import COLOURS, LABELS, draw_terrain, save_figure
 
     labels, _ = world.label_map()
-    names = world.library.names
-    cmap = ListedColormap([TERRAIN_COLOURS.get(n, "#888888") for n in names])
     fig, axes = plt.subplots(len(trajs), 1, figsize=(14, 5.6 * len(trajs)), squeeze=False)
     for ax, ((method, seed), (traj, interventions)) in zip(axes[:, 0], trajs.items()):
-        ax.imshow(labels, cmap=cmap, vmin=-0.5, vmax=len(names) - 0.5, interpolation="nearest",
-                  extent=[world.x_min, world.x_max, world.y_min, world.y_max], alpha=0.85)
+        draw_terrain(ax, world, alpha=0.85, labels=labels)
         ax.plot(traj[:, 0], traj[:, 1], color=COLOURS.get(method, "k"), lw=1.0)
         for _, _, reason, x, y in interventions:
             ax.plot(x, y, "x", color="red", ms=9, mew=2)
         ax.set_title(f"{LABELS.get(method, method)}, seed {seed}: {len(interventions)} interventions", fontsize=10)
-        ax.set_aspect("equal")
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png", dpi=80)
-    plt.close(fig)
+    save_figure(fig, path, 80)

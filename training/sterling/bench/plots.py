@@ -17,20 +17,42 @@ TERRAIN_COLOURS = {"cement_sidewalk": "#c8c8c8", "pebble_sidewalk": "#a89f91", "
                    "marble_rocks": "#e8e4dc", "bush": "#2f5d2a", "sand": "#e6cf9a"}
 
 
+def draw_terrain(ax, world, alpha=0.8, labels=None):
+    """The world's terrain map on a matplotlib axis in world metres; returns the label map."""
+    from matplotlib.colors import ListedColormap
+
+    if labels is None:
+        labels, _ = world.label_map()
+    names = world.library.names
+    cmap = ListedColormap([TERRAIN_COLOURS.get(n, "#888888") for n in names])
+    ax.imshow(labels, cmap=cmap, vmin=-0.5, vmax=len(names) - 0.5, interpolation="nearest",
+              extent=[world.x_min, world.x_max, world.y_min, world.y_max], alpha=alpha)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_aspect("equal")
+    return labels
+
+
+def save_figure(fig, path, dpi):
+    """tight_layout, an atomic PNG write, and the figure closed."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=dpi)
+    plt.close(fig)
+
+
 def plot_env(world, env, tiers, trajs, path):
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
-    labels, res = world.label_map()
-    names = world.library.names
-    cmap = ListedColormap([TERRAIN_COLOURS.get(n, "#888888") for n in names])
     fig, ax = plt.subplots(figsize=(9, 6))
-    ax.imshow(labels, cmap=cmap, vmin=-0.5, vmax=len(names) - 0.5, interpolation="nearest",
-              extent=[world.x_min, world.x_max, world.y_min, world.y_max], alpha=0.8)
+    labels = draw_terrain(ax, world, alpha=0.8)
+    names = world.library.names
     for method, ts in trajs.items():
         for k, t in enumerate(ts):
             ax.plot(t[:, 0], t[:, 1], color=COLOURS[method], lw=2.2 if method == "demonstration" else 1.4,
@@ -46,10 +68,4 @@ def plot_env(world, env, tiers, trajs, path):
     ax.legend(loc="lower left", bbox_to_anchor=(1.01, 0.0), fontsize=8, title="method")
     ax.set_title(f"Env. {env.name} ({env.world}): {' > '.join('='.join(t) for t in tiers if set(t) & {names[i] for i in present})}",
                  fontsize=9)
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_aspect("equal")
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, 110)

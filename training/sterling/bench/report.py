@@ -6,7 +6,7 @@ import json
 import math
 import os
 
-from ..io import atomic_path, atomic_write_text
+from ..io import atomic_path, atomic_write_csv, atomic_write_text
 from ..sim.world import World
 from .config import ranking_of
 from .plots import LABELS, plot_env
@@ -91,11 +91,7 @@ def write_report(cfg, results, out_dir, wall, sensitivity=(1.0, 2.0)):
                 for method, res in results[(i, k, seed)][5].items():
                     trajs.setdefault(method, []).append(res["trajectory"])
         plot_env(world, env, ranking_of(world, env.variant), trajs, os.path.join(out_dir, f"env_{_slug(env.name)}.png"))
-    with atomic_path(os.path.join(out_dir, "trials.csv")) as tmp:
-        with open(tmp, "w", newline="") as f:
-            wr = csv.DictWriter(f, fieldnames=list(rows[0]))
-            wr.writeheader()
-            wr.writerows(rows)
+    atomic_write_csv(os.path.join(out_dir, "trials.csv"), rows)
     names = [e.name for e in cfg.envs]
     with atomic_path(os.path.join(out_dir, "table.csv")) as tmp:
         with open(tmp, "w", newline="") as f:

@@ -158,7 +158,7 @@ def cmd_hike(args):
     for seed in cfg.seeds:
         for method in cfg.methods:
             source = CostSource(method) if method == "geometric" else \
-                CostSource(method, model_path=models[(method, order, seed)], threads=2)
+                CostSource(method, model_path=models[(method, order, seed)], threads=1)
             bar = progress_bar(int(total), f"hike {method} seed {seed}")
             if bar is not None:
                 bar.unit = "m"
