@@ -116,3 +116,23 @@ def test_trail_section_errors_name_the_key(tmp_path):
                     "trail: {origin: [10, 15], rows: 1, row_length: 60}\n")
     with pytest.raises(ConfigError, match=r"trail.*outside the world's extent"):
         World(str(path))
+
+
+def test_hike_command_writes_its_report_and_names_bad_config_keys(tmp_path):
+    import subprocess
+
+    cfg = tmp_path / "hike.yaml"
+    cfg.write_text("world: test_trail\nmethods: [geometric]\noperator: {lookahead: 6.0}\n")
+    out = tmp_path / "out"
+    p = subprocess.run(["/usr/bin/python3", "-m", "sterling", "hike", "--config", str(cfg), "--work", str(tmp_path / "w"),
+                        "--out", str(out), "--length", "20"], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert {"hike.md", "hike.csv", "trajectory.png"} <= {f.name for f in out.iterdir()}
+    rows = (out / "hike.csv").read_text().splitlines()
+    assert len(rows) == 2 and rows[0].startswith("method,seed,covered_m")
+    assert "Geometric-only" in (out / "hike.md").read_text()
+    cfg.write_text("world: test_trail\nmethods: [geometric]\noperator: {lookahed: 6.0}\n")
+    p = subprocess.run(["/usr/bin/python3", "-m", "sterling", "hike", "--config", str(cfg), "--work", str(tmp_path / "w"),
+                        "--out", str(tmp_path / "out2")], capture_output=True, text=True)
+    assert p.returncode != 0 and "operator.lookahed" in p.stderr and "hike.yaml" in p.stderr
+    assert not (tmp_path / "out2").exists()

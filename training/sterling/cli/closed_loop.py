@@ -124,7 +124,7 @@ def cmd_hike(args):
     from ..bench.config import BenchmarkConfig, EnvSpec
     from ..bench.hike import HikeConfig, per_km, run_hike, write_hike_report
     from ..bench.prepare import prepare_models, rankings_of
-    from ..bench.trial import CostSource
+    from ..bench.trial import CostSource, novelty_params
     from ..robot import load_robot
     from ..sim.world import World
 
@@ -158,7 +158,7 @@ def cmd_hike(args):
     for seed in cfg.seeds:
         for method in cfg.methods:
             source = CostSource(method) if method == "geometric" else \
-                CostSource(method, model_path=models[(method, order, seed)], threads=1)
+                CostSource(method, model_path=models[(method, order, seed)], threads=1, novelty=novelty_params(robot))
             bar = progress_bar(int(total), f"hike {method} seed {seed}")
             if bar is not None:
                 bar.unit = "m"
