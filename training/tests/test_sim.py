@@ -309,6 +309,7 @@ def _hsv_of(img, mask):
     ("detail_photos: false", lambda a, b, m: np.abs(b.astype(float) - a.astype(float))[m["grass"]].mean() > 3.0),
     ("wetness: 1.0", lambda a, b, m: b[m["cement_sidewalk"]].mean() < 0.85 * a[m["cement_sidewalk"]].mean()),
     ("colour_temperature: 3000.0", lambda a, b, m: (b[..., 2].mean() / b[..., 0].mean()) > 1.2 * (a[..., 2].mean() / a[..., 0].mean())),
+    ("exposure_ev: -1.0", lambda a, b, m: abs(b[m["cement_sidewalk"]].mean() / a[m["cement_sidewalk"]].mean() - 0.5) < 0.02),
 ])
 def test_a_shifted_world_renders_differently_with_the_same_labels(tmp_path, knob, stat):
     base = World("test_small")
@@ -335,6 +336,19 @@ def test_a_shifted_world_renders_differently_with_the_same_labels(tmp_path, knob
     # ignoring the knob (the identity shift) gives the base texture exactly
     same = World(write_world(tmp_path, "base: test_small\nname: same\nappearance: {}\n", "same"))
     np.testing.assert_array_equal(same.texture_image(), a)
+
+
+def test_grass_length_changes_the_grass_blades_only(tmp_path):
+    """At 100 px/m (test_small's 20 px/m draws every blade at the 3 px minimum)."""
+    body = ("extent: [0, 0, 6, 3]\ntexture_resolution: 100\ntile_size: 256\nmargin: 0.0\nboundary_noise: 0.0\n"
+            "default_terrain: grass\nregions:\n  - {name: b, terrain: bush, polygon: [[3, 0], [6, 0], [6, 3], [3, 3]]}\n")
+    base = World(write_world(tmp_path, "name: g\n" + body, "g"))
+    longer = World(write_world(tmp_path, "name: g2\nappearance: {grass_length: 3.0}\n" + body, "g2"))
+    a, b = base.texture_image(), longer.texture_image()
+    grass, bush = np.zeros(a.shape[:2], bool), np.zeros(a.shape[:2], bool)
+    grass[20:-20, 20:280], bush[20:-20, 320:-20] = True, True
+    assert _lag_correlation(b, grass, 6) > _lag_correlation(a, grass, 6) + 0.03  # measured +0.047; ignored: +0
+    np.testing.assert_array_equal(a[bush], b[bush])
 
 
 def test_a_base_world_must_exist_and_appearance_keys_are_checked(tmp_path):

@@ -19,8 +19,11 @@ class AppearanceShift:
     detail_photos: bool = True        # false: no skimage detail layer on any terrain
     wetness: float = 0.0              # 0 dry .. 1 soaked: darker, more saturated, a patchy specular sheen
     colour_temperature: float = 6500.0  # K of the light on the ground (6500 neutral, lower warmer)
+    exposure_ev: float = 0.0          # camera exposure, stops: the whole image x 2^ev, highlights clipped
+    grass_length: float = 1.0         # multiplier of the blade size of grass-like (`blades`) terrains only
 
-    KEYS = ("hue_deg", "saturation", "brightness", "element_scale", "detail_photos", "wetness", "colour_temperature")
+    KEYS = ("hue_deg", "saturation", "brightness", "element_scale", "detail_photos", "wetness", "colour_temperature",
+            "exposure_ev", "grass_length")
 
     @classmethod
     def parse(cls, section):
@@ -31,7 +34,9 @@ class AppearanceShift:
                 element_scale=section.number("element_scale", 1.0, lo=0.25, hi=4.0),
                 detail_photos=section.boolean("detail_photos", True),
                 wetness=section.number("wetness", 0.0, lo=0.0, hi=1.0),
-                colour_temperature=section.number("colour_temperature", 6500.0, lo=2000.0, hi=12000.0))
+                colour_temperature=section.number("colour_temperature", 6500.0, lo=2000.0, hi=12000.0),
+                exposure_ev=section.number("exposure_ev", 0.0, lo=-3.0, hi=3.0),
+                grass_length=section.number("grass_length", 1.0, lo=0.25, hi=4.0))
         section.reject_unknown()
         return a
 
@@ -44,12 +49,15 @@ class AppearanceShift:
         if self.identity:
             return appearance
         out = dict(appearance)
-        for key in ("colors", "mortar"):
+        recolour = (self.hue_deg, self.saturation, self.brightness) != (0.0, 1.0, 1.0)
+        for key in ("colors", "mortar") if recolour else ():  # (the HSV round trip is not lossless)
             if key in out:
                 out[key] = self._shift_colours(out[key] if key == "colors" else [out[key]])
                 if key == "mortar":
                     out[key] = out[key][0]
         out["scale"] = float(appearance["scale"]) * self.element_scale
+        if appearance.get("pattern") == "blades":
+            out["scale"] *= self.grass_length
         if not self.detail_photos:
             out.pop("image", None)
             out.pop("image_weight", None)
@@ -66,7 +74,7 @@ class AppearanceShift:
 
     def light(self, image, rng):
         """The light on the ground (colour temperature) and wetness, applied to a uint8 BGR texture."""
-        if self.wetness == 0.0 and self.colour_temperature == 6500.0:
+        if self.wetness == 0.0 and self.colour_temperature == 6500.0 and self.exposure_ev == 0.0:
             return image
         img = image.astype(np.float32)
         if self.wetness > 0.0:
@@ -84,4 +92,6 @@ class AppearanceShift:
             # A first-order white balance: warmer light (lower K) raises red and lowers blue.
             t = (6500.0 - self.colour_temperature) / 2500.0
             img *= np.array([1.0 - 0.12 * t, 1.0, 1.0 + 0.10 * t], np.float32)  # B, G, R gains
+        if self.exposure_ev != 0.0:
+            img *= np.float32(2.0 ** self.exposure_ev)  # the camera's exposure: everything, then clipped
         return np.clip(img, 0, 255).astype(np.uint8)
