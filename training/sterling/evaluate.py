@@ -55,6 +55,10 @@ def cluster_accuracy(emb, truth, seed):
     return hungarian_accuracy(truth, pred, k)
 
 
+RESNET_MISSING = ("ResNet-50 (ImageNet) is not in the table: its weights must be downloaded and no local copy was "
+                  "found (~/.cache/torch/hub/checkpoints/resnet50-*.pth); nothing is fetched at run time.")
+
+
 def resnet50_weights():
     """A local ImageNet ResNet-50 checkpoint, or None (nothing is downloaded)."""
     for pattern in [os.path.expanduser("~/.cache/torch/hub/checkpoints/resnet50-*.pth"), "/usr/share/*/resnet50*.pth"]:
@@ -102,10 +106,7 @@ def evaluate(train_paths, val_paths, out_dir, methods, base_cfg: dict, seed=0, t
         log.info("%s: accuracy %.3f (leaf-covered %.3f, grass/bush %.3f)", row["method"], acc,
                  row["accuracy_leaf_covered"], row["accuracy_grass_bush"])
         rows.append(row)
-    note = ""
-    if resnet50_weights() is None:
-        note = ("ResNet-50 (ImageNet) is not in the table: its weights must be downloaded and no local copy was found "
-                "(~/.cache/torch/hub/checkpoints/resnet50-*.pth); nothing is fetched at run time.")
+    note = RESNET_MISSING if resnet50_weights() is None else ""
     write_table(out_dir, rows, len(truth), int(leafy.sum()), len(np.unique(truth)), note)
     if tsne:
         write_tsne(os.path.join(out_dir, "tsne.png"), embeddings, truth, names, seed)
@@ -174,6 +175,8 @@ def write_summary(out_dir, rows, seeds, n, n_leafy, k, val_paths):
         lines.append(f"| {r['method']} | {' | '.join(cells)} | {r['accuracy_per_seed']} | {r['rank_per_seed']} | "
                      f"{r['rank_of_mean']} | {r['epochs']} |")
     lines += ["", "Per seed: seed<N>/evaluate.md and seed<N>/tsne.png."]
+    if resnet50_weights() is None:
+        lines += ["", RESNET_MISSING]
     atomic_write_text(os.path.join(out_dir, "evaluate.md"), "\n".join(lines) + "\n")
 
 
