@@ -309,6 +309,11 @@ def _hsv_of(img, mask):
     ("detail_photos: false", lambda a, b, m: np.abs(b.astype(float) - a.astype(float))[m["grass"]].mean() > 3.0),
     ("wetness: 1.0", lambda a, b, m: b[m["cement_sidewalk"]].mean() < 0.85 * a[m["cement_sidewalk"]].mean()),
     ("colour_temperature: 3000.0", lambda a, b, m: (b[..., 2].mean() / b[..., 0].mean()) > 1.2 * (a[..., 2].mean() / a[..., 0].mean())),
+    # a low sun: less light everywhere, and the shaded walk (30 % tree shadows) loses more than the
+    # unshaded grass, its longer shadows now covering most of it
+    ("sun_elevation_deg: 15.0", lambda a, b, m: (
+        b[m["grass"]].mean() < 0.9 * a[m["grass"]].mean()
+        and b[m["cement_sidewalk"]].mean() / a[m["cement_sidewalk"]].mean() < 0.95 * b[m["grass"]].mean() / a[m["grass"]].mean())),
     ("exposure_ev: -1.0", lambda a, b, m: abs(b[m["cement_sidewalk"]].mean() / a[m["cement_sidewalk"]].mean() - 0.5) < 0.02),
 ])
 def test_a_shifted_world_renders_differently_with_the_same_labels(tmp_path, knob, stat):

@@ -21,9 +21,12 @@ class AppearanceShift:
     colour_temperature: float = 6500.0  # K of the light on the ground (6500 neutral, lower warmer)
     exposure_ev: float = 0.0          # camera exposure, stops: the whole image x 2^ev, highlights clipped
     grass_length: float = 1.0         # multiplier of the blade size of grass-like (`blades`) terrains only
+    sun_elevation_deg: float = 50.0   # deg: lower sun, longer tree shadows and less direct light (50 = as drawn)
 
     KEYS = ("hue_deg", "saturation", "brightness", "element_scale", "detail_photos", "wetness", "colour_temperature",
-            "exposure_ev", "grass_length")
+            "exposure_ev", "grass_length", "sun_elevation_deg")
+    REFERENCE_ELEVATION = 50.0  # deg: the sun every world's shadows and light are drawn for
+    SKY_LIGHT = 0.35            # share of the light that does not come straight from the sun at the reference
 
     @classmethod
     def parse(cls, section):
@@ -36,7 +39,8 @@ class AppearanceShift:
                 wetness=section.number("wetness", 0.0, lo=0.0, hi=1.0),
                 colour_temperature=section.number("colour_temperature", 6500.0, lo=2000.0, hi=12000.0),
                 exposure_ev=section.number("exposure_ev", 0.0, lo=-3.0, hi=3.0),
-                grass_length=section.number("grass_length", 1.0, lo=0.25, hi=4.0))
+                grass_length=section.number("grass_length", 1.0, lo=0.25, hi=4.0),
+                sun_elevation_deg=section.number("sun_elevation_deg", 50.0, lo=5.0, hi=90.0))
         section.reject_unknown()
         return a
 
@@ -72,9 +76,26 @@ class AppearanceShift:
         back = cv2.cvtColor(np.round(hsv).astype(np.uint8), cv2.COLOR_HSV2BGR_FULL).reshape(-1, 3)
         return back.astype(int).tolist()
 
+    def shadows(self, density, depth):
+        """(density, depth) of the static tree shadows under this sun: a lower sun casts longer shadows
+        (their area grows with 1 / tan(elevation)) and lights the ground less directly, so the shadows
+        are shallower (the direct share of the light, sin(elevation), against a constant sky light)."""
+        if self.sun_elevation_deg == self.REFERENCE_ELEVATION:
+            return density, depth
+        e, r = np.radians(self.sun_elevation_deg), np.radians(self.REFERENCE_ELEVATION)
+        area = np.tan(r) / max(np.tan(e), 1e-3)
+        direct = lambda a: (1.0 - self.SKY_LIGHT) * np.sin(a) / ((1.0 - self.SKY_LIGHT) * np.sin(a) + self.SKY_LIGHT)
+        return np.minimum(0.95, density * area).astype(np.float32), float(depth * direct(e) / direct(r))
+
+    def sun_gain(self):
+        """Brightness of the sunlit ground relative to the reference sun."""
+        e, r = np.radians(self.sun_elevation_deg), np.radians(self.REFERENCE_ELEVATION)
+        return float(((1.0 - self.SKY_LIGHT) * np.sin(e) + self.SKY_LIGHT) / ((1.0 - self.SKY_LIGHT) * np.sin(r) + self.SKY_LIGHT))
+
     def light(self, image, rng):
         """The light on the ground (colour temperature) and wetness, applied to a uint8 BGR texture."""
-        if self.wetness == 0.0 and self.colour_temperature == 6500.0 and self.exposure_ev == 0.0:
+        if (self.wetness == 0.0 and self.colour_temperature == 6500.0 and self.exposure_ev == 0.0
+                and self.sun_elevation_deg == self.REFERENCE_ELEVATION):
             return image
         img = image.astype(np.float32)
         if self.wetness > 0.0:
@@ -92,6 +113,8 @@ class AppearanceShift:
             # A first-order white balance: warmer light (lower K) raises red and lowers blue.
             t = (6500.0 - self.colour_temperature) / 2500.0
             img *= np.array([1.0 - 0.12 * t, 1.0, 1.0 + 0.10 * t], np.float32)  # B, G, R gains
+        if self.sun_elevation_deg != self.REFERENCE_ELEVATION:
+            img *= np.float32(self.sun_gain())
         if self.exposure_ev != 0.0:
             img *= np.float32(2.0 ** self.exposure_ev)  # the camera's exposure: everything, then clipped
         return np.clip(img, 0, 255).astype(np.uint8)

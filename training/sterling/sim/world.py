@@ -377,9 +377,9 @@ class World:
                 on = leaf_rank[ly, lx] < leaf_density[reg]
                 chunk[on] = leaf_color[ly, lx][on]
             # Shadows cover a `density` fraction of the region: canopy noise above its quantile.
-            sd = shadow_density[reg]
+            sd, depth = self.appearance.shadows(shadow_density[reg], 0.55)  # (the sun: appearance.shadows)
             thr = np.where(sd > 0, _normal_quantile(1.0 - sd), np.inf)
-            shade = 1.0 - 0.55 * np.clip((canopy[rows] - thr) * 3.0, 0.0, 1.0)
+            shade = 1.0 - depth * np.clip((canopy[rows] - thr) * 3.0, 0.0, 1.0)
             gain = (1.0 + 0.06 * wear[rows]) * shade
             out[rows] = np.clip(chunk * gain[..., None], 0, 255).astype(np.uint8)
         for ob in self.obstacles:  # footprint only (see the module docstring)
