@@ -7,6 +7,8 @@
 # (only the terrain costs keep it on the trail), a simulated operator who intervenes when the footprint leaves the trail by more than 0.5 m,
 # touches the hazard, or takes a fork (bench/hike.py). Written before any method drove it (a first
 # smoke run of geometric-only, 100 m with the goal on the trail instead of ahead, changed nothing here).
+# Known and kept as measured: the fork of the last row (x 236 m) runs past the texture's edge
+# (y 116 m: extent plus margin) and is cut there, about 4 m short (World logs a warning).
 name: trail_km
 extent: [0, 0, 290, 112]          # m
 texture_resolution: 100           # px/m, as every world the models saw

@@ -144,13 +144,13 @@ def summarize(per_seed):
         order = sorted(per_seed[s], key=lambda r: -r["accuracy"])
         ranks[s] = {r["method"]: i + 1 for i, r in enumerate(order)}
     out = []
-    for i, first in enumerate(per_seed[seeds[0]]):
-        rows = [per_seed[s][i] for s in seeds]
+    for first in per_seed[seeds[0]]:
+        rows = [next(r for r in per_seed[s] if r["method"] == first["method"]) for s in seeds]
         row = {"method": first["method"], "seeds": len(seeds), "epochs": first["epochs"]}
         for key, _ in SUBSETS:
             v = np.array([r[key] for r in rows], float)
             row[f"{key}_mean"] = float(np.mean(v))
-            row[f"{key}_sd"] = float(np.std(v, ddof=1)) if len(v) > 1 else 0.0
+            row[f"{key}_sd"] = float(np.std(v, ddof=1)) if len(v) > 1 else float("nan")  # one seed: no spread
             row[f"{key}_min"] = float(np.min(v))
             row[f"{key}_max"] = float(np.max(v))
         row["accuracy_per_seed"] = " ".join(f"{r['accuracy']:.3f}" for r in rows)
@@ -162,6 +162,10 @@ def summarize(per_seed):
     return out
 
 
+def _sd(v):
+    return "n/a" if v != v else f"{v:.3f}"
+
+
 def write_summary(out_dir, rows, seeds, n, n_leafy, k, val_paths):
     atomic_write_csv(os.path.join(out_dir, "evaluate.csv"), rows)
     lines = [f"Unsupervised classification over training seeds {', '.join(map(str, seeds))}: k-means (k = {k}) on "
@@ -170,7 +174,7 @@ def write_summary(out_dir, rows, seeds, n, n_leafy, k, val_paths):
              "| method | accuracy | leaf-covered | grass vs bush | per seed | rank per seed | rank of the mean | epochs |",
              "|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        cells = [f"{r[f'{key}_mean']:.3f} +- {r[f'{key}_sd']:.3f} [{r[f'{key}_min']:.3f}, {r[f'{key}_max']:.3f}]"
+        cells = [f"{r[f'{key}_mean']:.3f} +- {_sd(r[f'{key}_sd'])} [{r[f'{key}_min']:.3f}, {r[f'{key}_max']:.3f}]"
                  for key, _ in SUBSETS]
         lines.append(f"| {r['method']} | {' | '.join(cells)} | {r['accuracy_per_seed']} | {r['rank_per_seed']} | "
                      f"{r['rank_of_mean']} | {r['epochs']} |")

@@ -116,6 +116,19 @@ def test_trail_section_errors_name_the_key(tmp_path):
                     "trail: {origin: [10, 15], rows: 1, row_length: 60}\n")
     with pytest.raises(ConfigError, match=r"trail.*outside the world's extent"):
         World(str(path))
+    path.write_text("name: x\nextent: [0, 0, 80, 30]\ndefault_terrain: grass\n"
+                    "trail: {origin: [10, 15], rows: 1, row_length: 60, row_spacing: 20, forks: 1, fork_length: 30}\n")
+    with pytest.raises(ConfigError, match=r"trail.fork_length.*next row"):
+        World(str(path))
+
+
+def test_forks_stay_on_the_trail_whatever_the_draw(tmp_path):
+    for seed in range(8):  # many forks on a short trail: the random junctions are clipped to the trail
+        path = tmp_path / f"forks{seed}.yaml"
+        path.write_text(f"name: x\nextent: [0, 0, 80, 40]\ndefault_terrain: grass\ntexture_resolution: 10\n"
+                        f"trail: {{origin: [10, 20], rows: 1, row_length: 60, row_spacing: 30, forks: 10, seed: {seed}}}\n")
+        t = World(str(path)).trail
+        assert all(0.0 < s < t.length for s in t.fork_at), (seed, t.fork_at)
 
 
 def test_hike_command_writes_its_report_and_names_bad_config_keys(tmp_path):
@@ -136,3 +149,7 @@ def test_hike_command_writes_its_report_and_names_bad_config_keys(tmp_path):
                         "--out", str(tmp_path / "out2")], capture_output=True, text=True)
     assert p.returncode != 0 and "operator.lookahed" in p.stderr and "hike.yaml" in p.stderr
     assert not (tmp_path / "out2").exists()
+    cfg.write_text("world: test_trail\nmethods: [geometric]\n")
+    p = subprocess.run(["/usr/bin/python3", "-m", "sterling", "hike", "--config", str(cfg), "--work", str(tmp_path / "w"),
+                        "--out", str(tmp_path / "out3"), "--methods", "geometric,sterling-runtime"], capture_output=True, text=True)
+    assert p.returncode != 0 and "sterling-runtime" in p.stderr and not (tmp_path / "out3").exists()

@@ -474,6 +474,11 @@ def test_evaluate_summarises_seeds_with_mean_spread_and_ranks():
     assert a["rank_per_seed"] == "1 2 1" and b["rank_per_seed"] == "2 1 2"
     assert (a["rank_of_mean"], b["rank_of_mean"]) == (1, 2)
     assert b["accuracy_leaf_covered_sd"] == pytest.approx(0.0) and a["seeds"] == 3
+    # methods are paired by name, whatever their order in each seed; one seed has no spread
+    swapped = summarize({0: rows(0.8, 0.6), 1: rows(0.6, 0.7)[::-1]})
+    assert swapped[0]["accuracy_per_seed"] == "0.800 0.600" and swapped[1]["accuracy_per_seed"] == "0.600 0.700"
+    one = summarize({0: rows(0.8, 0.6)})
+    assert one[0]["accuracy_sd"] != one[0]["accuracy_sd"]  # NaN: printed n/a
 
 
 def test_evaluate_over_seeds_writes_each_seed_and_the_summary(data, tmp_path):

@@ -82,7 +82,9 @@ def run_hike(world, robot, source, sim_seed, params: HikeParams = HikeParams(), 
                 drive.v = drive.w = 0.0
             else:
                 drive.plan(goal)
-    covered = max(0.0, min(op.progress(sim.pose), end) - start_s)
+    # The operator's carries past a stuck robot are not driven: they do not count as trail covered.
+    carried = 2.0 * sum(1 for i in interventions if i[2] == "stuck")
+    covered = max(0.0, min(op.progress(sim.pose), end) - start_s - carried)
     return {"interventions": interventions, "covered_m": covered, "planned_m": end - start_s,
             "finished": op.progress(sim.pose) >= end - 1e-6, "time": sim.t - t0, "length": float(sim.distance),
             "distance_on": drive.distance_on(), "frames": drive.frames, "refused_inputs": drive.refused,
@@ -92,6 +94,21 @@ def run_hike(world, robot, source, sim_seed, params: HikeParams = HikeParams(), 
 def per_km(result):
     km = result["covered_m"] / 1000.0
     return len(result["interventions"]) / km if km > 0 else float("nan")
+
+
+# Methods whose models drive the hike as exported (no runtime re-ranking, no novelty switch, no
+# other-domain data: sterling-runtime, sterling-novelty and ganav are the benchmark's only).
+HIKE_METHODS = ["geometric", "rca", "ser", "supervised", "sterling", "sterling-tiers"]
+
+
+def check_hike_methods(methods):
+    """None, or what is wrong with a list of hike methods."""
+    bad = [m for m in methods if m not in HIKE_METHODS]
+    if bad:
+        return f"unknown or unsupported method {bad[0]!r} for the hike (known: {', '.join(HIKE_METHODS)})"
+    if len(set(methods)) != len(methods):
+        return f"a method is listed twice: {methods}"
+    return None
 
 
 @dataclasses.dataclass
@@ -109,7 +126,6 @@ class HikeConfig:
     @classmethod
     def load(cls, path=None):
         from ..config import Section, load_yaml, resolve_config
-        from .config import ABLATIONS, METHODS, METHODS_OTHER_DOMAIN
 
         path = resolve_config(path or "hike")
         d = Section(load_yaml(path), path)
@@ -117,10 +133,11 @@ class HikeConfig:
         if not isinstance(seeds, list) or not seeds or not all(isinstance(k, int) and k >= 0 for k in seeds):
             raise d.error("seeds", "a non-empty list of non-negative integers is required")
         methods = d.raw("methods", cls().methods)
-        known = METHODS + METHODS_OTHER_DOMAIN + ABLATIONS
-        bad = [m for m in methods if m not in known] if isinstance(methods, list) else [methods]
+        if not isinstance(methods, list) or not methods:
+            raise d.error("methods", f"a non-empty list of methods is required (of: {', '.join(HIKE_METHODS)})")
+        bad = check_hike_methods(methods)
         if bad:
-            raise d.error("methods", f"unknown method {bad[0]!r} (known: {', '.join(known)})")
+            raise d.error("methods", bad)
         o = d.section("operator", {})
         p = HikeParams(lookahead=o.number("lookahead", 6.0, lo=0.5),
                        goal_mode=o.string("goal_mode", "heading", choices={"heading", "trail"}), goal_period=o.number("goal_period", 1.0, lo=0.05),

@@ -122,7 +122,7 @@ def add_hike(sub):
 
 def cmd_hike(args):
     from ..bench.config import BenchmarkConfig, EnvSpec
-    from ..bench.hike import HikeConfig, per_km, run_hike, write_hike_report
+    from ..bench.hike import HikeConfig, check_hike_methods, per_km, run_hike, write_hike_report
     from ..bench.prepare import prepare_models, rankings_of
     from ..bench.trial import CostSource, novelty_params
     from ..robot import load_robot
@@ -131,6 +131,10 @@ def cmd_hike(args):
     cfg = HikeConfig.load(args.config)
     if args.methods:
         cfg.methods = [m.strip() for m in args.methods.split(",")]
+        bad = check_hike_methods(cfg.methods)
+        if bad:
+            log.error("hike: --methods: %s", bad)
+            return 2
     if args.seeds:
         try:
             cfg.seeds = sorted({int(k) for k in args.seeds.split(",")})

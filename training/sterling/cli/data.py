@@ -63,6 +63,8 @@ def cmd_simulate(args):
     else:
         if args.minutes is None:
             raise SystemExit("simulate: --minutes is required (or use --recipe paper)")
+        if args.split:
+            raise SystemExit("simulate: --split needs --recipe paper (one bag has no splits)")
         region = None
         if args.terrain:
             regions = world.regions_of(args.terrain)

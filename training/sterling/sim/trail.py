@@ -64,6 +64,12 @@ class TrailSpec:
                    seed=t.number("seed", 0, lo=0, integer=True))
         if spec.wiggle * 2 + spec.width + 2 * (spec.edge_width + spec.hazard_gap + spec.hazard_width) >= spec.row_spacing:
             raise t.error("row_spacing", f"{spec.row_spacing} m is too small for the trail, its edges, wiggle and hazard")
+        reach = spec.fork_length * math.sin(math.radians(spec.fork_angle_deg)) + spec.width
+        if spec.forks and reach >= spec.row_spacing / 2.0:
+            raise t.error("fork_length", f"a fork reaches {reach:.1f} m across, at least half the row spacing "
+                                         f"({spec.row_spacing} m): it would join the next row (a shortcut)")
+        if spec.forks and 4.0 * spec.width > spec.rows * spec.row_length:
+            raise t.error("forks", "the trail is too short for forks")
         t.reject_unknown()
         return spec
 
@@ -164,6 +170,7 @@ def build(spec: TrailSpec, step=0.25):
         s_total = step * (len(pts) - 1)
         for k in range(spec.forks):
             s = s_total * (k + 1) / (spec.forks + 1) + rng.uniform(-10.0, 10.0)
+            s = min(max(s, 2.0 * spec.width), s_total - 2.0 * spec.width)  # never off the trail's ends
             i = int(round(s / step))
             a = hd[i] - math.radians(spec.fork_angle_deg)
             u = np.arange(0.0, spec.fork_length + step, step)[:, None]
