@@ -186,6 +186,27 @@ def build(spec: TrailSpec, step=0.25):
     return regions, TrailLayout(pts, hd, step, spec.width, forks, fork_at, spec.hazard)
 
 
+def trail_regions(world, section):
+    """(regions as dicts, TrailLayout) of a world file's `trail` Section, checked against the world:
+    the centreline inside the extent (refused otherwise), every region inside the texture (extent
+    plus margin; logged otherwise: trail_km was measured with its last fork cut at the edge)."""
+    import logging
+
+    generated, layout = build(TrailSpec.parse(section, world.library))
+    lo, hi = layout.centreline.min(axis=0), layout.centreline.max(axis=0)
+    if not (world.inside(*lo) and world.inside(*hi)):
+        raise section.error(None, f"the trail spans {lo.round(1).tolist()} to {hi.round(1).tolist()}, "
+                                  "outside the world's extent")
+    pts = np.concatenate([g["polygon"] for g in generated])
+    plo, phi = pts.min(axis=0), pts.max(axis=0)
+    if (plo[0] < world.x_min - world.margin or plo[1] < world.y_min - world.margin
+            or phi[0] > world.x_max + world.margin or phi[1] > world.y_max + world.margin):
+        logging.getLogger("sterling.sim").warning(
+            "%s: trail: the trail's regions span %s to %s, beyond the extent and its %g m margin: they are cut at "
+            "the texture's edge", world.path, plo.round(1).tolist(), phi.round(1).tolist(), world.margin)
+    return generated, layout
+
+
 class TrailOperator:
     """The simulated operator of the semi-autonomous hike: a moving goal `lookahead` m ahead (see
     `goal`; updated every `goal_period` s by the caller), and interventions when the robot's footprint leaves

@@ -6,7 +6,6 @@ robot. Obstacles are boxes: the laser scanner sees them; the camera sees only th
 flat renderer cannot draw their sides: a documented limitation).
 """
 import dataclasses
-import logging
 from typing import Dict, List, Optional
 
 import cv2
@@ -110,24 +109,12 @@ class World:
         self.regions = [self._region(d, i, r) for i, r in enumerate(d.list("regions", []))]
         self.trail = None  # a procedural trail (sterling.sim.trail): its regions paint under the listed ones
         if d.has("trail"):
-            from .trail import TrailSpec, build
+            from .trail import trail_regions
 
-            generated, self.trail = build(TrailSpec.parse(d.section("trail"), self.library))
+            generated, self.trail = trail_regions(self, d.section("trail"))
             self.regions = [Region(g["name"], g["terrain"], g["polygon"], 0.0, 0.0) for g in generated] + self.regions
             if len(self.regions) > 255:
                 raise d.error("trail", f"{len(self.regions)} regions; at most 255 (shorter stretches or fewer forks)")
-            lo, hi = self.trail.centreline.min(axis=0), self.trail.centreline.max(axis=0)
-            if not (self.inside(*lo) and self.inside(*hi)):
-                raise d.error("trail", f"the trail spans {lo.round(1).tolist()} to {hi.round(1).tolist()}, "
-                                       "outside the world's extent")
-            pts = np.concatenate([g["polygon"] for g in generated])  # edges, hazard and forks: in the texture
-            plo, phi = pts.min(axis=0), pts.max(axis=0)
-            if (plo[0] < self.x_min - self.margin or plo[1] < self.y_min - self.margin
-                    or phi[0] > self.x_max + self.margin or phi[1] > self.y_max + self.margin):
-                # Not refused: trail_km was measured so (its last fork ends at the texture's edge).
-                logging.getLogger("sterling.sim").warning(
-                    "%s: trail: the trail's regions span %s to %s, beyond the extent and its %g m margin: they are "
-                    "cut at the texture's edge", self.path, plo.round(1).tolist(), phi.round(1).tolist(), self.margin)
         self.obstacles = [self._obstacle(d, i, o) for i, o in enumerate(d.list("obstacles", []))]
         self.evaluation = self._evaluation(d.section("evaluation")) if d.has("evaluation") else None
         d.reject_unknown()
