@@ -401,7 +401,7 @@ def test_ser_embedding_is_learned_from_time_alone_and_groups_near_samples(data):
     far = np.linalg.norm(z[rng.integers(0, len(z), 2000)] - z[rng.integers(0, len(z), 2000)], axis=1)
     assert near.mean() < 0.5 * far.mean()
     labels, k = ser_pseudo_labels(z, 0, 0)
-    assert 2 <= k <= 12 and adjusted_rand_score(ds.label, labels) > 0.2
+    assert 2 < k <= 12 and adjusted_rand_score(ds.label, labels) > 0.2  # issue 12: more than 2 clusters
 
 
 def test_rca_vibration_is_the_1_to_30_hz_power_per_metre_per_second():
