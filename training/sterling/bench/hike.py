@@ -59,9 +59,7 @@ def run_hike(world, robot, source, sim_seed, params: HikeParams = HikeParams(), 
                 reason = "stuck"
             if reason is not None:
                 interventions.append((float(sim.t - t0), float(s), reason, float(sim.pose[0]), float(sim.pose[1])))
-                back = op.reset_pose(sim.pose) if reason != "stuck" else \
-                    np.array([*layout.point_at(s + 2.0)[0], layout.point_at(s + 2.0)[1]])
-                sim.place(back)
+                sim.place(op.reset_pose(sim.pose, ahead=2.0 if reason == "stuck" else 0.0))
                 drive.v = drive.w = 0.0
                 hold_until = sim.t + params.handback
                 traj.append(np.array([np.nan, np.nan], np.float32))  # a carried robot leaves no track

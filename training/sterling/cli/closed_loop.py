@@ -5,7 +5,7 @@ import math
 import os
 import time
 
-from .common import positive, progress_bar
+from .common import parse_seeds, positive, progress_bar
 
 log = logging.getLogger("sterling")
 
@@ -63,9 +63,8 @@ def cmd_benchmark(args):
     if args.seed is not None:
         cfg.seeds = [args.seed]
     if args.seeds:
-        try:
-            cfg.seeds = sorted({int(k) for k in args.seeds.split(",")})
-        except ValueError:
+        cfg.seeds = parse_seeds(args.seeds)
+        if cfg.seeds is None:
             log.error("benchmark: --seeds must be comma-separated integers, got %r", args.seeds)
             return 2
     if args.cost_epochs is not None:
@@ -136,9 +135,8 @@ def cmd_hike(args):
             log.error("hike: --methods: %s", bad)
             return 2
     if args.seeds:
-        try:
-            cfg.seeds = sorted({int(k) for k in args.seeds.split(",")})
-        except ValueError:
+        cfg.seeds = parse_seeds(args.seeds)
+        if cfg.seeds is None:
             log.error("hike: --seeds must be comma-separated integers, got %r", args.seeds)
             return 2
     world = World(cfg.world)

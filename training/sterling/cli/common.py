@@ -26,6 +26,14 @@ def parse_pose(text):
     return (x, y, math.radians(yaw))
 
 
+def parse_seeds(text):
+    """'0,2,1' -> [0, 1, 2] (distinct, sorted), or None when it is not comma-separated integers."""
+    try:
+        return sorted({int(k) for k in text.split(",")})
+    except ValueError:
+        return None
+
+
 def positive(text):
     """argparse type: a finite number > 0 (durations, scales, speeds)."""
     import math

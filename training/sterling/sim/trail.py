@@ -282,7 +282,8 @@ class TrailOperator:
             return "wrong_fork"
         return None
 
-    def reset_pose(self, pose):
-        """Where the operator puts the robot back: the centreline at its progress, along the trail."""
-        p, h = self.layout.point_at(self.progress(pose))
+    def reset_pose(self, pose, ahead=0.0):
+        """Where the operator puts the robot back: the centreline `ahead` m past its progress, along
+        the trail."""
+        p, h = self.layout.point_at(self.progress(pose) + ahead)
         return np.array([p[0], p[1], h])
