@@ -125,6 +125,22 @@ def test_benchmark_config_names_file_and_key(tmp_path):
     assert [e.name for e in BenchmarkConfig.load().envs] == ["1", "2", "3", "4", "5", "6 (a)", "6 (b)"]
 
 
+@pytest.mark.parametrize("seeds", ["[1, 1]", "[]", "[true]", "[-1]", "0"])
+def test_benchmark_and_hike_refuse_the_same_bad_seed_lists(tmp_path, seeds):
+    """One rule for `seeds` in both configs (bench.config.seed_list): distinct non-negative integers."""
+    from sterling.bench.hike import HikeConfig
+
+    bad = tmp_path / "s.yaml"
+    bad.write_text(f"envs: [{{world: env1}}]\nseeds: {seeds}\n")
+    with pytest.raises(ConfigError, match=r"s.yaml: seeds: a non-empty list of distinct"):
+        BenchmarkConfig.load(str(bad))
+    bad.write_text(f"seeds: {seeds}\n")
+    with pytest.raises(ConfigError, match=r"s.yaml: seeds: a non-empty list of distinct"):
+        HikeConfig.load(str(bad))
+    bad.write_text("envs: [{world: env1}]\nseeds: [2, 0]\n")
+    assert BenchmarkConfig.load(str(bad)).seeds == [2, 0]
+
+
 def test_geometric_only_crosses_the_lawn_where_the_demonstration_keeps_to_the_sidewalk(tmp_path):
     """Env. 1: the straight route crosses grass, so geometric-only fails; in Env. 6 (b) grass is as
     good as sidewalk, so it succeeds (the paper's 0/5 and 5/5). The demonstration reaches both goals."""

@@ -28,6 +28,16 @@ class EnvSpec:
     index: Optional[int] = None
 
 
+def seed_list(d, default):
+    """The `seeds` key of a config section (benchmark, hike): a non-empty list of distinct
+    non-negative integers (training seeds), or `default` when the key is absent."""
+    seeds = d.raw("seeds", default)
+    if not isinstance(seeds, list) or not seeds or not all(isinstance(k, int) and not isinstance(k, bool) and k >= 0
+                                                          for k in seeds) or len(set(seeds)) != len(seeds):
+        raise d.error("seeds", "a non-empty list of distinct non-negative integers is required")
+    return list(seeds)
+
+
 @dataclasses.dataclass
 class BenchmarkConfig:
     robot: str = "spot"
@@ -45,12 +55,7 @@ class BenchmarkConfig:
     def load(cls, path=None):
         path = resolve_config(path or "benchmark")
         d = Section(load_yaml(path), path)
-        seeds = d.raw("seeds", None)
-        if seeds is None:
-            seeds = [d.number("seed", 0, integer=True)]
-        if not isinstance(seeds, list) or not seeds or not all(isinstance(k, int) and k >= 0 for k in seeds) \
-                or len(set(seeds)) != len(seeds):
-            raise d.error("seeds", "a non-empty list of distinct non-negative integers is required")
+        seeds = seed_list(d, [d.number("seed", 0, integer=True)] if d.raw("seeds", None) is None else None)
         c = cls(robot=d.string("robot", "spot"), trials=d.number("trials", 5, lo=1, hi=1000, integer=True),
                 seeds=list(seeds), min_traverse=d.number("min_traverse", 0.5, lo=0.0, hi=10.0),
                 time_per_metre=d.number("time_per_metre", 4.0, lo=0.5), time_extra=d.number("time_extra", 30.0, lo=0.0),

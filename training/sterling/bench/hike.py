@@ -124,12 +124,11 @@ class HikeConfig:
     @classmethod
     def load(cls, path=None):
         from ..config import Section, load_yaml, resolve_config
+        from .config import seed_list
 
         path = resolve_config(path or "hike")
         d = Section(load_yaml(path), path)
-        seeds = d.raw("seeds", [0])
-        if not isinstance(seeds, list) or not seeds or not all(isinstance(k, int) and k >= 0 for k in seeds):
-            raise d.error("seeds", "a non-empty list of non-negative integers is required")
+        seeds = seed_list(d, [0])
         methods = d.raw("methods", cls().methods)
         if not isinstance(methods, list) or not methods:
             raise d.error("methods", f"a non-empty list of methods is required (of: {', '.join(HIKE_METHODS)})")

@@ -65,7 +65,7 @@ def cmd_benchmark(args):
     if args.seeds:
         cfg.seeds = parse_seeds(args.seeds)
         if cfg.seeds is None:
-            log.error("benchmark: --seeds must be comma-separated integers, got %r", args.seeds)
+            log.error("benchmark: --seeds must be comma-separated integers >= 0, got %r", args.seeds)
             return 2
     if args.cost_epochs is not None:
         cfg.cost_epochs = args.cost_epochs
@@ -137,7 +137,7 @@ def cmd_hike(args):
     if args.seeds:
         cfg.seeds = parse_seeds(args.seeds)
         if cfg.seeds is None:
-            log.error("hike: --seeds must be comma-separated integers, got %r", args.seeds)
+            log.error("hike: --seeds must be comma-separated integers >= 0, got %r", args.seeds)
             return 2
     world = World(cfg.world)
     if world.trail is None:

@@ -27,11 +27,12 @@ def parse_pose(text):
 
 
 def parse_seeds(text):
-    """'0,2,1' -> [0, 1, 2] (distinct, sorted), or None when it is not comma-separated integers."""
+    """'0,2,1' -> [0, 1, 2] (distinct, sorted), or None when it is not comma-separated integers >= 0."""
     try:
-        return sorted({int(k) for k in text.split(",")})
+        seeds = sorted({int(k) for k in text.split(",")})
     except ValueError:
         return None
+    return seeds if seeds[0] >= 0 else None
 
 
 def positive(text):

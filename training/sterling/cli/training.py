@@ -71,7 +71,9 @@ def cmd_evaluate(args):
         sec["epochs"] = args.epochs
     if args.batch_size is not None:
         sec["batch_size"] = args.batch_size
-    methods = args.methods.split(",") if args.methods else list(METHODS)
+    methods = [m.strip() for m in args.methods.split(",")] if args.methods else list(METHODS)
+    if len(set(methods)) != len(methods):  # rows, ranks and run folders are keyed by the method's name
+        raise SystemExit(f"evaluate: --methods lists a method twice: {args.methods!r}")
     if args.seeds:
         try:
             seeds = [int(x) for x in args.seeds.split(",")]
