@@ -138,11 +138,14 @@ def test_hike_command_writes_its_report_and_names_bad_config_keys(tmp_path):
     cfg.write_text("world: test_trail\nmethods: [geometric]\noperator: {lookahead: 6.0}\n")
     out = tmp_path / "out"
     p = subprocess.run(["/usr/bin/python3", "-m", "sterling", "hike", "--config", str(cfg), "--work", str(tmp_path / "w"),
-                        "--out", str(out), "--length", "20"], capture_output=True, text=True)
+                        "--out", str(out), "--length", "20", "--sim-seed", "3"], capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     assert {"hike.md", "hike.csv", "trajectory.png"} <= {f.name for f in out.iterdir()}
     rows = (out / "hike.csv").read_text().splitlines()
     assert len(rows) == 2 and rows[0].startswith("method,seed,covered_m")
+    import csv
+
+    assert next(csv.DictReader(rows))["sim_seed"] == "3"  # --sim-seed overrides the config's sim_seed
     assert "Geometric-only" in (out / "hike.md").read_text()
     cfg.write_text("world: test_trail\nmethods: [geometric]\noperator: {lookahed: 6.0}\n")
     p = subprocess.run(["/usr/bin/python3", "-m", "sterling", "hike", "--config", str(cfg), "--work", str(tmp_path / "w"),

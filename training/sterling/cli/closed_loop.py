@@ -114,6 +114,8 @@ def add_hike(sub):
     h.add_argument("--methods", help="comma-separated subset (default: the config's)")
     h.add_argument("--seeds", help="comma-separated training seeds (default: the config's)")
     h.add_argument("--length", type=positive, help="m of trail to drive from the start (default: all)")
+    h.add_argument("--sim-seed", dest="sim_seed", type=int,
+                   help="simulator seed of the hike: sensor noise, odometry drift, lighting (default: the config's sim_seed)")
     h.add_argument("--reuse-run", dest="reuse_run", action="append", metavar="METHOD=RUN_DIR",
                    help="use an existing training run instead of training again")
     h.set_defaults(func=cmd_hike)
@@ -139,6 +141,11 @@ def cmd_hike(args):
         if cfg.seeds is None:
             log.error("hike: --seeds must be comma-separated integers >= 0, got %r", args.seeds)
             return 2
+    if args.sim_seed is not None:
+        if args.sim_seed < 0:
+            log.error("hike: --sim-seed must be >= 0, got %d", args.sim_seed)
+            return 2
+        cfg.sim_seed = args.sim_seed
     world = World(cfg.world)
     if world.trail is None:
         log.error("hike: world %s has no trail section", world.path)
