@@ -114,6 +114,7 @@ planner:
   goal_tolerance: 0.5           # m
   turn_in_place_angle: 1.309     # rad (75 deg, graph_navigation's field of view); a goal further off the heading is turned to in place; 3.1416 disables
   turn_in_place_speed: 0.1      # m/s; faster than this the robot brakes before turning in place
+  speed_from_odometry: false    # false: control starts from the last command (graph_navigation; bounded by odometry + max_accel * odom_timeout); true: from the odometry's speed (its scale error caps the speed)
   odom_timeout: 0.5             # s, older odometry -> zero velocity
   costmap_timeout: 1.0          # s, older costmap -> zero velocity
   terrain_memory: 3.0           # s, costmaps kept (in odom) for the ground the camera no longer sees; 0 = newest only

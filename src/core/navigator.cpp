@@ -97,6 +97,7 @@ void Navigator::reset() {
   obstacles_stamp_ = kNever;
   odom_stamp_ = 0.0;
   speed_ = 0.0;
+  commanded_speed_ = 0.0;
 }
 
 bool Navigator::checkClock(double now) {
@@ -282,7 +283,19 @@ double Navigator::costAtBase(double x, double y) const {
   return history_.at(o.x(), o.y());
 }
 
+double Navigator::startSpeed() const {
+  if (params_.speed_from_odometry) return speed_;
+  const double bound = std::max(0.0, speed_) + params_.planner.max_accel * params_.odom_timeout;
+  return std::min(commanded_speed_, bound);
+}
+
 NavCommand Navigator::step(double now) {
+  NavCommand cmd = decide(now);
+  commanded_speed_ = cmd.linear;  // every path, so a stop (stale input, goal reached) is remembered as 0
+  return cmd;
+}
+
+NavCommand Navigator::decide(double now) {
   checkClock(now);
   NavCommand cmd;
   if (!obstacles_.empty() && now - obstacles_stamp_ > params_.obstacle_memory) obstacles_.clear();
@@ -321,8 +334,10 @@ NavCommand Navigator::step(double now) {
     // As graph_navigation does: brake to turn_in_place_speed, then rotate towards the goal at the
     // yaw-rate limit until it is back inside the field of view and the arcs take over.
     cmd.status = NavStatus::kTurningInPlace;
-    if (speed_ > params_.turn_in_place_speed) {
-      cmd.linear = std::max(0.0, std::min(speed_, p.max_speed) - p.max_decel * p.dt);
+    // Brake while either the odometry or the command says the robot moves (the conservative one).
+    const double v = std::max(speed_, startSpeed());
+    if (v > params_.turn_in_place_speed) {
+      cmd.linear = std::max(0.0, std::min(v, p.max_speed) - p.max_decel * p.dt);
     } else {
       cmd.angular = std::copysign(p.max_yaw_rate, heading_error);
     }
@@ -335,7 +350,7 @@ NavCommand Navigator::step(double now) {
     const Eigen::Vector3d b = Ti * Eigen::Vector3d(o.x(), o.y(), 1.0);
     obstacles.emplace_back(b.x(), b.y());
   }
-  cmd.plan = planner_.plan(cmd.goal_in_base, obstacles, terrain, speed_);
+  cmd.plan = planner_.plan(cmd.goal_in_base, obstacles, terrain, startSpeed());
   cmd.planned = true;
   if (cmd.plan.best < 0) {
     cmd.status = NavStatus::kNoFreeArc;

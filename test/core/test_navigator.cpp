@@ -201,7 +201,7 @@ TEST(Navigator, ParamsVisitEveryFieldOnceAndValidate) {
   NavigatorParams p;
   int count = 0;
   visitNavigatorFields(p, [&](const char*, auto&) { ++count; });
-  EXPECT_EQ(count, 39);
+  EXPECT_EQ(count, 40);
   p.planner.alpha = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(p.validate(), std::invalid_argument);
   p = NavigatorParams{};
@@ -225,10 +225,21 @@ TEST(Navigator, GoalOutsideTheFieldOfViewIsTurnedToInPlace) {
   EXPECT_NEAR(c.linear, 0.8 - p.planner.max_decel * p.planner.dt, 1e-9);
   EXPECT_EQ(c.angular, 0.0);
   EXPECT_FALSE(c.planned);
-  // Slow enough: rotate towards the goal (left, positive yaw rate) without moving.
-  ASSERT_TRUE(nav.odometry(1.1, Pose2D{}, 0.05, 1.1).accepted());
-  c = nav.step(1.1);
-  EXPECT_EQ(c.status, NavStatus::kTurningInPlace);
+  // The odometry says it slowed: it brakes on (the start speed is bounded by odometry +
+  // max_accel * odom_timeout, the command falling by max_decel * dt per period) until the command
+  // is below turn_in_place_speed, then rotates towards the goal (left, positive yaw rate) in place.
+  double last = c.linear;
+  int braking = 0;
+  for (; braking < 20; ++braking) {
+    ASSERT_TRUE(nav.odometry(1.1, Pose2D{}, 0.05, 1.1).accepted());
+    c = nav.step(1.1);
+    EXPECT_EQ(c.status, NavStatus::kTurningInPlace);
+    if (c.angular != 0.0) break;
+    EXPECT_LT(c.linear, last);
+    last = c.linear;
+  }
+  const double bound = 0.05 + p.planner.max_accel * p.odom_timeout;  // where braking resumes from
+  EXPECT_LE(braking, std::ceil((bound - p.turn_in_place_speed) / (p.planner.max_decel * p.planner.dt)) + 1);
   EXPECT_EQ(c.linear, 0.0);
   EXPECT_DOUBLE_EQ(c.angular, p.planner.max_yaw_rate);
   // The same goal to the right: negative yaw rate.
@@ -255,4 +266,63 @@ TEST(Navigator, GoalOutsideTheFieldOfViewIsTurnedToInPlace) {
   EXPECT_NE(never.step(1.0).status, NavStatus::kTurningInPlace);
   p.turn_in_place_angle = 0.0;
   EXPECT_THROW(Navigator bad(p), std::invalid_argument);
+}
+
+namespace {
+
+// A straight drive toward a far goal: the robot follows each command exactly (a perfect velocity
+// controller) and its odometry reports `scale` x the true speed. Returns the true speed after
+// `periods` control periods.
+double speedAfter(bool from_odometry, double scale, int periods, double hold_from = -1.0) {
+  NavigatorParams p = geometric();
+  p.speed_from_odometry = from_odometry;
+  Navigator nav(p);
+  nav.setGoal(Eigen::Vector2d(1000.0, 0.0));
+  const double dt = p.planner.dt;
+  double x = 0.0, v = 0.0, t = 1.0;
+  for (int k = 0; k < periods; ++k, t += dt) {
+    EXPECT_TRUE(nav.odometry(t, Pose2D{scale * x, 0.0, 0.0}, scale * v, t).accepted());
+    const NavCommand c = nav.step(t);
+    EXPECT_EQ(c.status, NavStatus::kDriving);
+    v = (hold_from >= 0.0 && k >= hold_from) ? 0.0 : c.linear;  // held: someone else stops the robot
+    x += v * dt;
+  }
+  return v;
+}
+
+}  // namespace
+
+TEST(Navigator, OdometryScaleErrorDoesNotCapTheSpeed) {
+  const NavigatorParams p;
+  const double cruise = p.planner.max_speed;
+  // As graph_navigation, the control starts from the last command: 4.5 % low odometry (a leg
+  // odometry's scale error, simulator seed 1 of the trail) still reaches the speed limit ...
+  EXPECT_NEAR(speedAfter(false, 0.955, 400), cruise, 1e-9);
+  EXPECT_NEAR(speedAfter(false, 1.05, 400), cruise, 1e-9);
+  // ... where starting from the odometry's speed settles at max_accel * dt / (1 - s).
+  const double settled = p.planner.max_accel * p.planner.dt / (1.0 - 0.955);
+  ASSERT_LT(settled, 0.6 * cruise);
+  EXPECT_NEAR(speedAfter(true, 0.955, 400), settled, 0.01);
+  EXPECT_NEAR(speedAfter(true, 1.0, 400), cruise, 1e-9);  // exact odometry: both the same
+}
+
+TEST(Navigator, ARobotHeldMeanwhileIsNotBelievedAtFullSpeed) {
+  // Driven to full speed, then held at 0 by someone else (an operator, a mux) while the navigator
+  // keeps commanding: its start speed is bounded by odometry + max_accel * odom_timeout, so the
+  // command stays near a restart from standstill instead of max_speed.
+  const NavigatorParams p;
+  NavigatorParams q = geometric();
+  Navigator nav(q);
+  nav.setGoal(Eigen::Vector2d(1000.0, 0.0));
+  double t = 1.0;
+  for (int k = 0; k < 200; ++k, t += q.planner.dt) {
+    nav.odometry(t, Pose2D{}, k < 100 ? p.planner.max_speed : 0.0, t);
+    nav.step(t);
+  }
+  EXPECT_LE(nav.startSpeed(), p.planner.max_accel * p.odom_timeout + 1e-9);
+  EXPECT_LE(nav.step(t).linear, p.planner.max_accel * (p.odom_timeout + p.planner.dt) + 1e-9);
+  // A stop is remembered: after the goal is reached the next drive starts from 0.
+  nav.setGoal(Eigen::Vector2d(0.1, 0.0));
+  EXPECT_EQ(nav.step(t).status, NavStatus::kGoalReached);
+  EXPECT_EQ(nav.startSpeed(), 0.0);
 }

@@ -28,6 +28,7 @@ use_terrain: false
 goal_tolerance: 0.45
 turn_in_place_angle: 1.2
 turn_in_place_speed: 0.09
+speed_from_odometry: true
 odom_timeout: 0.45
 costmap_timeout: 0.9
 terrain_memory: 2.7

@@ -31,6 +31,13 @@ struct NavigatorParams {
   /// pi disables.
   double turn_in_place_angle = 1.3089969389957472;
   double turn_in_place_speed = 0.1;  ///< m/s, faster than this the robot first brakes, then turns
+  /// The speed the time-optimal control starts from. false (graph_navigation's ForwardPredict): the
+  /// last command this navigator gave, but at most the odometry's speed + max_accel * odom_timeout
+  /// (a robot held or driven by someone else meanwhile is not believed to be at full speed).
+  /// true: the odometry's speed, which feeds the odometry's scale error back into the command:
+  /// with odometry reading s x the true speed the robot settles at max_accel * dt / (1 - s)
+  /// (0.56 m/s at s = 0.955 with Spot's 0.5 m/s^2 and 0.05 s, measured on the trail).
+  bool speed_from_odometry = false;
   double odom_timeout = 0.5;         ///< s, odometry older than this (against the clock) -> zero velocity
   double costmap_timeout = 1.0;      ///< s, newest costmap older than this -> zero velocity
   double terrain_memory = 3.0;       ///< s, costmaps kept in odom for the ground the camera no longer sees (0: newest only)
@@ -79,6 +86,7 @@ void visitNavigatorFields(P& p, V&& v) {
   v("goal_tolerance", p.goal_tolerance);
   v("turn_in_place_angle", p.turn_in_place_angle);
   v("turn_in_place_speed", p.turn_in_place_speed);
+  v("speed_from_odometry", p.speed_from_odometry);
   v("odom_timeout", p.odom_timeout);
   v("costmap_timeout", p.costmap_timeout);
   v("terrain_memory", p.terrain_memory);
@@ -166,6 +174,8 @@ class Navigator {
 
   /// One control period: decides, plans and returns the command (zero unless driving).
   NavCommand step(double now);
+  /// The speed the next period's control starts from (see NavigatorParams::speed_from_odometry).
+  double startSpeed() const;
 
   /// Clears odometry, poses, costmaps and obstacles (the goal stays).
   void reset();
@@ -186,6 +196,7 @@ class Navigator {
 
  private:
   bool checkClock(double now);  // true when the clock jumped back (and the buffers were cleared)
+  NavCommand decide(double now);
   InputReport judgeStamp(const char* what, double stamp, double newest, double timeout, double now);
   bool poseAt(double stamp, Pose2D& out) const;
   InputReport refuse(InputResult r, std::string message);
@@ -197,6 +208,7 @@ class Navigator {
   Eigen::Vector2d goal_ = Eigen::Vector2d::Zero();
   Pose2D pose_;
   double speed_ = 0.0, odom_stamp_ = 0.0, last_now_ = -1e300;
+  double commanded_speed_ = 0.0;  // the linear speed of the last command step() returned
   std::deque<std::pair<double, Pose2D>> poses_;  // stamp order
   std::vector<Eigen::Vector2d> obstacles_;       // odom
   double obstacles_stamp_ = 0.0;
