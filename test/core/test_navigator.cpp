@@ -273,7 +273,7 @@ namespace {
 // A straight drive toward a far goal: the robot follows each command exactly (a perfect velocity
 // controller) and its odometry reports `scale` x the true speed. Returns the true speed after
 // `periods` control periods.
-double speedAfter(bool from_odometry, double scale, int periods, double hold_from = -1.0) {
+double speedAfter(bool from_odometry, double scale, int periods) {
   NavigatorParams p = geometric();
   p.speed_from_odometry = from_odometry;
   Navigator nav(p);
@@ -284,7 +284,7 @@ double speedAfter(bool from_odometry, double scale, int periods, double hold_fro
     EXPECT_TRUE(nav.odometry(t, Pose2D{scale * x, 0.0, 0.0}, scale * v, t).accepted());
     const NavCommand c = nav.step(t);
     EXPECT_EQ(c.status, NavStatus::kDriving);
-    v = (hold_from >= 0.0 && k >= hold_from) ? 0.0 : c.linear;  // held: someone else stops the robot
+    v = c.linear;
     x += v * dt;
   }
   return v;
@@ -310,12 +310,11 @@ TEST(Navigator, ARobotHeldMeanwhileIsNotBelievedAtFullSpeed) {
   // Driven to full speed, then held at 0 by someone else (an operator, a mux) while the navigator
   // keeps commanding: its start speed is bounded by odometry + max_accel * odom_timeout, so the
   // command stays near a restart from standstill instead of max_speed.
-  const NavigatorParams p;
-  NavigatorParams q = geometric();
-  Navigator nav(q);
+  const NavigatorParams p = geometric();
+  Navigator nav(p);
   nav.setGoal(Eigen::Vector2d(1000.0, 0.0));
   double t = 1.0;
-  for (int k = 0; k < 200; ++k, t += q.planner.dt) {
+  for (int k = 0; k < 200; ++k, t += p.planner.dt) {
     nav.odometry(t, Pose2D{}, k < 100 ? p.planner.max_speed : 0.0, t);
     nav.step(t);
   }

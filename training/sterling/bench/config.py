@@ -55,9 +55,9 @@ class BenchmarkConfig:
     def load(cls, path=None):
         path = resolve_config(path or "benchmark")
         d = Section(load_yaml(path), path)
-        seeds = seed_list(d, [d.number("seed", 0, integer=True)] if d.raw("seeds", None) is None else None)
+        seeds = seed_list(d, None if d.has("seeds") else [d.number("seed", 0, integer=True)])
         c = cls(robot=d.string("robot", "spot"), trials=d.number("trials", 5, lo=1, hi=1000, integer=True),
-                seeds=list(seeds), min_traverse=d.number("min_traverse", 0.5, lo=0.0, hi=10.0),
+                seeds=seeds, min_traverse=d.number("min_traverse", 0.5, lo=0.0, hi=10.0),
                 time_per_metre=d.number("time_per_metre", 4.0, lo=0.5), time_extra=d.number("time_extra", 30.0, lo=0.0),
                 epochs=d.number("epochs", 20, lo=1, integer=True), cost_epochs=d.number("cost_epochs", 20, lo=1, integer=True))
         methods = d.raw("methods", list(METHODS))

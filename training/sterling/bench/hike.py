@@ -142,7 +142,7 @@ class HikeConfig:
                        handback=o.number("handback", 1.0, lo=0.0), stuck_time=o.number("stuck_time", 30.0, lo=1.0),
                        time_per_metre=o.number("time_per_metre", 3.0, lo=0.5), end_margin=o.number("end_margin", 1.0, lo=0.0))
         o.reject_unknown()
-        c = cls(world=d.string("world", "trail_km"), robot=d.string("robot", "spot"), seeds=list(seeds),
+        c = cls(world=d.string("world", "trail_km"), robot=d.string("robot", "spot"), seeds=seeds,
                 methods=list(methods), epochs=d.number("epochs", 20, lo=1, integer=True),
                 cost_epochs=d.number("cost_epochs", 20, lo=1, integer=True),
                 sim_seed=d.number("sim_seed", 0, lo=0, integer=True), params=p)

@@ -5,7 +5,7 @@ import math
 import os
 import time
 
-from .common import parse_seeds, positive, progress_bar
+from .common import count, parse_seeds, positive, progress_bar
 
 log = logging.getLogger("sterling")
 
@@ -114,7 +114,7 @@ def add_hike(sub):
     h.add_argument("--methods", help="comma-separated subset (default: the config's)")
     h.add_argument("--seeds", help="comma-separated training seeds (default: the config's)")
     h.add_argument("--length", type=positive, help="m of trail to drive from the start (default: all)")
-    h.add_argument("--sim-seed", dest="sim_seed", type=int,
+    h.add_argument("--sim-seed", dest="sim_seed", type=count(0),
                    help="simulator seed of the hike: sensor noise, odometry drift, lighting (default: the config's sim_seed)")
     h.add_argument("--reuse-run", dest="reuse_run", action="append", metavar="METHOD=RUN_DIR",
                    help="use an existing training run instead of training again")
@@ -142,9 +142,6 @@ def cmd_hike(args):
             log.error("hike: --seeds must be comma-separated integers >= 0, got %r", args.seeds)
             return 2
     if args.sim_seed is not None:
-        if args.sim_seed < 0:
-            log.error("hike: --sim-seed must be >= 0, got %d", args.sim_seed)
-            return 2
         cfg.sim_seed = args.sim_seed
     world = World(cfg.world)
     if world.trail is None:
