@@ -40,7 +40,7 @@ class AppearanceShift:
                 colour_temperature=section.number("colour_temperature", 6500.0, lo=2000.0, hi=12000.0),
                 exposure_ev=section.number("exposure_ev", 0.0, lo=-3.0, hi=3.0),
                 grass_length=section.number("grass_length", 1.0, lo=0.25, hi=4.0),
-                sun_elevation_deg=section.number("sun_elevation_deg", 50.0, lo=5.0, hi=90.0))
+                sun_elevation_deg=section.number("sun_elevation_deg", cls.REFERENCE_ELEVATION, lo=5.0, hi=90.0))
         section.reject_unknown()
         return a
 
@@ -84,13 +84,16 @@ class AppearanceShift:
             return density, depth
         e, r = np.radians(self.sun_elevation_deg), np.radians(self.REFERENCE_ELEVATION)
         area = np.tan(r) / max(np.tan(e), 1e-3)
-        direct = lambda a: (1.0 - self.SKY_LIGHT) * np.sin(a) / ((1.0 - self.SKY_LIGHT) * np.sin(a) + self.SKY_LIGHT)
+        direct = lambda a: (1.0 - self.SKY_LIGHT) * np.sin(a) / self._sunlit(a)
         return np.minimum(0.95, density * area).astype(np.float32), float(depth * direct(e) / direct(r))
+
+    def _sunlit(self, elevation):
+        """Light on sunlit ground at `elevation` (rad): the direct share, sin(elevation), plus the sky's."""
+        return (1.0 - self.SKY_LIGHT) * np.sin(elevation) + self.SKY_LIGHT
 
     def sun_gain(self):
         """Brightness of the sunlit ground relative to the reference sun."""
-        e, r = np.radians(self.sun_elevation_deg), np.radians(self.REFERENCE_ELEVATION)
-        return float(((1.0 - self.SKY_LIGHT) * np.sin(e) + self.SKY_LIGHT) / ((1.0 - self.SKY_LIGHT) * np.sin(r) + self.SKY_LIGHT))
+        return float(self._sunlit(np.radians(self.sun_elevation_deg)) / self._sunlit(np.radians(self.REFERENCE_ELEVATION)))
 
     def light(self, image, rng):
         """The light on the ground (colour temperature) and wetness, applied to a uint8 BGR texture."""
