@@ -18,6 +18,8 @@ train:                     # the paper's hyperparameter table unless noted
   optimizer: adam          # adam (paper) | adamw (authors' code)
   seed: 0
   augment: true            # flips, shift-scale-rotate, perspective (authors' code)
+  photometric_exposure: 0.0       # std of a log-exposure gain per view (neither paper nor code; 0 = off)
+  photometric_white_balance: 0.0  # std of a per-channel gain per view (neither paper nor code; 0 = off)
   ipt_log: false           # log10 before min-max normalisation (neither paper nor code)
   activation: relu         # relu (paper) | mish (authors' code)
   threads: 0               # 0 = all cores

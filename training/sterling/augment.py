@@ -37,3 +37,15 @@ def warp(x, H):
 
 def augment(x, generator):
     return warp(x, random_homographies(len(x), generator, device=x.device))
+
+
+def photometric(x, generator, exposure_std, white_balance_std):
+    """Per patch, a lighting change as a camera's auto-exposure and white balance drift: the image
+    times exp(N(0, exposure_std)) and, per channel, times 1 + N(0, white_balance_std), clipped to
+    [0, 1] (x: (n, C, h, w) floats in [0, 1]). Not in the paper or the authors' code (their
+    augmentations are geometric only): the two viewpoints of a sample are seen seconds apart, under
+    nearly the same light, so viewpoint invariance alone does not ask features to ignore lighting."""
+    n, c = x.shape[:2]
+    exposure = torch.exp(torch.randn(n, 1, 1, 1, generator=generator, device=x.device) * exposure_std)
+    balance = 1.0 + torch.randn(n, c, 1, 1, generator=generator, device=x.device) * white_balance_std
+    return (x * (exposure * balance)).clamp_(0.0, 1.0)

@@ -15,7 +15,7 @@ import numpy as np
 import torch
 import yaml
 
-from .augment import augment
+from .augment import augment, photometric
 from .config import dataclass_from_dict
 from .data.dataset import Dataset, normalise_ipt
 from .distributed import Ranks
@@ -42,6 +42,10 @@ class TrainConfig:
     optimizer: str = "adam"  # adam (paper) | adamw (authors' code)
     seed: int = 0
     augment: bool = True
+    # Lighting augmentation of each view (neither paper nor code; 0 = off): log-exposure and
+    # per-channel white-balance standard deviations (augment.photometric).
+    photometric_exposure: float = 0.0
+    photometric_white_balance: float = 0.0
     ipt_log: bool = False  # log-compress PSDs before min-max (not in the paper or the code)
     activation: str = "relu"  # relu (paper's table) | mish (authors' code)
     threads: int = 0  # torch intra-op threads, 0 = all cores
@@ -63,6 +67,10 @@ class TrainConfig:
             raise ValueError("train.epochs must be >= 0 and train.batch_size >= 4")
         if not (self.lr > 0):
             raise ValueError("train.lr must be > 0")
+        for key in ("photometric_exposure", "photometric_white_balance"):
+            v = getattr(self, key)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (0.0 <= v <= 1.0):
+                raise ValueError(f"train.{key} must be in [0, 1], got {getattr(self, key)!r}")
         if self.ser_embedding not in ("learned", "raw"):
             raise ValueError("train.ser_embedding must be learned or raw")
 
@@ -158,7 +166,8 @@ def _train(dataset_paths, run_dir, cfg, resume, val_paths, progress, ranks, devi
     start_epoch, history = 0, []
     if resume and os.path.exists(ckpt_path):
         ck = torch.load(ckpt_path, map_location=device)
-        if ck["config"] != dataclasses.asdict(cfg):
+        # Options added since a checkpoint was written take their defaults (which keep the old behaviour).
+        if {**dataclasses.asdict(TrainConfig()), **ck["config"]} != dataclasses.asdict(cfg):
             raise ValueError(f"{ckpt_path}: the checkpoint was trained with another configuration; "
                              "use a new run folder or the same options")
         model.load_state_dict(ck["model"])
@@ -195,6 +204,9 @@ def _train(dataset_paths, run_dir, cfg, resume, val_paths, progress, ranks, devi
             v1, v2 = to_tensor(pair[0], device), to_tensor(pair[1], device)
             if cfg.augment:
                 v1, v2 = augment(v1, gen), augment(v2, gen)
+            if cfg.photometric_exposure > 0 or cfg.photometric_white_balance > 0:
+                v1 = photometric(v1, gen, cfg.photometric_exposure, cfg.photometric_white_balance)
+                v2 = photometric(v2, gen, cfg.photometric_exposure, cfg.photometric_white_balance)
             if cfg.method == "sterling":
                 z1, z2, zi = net(v1, v2, torch.from_numpy(ipt_all[idx]).to(device))
                 # On the global batch: VICReg's variance and covariance over batch_size samples, as one process.

@@ -168,6 +168,37 @@ def test_training_is_deterministic_and_resumable_after_a_kill(data, tmp_path):
     assert p.returncode != 0 and "another configuration" in p.stderr
 
 
+def test_photometric_augmentation_is_one_lighting_gain_per_patch_and_channel(data, tmp_path):
+    from sterling.augment import photometric
+    from sterling.train import TrainConfig
+
+    g = torch.Generator().manual_seed(0)
+    x = torch.rand(16, 3, 8, 8, generator=g) * 0.4 + 0.05  # dark enough that no gain below 2 clips
+    y = photometric(x, torch.Generator().manual_seed(1), 0.2, 0.05)
+    ratio = (y / x).flatten(2)
+    assert torch.allclose(ratio, ratio[..., :1].expand_as(ratio), rtol=1e-5)  # one gain per patch and channel
+    gains = ratio[..., 0]
+    assert gains.std(dim=0).min() > 0.05  # patches differ (exposure)
+    assert (gains / gains.mean(dim=1, keepdim=True)).std(dim=1).min() > 1e-3  # channels differ (white balance)
+    assert torch.equal(photometric(x, torch.Generator().manual_seed(1), 0.0, 0.0), x)
+    bright = photometric(torch.full((64, 3, 4, 4), 0.95), torch.Generator().manual_seed(2), 0.5, 0.1)
+    assert bright.max() <= 1.0 and bright.min() >= 0.0 and bright.max() == 1.0  # clipped, and clipping happens
+    for bad in (-0.1, 1.5, True, "0.1"):
+        with pytest.raises(ValueError, match="photometric_exposure"):
+            TrainConfig(photometric_exposure=bad).validate()
+    # Through the command: recorded in the run's config, and it changes what the encoder sees (the loss).
+    args = [str(data / "train"), "--epochs", "1", "--batch-size", "32", "--seed", "4"]
+    run("train", *args, "--out", str(tmp_path / "plain"))
+    run("train", *args, "--photometric-exposure", "0.3", "--photometric-white-balance", "0.05",
+        "--out", str(tmp_path / "lit"))
+    assert "photometric_exposure: 0.3" in (tmp_path / "lit" / "config.yaml").read_text()
+    plain = torch.load(tmp_path / "plain" / "model.pt")["history"][0]["loss"]
+    lit = torch.load(tmp_path / "lit" / "model.pt")["history"][0]["loss"]
+    assert plain != lit
+    p = run("train", *args, "--photometric-exposure", "-1", "--out", str(tmp_path / "bad"), check=False)
+    assert p.returncode == 2 and "photometric_exposure must be in [0, 1]" in p.stderr
+
+
 def test_short_training_clusters_terrains_well_above_chance(data, tmp_path):
     out = tmp_path / "eval"
     run("evaluate", "--train", str(data / "train"), "--val", str(data / "val"), "--out", str(out),

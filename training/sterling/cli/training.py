@@ -30,6 +30,10 @@ def add_train(sub):
     t.add_argument("--threads", type=int)
     t.add_argument("--no-augment", dest="augment", action="store_false", default=None,
                    help="train without augmentations")
+    t.add_argument("--photometric-exposure", dest="photometric_exposure", type=float,
+                   help="std of a log-exposure gain per view (lighting augmentation; 0 = off, the default)")
+    t.add_argument("--photometric-white-balance", dest="photometric_white_balance", type=float,
+                   help="std of a per-channel gain per view (lighting augmentation; 0 = off, the default)")
     t.add_argument("--resume", action="store_true", help="continue from the run folder's checkpoint")
     t.set_defaults(func=cmd_train)
 
@@ -38,7 +42,8 @@ def cmd_train(args):
     from ..train import TrainConfig, train
 
     cfg = from_config(args, "train", TrainConfig.from_dict,
-                      ("objective", "method", "epochs", "batch_size", "seed", "lr", "device", "threads", "augment"))
+                      ("objective", "method", "epochs", "batch_size", "seed", "lr", "device", "threads", "augment",
+                       "photometric_exposure", "photometric_white_balance"))
     out = train(args.data, args.out, cfg, resume=args.resume, val_paths=args.val)
     log.info("train: wrote %s", out)
     return 0
