@@ -70,7 +70,7 @@ class TrainConfig:
         for key in ("photometric_exposure", "photometric_white_balance"):
             v = getattr(self, key)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not (0.0 <= v <= 1.0):
-                raise ValueError(f"train.{key} must be in [0, 1], got {getattr(self, key)!r}")
+                raise ValueError(f"train.{key} must be in [0, 1], got {v!r}")
         if self.ser_embedding not in ("learned", "raw"):
             raise ValueError("train.ser_embedding must be learned or raw")
 
