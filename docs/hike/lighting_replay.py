@@ -23,7 +23,7 @@ import sys
 import cv2
 import numpy as np
 
-from sterling.bench.hike import HikeParams, run_hike
+from sterling.bench.hike import HikeConfig, run_hike
 from sterling.bench.trial import CostSource, costmap_tiler, novelty_params
 from sterling.io import atomic_write_csv, atomic_write_text
 from sterling.robot import load_robot
@@ -34,8 +34,7 @@ import sterling._core as core
 ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
 ap.add_argument("--model", required=True, help="exported TorchScript model (as the hike drives it)")
 ap.add_argument("--sim-seed", type=int, default=0, help="simulator seed of the hike")
-ap.add_argument("--world", default="trail_km")
-ap.add_argument("--robot", default="spot")
+ap.add_argument("--config", help="hike YAML (default config/hike.yaml): world, robot and operator")
 ap.add_argument("--length", type=float, help="m of trail (default: all)")
 ap.add_argument("--window", type=float, default=10.0, help="s before each intervention to replay (replay.csv)")
 ap.add_argument("--last", type=float, default=3.0, help="s before each intervention that the summary averages")
@@ -44,7 +43,8 @@ args = ap.parse_args()
 if not os.path.isfile(args.model):
     sys.exit(f"lighting_replay: {args.model}: no such file")
 
-world, robot = World(args.world), load_robot(args.robot)
+hike = HikeConfig.load(args.config)
+world, robot = World(hike.world), load_robot(hike.robot)
 names = world.library.names
 source = CostSource("sterling", model_path=args.model, threads=1, novelty=novelty_params(robot))
 gx, gy = np.meshgrid(np.arange(0.5, 4.01, 0.25), np.arange(-2.0, 2.01, 0.25))
@@ -76,7 +76,7 @@ def recording(tiler, bev, valid, world_, true_pose):
 
 
 source.costmap = recording
-res = run_hike(world, robot, source, args.sim_seed, HikeParams(), length=args.length)
+res = run_hike(world, robot, source, args.sim_seed, hike.params, length=args.length)
 print(f"hike: {len(res['interventions'])} interventions in {res['covered_m']:.0f} m, {len(frames)} frames",
       flush=True)
 
@@ -127,7 +127,7 @@ os.makedirs(args.out, exist_ok=True)
 atomic_write_csv(os.path.join(args.out, "frames.csv"), frame_rows)
 if replay_rows:
     atomic_write_csv(os.path.join(args.out, "replay.csv"), replay_rows)
-lines = [f"Model {args.model}, simulator seed {args.sim_seed}, world {args.world}: {len(res['interventions'])} "
+lines = [f"Model {args.model}, simulator seed {args.sim_seed}, world {hike.world}: {len(res['interventions'])} "
          f"interventions in {res['covered_m']:.0f} m. Mean cost per terrain in the {args.last:g} s before each "
          "(hike: as driven; replay: the same frame rendered again without body motion; neutral: the replay "
          "with exposure and white balance zero); the terrain left onto: under the footprint's outline point "
