@@ -28,6 +28,7 @@ from sterling.bench.trial import CostSource, costmap_tiler, novelty_params
 from sterling.io import atomic_write_csv, atomic_write_text
 from sterling.robot import load_robot
 from sterling.sim.simulator import Simulator
+from sterling.sim.trail import TrailOperator
 from sterling.sim.world import World
 import sterling._core as core
 
@@ -134,20 +135,14 @@ lines = [f"Model {args.model}, simulator seed {args.sim_seed}, world {hike.world
          "furthest from the trail's surfaces.", "",
          "| # | t (s) | reason | terrain left onto | mean exposure (log) | trail surface: hike / replay / neutral | "
          "left onto: hike / replay / neutral |", "|---|---|---|---|---|---|---|"]
-length, width = robot.footprint
-outline = np.array([(x, y) for x in np.linspace(-length / 2, length / 2, 5) for y in (-width / 2, width / 2)] +
-                   [(x, y) for x in (-length / 2, length / 2) for y in np.linspace(-width / 2, width / 2, 3)])
-surfaces = {names[world.label_at(float(q[0]), float(q[1]))]
-            for q in (world.trail.point_at(d)[0] for d in np.arange(0.0, world.trail.length, 5.0))}
+operator = TrailOperator(world, world.trail, robot.footprint)  # the operator's own outline and distances
 for _, _, n, (t, s, reason, x, y) in windows:
     rows = [r for r in replay_rows if r["intervention"] == n and r["t_s"] >= t - args.last]
     if not rows:
         continue
     pose = frames[int(round(t * rate)) - 1][0] if int(round(t * rate)) - 1 < len(frames) else np.array([x, y, 0.0])
-    c_, s_ = math.cos(pose[2]), math.sin(pose[2])
-    pts = np.stack([pose[0] + c_ * outline[:, 0] - s_ * outline[:, 1], pose[1] + s_ * outline[:, 0] + c_ * outline[:, 1]], 1)
-    off = [names[k] for k in world.labels_at(pts) if names[k] not in surfaces]
-    under = max(set(off), key=off.count) if off else names[world.label_at(x, y)]
+    pts, off = operator.outline_off_trail(pose)
+    under = names[world.label_at(*map(float, pts[np.argmax(off)]))]
     p, _ = world.trail.point_at(s)
     surface = names[world.label_at(float(p[0]), float(p[1]))]
     mean = lambda key: np.nanmean([r[key] for r in rows]) if any(np.isfinite(r[key]) for r in rows) else float("nan")

@@ -8,7 +8,6 @@ costs differ by more than 0.1, the fraction whose two costs come out in the othe
 
     /usr/bin/python3 docs/hike/lighting_robustness.py data/campus/val --models A.pt B.pt --out OUT.md"""
 import argparse
-import os
 import sys
 
 import numpy as np
@@ -34,7 +33,6 @@ except (InputError, ValueError) as e:
     sys.exit(f"lighting_robustness: {e}")
 if val.terrain_names is None:
     sys.exit(f"lighting_robustness: {args.val}: the shards carry no terrain labels")
-torch.set_num_threads(max(1, os.cpu_count() or 1))
 idx = np.arange(len(val))
 patches = torch.from_numpy(np.ascontiguousarray(val.best_patch(idx))).permute(0, 3, 1, 2).float()  # RGB 0..255
 labels = val.label[idx]

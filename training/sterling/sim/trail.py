@@ -269,12 +269,18 @@ class TrailOperator:
             d = np.minimum(d, tree.query(pts)[0])
         return d - self.layout.width / 2.0
 
+    def outline_off_trail(self, pose):
+        """The footprint's outline points in the world at `pose` and, per point, metres outside the
+        nearest trail surface (<= 0 on it): what `check` judges `off_trail` by."""
+        pts = self._in_world(pose, self.outline)
+        return pts, self._trail_distance(pts)
+
     def check(self, pose) -> Optional[str]:
         """The intervention this pose calls for, or None."""
         body = self._in_world(pose, self.body)
         if np.any(self.world.labels_at(body) == self.hazard_id):
             return "hazard"
-        if np.max(self._trail_distance(self._in_world(pose, self.outline))) > self.tolerance:
+        if np.max(self.outline_off_trail(pose)[1]) > self.tolerance:
             return "off_trail"
         centre = np.asarray(pose[:2], float)
         main_d = self.main.query(centre)[0] - self.layout.width / 2.0
