@@ -16,7 +16,6 @@ hike lighting and neutral) and OUT/replay.md (a summary per intervention). The r
 without the body's roll, pitch and sinkage (not recorded), so its costs differ slightly from the
 hike's; both are printed."""
 import argparse
-import math
 import os
 import sys
 
@@ -48,16 +47,14 @@ hike = HikeConfig.load(args.config)
 world, robot = World(hike.world), load_robot(hike.robot)
 names = world.library.names
 source = CostSource("sterling", model_path=args.model, threads=1, novelty=novelty_params(robot))
-gx, gy = np.meshgrid(np.arange(0.5, 4.01, 0.25), np.arange(-2.0, 2.01, 0.25))
-gx, gy = gx.ravel(), gy.ravel()
+grid = np.stack([a.ravel() for a in np.meshgrid(np.arange(0.5, 4.01, 0.25), np.arange(-2.0, 2.01, 0.25))], 1)
+operator = TrailOperator(world, world.trail, robot.footprint)  # the operator's own frames, outline and distances
 
 
 def cost_per_terrain(cm, pose):
     """Mean cost of the costmap's points 0.5-4 m ahead, per ground-truth terrain (NaN: < 3 points)."""
-    x, y, yaw = pose
-    c, s = math.cos(yaw), math.sin(yaw)
-    labs = world.labels_at(np.stack([x + c * gx - s * gy, y + s * gx + c * gy], 1))
-    costs = np.array([cm.at(float(a), float(b)) for a, b in zip(gx, gy)])
+    labs = world.labels_at(TrailOperator.in_world(pose, grid))
+    costs = np.array([cm.at(float(a), float(b)) for a, b in grid])
     out = np.full(len(names), np.nan)
     for k in range(len(names)):
         m = (labs == k) & (costs >= 0)
@@ -135,7 +132,6 @@ lines = [f"Model {args.model}, simulator seed {args.sim_seed}, world {hike.world
          "furthest from the trail's surfaces.", "",
          "| # | t (s) | reason | terrain left onto | mean exposure (log) | trail surface: hike / replay / neutral | "
          "left onto: hike / replay / neutral |", "|---|---|---|---|---|---|---|"]
-operator = TrailOperator(world, world.trail, robot.footprint)  # the operator's own outline and distances
 for _, _, n, (t, s, reason, x, y) in windows:
     rows = [r for r in replay_rows if r["intervention"] == n and r["t_s"] >= t - args.last]
     if not rows:

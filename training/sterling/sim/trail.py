@@ -241,7 +241,9 @@ class TrailOperator:
         self.outline = np.stack([fx[edge], fy[edge]], axis=1)
         self.last_s = 0.0
 
-    def _in_world(self, pose, pts):
+    @staticmethod
+    def in_world(pose, pts):
+        """(n, 2) points of the robot's frame (x forward, y left) in the world at pose (x, y, yaw)."""
         c, s = math.cos(pose[2]), math.sin(pose[2])
         return np.asarray(pose[:2]) + pts @ np.array([[c, s], [-s, c]])
 
@@ -272,12 +274,12 @@ class TrailOperator:
     def outline_off_trail(self, pose):
         """The footprint's outline points in the world at `pose` and, per point, metres outside the
         nearest trail surface (<= 0 on it): what `check` judges `off_trail` by."""
-        pts = self._in_world(pose, self.outline)
+        pts = self.in_world(pose, self.outline)
         return pts, self._trail_distance(pts)
 
     def check(self, pose) -> Optional[str]:
         """The intervention this pose calls for, or None."""
-        body = self._in_world(pose, self.body)
+        body = self.in_world(pose, self.body)
         if np.any(self.world.labels_at(body) == self.hazard_id):
             return "hazard"
         if np.max(self.outline_off_trail(pose)[1]) > self.tolerance:
