@@ -43,6 +43,28 @@ def count(path):
     return t, f, e, s
 
 
+def failed_cases(path, lines=12):
+    """'name: last lines of the message' for each failed or errored case of one JUnit file, so that a
+    CI log (which keeps only the console) says which assertion failed, not only which file."""
+    try:
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, OSError):
+        return []
+    out = []
+    for c in root.iter("testcase"):
+        for bad in c.findall("failure") + c.findall("error"):
+            text = ((bad.get("message") or "") + "\n" + (bad.text or "")).strip().splitlines()
+            name = f"{c.get('classname', '')}.{c.get('name', '')}".strip(".")
+            out.append(f"{name}:\n" + "\n".join("        " + ln for ln in text[-lines:]))
+    return out
+
+
+def report_failed(path, results):
+    print(f"  FAILED: {os.path.relpath(path, results)}")
+    for case in failed_cases(path):
+        print(f"    {case}")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("results")
@@ -74,12 +96,12 @@ def main():
             ct, cf, ce, cs = count(p)
             t, f, e, s = t + ct, f + cf, e + ce, s + cs
             if cf or ce:
-                print(f"  FAILED: {os.path.relpath(p, args.results)}")
+                report_failed(p, args.results)
         for p in launches.get(suite, []):
             ct, cf, ce, cs = count(p)
             if cf or ce:
                 t, f, e = t + cf + ce, f + cf, e + ce
-                print(f"  FAILED: {os.path.relpath(p, args.results)}")
+                report_failed(p, args.results)
         n_files = len(launches.get(suite, [])) or len(paths)
         passed = t - f - e - s
         note = ""

@@ -56,12 +56,11 @@ class TestBevCostmap(unittest.TestCase):
         cls.frame = cam.render(world, (1.0, 1.2, 0.0), (0.0, 0.0, 0.0), 0.0, 0.1)
         cls.logs = []
         rospy.Subscriber("/rosout", Log, cls.logs.append, queue_size=100)
-        cls.bevs, cls.grids, cls.dense_grids = [], [], []
-        rospy.Subscriber("bev/bev", Bev, cls.bevs.append, queue_size=10)
-        rospy.Subscriber("costmap", OccupancyGrid, cls.grids.append, queue_size=10)
-        rospy.Subscriber("costmap_dense", OccupancyGrid, cls.dense_grids.append, queue_size=10)
-        cls.novel_grids = []
-        rospy.Subscriber("costmap_novel", OccupancyGrid, cls.novel_grids.append, queue_size=10)
+        cls.bevs, cls.grids, cls.dense_grids, cls.novel_grids = [], [], [], []
+        cls.outputs = [rospy.Subscriber("bev/bev", Bev, cls.bevs.append, queue_size=10),
+                       rospy.Subscriber("costmap", OccupancyGrid, cls.grids.append, queue_size=10),
+                       rospy.Subscriber("costmap_dense", OccupancyGrid, cls.dense_grids.append, queue_size=10),
+                       rospy.Subscriber("costmap_novel", OccupancyGrid, cls.novel_grids.append, queue_size=10)]
         cls.pub_img = rospy.Publisher("camera/image", Image, queue_size=2)
         cls.pub_info = rospy.Publisher("camera/camera_info", CameraInfo, queue_size=2, latch=True)
         cls.pub_tf = rospy.Publisher("/tf_static", TFMessage, queue_size=1, latch=True)
@@ -69,7 +68,14 @@ class TestBevCostmap(unittest.TestCase):
         info = cls.factory.camera_info
         info.header.stamp = rospy.Time.now()
         cls.pub_info.publish(info)
-        time.sleep(1.0)
+        cls.last_stamp = rospy.Time(0)
+        # Ready when every connection is up (the BEV nodelet on the camera, this node on each output):
+        # a frame published before that is lost, and on a loaded machine that takes more than a second.
+        deadline = time.time() + 60.0
+        while time.time() < deadline and not (
+                cls.pub_img.get_num_connections() > 0 and all(s.get_num_connections() > 0 for s in cls.outputs)):
+            time.sleep(0.1)
+        time.sleep(0.5)
 
     def image(self, encoding="bgr8", data=None, width=640, height=480):
         m = Image()
@@ -80,13 +86,28 @@ class TestBevCostmap(unittest.TestCase):
         m.data = self.frame.tobytes() if data is None else data
         return m
 
-    def wait(self, what, n, timeout=10.0):
-        deadline = time.time() + timeout
-        while len(what) < n and time.time() < deadline and not rospy.is_shutdown():
-            time.sleep(0.05)
-        return len(what) >= n
+    def publish_frame(self, **kw):
+        """Publishes a camera image and returns its stamp, strictly later than the previous one: the
+        BEV and each costmap carry it, so a test can pick the output of this very frame (on a loaded
+        machine the output of an earlier frame may still be arriving)."""
+        m = self.image(**kw)
+        if m.header.stamp <= self.last_stamp:
+            m.header.stamp = self.last_stamp + rospy.Duration(0, 1000)
+        type(self).last_stamp = m.header.stamp
+        self.pub_img.publish(m)
+        return m.header.stamp
 
-    def error_logged(self, *needles, timeout=5.0):
+    def output_of(self, what, stamp, timeout=30.0):
+        """The message of `what` stamped `stamp` (the frame's own output), or None after `timeout` s."""
+        deadline = time.time() + timeout
+        while time.time() < deadline and not rospy.is_shutdown():
+            hit = next((m for m in reversed(what) if m.header.stamp == stamp), None)
+            if hit is not None:
+                return hit
+            time.sleep(0.05)
+        return None
+
+    def error_logged(self, *needles, timeout=20.0):
         return error_logged(self.logs, *needles, timeout=timeout)
 
     def python_dense_cells(self, bev):
@@ -108,9 +129,8 @@ class TestBevCostmap(unittest.TestCase):
 
     def test_pipeline(self):
         # 1. A valid image -> a BEV with the configured geometry and a plausible validity mask.
-        self.pub_img.publish(self.image())
-        self.assertTrue(self.wait(self.bevs, 1), "no BEV for a valid image")
-        b = self.bevs[-1]
+        b = self.output_of(self.bevs, self.publish_frame())
+        self.assertIsNotNone(b, "no BEV for a valid image")
         self.assertEqual((b.image.width, b.image.height), (640, 640))
         self.assertEqual(b.header.frame_id, "base_link")
         self.assertEqual((b.resolution, b.x_min, b.x_max, b.half_width), (128.0, 0.0, 5.0, 2.5))
@@ -131,8 +151,7 @@ class TestBevCostmap(unittest.TestCase):
         wrong.header.frame_id = "no_such_frame"
         self.pub_img.publish(wrong)
         time.sleep(0.5)
-        self.pub_img.publish(self.image())
-        self.assertTrue(self.wait(self.bevs, n + 1), "the BEV nodelet stopped after bad input")
+        self.assertIsNotNone(self.output_of(self.bevs, self.publish_frame()), "the BEV nodelet stopped after bad input")
         self.assertEqual(len(self.bevs), n + 1)
 
         # 3. Costmap without a model: nothing published, and the reason is logged.
@@ -145,9 +164,8 @@ class TestBevCostmap(unittest.TestCase):
         rospy.wait_for_service("costmap/reload_model", 10)
         res = rospy.ServiceProxy("costmap/reload_model", Trigger)()
         self.assertTrue(res.success, res.message)
-        self.pub_img.publish(self.image())
-        self.assertTrue(self.wait(self.grids, 1), "no costmap after the model loaded")
-        g = self.grids[-1]
+        g = self.output_of(self.grids, self.publish_frame())
+        self.assertIsNotNone(g, "no costmap after the model loaded")
         self.assertEqual((g.info.width, g.info.height), (10, 10))
         self.assertAlmostEqual(g.info.resolution, 0.5, places=6)
         data = np.array(g.data, np.int8).reshape(10, 10)  # [y cell, x cell]
@@ -160,16 +178,15 @@ class TestBevCostmap(unittest.TestCase):
         # of the 0.5 m square centred on it, equal to the model's dense() run by Python on the BEV.
         res = rospy.ServiceProxy("costmap_dense/reload_model", Trigger)()
         self.assertTrue(res.success, res.message)
-        n_bev = len(self.bevs)
-        self.pub_img.publish(self.image())
-        self.assertTrue(self.wait(self.dense_grids, 1), "no dense costmap")
-        self.assertTrue(self.wait(self.bevs, n_bev + 1))
-        d = self.dense_grids[-1]
+        stamp = self.publish_frame()
+        d = self.output_of(self.dense_grids, stamp)
+        self.assertIsNotNone(d, "no dense costmap")
+        bev = self.output_of(self.bevs, stamp)
+        self.assertIsNotNone(bev)
         self.assertEqual((d.info.width, d.info.height), (37, 37))
         self.assertAlmostEqual(d.info.resolution, 0.125, places=6)
         self.assertAlmostEqual(d.info.origin.position.x, 0.1875, places=6)
         self.assertAlmostEqual(d.info.origin.position.y, -2.3125, places=6)
-        bev = next(b for b in self.bevs if b.header.stamp == d.header.stamp)
         mine, theirs = np.array(self.python_dense_cells(bev), int), np.array(d.data, int)
         np.testing.assert_array_equal(mine < 0, theirs < 0)  # the same squares unseen
         self.assertGreater((theirs >= 0).sum(), 300)
@@ -191,10 +208,9 @@ class TestBevCostmap(unittest.TestCase):
         rospy.set_param("costmap_dense/model", old_model)
         res = rospy.ServiceProxy("costmap_dense/reload_model", Trigger)()
         self.assertTrue(res.success, res.message)
-        n = len(self.dense_grids)
-        self.pub_img.publish(self.image())
-        self.assertTrue(self.wait(self.dense_grids, n + 1), "no costmap from the fallback")
-        self.assertAlmostEqual(self.dense_grids[-1].info.resolution, 0.5, places=6)
+        fallback = self.output_of(self.dense_grids, self.publish_frame())
+        self.assertIsNotNone(fallback, "no costmap from the fallback")
+        self.assertAlmostEqual(fallback.info.resolution, 0.5, places=6)
         self.assertTrue(self.error_logged("stride_px 16", "no dense mode", "tiling"), "no error about the fallback")
 
         # 4c. Preferences changed at runtime (no retraining): a refused order changes nothing; an order
@@ -206,10 +222,9 @@ class TestBevCostmap(unittest.TestCase):
         own = np.array(g.data, int)
 
         def next_grid():
-            n = len(self.grids)
-            self.pub_img.publish(self.image())
-            self.assertTrue(self.wait(self.grids, n + 1), "no costmap after a preference change")
-            return np.array(self.grids[-1].data, int)
+            grid = self.output_of(self.grids, self.publish_frame())
+            self.assertIsNotNone(grid, "no costmap after a preference change")
+            return np.array(grid.data, int)
 
         res = set_order("mud>sand")
         self.assertFalse(res.success)
@@ -232,10 +247,8 @@ class TestBevCostmap(unittest.TestCase):
         import sterling._core as core
         from sterling.export import export_model, load_exported
 
-        n_bev = len(self.bevs)
-        self.pub_img.publish(self.image())
-        self.assertTrue(self.wait(self.bevs, n_bev + 1))
-        bev = self.bevs[-1]
+        bev = self.output_of(self.bevs, self.publish_frame())
+        self.assertIsNotNone(bev)
         model, meta = load_exported(self.model)
         image = np.frombuffer(bev.image.data, np.uint8).reshape(bev.image.height, bev.image.width, 3)
         valid = np.frombuffer(bev.valid.data, np.uint8).reshape(bev.valid.height, bev.valid.width)
@@ -253,10 +266,10 @@ class TestBevCostmap(unittest.TestCase):
                      dict(meta, novelty={"k": 1, "threshold": 1e-3, "quantile": 0.99}), samples, novelty_bank=bank)
         res = rospy.ServiceProxy("costmap_novel/reload_model", Trigger)()
         self.assertTrue(res.success, res.message)
-        self.pub_img.publish(self.image())
-        self.assertTrue(self.wait(self.novel_grids, 1), "no costmap with novelty on")
-        nov = self.novel_grids[-1]
-        plain = next(gg for gg in reversed(self.grids) if gg.header.stamp <= nov.header.stamp)
+        stamp = self.publish_frame()
+        nov, plain = self.output_of(self.novel_grids, stamp), self.output_of(self.grids, stamp)
+        self.assertIsNotNone(nov, "no costmap with novelty on")
+        self.assertIsNotNone(plain)
         a, b = np.array(nov.data, int).reshape(10, 10), np.array(plain.data, int).reshape(10, 10)
         np.testing.assert_array_equal(a < 0, b < 0)
         # grid rows are BEV y from the right edge: rows 5-9 are y > 0 (left)
