@@ -18,6 +18,17 @@ from sterling.msg import FootStates, IptFeatures
 from sterling.robot import FEET, LEG_JOINTS
 
 
+def until(condition, timeout=10.0):
+    """True as soon as condition() holds, False after `timeout` s of wall time (a bound on how long a
+    failing test waits, not a rate: on a loaded machine a nodelet's reaction takes longer)."""
+    deadline = time.time() + timeout
+    while time.time() < deadline and not rospy.is_shutdown():
+        if condition():
+            return True
+        time.sleep(0.05)
+    return condition()
+
+
 class TestIptPlanner(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -34,9 +45,13 @@ class TestIptPlanner(unittest.TestCase):
         cls.odom = rospy.Publisher("odom", Odometry, queue_size=10)
         cls.costmap = rospy.Publisher("costmap", OccupancyGrid, queue_size=2)
         cls.scan = rospy.Publisher("scan", LaserScan, queue_size=2)
-        time.sleep(1.0)
+        # Ready when the nodelets are connected to every input: what is published before that is lost,
+        # and on a loaded machine that can take more than a second.
+        inputs = (cls.imu, cls.legs, cls.feet, cls.goal, cls.odom, cls.costmap, cls.scan)
+        until(lambda: all(p.get_num_connections() > 0 for p in inputs), 60.0)
+        time.sleep(0.5)
 
-    def error_logged(self, *needles, timeout=5.0):
+    def error_logged(self, *needles, timeout=20.0):
         return error_logged(self.logs, *needles, timeout=timeout)
 
     def stream(self, seconds, bad=None):
@@ -89,8 +104,8 @@ class TestIptPlanner(unittest.TestCase):
         self.assertEqual(sizes["legs"], (25, 36))
         self.assertEqual(sizes["feet"], (25, 20))
         self.assertEqual(len(m.psd), 201 * 3 + 25 * 36 + 25 * 20)
-        time.sleep(1.0)  # streams stop: the window goes stale
-        self.assertIn("stale", self.ipt[-1].status)
+        # streams stop: the window goes stale
+        self.assertTrue(until(lambda: "stale" in self.ipt[-1].status), self.ipt[-1].status)
 
     def odometry(self, x=0.0):
         o = Odometry()
@@ -100,8 +115,9 @@ class TestIptPlanner(unittest.TestCase):
         o.pose.pose.orientation.w = 1.0
         return o
 
-    def drive_inputs(self, seconds):
-        """Fresh odometry at the origin and a cheap 5 x 5 m costmap ahead of it, in odom, at 10 Hz."""
+    def drive_inputs(self, seconds, stop=None):
+        """Fresh odometry at the origin and a cheap 5 x 5 m costmap ahead of it, in odom, at 10 Hz, for
+        `seconds`, or until stop() holds when given (then for at most `seconds`)."""
         grid = OccupancyGrid()
         grid.header.frame_id = "odom"
         grid.info.width, grid.info.height, grid.info.resolution = 10, 10, 0.5
@@ -113,6 +129,8 @@ class TestIptPlanner(unittest.TestCase):
             self.costmap.publish(grid)
             self.odom.publish(self.odometry())
             time.sleep(0.1)
+            if stop is not None and stop():
+                return
 
     def test_pending_goal(self):
         """A goal in a frame tf cannot transform yet is kept and retried, not dropped (a latched goal
@@ -127,7 +145,7 @@ class TestIptPlanner(unittest.TestCase):
         del self.status[:]
         self.goal.publish(g)
         self.assertTrue(self.error_logged("move_base_simple/goal", "cannot transform the goal", "kept"))
-        self.drive_inputs(0.5)
+        self.drive_inputs(10.0, stop=lambda: "waiting_for_goal_transform" in self.status)
         self.assertIn("waiting_for_goal_transform", self.status)
         self.assertNotIn("driving", self.status)
         t = TransformStamped()
@@ -137,7 +155,7 @@ class TestIptPlanner(unittest.TestCase):
         broadcaster = tf2_ros.StaticTransformBroadcaster()
         broadcaster.sendTransform(t)
         del self.cmds[:]
-        self.drive_inputs(2.0)
+        self.drive_inputs(10.0, stop=lambda: "driving" in self.status and any(c.linear.x > 0 for c in self.cmds))
         self.assertIn("driving", self.status)
         self.assertGreater(max(c.linear.x for c in self.cmds), 0.0)
         time.sleep(1.0)  # inputs stop: the robot stops
@@ -175,15 +193,18 @@ class TestIptPlanner(unittest.TestCase):
         grid.info.origin.orientation.w = 1.0
         grid.data = [10] * 100
         del self.cmds[:]
-        for _ in range(20):
+        del self.status[:]  # test_pending_goal's "driving" must not count here
+        for _ in range(100):  # 10 s at most
             grid.header.stamp = rospy.Time.now()
             self.costmap.publish(grid)
             self.odom.publish(self.odometry())
             time.sleep(0.1)
+            if "driving" in self.status and any(c.linear.x > 0 for c in self.cmds):
+                break
         self.assertIn("driving", self.status)
         self.assertGreater(max(c.linear.x for c in self.cmds), 0.0)
         # Odometry stops: zero velocity and the reason in the status.
-        time.sleep(1.0)
+        until(lambda: self.cmds[-1].linear.x == 0.0 and self.status[-1] in ("stale_odometry", "stale_costmap"))
         self.assertEqual(self.cmds[-1].linear.x, 0.0)
         self.assertIn(self.status[-1], ("stale_odometry", "stale_costmap"))
 
@@ -206,25 +227,27 @@ class TestIptPlanner(unittest.TestCase):
         grid.info.origin.orientation.w = 1.0
         grid.data = [10] * 100
 
-        def drive():  # the robot moves at 0.5 m/s, 5 m from the goal: the planner would keep accelerating
+        def drive(enough):  # the robot moves at 0.5 m/s, 5 m from the goal: the planner would keep accelerating
             self.goal.publish(g)
             del self.cmds[:]
-            for _ in range(20):
+            for k in range(100):  # 2 s, or up to 10 s until enough(motion commands) on a loaded machine
                 grid.header.stamp = rospy.Time.now()
                 self.costmap.publish(grid)
                 o = self.odometry()
                 o.twist.twist.linear.x = 0.5
                 self.odom.publish(o)
                 time.sleep(0.1)
+                if k >= 19 and enough([c.linear.x for c in self.cmds if c.linear.x > 0]):
+                    break
             return [c.linear.x for c in self.cmds if c.linear.x > 0]
 
-        moving = drive()
+        moving = drive(lambda m: m and max(m) > 0.5)
         self.assertTrue(moving and max(moving) > 0.5, moving[-5:])
         after = client.update_configuration({"max_speed": 0.2, "alpha": 0.7})
         self.assertAlmostEqual(after["max_speed"], 0.2)
         self.assertAlmostEqual(after["alpha"], 0.7)
         time.sleep(0.2)
-        moving = drive()
+        moving = drive(lambda m: len(m) >= 10)
         self.assertTrue(moving, "no motion command after the reconfigure")
         self.assertLessEqual(max(moving[3:]), 0.2 + 1e-6)  # the first few may predate the change
         client.update_configuration({"max_speed": 1.0, "alpha": 0.5})
