@@ -15,7 +15,7 @@ from sensor_msgs.msg import CameraInfo, CompressedImage, Image
 from std_srvs.srv import Trigger
 from tf2_msgs.msg import TFMessage
 
-from rostest_helpers import error_logged
+from rostest_helpers import error_logged, until
 from sterling.msg import Bev
 from sterling.robot import load_robot
 from sterling.sim.camera import CameraSim
@@ -71,10 +71,8 @@ class TestBevCostmap(unittest.TestCase):
         cls.last_stamp = rospy.Time(0)
         # Ready when every connection is up (the BEV nodelet on the camera, this node on each output):
         # a frame published before that is lost, and on a loaded machine that takes more than a second.
-        deadline = time.time() + 60.0
-        while time.time() < deadline and not (
-                cls.pub_img.get_num_connections() > 0 and all(s.get_num_connections() > 0 for s in cls.outputs)):
-            time.sleep(0.1)
+        until(lambda: cls.pub_img.get_num_connections() > 0 and all(s.get_num_connections() > 0 for s in cls.outputs),
+              60.0)
         time.sleep(0.5)
 
     def image(self, encoding="bgr8", data=None, width=640, height=480):

@@ -13,20 +13,9 @@ from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import Imu, JointState, LaserScan
 from std_msgs.msg import String
 
-from rostest_helpers import error_logged
+from rostest_helpers import error_logged, until
 from sterling.msg import FootStates, IptFeatures
 from sterling.robot import FEET, LEG_JOINTS
-
-
-def until(condition, timeout=10.0):
-    """True as soon as condition() holds, False after `timeout` s of wall time (a bound on how long a
-    failing test waits, not a rate: on a loaded machine a nodelet's reaction takes longer)."""
-    deadline = time.time() + timeout
-    while time.time() < deadline and not rospy.is_shutdown():
-        if condition():
-            return True
-        time.sleep(0.05)
-    return condition()
 
 
 class TestIptPlanner(unittest.TestCase):
