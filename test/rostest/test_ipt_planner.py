@@ -104,22 +104,29 @@ class TestIptPlanner(unittest.TestCase):
         o.pose.pose.orientation.w = 1.0
         return o
 
-    def drive_inputs(self, seconds, stop=None):
-        """Fresh odometry at the origin and a cheap 5 x 5 m costmap ahead of it, in odom, at 10 Hz, for
-        `seconds`, or until stop() holds when given (then for at most `seconds`)."""
+    def drive_inputs(self, seconds, stop=None, speed=0.0, at_least=0.0):
+        """Fresh odometry at the origin (moving at `speed` m/s) and a cheap 5 x 5 m costmap ahead of it,
+        in odom, at 10 Hz, for `seconds`; with stop, until stop() holds once `at_least` s have passed
+        (then for at most `seconds`: on a loaded machine the planner's reaction takes longer)."""
         grid = OccupancyGrid()
         grid.header.frame_id = "odom"
         grid.info.width, grid.info.height, grid.info.resolution = 10, 10, 0.5
         grid.info.origin.position.x, grid.info.origin.position.y = 0.0, -2.5
         grid.info.origin.orientation.w = 1.0
         grid.data = [10] * 100
-        for _ in range(int(seconds * 10)):
+        for k in range(int(seconds * 10)):
             grid.header.stamp = rospy.Time.now()
             self.costmap.publish(grid)
-            self.odom.publish(self.odometry())
+            o = self.odometry()
+            o.twist.twist.linear.x = speed
+            self.odom.publish(o)
             time.sleep(0.1)
-            if stop is not None and stop():
+            if stop is not None and k + 1 >= at_least * 10 and stop():
                 return
+
+    def driving(self):
+        """The planner says it drives and has sent a forward command."""
+        return "driving" in self.status and any(c.linear.x > 0 for c in self.cmds)
 
     def test_pending_goal(self):
         """A goal in a frame tf cannot transform yet is kept and retried, not dropped (a latched goal
@@ -144,7 +151,7 @@ class TestIptPlanner(unittest.TestCase):
         broadcaster = tf2_ros.StaticTransformBroadcaster()
         broadcaster.sendTransform(t)
         del self.cmds[:]
-        self.drive_inputs(10.0, stop=lambda: "driving" in self.status and any(c.linear.x > 0 for c in self.cmds))
+        self.drive_inputs(10.0, stop=self.driving)
         self.assertIn("driving", self.status)
         self.assertGreater(max(c.linear.x for c in self.cmds), 0.0)
         time.sleep(1.0)  # inputs stop: the robot stops
@@ -177,19 +184,9 @@ class TestIptPlanner(unittest.TestCase):
         g.pose.position.x = 5.0
         g.pose.orientation.w = 1.0
         self.goal.publish(g)
-        grid.header.stamp = rospy.Time.now()
-        grid.info.origin.position.x, grid.info.origin.position.y = 0.0, -2.5
-        grid.info.origin.orientation.w = 1.0
-        grid.data = [10] * 100
         del self.cmds[:]
         del self.status[:]  # test_pending_goal's "driving" must not count here
-        for _ in range(100):  # 10 s at most
-            grid.header.stamp = rospy.Time.now()
-            self.costmap.publish(grid)
-            self.odom.publish(self.odometry())
-            time.sleep(0.1)
-            if "driving" in self.status and any(c.linear.x > 0 for c in self.cmds):
-                break
+        self.drive_inputs(10.0, stop=self.driving)
         self.assertIn("driving", self.status)
         self.assertGreater(max(c.linear.x for c in self.cmds), 0.0)
         # Odometry stops: zero velocity and the reason in the status.
@@ -209,26 +206,13 @@ class TestIptPlanner(unittest.TestCase):
         g.header.frame_id = "odom"
         g.pose.position.x = 5.0
         g.pose.orientation.w = 1.0
-        grid = OccupancyGrid()
-        grid.header.frame_id = "odom"
-        grid.info.width, grid.info.height, grid.info.resolution = 10, 10, 0.5
-        grid.info.origin.position.y = -2.5
-        grid.info.origin.orientation.w = 1.0
-        grid.data = [10] * 100
 
         def drive(enough):  # the robot moves at 0.5 m/s, 5 m from the goal: the planner would keep accelerating
             self.goal.publish(g)
             del self.cmds[:]
-            for k in range(100):  # 2 s, or up to 10 s until enough(motion commands) on a loaded machine
-                grid.header.stamp = rospy.Time.now()
-                self.costmap.publish(grid)
-                o = self.odometry()
-                o.twist.twist.linear.x = 0.5
-                self.odom.publish(o)
-                time.sleep(0.1)
-                if k >= 19 and enough([c.linear.x for c in self.cmds if c.linear.x > 0]):
-                    break
-            return [c.linear.x for c in self.cmds if c.linear.x > 0]
+            forward = lambda: [c.linear.x for c in self.cmds if c.linear.x > 0]  # noqa: E731
+            self.drive_inputs(10.0, stop=lambda: enough(forward()), speed=0.5, at_least=2.0)
+            return forward()
 
         moving = drive(lambda m: m and max(m) > 0.5)
         self.assertTrue(moving and max(moving) > 0.5, moving[-5:])
