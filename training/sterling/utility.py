@@ -51,7 +51,11 @@ PAIRS = 1024  # paper head: pairs per step (an epoch is ceil(N / PAIRS) steps)
 
 
 class TierSeparationError(ValueError):
-    """The held-out costs do not separate adjacent operator tiers; carries the report and its table."""
+    """The held-out costs do not separate adjacent operator tiers; carries the report and its table.
+    `fit-utility` exits with EXIT_CODE on it (not 1, a failure, or 2, bad input), so that a caller such
+    as the benchmark can tell "refused to make this model" from "broke"."""
+
+    EXIT_CODE = 3
 
     def __init__(self, message, report, table):
         super().__init__(message)

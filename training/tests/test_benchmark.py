@@ -288,3 +288,72 @@ def test_costmap_stride_from_the_robot_yaml_as_the_nodelet_decides(tmp_path, cap
     (tmp_path / "bad.yaml").write_text(yaml.safe_dump(cfg))
     with pytest.raises(ConfigError, match="stride_px"):
         costmap_tiler(load_robot(str(tmp_path / "bad.yaml")), source)
+
+
+def _fake_steps(calls, fail_with=None):
+    """A stand-in for the `python3 -m sterling <step>` processes of the benchmark's preparation: it
+    writes the file each step promises (an empty placeholder) and exits 0, except fit-utility of
+    STERLING (no --min-tier-gap) for the ranking r0, which refuses (exit 3) and writes nothing;
+    `fail_with` (exit code of cluster) breaks that step outright."""
+    from sterling.utility import TierSeparationError
+
+    def run(argv, **kwargs):
+        step, args = argv[3], argv[4:]
+        calls.append(step)
+        out = args[args.index("--out") + 1]
+        if step == "cluster" and fail_with:
+            return subprocess.CompletedProcess(argv, fail_with)
+        if step == "fit-utility" and "--min-tier-gap" not in args and out.endswith("_r0.pt"):
+            return subprocess.CompletedProcess(argv, TierSeparationError.EXIT_CODE)
+        target = {"train": os.path.join(out, "model.pt"), "cluster": os.path.join(out, "clusters.yaml")}.get(step, out)
+        os.makedirs(os.path.dirname(target), exist_ok=True)
+        open(target, "w").close()
+        return subprocess.CompletedProcess(argv, 0)
+
+    return run
+
+
+def test_a_refused_utility_is_a_model_missing_from_the_table_not_a_stopped_benchmark(tmp_path, monkeypatch):
+    """fit-utility refusing STERLING's utility for one ranking (its tier check, exit 3) leaves that
+    model out: the other ranking, SE-R-like and the other seeds are still prepared, the methods built
+    on that utility (novelty, runtime re-ranking) have no model either, and the trials run with the
+    missing model as failures that the report names. Any other failing step still stops the run."""
+    import json
+
+    import sterling.bench.prepare as prepare
+    from sterling.bench.run import run_benchmark
+
+    calls = []
+    monkeypatch.setattr(prepare.subprocess, "run", _fake_steps(calls))
+    cfg = BenchmarkConfig(seeds=[0, 1], methods=["geometric", "sterling", "ser", "sterling-novelty", "sterling-runtime"])
+    rankings = {"r0": "cement_sidewalk>grass", "r1": "grass>cement_sidewalk"}
+    models = prepare.prepare_models(cfg, ["train"], [], str(tmp_path / "work"), rankings)
+    for seed in (0, 1):
+        refused = models[("sterling", rankings["r0"], seed)]
+        assert isinstance(refused, prepare.NoModel) and refused.seed == seed, refused
+        assert "fit-utility refused" in refused.reason and "separate adjacent operator tiers" in refused.reason
+        assert models[("sterling", rankings["r1"], seed)].endswith(f"seed{seed}/models/sterling_r1.pt")
+        assert models[("ser", rankings["r0"], seed)].endswith(f"seed{seed}/models/ser_r0.pt")
+        assert isinstance(models[("sterling-novelty", rankings["r0"], seed)], prepare.NoModel)
+        assert models[("sterling-novelty", rankings["r1"], seed)] == models[("sterling", rankings["r1"], seed)]
+        assert all(isinstance(models[("sterling-runtime", r, seed)], prepare.NoModel) for r in rankings.values())
+    assert calls.count("export") == 2 * 3  # sterling r1, ser r0 and r1, per seed: none for the refused utility
+
+    monkeypatch.setattr(prepare.subprocess, "run", _fake_steps([], fail_with=1))
+    with pytest.raises(RuntimeError, match=r"`python3 -m sterling cluster .*` failed \(exit 1\)"):
+        prepare.prepare_models(cfg, ["train"], [], str(tmp_path / "broken"), rankings)
+
+    # The run: Env. 1 (its ranking is r0 of the full config) with geometric-only and the refused model.
+    cfg = BenchmarkConfig.load()
+    cfg.envs, cfg.methods, cfg.trials, cfg.seeds = cfg.envs[:1], ["geometric", "sterling"], 1, [1]
+    order = terrain_order(ranking_of(World(cfg.envs[0].world), cfg.envs[0].variant))
+    missing = prepare.NoModel("sterling", 1, order, "fit-utility refused: the held-out costs do not separate ...")
+    run_benchmark(cfg, {("sterling", order, 1): missing}, str(tmp_path / "results"), workers=1)
+    trials = {r["method"]: r for r in read_csv(tmp_path / "results" / "trials.csv")}
+    assert trials["sterling"]["status"] == "no_model" and trials["sterling"]["success"] == "0"
+    assert float(trials["sterling"]["length_m"]) == 0.0 and trials["geometric"]["status"] != "no_model"
+    assert read_csv(tmp_path / "results" / "table.csv")[1] == {"approach": "STERLING (ours)", "1": "0/1"}
+    md = (tmp_path / "results" / "table.md").read_text()
+    assert f"- STERLING (ours), seed 1, ranking `{order}`: fit-utility refused" in md
+    summary = json.loads((tmp_path / "results" / "summary.json").read_text())
+    assert summary["no_model"] == [{"method": "sterling", "seed": 1, "ranking": order, "reason": missing.reason}]

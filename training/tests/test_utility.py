@@ -177,7 +177,8 @@ def tiny_inputs(tmp_path):
 
 def test_fit_utility_fails_loudly_when_tiers_are_not_separated(tiny_inputs, monkeypatch, capsys, caplog):
     """Random tiers (each patch's cluster drawn at random): nothing to learn, so the held-out tier
-    means coincide; fit-utility exits 1 naming the tiers and their means and writes no file."""
+    means coincide; fit-utility exits 3 (refused, not 1: failed) naming the tiers and their means and
+    writes no file."""
     from sterling.cli import main
 
     root, model = tiny_inputs
@@ -188,7 +189,7 @@ def test_fit_utility_fails_loudly_when_tiers_are_not_separated(tiny_inputs, monk
         rc = main(["fit-utility", "--model", model, "--clusters", str(root / "cl"), "--preferences",
                    str(root / "cl" / "preferences.yaml"), "--data", str(root / "train"), "--out", str(out),
                    "--epochs", "20"])
-    assert rc == 1
+    assert rc == 3 == utility.TierSeparationError.EXIT_CODE
     assert not out.exists()
     msg = caplog.text
     assert "do not separate adjacent operator tiers" in msg

@@ -150,8 +150,9 @@ class HikeConfig:
         return c
 
 
-def write_hike_report(world, rows, trajs, out_dir, wall):
-    """hike.csv (one row per method and seed), hike.md (the table) and trajectory.png."""
+def write_hike_report(world, rows, trajs, out_dir, wall, missing=()):
+    """hike.csv (one row per method and seed), hike.md (the table) and trajectory.png; `missing`: the
+    prepare.NoModel entries of methods not hiked, named under the table."""
     import os
 
     from ..io import atomic_write_csv, atomic_write_text
@@ -170,6 +171,9 @@ def write_hike_report(world, rows, trajs, out_dir, wall):
         lines.append(f"| {LABELS.get(r['method'], r['method'])} | {r['seed']} | {r['covered_m']:.0f} | {r['interventions']} | "
                      f"{r['per_km']:.2f} | {r['off_trail']} | {r['hazard']} | {r['wrong_fork']} | {r['stuck']} | "
                      f"{r['time_s']:.0f} |")
+    if missing:
+        lines += ["", "Not hiked (no model):"]
+        lines += [f"- {LABELS.get(m.method, m.method)} seed {m.seed}: {m.reason}" for m in missing]
     lines += ["", f"Wall time {wall / 60:.1f} min. Pictures: trajectory.png (red crosses: interventions)."]
     atomic_write_text(os.path.join(out_dir, "hike.md"), "\n".join(lines) + "\n")
     plot_hike(world, trajs, os.path.join(out_dir, "trajectory.png"))

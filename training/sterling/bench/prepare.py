@@ -1,5 +1,6 @@
 """The benchmark's preparation: the learned methods' models, trained once per seed on the same campus
 data (never per environment), for every ranking the environments ask for."""
+import dataclasses
 import logging
 import os
 import subprocess
@@ -7,9 +8,21 @@ import sys
 
 from ..pipeline import export_tiers
 from ..sim.world import World
+from ..utility import TierSeparationError
 from .config import ranking_of, terrain_order
 
 log = logging.getLogger("sterling.benchmark")
+
+
+@dataclasses.dataclass(frozen=True)
+class NoModel:
+    """In place of a model path: the preparation refused to make this method's model for this ranking
+    and seed (fit-utility's tier check, as a user would be refused). Its trials are run as failures
+    ("no_model") and the report names it, so one refusal does not stop the other methods and seeds."""
+    method: str
+    seed: int
+    ranking: str
+    reason: str
 
 
 def rankings_of(envs, all_envs=None):
@@ -34,8 +47,9 @@ def rankings_of(envs, all_envs=None):
 
 def prepare_models(cfg, train_paths, val_paths, work, rankings, reuse=None, other_train=None, other_val=None):
     """Trains / clusters / ranks / fits / exports what the methods need, once per seed of cfg.seeds
-    (in work/seed<k>); returns {(method, ranking_text, seed): model path}. Reuses what is already
-    there (the steps are the CLI's); `reuse` {method: run folder} applies to the first seed."""
+    (in work/seed<k>); returns {(method, ranking_text, seed): model path, or NoModel when a step refused
+    it}. Reuses what is already there (the steps are the CLI's); `reuse` {method: run folder} applies
+    to the first seed. A step that fails otherwise raises RuntimeError."""
     models = {}
     for i, seed in enumerate(cfg.seeds):
         got = _prepare_seed(cfg, train_paths, val_paths, os.path.join(work, f"seed{seed}"), rankings, seed,
@@ -48,17 +62,32 @@ def prepare_models(cfg, train_paths, val_paths, work, rankings, reuse=None, othe
 def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, other_train, other_val, reuse):
     models = {}
 
-    def run(argv, out):
+    def run(argv, out, refusal=None):
         # Each step is the user's command, run as they would run it (a separate process: the same
         # defaults (sterling.pipeline's, under config/training.yaml), messages and exit codes, the
         # step's memory and threads gone when it ends, and no import of the CLI from here).
+        # `refusal` (exit code, what it means): that exit is a refused model, returned as the
+        # reason; any other failure raises.
         if os.path.exists(out):
             log.info("benchmark: reusing %s", out)
-            return
+            return None
         log.info("benchmark: sterling %s", " ".join(argv))
         rc = subprocess.run([sys.executable, "-m", "sterling", *argv]).returncode
+        if refusal and rc == refusal[0] and not os.path.exists(out):
+            log.error("benchmark: seed %d: `sterling %s` refused: %s; its trials count as failures (no model)",
+                      seed, argv[0], refusal[1])
+            return f"{argv[0]} refused: {refusal[1]}"
         if rc != 0 or not os.path.exists(out):
             raise RuntimeError(f"benchmark: `python3 -m sterling {' '.join(argv)}` failed (exit {rc})")
+        return None
+
+    def refused_by(of_method, order):
+        """The NoModel of `of_method`'s model for `order` in this seed, when the preparation refused it."""
+        got = models.get((of_method, order))
+        return got if isinstance(got, NoModel) else None
+
+    separation = (TierSeparationError.EXIT_CODE, "the held-out costs do not separate adjacent operator tiers "
+                                                 "(fit-utility's log above has the tier means)")
 
     data = list(train_paths)
     for method in cfg.methods:
@@ -78,8 +107,12 @@ def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, other_train
                 # The baseline is benchmarked even when its clusters cannot separate the tiers (SE-R-like
                 # often merges terrains); STERLING is held to fit-utility's check like a user would be.
                 gap = ["--min-tier-gap", "0"] if method == "ser" else []
-                run(["fit-utility", "--model", model_pt, "--clusters", cl, "--preferences", prefs, "--data", *data,
-                     *(["--val", *val_paths] if val_paths else []), *gap, "--out", util], util)
+                refused = run(["fit-utility", "--model", model_pt, "--clusters", cl, "--preferences", prefs,
+                               "--data", *data, *(["--val", *val_paths] if val_paths else []), *gap, "--out", util],
+                              util, separation)
+                if refused:
+                    models[(method, order)] = NoModel(method, seed, order, refused)
+                    continue
                 out = os.path.join(work, "models", f"{method}_{rid}.pt")
                 run(["export", "--model", model_pt, "--utility", util, "--data", *data,
                      *(["--novelty-data", *val_paths] if val_paths else []), "--out", out], out)
@@ -98,14 +131,22 @@ def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, other_train
         elif method == "sterling-novelty":  # STERLING's own exports, driven with novelty on
             for rid, order in rankings.items():
                 out = os.path.join(work, "models", f"sterling_{rid}.pt")
-                if not os.path.exists(out):
+                if refused_by("sterling", order):
+                    models[(method, order)] = NoModel(method, seed, order, refused_by("sterling", order).reason)
+                elif not os.path.exists(out):
                     raise RuntimeError("benchmark: sterling-novelty needs the sterling method's exports (list it first)")
-                models[(method, order)] = out
+                else:
+                    models[(method, order)] = out
         elif method == "sterling-runtime":
             # One export (the first ranking's utility, with the clusters in its metadata); each
             # environment's ranking is applied to it at runtime, no model per ranking.
             rid = next(iter(rankings))
             util = os.path.join(work, "utility", f"sterling_{rid}.pt")
+            first = refused_by("sterling", rankings[rid])
+            if first:
+                for order in rankings.values():
+                    models[(method, order)] = NoModel(method, seed, order, f"its one utility: {first.reason}")
+                continue
             if not os.path.exists(util):
                 raise RuntimeError("benchmark: sterling-runtime needs the sterling method's run and utility (list it first)")
             run_dir = reuse.get("sterling") or os.path.join(work, "runs", "sterling")

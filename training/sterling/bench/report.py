@@ -2,6 +2,7 @@
 and two stricter ones, the demonstration's metres per terrain, trials.csv / table.csv / table.md /
 summary.json and one picture per environment."""
 import csv
+import dataclasses
 import json
 import math
 import os
@@ -81,7 +82,9 @@ def _demonstration_md(cfg, rows):
     return md
 
 
-def write_report(cfg, results, out_dir, wall, sensitivity=(1.0, 2.0)):
+def write_report(cfg, results, out_dir, wall, sensitivity=(1.0, 2.0), missing=()):
+    """`missing`: the prepare.NoModel entries (methods whose model a step refused); their trials are in
+    the table as failures and named under it."""
     table, rows = success_table(cfg, results, cfg.min_traverse)
     for i, env in enumerate(cfg.envs):
         world = World(env.world)
@@ -100,6 +103,9 @@ def write_report(cfg, results, out_dir, wall, sensitivity=(1.0, 2.0)):
             for m in cfg.methods:
                 wr.writerow([LABELS[m], *(_cell(table[m][n]) for n in names)])
     md = _markdown(cfg, table)
+    if missing:
+        md += ["", "No model (its trials count as failures, status `no_model` in trials.csv):"]
+        md += [f"- {LABELS.get(m.method, m.method)}, seed {m.seed}, ranking `{m.ranking}`: {m.reason}" for m in missing]
     md += ["", f"{cfg.trials} trials per cell and seed, seeds {', '.join(map(str, cfg.seeds))} (training and "
                f"trial starts); a trial fails when it drives more than the demonstration plus {cfg.min_traverse} m on "
                f"a terrain less preferred than the best of the demonstration's route; robot {cfg.robot}; wall time "
@@ -110,7 +116,7 @@ def write_report(cfg, results, out_dir, wall, sensitivity=(1.0, 2.0)):
         md += _markdown(cfg, success_table(cfg, results, thr)[0])
     atomic_write_text(os.path.join(out_dir, "table.md"), "\n".join(md) + "\n")
     summary = {"wall_s": wall, "trials": cfg.trials, "seeds": cfg.seeds, "robot": cfg.robot,
-               "min_traverse": cfg.min_traverse,
+               "min_traverse": cfg.min_traverse, "no_model": [dataclasses.asdict(m) for m in missing],
                "table": {m: {n: {str(k): sum(v) for k, v in per.items()} for n, per in table[m].items()}
                          for m in cfg.methods}}
     atomic_write_text(os.path.join(out_dir, "summary.json"), json.dumps(summary, indent=1))

@@ -14,8 +14,9 @@ from ..allocator import tune_allocator_for_inference
 from ..robot import load_robot
 from ..sim.world import World
 from .config import ground_truth_costs, ranking_of, terrain_order
+from .prepare import NoModel
 from .report import write_report
-from .trial import CostSource, novelty_params, run_trial, trial_start
+from .trial import CostSource, no_model_trial, novelty_params, run_trial, trial_start
 
 log = logging.getLogger("sterling.benchmark")
 
@@ -32,6 +33,9 @@ def _job(args):
     novelty = novelty_params(robot)  # the robot YAML's costmap.novelty / novel_cost, as the nodelet reads them
     out = {}
     for method in ["demonstration", *cfg.methods]:
+        if isinstance(models.get((method, order, seed)), NoModel):
+            out[method] = dict(no_model_trial(world, start), wall=0.0, novel_cells=0)
+            continue
         if method == "demonstration":
             source = CostSource(method, gt_costs=ground_truth_costs(world, tiers))
         elif method == "geometric":
@@ -76,4 +80,5 @@ def run_benchmark(cfg, models, out_dir, workers=None, progress=None):
         for j in jobs:
             done(_job(j))
     wall = time.monotonic() - t0
-    return write_report(cfg, results, out_dir, wall)
+    missing = sorted({m for m in models.values() if isinstance(m, NoModel)}, key=lambda m: (m.seed, m.method, m.ranking))
+    return write_report(cfg, results, out_dir, wall, missing=missing)

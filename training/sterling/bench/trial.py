@@ -277,6 +277,15 @@ def run_trial(world, robot, source, start, sim_seed, time_limit, overrides=None)
             "frames": drive.frames, "refused_inputs": drive.refused, "trajectory": np.array(traj, np.float32)}
 
 
+def no_model_trial(world, start):
+    """The outcome of a trial whose method has no model (prepare.NoModel): the robot never moves, and
+    the trial fails like one that does not reach the goal."""
+    return {"reached": False, "status": "no_model", "time": 0.0, "length": 0.0,
+            "min_goal_distance": float(np.hypot(*(world.evaluation.goal - start[:2]))), "distance_on": {},
+            "collisions": 0, "frames": 0, "refused_inputs": 0,
+            "trajectory": np.array([start[:2]], np.float32)}
+
+
 def trial_start(world, seed, env_index, trial):
     """Start pose of a trial: the evaluation start with Gaussian noise (x, y m; yaw deg), and the
     simulator seed (sensor noise, odometry drift, lighting) of the trial; same for every method."""

@@ -39,7 +39,7 @@ def add_benchmark(sub):
 
 def cmd_benchmark(args):
     from ..bench.config import ABLATIONS, METHODS, METHODS_OTHER_DOMAIN, BenchmarkConfig
-    from ..bench.prepare import prepare_models, rankings_of
+    from ..bench.prepare import NoModel, prepare_models, rankings_of
     from ..bench.run import run_benchmark
 
     cfg = BenchmarkConfig.load(args.config)
@@ -98,6 +98,9 @@ def cmd_benchmark(args):
     print(open(os.path.join(out, "table.md")).read())
     print(f"preparation {t_prep / 60:.1f} min, trials {wall / 60:.1f} min; results in {out} "
           f"(table.md, table.csv, trials.csv, env_*.png)")
+    for m in sorted({m for m in models.values() if isinstance(m, NoModel)}, key=lambda m: (m.seed, m.method)):
+        log.warning("benchmark: no model for %s seed %d, ranking %s (%s): its trials are failures in the table",
+                    m.method, m.seed, m.ranking, m.reason)
     return 0
 
 
@@ -124,7 +127,7 @@ def add_hike(sub):
 def cmd_hike(args):
     from ..bench.config import BenchmarkConfig, EnvSpec
     from ..bench.hike import HikeConfig, check_hike_methods, per_km, run_hike, write_hike_report
-    from ..bench.prepare import prepare_models, rankings_of
+    from ..bench.prepare import NoModel, prepare_models, rankings_of
     from ..bench.trial import CostSource, novelty_params
     from ..robot import load_robot
     from ..sim.world import World
@@ -159,12 +162,17 @@ def cmd_hike(args):
     reuse = dict(kv.split("=", 1) for kv in args.reuse_run or [])
     models = prepare_models(bench, args.train or [], args.val or [], args.work, rankings, reuse) if learned else {}
     t0 = time.monotonic()
-    rows, trajs = [], {}
+    rows, trajs, missing = [], {}, []
     total = (args.length or world.trail.length)
     for seed in cfg.seeds:
         for method in cfg.methods:
+            model = models.get((method, order, seed))
+            if isinstance(model, NoModel):
+                log.error("hike: no model for %s seed %d (%s): not hiked", method, seed, model.reason)
+                missing.append(model)
+                continue
             source = CostSource(method) if method == "geometric" else \
-                CostSource(method, model_path=models[(method, order, seed)], threads=1, novelty=novelty_params(robot))
+                CostSource(method, model_path=model, threads=1, novelty=novelty_params(robot))
             bar = progress_bar(int(total), f"hike {method} seed {seed}")
             if bar is not None:
                 bar.unit = "m"
@@ -192,7 +200,10 @@ def cmd_hike(args):
             log.info("hike: %s seed %d: %d interventions in %.0f m (%.2f per km; %s), %.0f s simulated, %.1f min",
                      method, seed, len(reasons), res["covered_m"], per_km(res), ", ".join(reasons) or "none",
                      res["time"], rows[-1]["wall_s"] / 60)
-    write_hike_report(world, rows, trajs, args.out, time.monotonic() - t0)
+    if not rows:
+        log.error("hike: no method had a model to hike with")
+        return 1
+    write_hike_report(world, rows, trajs, args.out, time.monotonic() - t0, missing)
     print(open(os.path.join(args.out, "hike.md")).read())
     return 0
 

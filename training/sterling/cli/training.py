@@ -185,7 +185,7 @@ def cmd_fit_utility(args):
     except TierSeparationError as exc:
         print(exc.table)
         log.error("fit-utility: %s", exc)
-        return 1
+        return TierSeparationError.EXIT_CODE
     for k, v in report.items():
         if isinstance(v, float):
             print(f"{k}: {v:.3f}")
