@@ -156,3 +156,29 @@ def test_hike_command_writes_its_report_and_names_bad_config_keys(tmp_path):
     p = subprocess.run(["/usr/bin/python3", "-m", "sterling", "hike", "--config", str(cfg), "--work", str(tmp_path / "w"),
                         "--out", str(tmp_path / "out3"), "--methods", "geometric,sterling-runtime"], capture_output=True, text=True)
     assert p.returncode != 0 and "sterling-runtime" in p.stderr and not (tmp_path / "out3").exists()
+
+
+def test_hike_leaves_out_a_method_whose_model_was_refused_and_names_it(tmp_path, monkeypatch):
+    """A method whose preparation refused its model (prepare.NoModel, e.g. fit-utility's tier check) is
+    not hiked; the others are, and hike.md names the missing one with the reason. With nothing left to
+    hike the command fails and writes no report."""
+    import sterling.bench.prepare as prepare
+    from sterling.cli import main
+
+    def refused(cfg, train, val, work, rankings, reuse=None, **kw):
+        return {(m, order, s): prepare.NoModel(m, s, order, "fit-utility refused: tiers not separated")
+                for m in cfg.methods if m != "geometric" for order in rankings.values() for s in cfg.seeds}
+
+    monkeypatch.setattr(prepare, "prepare_models", refused)
+    cfg = tmp_path / "hike.yaml"
+    cfg.write_text("world: test_trail\nmethods: [geometric, sterling]\n")
+    out = tmp_path / "out"
+    args = ["hike", "--config", str(cfg), "--train", str(tmp_path / "none"), "--work", str(tmp_path / "w"),
+            "--length", "10"]
+    assert main([*args, "--out", str(out)]) == 0
+    rows = (out / "hike.csv").read_text().splitlines()
+    assert len(rows) == 2 and rows[1].startswith("geometric,0,")
+    md = (out / "hike.md").read_text()
+    assert "Not hiked (no model):\n- STERLING (ours) seed 0: fit-utility refused: tiers not separated" in md
+    assert main([*args, "--methods", "sterling", "--out", str(tmp_path / "out2")]) == 1
+    assert not (tmp_path / "out2").exists()
