@@ -25,6 +25,11 @@ class NoModel:
     reason: str
 
 
+def missing_models(models):
+    """The distinct NoModel entries of a prepare_models result, by seed, method and ranking."""
+    return sorted({m for m in models.values() if isinstance(m, NoModel)}, key=lambda m: (m.seed, m.method, m.ranking))
+
+
 def rankings_of(envs, all_envs=None):
     """{ranking id: ranking text} of the distinct rankings of `envs`. The ids (r0, r1, ... in order of
     first appearance) name the prepared preferences, utilities and models in the work folder, so they

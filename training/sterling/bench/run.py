@@ -14,7 +14,7 @@ from ..allocator import tune_allocator_for_inference
 from ..robot import load_robot
 from ..sim.world import World
 from .config import ground_truth_costs, ranking_of, terrain_order
-from .prepare import NoModel
+from .prepare import NoModel, missing_models
 from .report import write_report
 from .trial import CostSource, no_model_trial, novelty_params, run_trial, trial_start
 
@@ -80,5 +80,4 @@ def run_benchmark(cfg, models, out_dir, workers=None, progress=None):
         for j in jobs:
             done(_job(j))
     wall = time.monotonic() - t0
-    missing = sorted({m for m in models.values() if isinstance(m, NoModel)}, key=lambda m: (m.seed, m.method, m.ranking))
-    return write_report(cfg, results, out_dir, wall, missing=missing)
+    return write_report(cfg, results, out_dir, wall, missing=missing_models(models))

@@ -39,7 +39,7 @@ def add_benchmark(sub):
 
 def cmd_benchmark(args):
     from ..bench.config import ABLATIONS, METHODS, METHODS_OTHER_DOMAIN, BenchmarkConfig
-    from ..bench.prepare import NoModel, prepare_models, rankings_of
+    from ..bench.prepare import missing_models, prepare_models, rankings_of
     from ..bench.run import run_benchmark
 
     cfg = BenchmarkConfig.load(args.config)
@@ -98,7 +98,7 @@ def cmd_benchmark(args):
     print(open(os.path.join(out, "table.md")).read())
     print(f"preparation {t_prep / 60:.1f} min, trials {wall / 60:.1f} min; results in {out} "
           f"(table.md, table.csv, trials.csv, env_*.png)")
-    for m in sorted({m for m in models.values() if isinstance(m, NoModel)}, key=lambda m: (m.seed, m.method)):
+    for m in missing_models(models):
         log.warning("benchmark: no model for %s seed %d, ranking %s (%s): its trials are failures in the table",
                     m.method, m.seed, m.ranking, m.reason)
     return 0
