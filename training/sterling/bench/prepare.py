@@ -136,8 +136,9 @@ def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, other_train
         elif method == "sterling-novelty":  # STERLING's own exports, driven with novelty on
             for rid, order in rankings.items():
                 out = os.path.join(work, "models", f"sterling_{rid}.pt")
-                if refused_by("sterling", order):
-                    models[(method, order)] = NoModel(method, seed, order, refused_by("sterling", order).reason)
+                refused = refused_by("sterling", order)
+                if refused:
+                    models[(method, order)] = dataclasses.replace(refused, method=method)
                 elif not os.path.exists(out):
                     raise RuntimeError("benchmark: sterling-novelty needs the sterling method's exports (list it first)")
                 else:

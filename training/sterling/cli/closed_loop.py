@@ -127,7 +127,7 @@ def add_hike(sub):
 def cmd_hike(args):
     from ..bench.config import BenchmarkConfig, EnvSpec
     from ..bench.hike import HikeConfig, check_hike_methods, per_km, run_hike, write_hike_report
-    from ..bench.prepare import NoModel, prepare_models, rankings_of
+    from ..bench.prepare import NoModel, missing_models, prepare_models, rankings_of
     from ..bench.trial import CostSource, novelty_params
     from ..robot import load_robot
     from ..sim.world import World
@@ -162,14 +162,13 @@ def cmd_hike(args):
     reuse = dict(kv.split("=", 1) for kv in args.reuse_run or [])
     models = prepare_models(bench, args.train or [], args.val or [], args.work, rankings, reuse) if learned else {}
     t0 = time.monotonic()
-    rows, trajs, missing = [], {}, []
+    rows, trajs = [], {}
     total = (args.length or world.trail.length)
     for seed in cfg.seeds:
         for method in cfg.methods:
             model = models.get((method, order, seed))
             if isinstance(model, NoModel):
                 log.error("hike: no model for %s seed %d (%s): not hiked", method, seed, model.reason)
-                missing.append(model)
                 continue
             source = CostSource(method) if method == "geometric" else \
                 CostSource(method, model_path=model, threads=1, novelty=novelty_params(robot))
@@ -203,7 +202,7 @@ def cmd_hike(args):
     if not rows:
         log.error("hike: no method had a model to hike with")
         return 1
-    write_hike_report(world, rows, trajs, args.out, time.monotonic() - t0, missing)
+    write_hike_report(world, rows, trajs, args.out, time.monotonic() - t0, missing_models(models))
     print(open(os.path.join(args.out, "hike.md")).read())
     return 0
 
