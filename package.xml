@@ -13,6 +13,7 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <build_depend>message_generation</build_depend>
+  <build_export_depend>message_runtime</build_export_depend>
   <exec_depend>message_runtime</exec_depend>
   <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
@@ -32,6 +33,8 @@
   <depend>tf2_eigen</depend>
   <depend>tf2_geometry_msgs</depend>
   <exec_depend>rospy</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>  <!-- the simulator node's /clock -->
+  <exec_depend>roslaunch</exec_depend>      <!-- launch/, and `sterling drive` starts sim.launch -->
 
   <depend>roscpp</depend>
   <depend>nodelet</depend>
@@ -39,6 +42,9 @@
   <depend>libopencv-dev</depend>
   <depend>eigen</depend>
   <build_depend>pybind11-dev</build_depend>
+  <!-- Debian package names (scripts/setup.sh installs them): find_package(Torch), find_package(nlohmann_json) -->
+  <depend>libtorch-dev</depend>
+  <build_depend>nlohmann-json3-dev</build_depend>
 
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
@@ -46,11 +52,16 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-torch</exec_depend>
+  <exec_depend>python3-sklearn</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-skimage</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>
 
   <test_depend>rosunit</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-selenium</test_depend>  <!-- the ranking page's end-to-end test -->
 
   <export>
     <nodelet plugin="${prefix}/nodelets.xml"/>

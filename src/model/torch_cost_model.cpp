@@ -118,13 +118,13 @@ TorchCostModel::TorchCostModel(const std::string& path, int threads, bool tune_a
   } catch (const c10::Error& err) {
     fail(path, std::string("the model fails on a probe batch: ") + err.what_without_backtrace());
   } catch (const std::exception& err) {
-    fail(path, std::string("the model fails on a probe batch: ") + err.what());
+    // cost() and embed() name the file themselves (their shape checks): say it once.
+    std::string what = err.what();
+    if (what.rfind(path_ + ": ", 0) == 0) what.erase(0, path_.size() + 2);
+    fail(path, "the model fails on a probe batch: " + what);
   }
   for (float v : c)
     if (!(v >= 0.0f && v <= 1.0f)) fail(path, "forward returned a cost outside [0, 1] on the probe batch");
-  if (e.size() != static_cast<std::size_t>(2 * info_.embedding_dim))
-    fail(path, "embed returned " + std::to_string(e.size() / 2) + " features per patch, metadata says " +
-                   std::to_string(info_.embedding_dim));
   if (info_.dense_stride_px != 0) checkDense(c);
   if (novelty_meta) {
     if (!hasCostOfFeatures() || !impl_->module.find_method("novelty_bank_features"))
@@ -259,6 +259,14 @@ std::vector<float> TorchCostModel::embed(const uint8_t* chw, int batch) const {
   torch::NoGradGuard no_grad;
   const torch::Tensor out =
       impl_->module.get_method("embed")({wrap(chw, batch, info_.patch_px)}).toTensor().to(torch::kFloat32).contiguous();
+  // The load probe saw two uniform patches only; a model may answer real (textured) patches with
+  // another shape, and every caller reads batch x embedding_dim floats.
+  if (out.dim() != 2 || out.size(0) != batch || out.size(1) != info_.embedding_dim) {
+    std::ostringstream os;
+    os << path_ << ": embed returned shape " << out.sizes() << ", expected [" << batch << ", " << info_.embedding_dim
+       << "]";
+    throw std::runtime_error(os.str());
+  }
   return std::vector<float>(out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
 }
 

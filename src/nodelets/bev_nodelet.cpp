@@ -46,7 +46,7 @@ class BevNodelet : public nodelet::Nodelet {
       NODELET_FATAL("BevNodelet: %s; the nodelet stays idle", e.what());
       return;
     }
-    pnh_.param<std::string>("base_frame", base_frame_, "base_link");
+    base_frame_ = ros_glue::frameParam(pnh_, "base_frame", "base_link");
     pnh_.param<std::string>("image_transport", transport_, "raw");
     if (transport_ != "raw" && transport_ != "compressed") {
       NODELET_FATAL("BevNodelet: ~image_transport must be raw or compressed, got '%s'; the nodelet stays idle",
@@ -74,21 +74,23 @@ class BevNodelet : public nodelet::Nodelet {
 
   // Lazy subscription: only while someone listens to an output.
   void connectCb() {
-    std::lock_guard<std::mutex> lock(connect_mutex_);
-    const bool wanted = pub_bev_.getNumSubscribers() > 0 || pub_image_.getNumSubscribers() > 0;
-    if (!wanted && subscribed_) {
-      sub_image_.shutdown();
-      sub_compressed_.shutdown();
-      sub_info_.shutdown();
-      subscribed_ = false;
-    } else if (wanted && !subscribed_) {
-      if (transport_ == "compressed")
-        sub_compressed_ = nh_.subscribe(nh_.resolveName("camera/image") + "/compressed", 2, &BevNodelet::compressedCb, this);
-      else
-        sub_image_ = it_->subscribe("camera/image", 2, &BevNodelet::imageCb, this);
-      sub_info_ = nh_.subscribe("camera/camera_info", 2, &BevNodelet::infoCb, this);
-      subscribed_ = true;
-    }
+    ros_glue::guarded("BevNodelet", "bev/bev (subscribing the camera)", [&] {
+      std::lock_guard<std::mutex> lock(connect_mutex_);
+      const bool wanted = pub_bev_.getNumSubscribers() > 0 || pub_image_.getNumSubscribers() > 0;
+      if (!wanted && subscribed_) {
+        sub_image_.shutdown();
+        sub_compressed_.shutdown();
+        sub_info_.shutdown();
+        subscribed_ = false;
+      } else if (wanted && !subscribed_) {
+        if (transport_ == "compressed")
+          sub_compressed_ = nh_.subscribe(nh_.resolveName("camera/image") + "/compressed", 2, &BevNodelet::compressedCb, this);
+        else
+          sub_image_ = it_->subscribe("camera/image", 2, &BevNodelet::imageCb, this);
+        sub_info_ = nh_.subscribe("camera/camera_info", 2, &BevNodelet::infoCb, this);
+        subscribed_ = true;
+      }
+    });
   }
 
   void infoCb(const sensor_msgs::CameraInfoConstPtr& msg) {
@@ -234,12 +236,18 @@ class BevNodelet : public nodelet::Nodelet {
     }
     const Eigen::Matrix4d T = tf2::transformToEigen(tf).matrix();
     try {
-      if (!projector_ || !projector_->camera().K().isApprox(K, 1e-12) ||
-          !projector_->camera().baseFromCamera().isApprox(T, 1e-9) || projector_->camera().width() != width ||
-          projector_->camera().height() != height) {
+      const bool intrinsics_changed = !projector_ || !projector_->camera().K().isApprox(K, 1e-12) ||
+                                      projector_->camera().width() != width || projector_->camera().height() != height;
+      if (intrinsics_changed || !projector_->camera().baseFromCamera().isApprox(T, 1e-9)) {
         projector_ = std::make_unique<core::BevProjector>(core::GroundPlaneCamera(K, T, width, height), spec_);
-        NODELET_INFO("BevNodelet: camera model (re)built, the camera sees %.0f %% of the BEV",
-                     100.0 * projector_->visibleFraction());
+        // A dynamic camera transform rebuilds the model on every frame: only the intrinsics' changes
+        // are worth a line each.
+        if (intrinsics_changed)
+          NODELET_INFO("BevNodelet: camera model (re)built, the camera sees %.0f %% of the BEV",
+                       100.0 * projector_->visibleFraction());
+        else
+          NODELET_DEBUG_THROTTLE(5.0, "BevNodelet: camera model rebuilt for a moved camera (%.0f %% of the BEV seen)",
+                                 100.0 * projector_->visibleFraction());
       }
     } catch (const std::exception& e) {
       NODELET_ERROR_THROTTLE(5.0, "%s: cannot build the camera model: %s", topic.c_str(), e.what());

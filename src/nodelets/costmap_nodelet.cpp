@@ -190,12 +190,14 @@ class CostmapNodelet : public nodelet::Nodelet {
   }
 
   void connectCb() {
-    std::lock_guard<std::mutex> lock(connect_mutex_);
-    const bool wanted = pub_grid_.getNumSubscribers() > 0 || pub_image_.getNumSubscribers() > 0;
-    if (!wanted && sub_bev_)
-      sub_bev_.shutdown();
-    else if (wanted && !sub_bev_)
-      sub_bev_ = nh_.subscribe("bev/bev", 2, &CostmapNodelet::bevCb, this);
+    ros_glue::guarded("CostmapNodelet", "costmap (subscribing bev/bev)", [&] {
+      std::lock_guard<std::mutex> lock(connect_mutex_);
+      const bool wanted = pub_grid_.getNumSubscribers() > 0 || pub_image_.getNumSubscribers() > 0;
+      if (!wanted && sub_bev_)
+        sub_bev_.shutdown();
+      else if (wanted && !sub_bev_)
+        sub_bev_ = nh_.subscribe("bev/bev", 2, &CostmapNodelet::bevCb, this);
+    });
   }
 
   void bevCb(const sterling::BevConstPtr& msg) {

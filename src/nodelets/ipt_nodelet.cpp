@@ -51,6 +51,14 @@ class IptNodelet : public nodelet::Nodelet {
         const std::string base = "ipt/streams/" + name + "/";
         std::string topic;
         if (!pnh_.getParam(base + "topic", topic)) throw std::invalid_argument("parameter " + pnh_.resolveName(base + "topic") + " is missing");
+        // An invalid graph name would only throw when the first listener connects (connectCb),
+        // so it is refused here, at start.
+        try {
+          nh_.resolveName(topic);
+        } catch (const ros::InvalidNameException& e) {
+          throw std::invalid_argument("parameter " + pnh_.resolveName(base + "topic") + ": '" + topic +
+                                      "' is not a valid topic name: " + e.what());
+        }
         const double rate = ros_glue::paramInRange(pnh_, base + "rate", 0.0, 0.5, 10000.0);
         const int bins = ros_glue::paramInRange(pnh_, base + "bins", 0, 0, 100000);
         specs.push_back({name, rate, channels, bins});
@@ -80,17 +88,19 @@ class IptNodelet : public nodelet::Nodelet {
   }
 
   void connectCb() {
-    std::lock_guard<std::mutex> lock(connect_mutex_);
-    const bool wanted = pub_.getNumSubscribers() > 0;
-    if (!wanted && !subs_.empty()) {
-      subs_.clear();
-    } else if (wanted && subs_.empty()) {
-      for (const auto& [name, topic] : topics_) {
-        if (name == "imu") subs_.push_back(nh_.subscribe(topic, 400, &IptNodelet::imuCb, this));
-        if (name == "legs") subs_.push_back(nh_.subscribe(topic, 50, &IptNodelet::legsCb, this));
-        if (name == "feet") subs_.push_back(nh_.subscribe(topic, 50, &IptNodelet::feetCb, this));
+    ros_glue::guarded("IptNodelet", "ipt/features (subscribing the IPT streams)", [&] {
+      std::lock_guard<std::mutex> lock(connect_mutex_);
+      const bool wanted = pub_.getNumSubscribers() > 0;
+      if (!wanted && !subs_.empty()) {
+        subs_.clear();
+      } else if (wanted && subs_.empty()) {
+        for (const auto& [name, topic] : topics_) {
+          if (name == "imu") subs_.push_back(nh_.subscribe(topic, 400, &IptNodelet::imuCb, this));
+          if (name == "legs") subs_.push_back(nh_.subscribe(topic, 50, &IptNodelet::legsCb, this));
+          if (name == "feet") subs_.push_back(nh_.subscribe(topic, 50, &IptNodelet::feetCb, this));
+        }
       }
-    }
+    });
   }
 
   // Returns why the sample was refused (logged here, throttled per fault), or "" when it was kept.

@@ -64,8 +64,8 @@ class PlannerNodelet : public nodelet::Nodelet {
       NODELET_FATAL("PlannerNodelet: %s; the nodelet stays idle (it commands nothing)", e.what());
       return;
     }
-    pnh_.param<std::string>("odom_frame", odom_frame_, "odom");
-    pnh_.param<std::string>("base_frame", base_frame_, "base_link");
+    odom_frame_ = ros_glue::frameParam(pnh_, "odom_frame", "odom");
+    base_frame_ = ros_glue::frameParam(pnh_, "base_frame", "base_link");
     tf_buffer_ = std::make_shared<tf2_ros::Buffer>();
     tf_listener_ = std::make_shared<tf2_ros::TransformListener>(*tf_buffer_);
     diag_ = std::make_unique<ros_glue::NodeletDiagnostics>(
@@ -178,6 +178,16 @@ class PlannerNodelet : public nodelet::Nodelet {
     diag_->received(sub_odom_.getTopic());
     ros_glue::guarded("PlannerNodelet", sub_odom_.getTopic(), [&] {
       const auto& p = msg->pose.pose;
+      // The pose must be of the base in the odometry frame that goals, costmaps and scans are
+      // placed in (empty frame names are taken as those).
+      const std::string &frame = msg->header.frame_id, &child = msg->child_frame_id;
+      if ((!frame.empty() && frame != odom_frame_) || (!child.empty() && child != base_frame_)) {
+        if (throttle_.ready(sub_odom_.getTopic() + " frames " + frame + " " + child))
+          NODELET_ERROR("%s: odometry of '%s' in '%s' refused: the planner needs '%s' in '%s' (robot/base_frame, robot/odom_frame)",
+                        sub_odom_.getTopic().c_str(), child.c_str(), frame.c_str(), base_frame_.c_str(), odom_frame_.c_str());
+        diag_->rejected(sub_odom_.getTopic(), "odometry in other frames");
+        return;
+      }
       std::lock_guard<std::mutex> lock(mutex_);
       report(sub_odom_.getTopic(),
              nav_->odometry(msg->header.stamp.toSec(), p.position.x, p.position.y, p.orientation.w, p.orientation.x,
@@ -228,13 +238,14 @@ class PlannerNodelet : public nodelet::Nodelet {
         diag_->rejected(topic, "scan refused");
         return;
       }
-      // The scanner's mounting: the newest transform, no wait (it is static on every robot we know).
+      // The scanner's mounting at the scan's stamp, no wait: a static one resolves at any stamp, a
+      // moving one (a scanner on a legged robot's body) only when tf has it near the scan.
       geometry_msgs::TransformStamped tf;
       try {
-        tf = tf_buffer_->lookupTransform(base_frame_, msg->header.frame_id, ros::Time(0));
+        tf = tf_buffer_->lookupTransform(base_frame_, msg->header.frame_id, msg->header.stamp);
       } catch (const tf2::TransformException& e) {
-        NODELET_ERROR_THROTTLE(5.0, "%s: no transform %s <- %s: %s", topic.c_str(), base_frame_.c_str(),
-                               msg->header.frame_id.c_str(), e.what());
+        NODELET_ERROR_THROTTLE(5.0, "%s: no transform %s <- %s at the scan's stamp %.3f: %s", topic.c_str(),
+                               base_frame_.c_str(), msg->header.frame_id.c_str(), msg->header.stamp.toSec(), e.what());
         diag_->rejected(topic, "no transform to the base frame");
         return;
       }
@@ -257,7 +268,9 @@ class PlannerNodelet : public nodelet::Nodelet {
       const core::NavCommand cmd = nav_->step(now());
       const double step_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (cmd.planned) publishMarkers(cmd.plan);
-      if (had_goal || cmd.status == core::NavStatus::kGoalReached) {
+      // A goal waiting for its transform has replaced a goal the robot may have been driving to:
+      // it is told to stop, not left with its last command.
+      if (had_goal || goal_pending_ || cmd.status == core::NavStatus::kGoalReached) {
         geometry_msgs::TwistPtr out(new geometry_msgs::Twist);
         out->linear.x = cmd.linear;
         out->angular.z = cmd.angular;

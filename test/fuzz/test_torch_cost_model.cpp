@@ -110,7 +110,37 @@ TEST(TorchCostModel, RefusesBadMetadata) {
   expectRefused(withMetadata("px.pt", R"({"format_version": 1, "patch_px": 4, "patch_m": 0.5})"), "patch_px 4");
   expectRefused(withMetadata("m.pt", R"({"format_version": 1, "patch_px": 16, "patch_m": -1})"), "patch_m");
   expectRefused(withMetadata("dim.pt", R"({"format_version": 1, "patch_px": 16, "patch_m": 0.5, "embedding_dim": 5})"),
-                "embed returned 6 features");
+                "embed returned shape [2, 6], expected [2, 5]");
+}
+
+TEST(TorchCostModel, AnEmbedOfTheWrongShapeOnRealPatchesIsAnErrorNotAnOverread) {
+  // Passes the load probe (two uniform patches) and answers textured patches, which real BEV cells
+  // are, with one row of features whatever the batch: callers read batch x D floats from it.
+  torch::jit::Module module("ShiftyEmbed");
+  module.define(R"(
+    def forward(self, x):
+        return x.float().mean(dim=[1, 2, 3]) / 255.0
+    def embed(self, x):
+        spread = x.float().flatten(1).std(dim=1)
+        if bool(spread.max() < 1e-6):
+            return torch.zeros([x.size(0), 6])
+        return torch.zeros([1, 6])
+  )");
+  const std::string path = tempPath("shifty_embed.pt");
+  module.save(path, {{"metadata.json", R"({"format_version": 1, "patch_px": 16, "patch_m": 0.5, "embedding_dim": 6})"}});
+  const TorchCostModel m(path, 1);
+  const int px = m.info().patch_px;
+  std::vector<std::uint8_t> batch(3 * 3 * px * px);
+  for (std::size_t i = 0; i < batch.size(); ++i) batch[i] = static_cast<std::uint8_t>((i * 37) % 251);
+  try {
+    m.embed(batch.data(), 3);
+    ADD_FAILURE() << "a [1, 6] embedding of 3 patches was accepted";
+  } catch (const std::runtime_error& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.rfind(path, 0), 0u) << msg;
+    EXPECT_NE(msg.find("embed returned shape [1, 6], expected [3, 6]"), std::string::npos) << msg;
+  }
+  std::remove(path.c_str());
 }
 
 TEST(TorchCostModel, MetadataNumbersOutOfIntRangeAreRefusedNotCast) {

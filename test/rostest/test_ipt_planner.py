@@ -154,6 +154,19 @@ class TestIptPlanner(unittest.TestCase):
         self.drive_inputs(10.0, stop=self.driving)
         self.assertIn("driving", self.status)
         self.assertGreater(max(c.linear.x for c in self.cmds), 0.0)
+        # While it drives, a new goal in a frame tf does not know replaces that goal: the robot is
+        # told to stop (fresh inputs all along, so no stale-input stop explains it), not left with
+        # its last forward command.
+        g.header.frame_id = "test_nowhere"
+        del self.status[:]
+        self.goal.publish(g)
+
+        def stopped_for_goal():
+            return (self.status and self.status[-1] == "waiting_for_goal_transform" and self.cmds
+                    and self.cmds[-1].linear.x == 0.0 and self.cmds[-1].angular.z == 0.0)
+
+        self.drive_inputs(10.0, stop=stopped_for_goal, at_least=0.5)
+        self.assertTrue(stopped_for_goal(), (self.status[-3:], self.cmds[-1:]))
         time.sleep(1.0)  # inputs stop: the robot stops
 
     def test_planner(self):
@@ -166,6 +179,14 @@ class TestIptPlanner(unittest.TestCase):
         bad.pose.pose.position.y = float("inf")
         self.odom.publish(bad)
         self.assertTrue(self.error_logged("odom", "non-finite"))
+        other = self.odometry()
+        other.header.frame_id = "vision"  # another frame's pose: goals and costmaps are placed in odom
+        self.odom.publish(other)
+        self.assertTrue(self.error_logged("odom", "odometry of '' in 'vision' refused"))
+        other = self.odometry()
+        other.child_frame_id = "camera_link"
+        self.odom.publish(other)
+        self.assertTrue(self.error_logged("odom", "odometry of 'camera_link' in 'odom' refused"))
         grid = OccupancyGrid()
         grid.header.frame_id = "odom"
         grid.info.width, grid.info.height, grid.info.resolution = 10, 10, 0.5

@@ -40,6 +40,15 @@ inline int paramInRange(const ros::NodeHandle& pnh, const std::string& name, int
   return v;
 }
 
+/// A tf frame name: ~name if set, else ~robot/name (the robot YAML's `robot:` section, which the
+/// simulator also reads, so one key names the frame everywhere), else `def`. Empty counts as unset.
+inline std::string frameParam(const ros::NodeHandle& pnh, const std::string& name, const std::string& def) {
+  std::string v;
+  if (pnh.getParam(name, v) && !v.empty()) return v;
+  if (pnh.getParam("robot/" + name, v) && !v.empty()) return v;
+  return def;
+}
+
 /// ~name (private handle) or `def`; throws std::invalid_argument when it is set but not a boolean
 /// (a "false" string would otherwise read as the default).
 inline bool paramBool(const ros::NodeHandle& pnh, const std::string& name, bool def) {
