@@ -8,10 +8,9 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 model=${1:?usage: rviz_screenshot.sh MODEL.pt [OUT.png] [WORLD]}
 out=${2:-$root/docs/rviz.png}
 world=${3:-env1}
-for p in rviz xvfb imagemagick; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || \
-    { DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends rviz xvfb imagemagick >/dev/null; break; }
-done
+# The package's own packages and build, plus rviz and a virtual screen (setup.sh: idempotent, sudo
+# when not root, apt's log shown on failure).
+bash "$root/scripts/setup.sh" rviz xvfb imagemagick
 # shellcheck disable=SC1091
 source "$root/_build/devel/setup.bash"
 export ROS_IP=127.0.0.1 ROS_HOSTNAME=127.0.0.1 ROS_MASTER_URI=http://127.0.0.1:11399 ROS_HOME=${ROS_HOME:-$root/_build/ros_home}

@@ -4,6 +4,7 @@
 # <package>/build/). Idempotent: a second run installs nothing and only runs an incremental build. Prints the one `source` line that puts the package on ROS and Python paths.
 #
 #   scripts/setup.sh            install (if needed) + build
+#   scripts/setup.sh PKG ...    also these Debian packages (e.g. rviz_screenshot.sh: rviz xvfb imagemagick)
 #   STERLING_SKIP_APT=1 ...     build only (no package check)
 #   STERLING_JOBS=N ...         parallel build jobs (default: number of cores)
 set -eo pipefail
@@ -34,6 +35,8 @@ packages=(
   # scripts/sanitize.sh: clang + libFuzzer/ASan/UBSan runtimes; the bag fuzz target's ROS pieces
   clang-14 libclang-rt-14-dev libtopic-tools-dev python3-gencpp
 )
+
+packages+=("$@")
 
 if [ -z "${STERLING_SKIP_APT:-}" ]; then
   # dpkg-query exits 1 when some package is unknown to it: that is the case we handle below.

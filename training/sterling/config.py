@@ -47,6 +47,11 @@ class ConfigError(ValueError):
         self.path, self.key, self.problem = path, key, problem
         super().__init__(f"{path}: {key or '<top level>'}: {problem}")
 
+    def __reduce__(self):
+        # Picklable with its three fields: a worker process's error must reach the parent (a pool
+        # whose result cannot be unpickled hangs).
+        return type(self), (self.path, self.key, self.problem)
+
 
 def load_yaml(path):
     """Reads a YAML mapping; raises ConfigError for a missing file, bad YAML or a non-mapping."""
@@ -82,14 +87,58 @@ def training_section(path, name):
 
 
 def dataclass_from_dict(cls, d, what):
-    """cls(**d), refusing keys that are not fields (typos), e.g. what = "train" -> "unknown train option(s)"."""
+    """cls(**d), refusing keys that are not fields (typos), e.g. what = "train" -> "unknown train option(s)",
+    and values of the wrong type (typed_values)."""
     import dataclasses
 
     known = {f.name for f in dataclasses.fields(cls)}
     unknown = set(d) - known
     if unknown:
         raise ValueError(f"unknown {what} option(s): {', '.join(sorted(unknown))} (known: {', '.join(sorted(known))})")
-    return cls(**d)
+    return cls(**typed_values(cls, d, what))
+
+
+def typed_values(cls, d, what):
+    """`d`'s values checked against the field types of dataclass `cls` (bool, int, float, str, and
+    Optional of these), so that a wrong type is a ValueError naming `what.key` before any work starts
+    rather than a TypeError deep inside it. Numbers are coerced where nothing is lost: an int for a
+    float field, an integral float (10.0) for an int field, and a string that reads as a number for a
+    float field (YAML 1.1, which PyYAML follows, reads 5e-5 without a dot as a string)."""
+    import math
+    import typing
+
+    hints = typing.get_type_hints(cls)
+    out = dict(d)
+    for key, value in d.items():
+        kind = hints.get(key)
+        args = typing.get_args(kind)
+        if typing.get_origin(kind) is typing.Union and type(None) in args:
+            if value is None:
+                continue
+            kind = next(a for a in args if a is not type(None))
+        name = f"{what}.{key}"
+        if kind is bool:
+            if not isinstance(value, bool):
+                raise ValueError(f"{name} must be true or false, got {value!r}")
+        elif kind is int:
+            if isinstance(value, float) and value.is_integer():
+                value = int(value)
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise ValueError(f"{name} must be an integer, got {value!r}")
+        elif kind is float:
+            if isinstance(value, str):
+                try:
+                    value = float(value)
+                except ValueError:
+                    raise ValueError(f"{name} must be a number, got {value!r}") from None
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ValueError(f"{name} must be a finite number, got {value!r}")
+            value = float(value)
+        elif kind is str:
+            if not isinstance(value, str):
+                raise ValueError(f"{name} must be a string, got {value!r}")
+        out[key] = value
+    return out
 
 
 class Section:

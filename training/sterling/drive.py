@@ -7,7 +7,6 @@ snapshot of the costmap image, and stops at the planner's `goal_reached` or the 
 Outputs (in --out): trajectory.png (over the world's terrain map), costmap.png, summary.json,
 roslaunch.log.
 """
-import contextlib
 import json
 import logging
 import math
@@ -16,11 +15,11 @@ import signal
 import socket
 import subprocess
 import sys
-import threading
 import time
 
 import numpy as np
 
+from .interrupt import STOP_SIGNALS, signals_interrupt
 from .io import atomic_path, atomic_write_text
 
 log = logging.getLogger("sterling.drive")
@@ -30,41 +29,6 @@ def _free_port():
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
-
-
-class Interrupted(KeyboardInterrupt):
-    """SIGTERM, SIGINT or SIGHUP arrived: unwinds drive like Ctrl-C so its cleanup runs."""
-
-    def __init__(self, signum):
-        super().__init__(signal.Signals(signum).name)
-        self.signum = signum
-
-
-STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGHUP)
-
-
-@contextlib.contextmanager
-def _signals_interrupt():
-    """The first stop signal raises Interrupted in the main thread (later ones are ignored while the
-    cleanup runs). Installed explicitly for SIGINT too: a background job of a non-interactive shell
-    starts with SIGINT ignored."""
-    if threading.current_thread() is not threading.main_thread():  # signal.signal works in the main thread only
-        yield
-        return
-    state = {"seen": None}
-
-    def handler(signum, frame):
-        if state["seen"] is None:
-            state["seen"] = signum
-            raise Interrupted(signum)
-        log.warning("%s: already stopping", signal.Signals(signum).name)
-
-    previous = {s: signal.signal(s, handler) for s in STOP_SIGNALS}
-    try:
-        yield
-    finally:
-        for s, h in previous.items():
-            signal.signal(s, h)
 
 
 def _stat(pid):
@@ -231,7 +195,7 @@ def drive(world_name, model, out_dir, robot="spot", speed=1.0, timeout=120.0, se
            f"model:={os.path.abspath(model) if model else ''}", f"speed:={speed}", f"seed:={seed}",
            f"use_terrain:={'true' if use_terrain else 'false'}", "sim_clock:=true"]
     log.info("drive: %s", " ".join(cmd))
-    with _signals_interrupt(), open(os.path.join(out_dir, "roslaunch.log"), "w") as launch_log:
+    with signals_interrupt(), open(os.path.join(out_dir, "roslaunch.log"), "w") as launch_log:
         # Signals are held while roslaunch starts, so `proc` always exists when one is handled (the
         # child gets the default mask back before exec).
         others = set(_descendants(os.getpid()))

@@ -15,7 +15,7 @@ import numpy as np
 import torch
 
 from .data.dataset import Dataset
-from .io import atomic_path, atomic_write_csv, atomic_write_text
+from .io import InputError, atomic_path, atomic_write_csv, atomic_write_text, read_torch
 from .train import TrainConfig, encode, load_model, train
 
 log = logging.getLogger("sterling.evaluate")
@@ -30,6 +30,15 @@ METHODS = {
 }
 LABELS = {"sterling": "STERLING (vi+mm)", "vi": "vi only", "mm": "mm only", "rae": "RAE",
           "ser": "SE-R-like", "random": "random init", "resnet50": "ResNet-50 ImageNet"}
+
+
+def _saved_config(path):
+    """The training configuration a run's model.pt or checkpoint.pt was made with (InputError naming
+    the file when it is damaged or is not one of them)."""
+    saved = read_torch(path)
+    if not isinstance(saved, dict) or not isinstance(saved.get("config"), dict):
+        raise InputError(path, "not a run's model.pt or checkpoint.pt (no training configuration)")
+    return saved["config"]
 
 
 def hungarian_accuracy(truth, pred, k):
@@ -89,7 +98,7 @@ def evaluate(train_paths, val_paths, out_dir, methods, base_cfg: dict, seed=0, t
         model_path = os.path.join(run, "model.pt")
         for path in (model_path, os.path.join(run, "checkpoint.pt")):
             # A run trained with other options is redone, not reused or resumed.
-            if os.path.exists(path) and torch.load(path, map_location="cpu")["config"] != dataclasses.asdict(cfg):
+            if os.path.exists(path) and _saved_config(path) != dataclasses.asdict(cfg):
                 log.info("%s: configuration changed, retraining", path)
                 os.remove(path)
         if not os.path.exists(model_path):

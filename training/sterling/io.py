@@ -23,6 +23,7 @@ def atomic_path(path):
     On any exception the temporary file is removed and `path` is left as it was, so a reader never
     sees a half-written output.
     """
+    check_output_file(path)
     folder = os.path.dirname(os.path.abspath(path)) or "."
     os.makedirs(folder, exist_ok=True)
     base = os.path.basename(path)
@@ -36,6 +37,13 @@ def atomic_path(path):
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+def check_output_file(path, option="--out"):
+    """InputError when the file output `path` names an existing folder (os.replace would fail only
+    after the work, naming its temporary file). Commands call it before they start."""
+    if os.path.isdir(path):
+        raise InputError(path, f"is a folder; {option} is the file to write")
 
 
 def atomic_write_bytes(path, data):
@@ -67,6 +75,14 @@ class InputError(ValueError):
     def __init__(self, path, problem):
         self.path, self.problem = path, one_line(problem)
         super().__init__(f"{path}: {self.problem}")
+
+    def __reduce__(self):  # picklable, as ConfigError: a worker's error must reach the parent
+        return type(self), (self.path, self.problem)
+
+
+class StepFailed(RuntimeError):
+    """A step a command runs (another sterling command in its own process) failed and has printed its
+    own error: the command reports it in one line and exits 1, without a traceback."""
 
 
 def one_line(text, limit=400):

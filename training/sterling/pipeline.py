@@ -14,7 +14,7 @@ import logging
 import os
 from typing import Optional
 
-from .config import ConfigError, training_section
+from .config import ConfigError, training_section, typed_values
 
 log = logging.getLogger("sterling.pipeline")
 
@@ -31,10 +31,17 @@ class ClusterConfig:
     def load(cls, config=None, **overrides):
         """From the training YAML `config` (None: config/training.yaml) and the `overrides` that are not
         None. Keys of the section that are not settings are ignored."""
-        _, sec = training_section(config, "cluster")
+        path, sec = training_section(config, "cluster")
         names = [f.name for f in dataclasses.fields(cls)]
         sec.update({k: v for k, v in overrides.items() if v is not None})
-        return cls(**{k: sec[k] for k in names if k in sec})
+        try:
+            cfg = cls(**typed_values(cls, {k: sec[k] for k in names if k in sec}, "cluster"))
+            if cfg.k_max < 2 or cfg.n_init < 1 or cfg.examples < 1:
+                raise ValueError(f"cluster.k_max must be >= 2 (got {cfg.k_max}), n_init and examples >= 1 "
+                                 f"(got {cfg.n_init}, {cfg.examples})")
+        except ValueError as exc:
+            raise ConfigError(path, "cluster", str(exc)) from None
+        return cfg
 
 
 @dataclasses.dataclass
@@ -61,7 +68,10 @@ class UtilityConfig:
             raise ConfigError(path, "utility", f"unknown utility option(s): {', '.join(unknown)} "
                                                f"(known: {', '.join(names)})")
         sec.update({k: v for k, v in overrides.items() if v is not None})
-        return cls(**sec)
+        try:
+            return cls(**typed_values(cls, sec, "utility"))
+        except ValueError as exc:
+            raise ConfigError(path, "utility", str(exc)) from None
 
 
 @dataclasses.dataclass(kw_only=True)

@@ -19,7 +19,7 @@ from .augment import augment, photometric
 from .config import dataclass_from_dict
 from .data.dataset import Dataset, normalise_ipt
 from .distributed import Ranks
-from .io import atomic_path, atomic_write_text
+from .io import InputError, atomic_path, atomic_write_text, read_torch
 from .losses import sterling_loss
 from .models import Decoder, IptEncoder, Projector, VisualEncoder, conv_mflops, count_parameters
 from .ser import ser_ipt_embedding, ser_pseudo_labels, soft_triplet_loss
@@ -67,6 +67,13 @@ class TrainConfig:
             raise ValueError("train.epochs must be >= 0 and train.batch_size >= 4")
         if not (self.lr > 0):
             raise ValueError("train.lr must be > 0")
+        for key in ("weight_decay", "rae_beta", "threads", "ser_clusters"):
+            if getattr(self, key) < 0:
+                raise ValueError(f"train.{key} must be >= 0, got {getattr(self, key)!r}")
+        if self.activation not in ("relu", "mish"):
+            raise ValueError(f"train.activation must be relu or mish, got {self.activation!r}")
+        if self.device not in ("auto", "cpu", "cuda") and not self.device.startswith("cuda:"):
+            raise ValueError(f"train.device must be auto, cpu, cuda or cuda:N, got {self.device!r}")
         for key in ("photometric_exposure", "photometric_white_balance"):
             v = getattr(self, key)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not (0.0 <= v <= 1.0):
@@ -165,15 +172,26 @@ def _train(dataset_paths, run_dir, cfg, resume, val_paths, progress, ranks, devi
     ckpt_path = os.path.join(run_dir, "checkpoint.pt")
     start_epoch, history = 0, []
     if resume and os.path.exists(ckpt_path):
-        ck = torch.load(ckpt_path, map_location=device)
+        ck = read_torch(ckpt_path, map_location=device)
+        if not isinstance(ck, dict) or not {"config", "model", "optimizer", "epoch", "history"} <= set(ck):
+            raise InputError(ckpt_path, "not a training checkpoint (expected config, model, optimizer, epoch, history)")
         # Options added since a checkpoint was written take their defaults (which keep the old behaviour).
         if {**dataclasses.asdict(TrainConfig()), **ck["config"]} != dataclasses.asdict(cfg):
             raise ValueError(f"{ckpt_path}: the checkpoint was trained with another configuration; "
                              "use a new run folder or the same options")
-        model.load_state_dict(ck["model"])
-        optimizer.load_state_dict(ck["optimizer"])
+        try:
+            model.load_state_dict(ck["model"])
+            optimizer.load_state_dict(ck["optimizer"])
+        except (RuntimeError, KeyError, ValueError) as exc:  # other shapes (patch size, IPT streams)
+            raise InputError(ckpt_path, f"does not fit this run's model (other data?): {exc}") from None
         start_epoch, history = ck["epoch"], ck["history"]
         log.info("resumed %s after epoch %d", ckpt_path, start_epoch)
+    elif ranks.main and os.path.exists(os.path.join(run_dir, "model.pt")):
+        # A fresh run in a used folder: the earlier run's model would otherwise sit beside this run's
+        # config.yaml and checkpoint until the end, and a reader (benchmark --reuse-run) take it for ours.
+        log.warning("%s: a model from an earlier run is in the folder; it is removed, this run starts from epoch 0 "
+                    "(--resume continues a run instead)", run_dir)
+        os.remove(os.path.join(run_dir, "model.pt"))
     if ranks.main:
         atomic_write_text(os.path.join(run_dir, "config.yaml"), yaml.safe_dump(
             {"train": dataclasses.asdict(cfg), "data": [os.path.abspath(p) for p in dataset_paths],

@@ -61,6 +61,9 @@ class TierSeparationError(ValueError):
         super().__init__(message)
         self.report, self.table = report, table
 
+    def __reduce__(self):  # picklable, as ConfigError: a worker's error must reach the parent
+        return type(self), (str(self), self.report, self.table)
+
 
 def tier_of_clusters(tiers, k):
     t = np.zeros(k, np.int64)

@@ -471,3 +471,126 @@ def test_rank_opens_the_page_only_without_an_order(clusters, cli):
     assert yaml.safe_load((folder / "preferences.yaml").read_text())["order"] == "2>0>1"
     rc, text = cli("rank", "--clusters", str(folder))
     assert rc == 0 and opened == [str(folder / "preferences.yaml")], text
+
+
+# --- 6. configuration values of the wrong type ------------------------------------------------------------
+
+@pytest.mark.parametrize("command,section,key,value,problem", [
+    ("train", "train", "threads", "two", "train.threads must be an integer, got 'two'"),
+    ("train", "train", "epochs", 1.5, "train.epochs must be an integer, got 1.5"),
+    ("train", "train", "augment", 1, "train.augment must be true or false, got 1"),
+    ("train", "train", "weight_decay", "a lot", "train.weight_decay must be a number, got 'a lot'"),
+    ("cluster", "cluster", "k_max", "ten", "cluster.k_max must be an integer, got 'ten'"),
+    ("cluster", "cluster", "k_max", 1, "cluster.k_max must be >= 2 (got 1)"),
+    ("fit-utility", "utility", "epochs", 2.5, "utility.epochs must be an integer, got 2.5"),
+    ("fit-utility", "utility", "lr", [1], "utility.lr must be a finite number, got [1]"),
+    ("extract", "extract", "max_patches", 0, "1 <= min_patches <= max_patches"),
+    ("extract", "extract", "sample_spacing", "0.2m", "extraction.sample_spacing must be a number, got '0.2m'"),
+])
+def test_a_config_value_of_the_wrong_type_is_one_line_naming_the_file_and_key_and_nothing_is_written(
+        files, cli, tmp_path, command, section, key, value, problem):
+    config = tmp_path / "training.yaml"
+    config.write_text(yaml.safe_dump({section: {key: value}}))
+    out = str(tmp_path / "out")
+    shard, model = files["shard"], files["model"]
+    args = {
+        "train": ["train", shard, "--out", out, "--epochs", "1"],
+        "cluster": ["cluster", "--model", model, "--data", shard, "--out", out],
+        "fit-utility": ["fit-utility", "--model", model, "--clusters", str(tmp_path), "--preferences",
+                        str(tmp_path / "preferences.yaml"), "--data", shard, "--out", out],
+        "extract": ["extract", str(tmp_path / "drive.bag"), "--out", out],
+    }[command]
+    if command == "train":
+        args.remove("--epochs"), args.remove("1")  # the option would override the YAML's epochs
+    rc, text = cli(*args, "--config", str(config))
+    line = one_error_line(text)
+    assert rc == 2, text
+    assert f"{config}: {section}:" in line and problem in line, line
+    assert not os.path.exists(out)
+
+
+def test_yaml_1_1_numbers_without_a_dot_are_read_as_the_numbers_they_are(tmp_path):
+    """PyYAML reads `lr: 1e-3` as the string '1e-3': a float setting takes it as 0.001, not a TypeError later."""
+    from sterling.pipeline import UtilityConfig
+    from sterling.train import TrainConfig
+
+    assert TrainConfig.from_dict(yaml.safe_load("weight_decay: 5e-5\nepochs: 10.0")).weight_decay == 5e-5
+    assert TrainConfig.from_dict({"epochs": 10.0}).epochs == 10
+    assert isinstance(TrainConfig.from_dict({"lr": 1}).lr, float)
+    config = tmp_path / "training.yaml"
+    config.write_text("utility:\n  lr: 1e-3\n  epochs: 30\n")
+    cfg = UtilityConfig.load(str(config))
+    assert cfg.lr == 1e-3 and isinstance(cfg.lr, float) and cfg.epochs == 30
+
+
+def test_errors_cross_process_boundaries_and_calibrate_names_a_bad_world_instead_of_hanging(cli, tmp_path):
+    """ConfigError / InputError / TierSeparationError pickle with their fields (a multiprocessing pool
+    whose worker error cannot be unpickled hangs for ever: calibrate did with an unknown world)."""
+    import pickle
+
+    from sterling.config import ConfigError
+    from sterling.io import InputError
+    from sterling.utility import TierSeparationError
+
+    for e in (ConfigError("a.yaml", "train.lr", "must be > 0"), InputError("f.npy", "truncated"),
+              TierSeparationError("tiers 0 and 1 overlap", {"gap": 0.1}, "| tier |")):
+        again = pickle.loads(pickle.dumps(e))
+        assert type(again) is type(e) and str(again) == str(e) and again.__dict__ == e.__dict__
+    out = tmp_path / "cal"
+    rc, text = cli("calibrate", "--out", str(out), "--trials", "1", "--worlds", "nowhere", "--weights", "100",
+                   "--workers", "2")
+    line = one_error_line(text)
+    assert rc == 2 and "nowhere.yaml" in line and "file not found" in line, line
+    rc, text = cli("calibrate", "--out", str(out), "--trials", "0")
+    assert rc == 2 and "--trials" in text, text
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("content,problem", [
+    (b"PK\x03\x04 half of a zip", "truncated or corrupt torch file"),
+    (b"not a checkpoint at all", "not a torch file"),
+    ("dict", "not a training checkpoint"),
+])
+def test_train_resume_names_a_damaged_checkpoint(files, cli, tmp_path, content, problem):
+    run = tmp_path / "run"
+    run.mkdir()
+    ckpt = run / "checkpoint.pt"
+    if content == "dict":
+        torch.save({"epoch": 3}, str(ckpt))
+    else:
+        ckpt.write_bytes(content)
+    rc, text = cli("train", files["shard"], "--out", str(run), "--epochs", "1", "--resume")
+    line = one_error_line(text)
+    assert rc == 2 and f"{ckpt}: {problem}" in line, line
+    assert not (run / "model.pt").exists()
+
+
+def test_a_file_output_that_is_a_folder_is_refused_before_the_work(files, cli, tmp_path):
+    folder = tmp_path / "existing"
+    folder.mkdir()
+    rc, text = cli("train-cost", files["shard"], "--method", "rca", "--out", str(folder), "--epochs", "1")
+    line = one_error_line(text)
+    assert rc == 2 and f"{folder}: is a folder; --out is the file to write" in line, line
+    assert os.listdir(folder) == []
+
+
+def test_sigterm_mid_write_leaves_no_temporary_file_and_no_output(tmp_path):
+    """`kill` (SIGTERM) stops a command as Ctrl-C does: the bag being written is a `.part` file
+    until it is complete; the signal removes it, and the exit code says which signal."""
+    out = tmp_path / "bags" / "x.bag"
+    e = dict(os.environ, PYTHONPATH=TRAINING + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    proc = subprocess.Popen([PY, "-m", "sterling", "simulate", "--world", "test_small", "--terrains", "grass",
+                             "--minutes", "5", "--out", str(out)], env=e, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT)
+    try:
+        _wait_for(lambda: proc.poll() is not None or list((tmp_path / "bags").glob(".*.part")), 120,
+                  "simulate to start writing its bag")
+        assert proc.poll() is None, proc.stdout.read().decode()
+        proc.send_signal(signal.SIGTERM)
+        output = proc.communicate(timeout=60)[0].decode()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 128 + signal.SIGTERM, output
+    assert "Traceback" not in output and "interrupted (SIGTERM)" in output, output
+    assert os.listdir(tmp_path / "bags") == [], os.listdir(tmp_path / "bags")

@@ -62,6 +62,11 @@ def calibrate(out_dir, robot="spot", worlds=None, weights=None, trials=3, seed=0
     for w in worlds:
         if w.startswith("env"):
             raise ValueError(f"calibrate: {w} is a benchmark environment; calibrate on other worlds")
+    if trials < 1:
+        raise ValueError(f"calibrate: trials must be at least 1, got {trials}")
+    for w in worlds:  # a config error here, named, rather than in every worker
+        World(w)
+    load_robot(robot)
     jobs = [(w, k, wt, robot, seed, time_per_metre, time_extra) for w in worlds for k in range(trials) for wt in weights]
     results = []
     t0 = time.monotonic()

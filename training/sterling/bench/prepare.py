@@ -6,6 +6,7 @@ import os
 import subprocess
 import sys
 
+from ..io import StepFailed
 from ..pipeline import export_tiers
 from ..sim.world import World
 from ..utility import TierSeparationError
@@ -54,7 +55,7 @@ def prepare_models(cfg, train_paths, val_paths, work, rankings, reuse=None, othe
     """Trains / clusters / ranks / fits / exports what the methods need, once per seed of cfg.seeds
     (in work/seed<k>); returns {(method, ranking_text, seed): model path, or NoModel when a step refused
     it}. Reuses what is already there (the steps are the CLI's); `reuse` {method: run folder} applies
-    to the first seed. A step that fails otherwise raises RuntimeError."""
+    to the first seed. A step that fails otherwise raises io.StepFailed; a method listed without what it needs, ValueError."""
     models = {}
     for i, seed in enumerate(cfg.seeds):
         got = _prepare_seed(cfg, train_paths, val_paths, os.path.join(work, f"seed{seed}"), rankings, seed,
@@ -83,7 +84,7 @@ def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, other_train
                       seed, argv[0], refusal[1])
             return f"{argv[0]} refused: {refusal[1]}"
         if rc != 0 or not os.path.exists(out):
-            raise RuntimeError(f"benchmark: `python3 -m sterling {' '.join(argv)}` failed (exit {rc})")
+            raise StepFailed(f"benchmark: `python3 -m sterling {' '.join(argv)}` failed (exit {rc}); its error is above")
         return None
 
     def refused_by(of_method, order):
@@ -126,7 +127,7 @@ def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, other_train
             run_dir = reuse.get("sterling") or os.path.join(work, "runs", "sterling")
             cl = os.path.join(work, "clusters", "sterling")
             if not os.path.exists(os.path.join(cl, "clusters.yaml")):
-                raise RuntimeError("benchmark: sterling-tiers needs the sterling method's run and clusters (list it first)")
+                raise ValueError("benchmark: sterling-tiers needs the sterling method's run and clusters (list it first)")
             for rid, order in rankings.items():
                 out = os.path.join(work, "models", f"sterling-tiers_{rid}.pt")
                 if not os.path.exists(out):
@@ -140,7 +141,7 @@ def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, other_train
                 if refused:
                     models[(method, order)] = dataclasses.replace(refused, method=method)
                 elif not os.path.exists(out):
-                    raise RuntimeError("benchmark: sterling-novelty needs the sterling method's exports (list it first)")
+                    raise ValueError("benchmark: sterling-novelty needs the sterling method's exports (list it first)")
                 else:
                     models[(method, order)] = out
         elif method == "sterling-runtime":
@@ -154,7 +155,7 @@ def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, other_train
                     models[(method, order)] = NoModel(method, seed, order, f"its one utility: {first.reason}")
                 continue
             if not os.path.exists(util):
-                raise RuntimeError("benchmark: sterling-runtime needs the sterling method's run and utility (list it first)")
+                raise ValueError("benchmark: sterling-runtime needs the sterling method's run and utility (list it first)")
             run_dir = reuse.get("sterling") or os.path.join(work, "runs", "sterling")
             out = os.path.join(work, "models", "sterling-runtime.pt")
             run(["export", "--model", os.path.join(run_dir, "model.pt"), "--utility", util, "--data", *data,
@@ -169,7 +170,7 @@ def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, other_train
                 models[(method, order)] = out
         elif method == "ganav":  # fully-supervised on the other domain's labelled shards only
             if not other_train:
-                raise RuntimeError("benchmark: ganav needs the other domain's shards (--other-train, e.g. offroad)")
+                raise ValueError("benchmark: ganav needs the other domain's shards (--other-train, e.g. offroad)")
             for rid, order in rankings.items():
                 out = os.path.join(work, "models", f"ganav_{rid}.pt")
                 run(["train-cost", *other_train, *(["--val", *other_val] if other_val else []), "--method", "ganav",

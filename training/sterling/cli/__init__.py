@@ -33,15 +33,21 @@ def main(argv=None):
     import signal
 
     from ..config import ConfigError
-    from ..io import one_line
+    from ..interrupt import signals_interrupt
+    from ..io import StepFailed, one_line
 
     # Bad input is one line naming the file and the fault (the traceback only with -v), never a crash.
     try:
-        return args.func(args)
+        with signals_interrupt():  # SIGTERM unwinds like Ctrl-C: no .part file left behind
+            return args.func(args)
     except ConfigError as exc:
         log.debug("traceback", exc_info=True)
         log.error("%s", one_line(exc, 2000))
         return 2
+    except StepFailed as exc:  # a step in its own process failed and printed why
+        log.debug("traceback", exc_info=True)
+        log.error("%s", one_line(exc, 2000))
+        return 1
     except ValueError as exc:  # bad inputs the commands check (shards, options, checkpoints)
         log.debug("traceback", exc_info=True)
         log.error("%s: %s", args.command, one_line(exc, 2000))
@@ -51,7 +57,7 @@ def main(argv=None):
         where = f"{exc.filename}: " if exc.filename else ""
         log.error("%s: %s%s", args.command, where, one_line(exc.strerror or exc, 2000))
         return 2
-    except KeyboardInterrupt as exc:  # SIGINT, or SIGTERM / SIGHUP where a command handles them (drive)
+    except KeyboardInterrupt as exc:  # SIGINT, SIGTERM or SIGHUP (interrupt.signals_interrupt)
         signum = getattr(exc, "signum", signal.SIGINT)
         log.error("interrupted (%s)", signal.Signals(signum).name)
         return 128 + signum

@@ -5,7 +5,7 @@ import math
 import os
 import time
 
-from .common import count, parse_seeds, positive, progress_bar
+from .common import count, method_run, parse_seeds, positive, progress_bar
 
 log = logging.getLogger("sterling")
 
@@ -30,8 +30,8 @@ def add_benchmark(sub):
     b.add_argument("--seed", type=int, help="one seed (training and trial starts) instead of the config's seeds")
     b.add_argument("--seeds", help="comma-separated seeds, e.g. 0,1,2 (each trains the learned methods again)")
     b.add_argument("--epochs", type=int, help="encoder training epochs (STERLING, SE-R-like)")
-    b.add_argument("--cost-epochs", dest="cost_epochs", type=int, help="supervised / RCA-like epochs")
-    b.add_argument("--reuse-run", dest="reuse_run", action="append", metavar="METHOD=RUN_DIR",
+    b.add_argument("--cost-epochs", dest="cost_epochs", type=count(1), help="supervised / RCA-like epochs, >= 1 (default: the config's cost_epochs)")
+    b.add_argument("--reuse-run", dest="reuse_run", action="append", metavar="METHOD=RUN_DIR", type=method_run,
                    help="use an existing training run (e.g. from evaluate) instead of training again")
     b.add_argument("--workers", type=int, help="parallel trial processes (default: up to 2)")
     b.set_defaults(func=cmd_benchmark)
@@ -70,7 +70,7 @@ def cmd_benchmark(args):
     if args.cost_epochs is not None:
         cfg.cost_epochs = args.cost_epochs
     rankings = rankings_of(cfg.envs, all_envs)
-    reuse = dict(kv.split("=", 1) for kv in args.reuse_run or [])
+    reuse = dict(args.reuse_run or [])
     learned = [m for m in cfg.methods if m != "geometric"]
     if learned and not args.train:
         log.error("benchmark: --train shards are needed for %s", ", ".join(learned))
@@ -119,7 +119,7 @@ def add_hike(sub):
     h.add_argument("--length", type=positive, help="m of trail to drive from the start (default: all)")
     h.add_argument("--sim-seed", dest="sim_seed", type=count(0),
                    help="simulator seed of the hike: sensor noise, odometry drift, lighting (default: the config's sim_seed)")
-    h.add_argument("--reuse-run", dest="reuse_run", action="append", metavar="METHOD=RUN_DIR",
+    h.add_argument("--reuse-run", dest="reuse_run", action="append", metavar="METHOD=RUN_DIR", type=method_run,
                    help="use an existing training run instead of training again")
     h.set_defaults(func=cmd_hike)
 
@@ -159,7 +159,7 @@ def cmd_hike(args):
     if learned and not args.train:
         log.error("hike: --train shards are needed for %s", ", ".join(learned))
         return 2
-    reuse = dict(kv.split("=", 1) for kv in args.reuse_run or [])
+    reuse = dict(args.reuse_run or [])
     models = prepare_models(bench, args.train or [], args.val or [], args.work, rankings, reuse) if learned else {}
     t0 = time.monotonic()
     rows, trajs = [], {}
@@ -216,7 +216,7 @@ def add_calibrate(sub):
     cb.add_argument("--robot", default="spot", help="robot config (config/ROBOT.yaml)")
     cb.add_argument("--worlds", help="comma-separated calibration worlds (default calib_a,calib_b,calib_c)")
     cb.add_argument("--weights", help="comma-separated terrain weights (default 12.5 ... 1600, doubling)")
-    cb.add_argument("--trials", type=int, default=3, help="trials per world and weight (default 3)")
+    cb.add_argument("--trials", type=count(1), default=3, help="trials per world and weight (default 3)")
     cb.add_argument("--seed", type=int, default=0, help="trial starts and simulator seeds")
     cb.add_argument("--workers", type=int, help="parallel trial processes (default: up to 2)")
     cb.set_defaults(func=cmd_calibrate)
@@ -263,10 +263,10 @@ def add_drive(sub):
     dr.add_argument("--variant", default="default", help="preference variant for the report (env6: a or b)")
     dr.add_argument("--model", help="exported TorchScript cost model (`export`); required unless --geometric")
     dr.add_argument("--geometric", action="store_true", help="planner without its terrain term")
-    dr.add_argument("--robot", default="spot")
+    dr.add_argument("--robot", default="spot", help="spot or jackal (config/ROBOT.yaml; default spot)")
     dr.add_argument("--speed", type=positive, default=1.0, help="simulated seconds per wall second (default 1)")
     dr.add_argument("--timeout", type=positive, default=120.0, help="s of simulated time before giving up")
-    dr.add_argument("--seed", type=int, default=0)
+    dr.add_argument("--seed", type=count(0), default=0, help="simulator seed, >= 0 (default 0)")
     dr.add_argument("--preference-order", metavar="ORDER",
                     help="before the goal, set the costmap's preference order at runtime (~set_preference_order, no "
                          "retraining): terrain names or cluster ids ('a=b>c'), or 'env' for the --variant's ranking")

@@ -48,6 +48,14 @@ def positive(text):
     return v
 
 
+def method_run(text):
+    """argparse type of --reuse-run: METHOD=RUN_DIR -> (method, run folder)."""
+    method, sep, run = text.partition("=")
+    if not sep or not method.strip() or not run.strip():
+        raise argparse.ArgumentTypeError(f"expected METHOD=RUN_DIR (e.g. sterling=runs/sterling), got {text!r}")
+    return method.strip(), run.strip()
+
+
 def count(lo):
     """argparse type: an integer >= lo."""
 

@@ -126,8 +126,10 @@ def add_extract(sub):
     e.add_argument("--config", help="training YAML (default config/training.yaml), section extract")
     e.add_argument("--sample-spacing", dest="sample_spacing", type=float, help="m between samples")
     e.add_argument("--skip-start", dest="skip_start", type=float, help="s skipped at the start of a bag")
-    e.add_argument("--min-patches", dest="min_patches", type=int)
-    e.add_argument("--max-patches", dest="max_patches", type=int)
+    e.add_argument("--min-patches", dest="min_patches", type=count(1),
+                   help="viewpoints a sample needs, >= 1 (default extract.min_patches: 2)")
+    e.add_argument("--max-patches", dest="max_patches", type=count(1),
+                   help="viewpoints stored per sample at most, >= min-patches (default extract.max_patches: 20)")
     e.add_argument("--overwrite", action="store_true", help="redo shards that exist")
     e.set_defaults(func=cmd_extract)
 
@@ -176,9 +178,9 @@ def cmd_extract(args):
 
 def add_gallery(sub):
     g = sub.add_parser("gallery", help="pictures of the simulator: a camera frame per terrain, a BEV, the world map")
-    g.add_argument("--world", default="campus")
-    g.add_argument("--robot", default="spot")
-    g.add_argument("--seed", type=int, default=0)
+    g.add_argument("--world", default="campus", help="world name in config/worlds or a YAML path (default campus)")
+    g.add_argument("--robot", default="spot", help="spot, jackal or a robot YAML path (default spot)")
+    g.add_argument("--seed", type=count(0), default=0, help="simulator seed, >= 0 (default 0)")
     g.add_argument("--out", default="docs/sim", help="output folder (default docs/sim)")
     g.set_defaults(func=cmd_gallery)
 

@@ -1,13 +1,15 @@
 """Subcommands that learn and export: `train`, `evaluate`, then cluster -> rank -> fit-utility -> export
 (sterling.pipeline's steps), and the cost baselines' `train-cost`."""
+import argparse
 import dataclasses
 import logging
 import os
 
 from .. import pipeline
 from ..config import training_section
+from ..io import check_output_file
 from ..pipeline import ClusterConfig, UtilityConfig
-from .common import from_config
+from .common import count, from_config, positive
 
 log = logging.getLogger("sterling")
 
@@ -20,14 +22,19 @@ def add_train(sub):
     t.add_argument("--val", nargs="+", help="validation shards (for the validation loss curve)")
     t.add_argument("--out", required=True, help="run folder")
     t.add_argument("--config", help="training YAML (default config/training.yaml), section train")
-    t.add_argument("--objective", choices=["vi+mm", "vi", "mm"])
-    t.add_argument("--method", choices=["sterling", "rae", "ser", "random"])
-    t.add_argument("--epochs", type=int)
-    t.add_argument("--batch-size", dest="batch_size", type=int)
-    t.add_argument("--lr", type=float)
-    t.add_argument("--seed", type=int)
-    t.add_argument("--device", choices=["auto", "cpu", "cuda"])
-    t.add_argument("--threads", type=int)
+    t.add_argument("--objective", choices=["vi+mm", "vi", "mm"],
+                   help="STERLING's objective: viewpoint invariance + multi-modal correlation, or one of them "
+                        "(default train.objective: vi+mm)")
+    t.add_argument("--method", choices=["sterling", "rae", "ser", "random"],
+                   help="STERLING or a self-supervised baseline (default train.method: sterling)")
+    t.add_argument("--epochs", type=count(0), help="passes over the shards, >= 0 (default train.epochs: 50)")
+    t.add_argument("--batch-size", dest="batch_size", type=count(4),
+                   help="samples per step (global under torchrun), >= 4 (default train.batch_size: 128)")
+    t.add_argument("--lr", type=positive, help="learning rate, > 0 (default train.lr: 3e-4)")
+    t.add_argument("--seed", type=count(0), help="random seed, >= 0 (default train.seed: 0)")
+    t.add_argument("--device", choices=["auto", "cpu", "cuda"],
+                   help="auto: CUDA when present, else CPU (default train.device: auto)")
+    t.add_argument("--threads", type=count(0), help="torch intra-op threads, 0 = all cores (default train.threads: 0)")
     t.add_argument("--no-augment", dest="augment", action="store_false", default=None,
                    help="train without augmentations")
     t.add_argument("--photometric-exposure", dest="photometric_exposure", type=float,
@@ -56,15 +63,15 @@ def add_evaluate(sub):
                                     "evaluate.md, evaluate.csv and tsne.png.")
     ev.add_argument("--train", nargs="+", required=True, help="training shards or folders")
     ev.add_argument("--val", nargs="+", required=True, help="validation shards or folders (with ground truth)")
-    ev.add_argument("--out", required=True)
+    ev.add_argument("--out", required=True, help="output folder (runs/, evaluate.md, evaluate.csv, tsne.png)")
     ev.add_argument("--config", help="training YAML (default config/training.yaml), section train")
     ev.add_argument("--methods", help="comma-separated subset of sterling,vi,mm,rae,ser,random")
-    ev.add_argument("--epochs", type=int)
-    ev.add_argument("--batch-size", dest="batch_size", type=int)
+    ev.add_argument("--epochs", type=count(0), help="training epochs of each method, >= 0 (default train.epochs: 50)")
+    ev.add_argument("--batch-size", dest="batch_size", type=count(4), help="samples per step, >= 4 (default train.batch_size: 128)")
     ev.add_argument("--seed", type=int, default=0, help="training and clustering seed of a single run (default 0)")
     ev.add_argument("--seeds", help="comma-separated seeds, e.g. 0,1,2: one run per seed in OUT/seed<N> and a "
                                     "summary (mean +- sd, range, ranks) in OUT/evaluate.md")
-    ev.add_argument("--no-tsne", action="store_true")
+    ev.add_argument("--no-tsne", action="store_true", help="skip the t-SNE picture (the slowest part of the report)")
     ev.set_defaults(func=cmd_evaluate)
 
 
@@ -100,9 +107,18 @@ def add_cluster(sub):
     c.add_argument("--model", required=True, help="a run's model.pt")
     c.add_argument("--data", nargs="+", required=True, help="training shards or folders")
     c.add_argument("--out", required=True, help="output folder")
-    c.add_argument("--k-max", dest="k_max", type=int)
+    c.add_argument("--k-max", dest="k_max", type=k_max_option,
+                   help="largest k tried, >= 2 (default: cluster.k_max of the training YAML, 19; 0 = that default)")
     c.add_argument("--config", help="training YAML (default config/training.yaml), section cluster")
     c.set_defaults(func=cmd_cluster)
+
+
+def k_max_option(text):
+    """argparse type of --k-max: 0 (the config's k_max, as it always has been) or an integer >= 2."""
+    v = count(0)(text)
+    if v == 1:
+        raise argparse.ArgumentTypeError("must be 0 (the config's k_max) or at least 2, got 1")
+    return v
 
 
 def cmd_cluster(args):
@@ -130,6 +146,8 @@ def add_rank(sub):
 def cmd_rank(args):
     from ..rank import RankError
 
+    if args.out:
+        check_output_file(args.out)
     try:
         out, data = pipeline.rank(args.clusters, args.out, order=args.order, order_terrains=args.order_terrains,
                                   port=args.port)
@@ -177,6 +195,7 @@ def add_fit_utility(sub):
 def cmd_fit_utility(args):
     from ..utility import TierSeparationError
 
+    check_output_file(args.out)
     options = {f.name: getattr(args, f.name, None) for f in dataclasses.fields(UtilityConfig)}  # None: not given
     cfg = UtilityConfig.load(args.config, **options)
     try:
@@ -195,8 +214,8 @@ def cmd_fit_utility(args):
 
 def add_export(sub):
     x = sub.add_parser("export", help="one TorchScript file for the costmap nodelet (verified against eager)")
-    x.add_argument("--model", required=True)
-    x.add_argument("--utility", required=True)
+    x.add_argument("--model", required=True, help="a run's model.pt (the visual encoder)")
+    x.add_argument("--utility", required=True, help="fit-utility's utility.pt (the cost head, clusters and ranking)")
     x.add_argument("--data", nargs="+", required=True, help="shards for the verification patches")
     x.add_argument("--novelty-data", dest="novelty_data", nargs="+",
                    help="held-out shards (e.g. the validation split) the novelty thresholds are calibrated on "
@@ -223,8 +242,8 @@ def add_train_cost(sub):
     tc.add_argument("--out", required=True, help="exported model file")
     tc.add_argument("--val", nargs="+", help="validation shards: keep the epoch of lowest held-out MSE and report "
                                             "held-out costs per preference tier")
-    tc.add_argument("--epochs", type=int)
-    tc.add_argument("--seed", type=int)
+    tc.add_argument("--epochs", type=count(1), help="training epochs, >= 1 (default train.epochs: 50)")
+    tc.add_argument("--seed", type=count(0), help="random seed, >= 0 (default train.seed: 0)")
     tc.add_argument("--config", help="training YAML (default config/training.yaml), section train")
     tc.set_defaults(func=cmd_train_cost)
 
@@ -232,6 +251,7 @@ def add_train_cost(sub):
 def cmd_train_cost(args):
     from ..train import TrainConfig
 
+    check_output_file(args.out)
     cfg = from_config(args, "train", TrainConfig.from_dict, ("epochs", "seed"))
     diff = pipeline.train_cost(args.data, args.out, args.method, args.order_terrains or "", cfg,
                                val_paths=args.val or None)

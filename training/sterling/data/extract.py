@@ -49,7 +49,14 @@ class ExtractOptions:
 
     @classmethod
     def from_dict(cls, d):
-        return dataclass_from_dict(cls, d, "extraction")
+        opts = dataclass_from_dict(cls, d, "extraction")
+        if not (opts.sample_spacing > 0 and opts.skip_start >= 0 and opts.label_tolerance > 0):
+            raise ValueError(f"extraction.sample_spacing and label_tolerance must be > 0 and skip_start >= 0, got "
+                             f"{opts.sample_spacing}, {opts.label_tolerance}, {opts.skip_start}")
+        if not 1 <= opts.min_patches <= opts.max_patches:
+            raise ValueError(f"extraction needs 1 <= min_patches <= max_patches, got {opts.min_patches} and "
+                             f"{opts.max_patches}")
+        return opts
 
 
 def imu_channels(msg):
@@ -336,8 +343,19 @@ def write_shard(path, meta, arrays):
         for name in os.listdir(tmp):
             publish_permissions(os.path.join(tmp, name))
         if os.path.exists(path):
-            shutil.rmtree(path)
-        os.rename(tmp, path)
+            # The old shard is moved aside before the new one takes its name and deleted after, so
+            # that an interruption leaves the old or the new shard at `path`, never neither.
+            old = tempfile.mkdtemp(prefix="." + os.path.basename(path) + ".", suffix=".old", dir=parent)
+            os.rmdir(old)
+            os.rename(path, old)
+            try:
+                os.rename(tmp, path)
+            except BaseException:
+                os.rename(old, path)
+                raise
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.rename(tmp, path)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
