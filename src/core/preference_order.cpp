@@ -171,9 +171,15 @@ std::vector<float> costsByCluster(const float* features, int n, const FeatureClu
     throw std::invalid_argument("costsByCluster: " + std::to_string(cluster_costs.size()) + " costs for " +
                                 std::to_string(clusters.size()) + " clusters");
   std::vector<float> out(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i)
+  for (int i = 0; i < n; ++i) {
+    const float* f = features + static_cast<std::size_t>(i) * clusters.dim;
+    // A non-finite feature has no nearest cluster: NaN (no cost), which markInvalidCostsUnseen
+    // turns into an unseen cell, rather than cluster 0's cost.
+    bool finite = true;
+    for (int d = 0; d < clusters.dim && finite; ++d) finite = std::isfinite(f[d]);
     out[static_cast<std::size_t>(i)] =
-        cluster_costs[static_cast<std::size_t>(clusters.nearest(features + static_cast<std::size_t>(i) * clusters.dim))];
+        finite ? cluster_costs[static_cast<std::size_t>(clusters.nearest(f))] : std::numeric_limits<float>::quiet_NaN();
+  }
   return out;
 }
 

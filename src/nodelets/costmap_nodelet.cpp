@@ -240,10 +240,11 @@ class CostmapNodelet : public nodelet::Nodelet {
                                                           novelty_);
         stride_why_ = costmapper_->strideRefusal();
         novelty_why_ = costmapper_->noveltyRefusal();
-        if (!novelty_why_.empty()) NODELET_WARN("CostmapNodelet: ~costmap/novelty: %s", novelty_why_.c_str());
+        // Throttled: BEVs of alternating geometry (two publishers) rebuild the tiler on every frame.
+        if (!novelty_why_.empty()) NODELET_WARN_THROTTLE(5.0, "CostmapNodelet: ~costmap/novelty: %s", novelty_why_.c_str());
         if (!stride_why_.empty())
-          NODELET_ERROR("CostmapNodelet: ~costmap/stride_px %d with model %s: %s; tiling at %d px instead",
-                        stride_px_, model_path_.c_str(), stride_why_.c_str(), info.patch_px);
+          NODELET_ERROR_THROTTLE(5.0, "CostmapNodelet: ~costmap/stride_px %d with model %s: %s; tiling at %d px instead",
+                                 stride_px_, model_path_.c_str(), stride_why_.c_str(), info.patch_px);
         applyOrder();
       } catch (const std::exception& ex) {
         NODELET_ERROR_THROTTLE(5.0, "%s: %s", topic.c_str(), ex.what());

@@ -112,7 +112,8 @@ void sterling::python::bindIpt(py::module_& m) {
       .def(
           "push",
           [](SpectralWindow& w, const py::object& stream, double stamp,
-             const py::array_t<double, py::array::forcecast>& values) {
+             const py::array_t<double, py::array::c_style | py::array::forcecast>& values) {
+            // c_style: a strided or reversed view is copied, not read as if packed.
             const int i = resolveStream(w, stream);
             if (values.ndim() != 1) return pushResultName(SpectralWindow::PushResult::kRejected);
             return pushResultName(w.push(i, stamp, values.data(), static_cast<std::size_t>(values.shape(0))));

@@ -114,7 +114,13 @@ void sterling::python::bindNavigator(py::module_& m) {
       .def(
           "costmap_from_occupancy",
           [](Navigator& n, const PoseTuple& origin, bool origin_in_odom, double resolution, int width, int height,
-             const py::array_t<int8_t, py::array::c_style | py::array::forcecast>& data, double stamp, double now) {
+             const py::array& values, double stamp, double now) {
+            // Only int8 cells (an OccupancyGrid's own type, e.g. to_occupancy's output): a cast from
+            // floats or wider integers would wrap 356 to 100 and NaN to 0 (free) without a word.
+            if (!values.dtype().equal(py::dtype::of<int8_t>()))
+              throw py::value_error("costmap_from_occupancy: data must be an int8 array (OccupancyGrid cells -1..100), got " +
+                                    std::string(py::str(values.dtype())));
+            const auto data = py::array_t<int8_t, py::array::c_style | py::array::forcecast>::ensure(values);
             return reportToDict(n.costmapFromOccupancy(Pose2D{origin[0], origin[1], origin[2]}, origin_in_odom, resolution,
                                                        width, height, data.data(), static_cast<std::size_t>(data.size()),
                                                        stamp, now));

@@ -72,6 +72,10 @@ TEST(PreferenceOrder, FeaturesTakeTheCostOfTheirNearestCluster) {
   EXPECT_EQ(cost, (std::vector<float>{0.0f, 0.5f, 1.0f, 0.5f}));
   EXPECT_THROW(costsByCluster(f.data(), 4, c, {0.0f, 1.0f}), std::invalid_argument);
   EXPECT_TRUE(costsByCluster(f.data(), 0, c, std::vector<float>(4, 0.0f)).empty());
+  // A non-finite feature has no nearest cluster: no cost (NaN, an unseen cell downstream), not cluster 0's.
+  const std::vector<float> bad{NAN, 0.1f, 0.9f, INFINITY};
+  const std::vector<float> none = costsByCluster(bad.data(), 2, c, {0.0f, 0.5f, 1.0f, 0.5f});
+  EXPECT_TRUE(std::isnan(none[0]) && std::isnan(none[1]));
 }
 
 TEST(PreferenceOrder, ClustersAreValidated) {

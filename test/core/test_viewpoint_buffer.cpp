@@ -81,6 +81,11 @@ TEST(ViewpointBuffer, RejectsMismatchedFrames) {
   EXPECT_THROW(ViewpointBuffer(kSpec, ViewpointBufferParams{}, PatchSpec{64, 0.5, 1.5}), std::invalid_argument);
   EXPECT_THROW(ViewpointBuffer(kSpec, ViewpointBufferParams{}, PatchSpec{1, 0.5, 0.5}), std::invalid_argument);
   EXPECT_EQ(buf.size(), 0u);
+  // One sample's patches come from every kept frame: a grey frame after an RGB one is refused.
+  ASSERT_EQ(buf.add(0, Pose2D{}, blankBev(), fullMask()), ViewpointBuffer::AddResult::kAdded);
+  EXPECT_THROW(buf.add(1, Pose2D{0.5, 0, 0}, cv::Mat(kSpec.height(), kSpec.width(), CV_8UC1, cv::Scalar(0)), fullMask()),
+               std::invalid_argument);
+  EXPECT_EQ(buf.size(), 1u);
 }
 
 TEST(ViewpointBuffer, PatchesFromRenderedFramesMatchTheTextureUnderTheRobot) {

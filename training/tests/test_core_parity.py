@@ -173,6 +173,39 @@ def test_viewpoint_buffer_bad_input():
         buf.patches_at((0.0, 1.0))  # not a pose
     assert len(buf) == 0
     assert buf.patches_at((0.0, 0.0, 0.0))["patches"].shape == (0, 64, 64, 3)
+    # Frames of one buffer share their channels (a sample's patches are one array): a grey frame
+    # after an RGB one was read past its end.
+    assert buf.add(0.0, (0, 0, 0), good, mask) == "added"
+    with pytest.raises(ValueError, match="1 channel.*buffered frames 3"):
+        buf.add(1.0, (0.5, 0, 0), good[:, :, 0].copy(), mask)
+    assert len(buf) == 1
+
+
+def test_spectral_window_reads_strided_and_reversed_values_as_they_are():
+    win = core.SpectralWindow([dict(name="imu", rate=200.0, channels=3)])
+    x = np.random.default_rng(3).normal(size=(400, 6))
+    t = 10.0 + np.arange(400) / 200.0
+    for k in range(400):  # every other value of a row, and the first three reversed
+        view = x[k, ::2] if k % 2 else x[k, 2::-1]
+        assert not view.flags.c_contiguous and win.push("imu", t[k], view) == "accepted"
+    want = np.where((np.arange(400) % 2)[:, None] == 1, x[:, ::2], x[:, 2::-1])
+    np.testing.assert_array_equal(win.window("imu", t[-1])["samples"], want)
+
+
+def test_costs_by_cluster_gives_a_non_finite_feature_no_cost():
+    centers = np.eye(2, dtype=np.float32)
+    feats = np.array([[np.nan, np.nan], [np.inf, 0.0], [0.0, 1.0]], np.float32)
+    got = core.costs_by_cluster(feats, centers, [0.1, 0.9])
+    assert np.isnan(got[0]) and np.isnan(got[1]) and got[2] == pytest.approx(0.9)
+
+
+@pytest.mark.parametrize("data", [np.full(4, np.nan), np.full(4, 356), np.full(4, 50.0), [0, 0, 0, 0]])
+def test_navigator_takes_occupancy_cells_as_int8_only(data):
+    nav = core.Navigator(core.NavigatorParams())
+    with pytest.raises(ValueError, match="must be an int8 array"):
+        nav.costmap_from_occupancy((0.0, 0.0, 0.0), False, 0.1, 2, 2, np.asarray(data), 0.0, 0.0)
+    r = nav.costmap_from_occupancy((0.0, 0.0, 0.0), False, 0.1, 2, 2, np.full(4, 50, np.int8), 0.0, 0.0)
+    assert isinstance(r, dict)
 
 
 # --- spectral window ---------------------------------------------------------------------------------

@@ -52,7 +52,8 @@ class PreferenceOrder {
   std::vector<int> tier_of_;
 };
 
-/// The cost of each of `n` features (n * clusters.dim values): its nearest cluster's cost.
+/// The cost of each of `n` features (n * clusters.dim values): its nearest cluster's cost; NaN for a
+/// feature with a non-finite value.
 std::vector<float> costsByCluster(const float* features, int n, const FeatureClusters& clusters,
                                   const std::vector<float>& cluster_costs);
 
