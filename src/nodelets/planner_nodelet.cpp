@@ -19,6 +19,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <mutex>
@@ -60,6 +61,7 @@ class PlannerNodelet : public nodelet::Nodelet {
     try {
       p = ros_glue::loadNavigatorParams(pnh_, "planner");
       nav_ = std::make_unique<core::Navigator>(p);
+      tf_tolerance_ = ros_glue::paramInRange(pnh_, "tf_tolerance", 0.5, 0.0, 60.0);
     } catch (const std::exception& e) {
       NODELET_FATAL("PlannerNodelet: %s; the nodelet stays idle (it commands nothing)", e.what());
       return;
@@ -124,6 +126,10 @@ class PlannerNodelet : public nodelet::Nodelet {
 
   static double now() { return ros::Time::now().toSec(); }
 
+  static std::string withoutSlash(const std::string& frame) {
+    return !frame.empty() && frame[0] == '/' ? frame.substr(1) : frame;
+  }
+
   void goalCb(const geometry_msgs::PoseStampedConstPtr& msg) {
     diag_->received(sub_goal_.getTopic());
     ros_glue::guarded("PlannerNodelet", sub_goal_.getTopic(), [&] {
@@ -138,6 +144,9 @@ class PlannerNodelet : public nodelet::Nodelet {
       // than keep driving to a goal the operator has just changed.
       goal_msg_ = *msg;
       goal_pending_ = true;
+      // Owed a stop only when it was driving to the goal this one replaces: an idle planner stays
+      // silent on cmd_vel (teleop may be using it) while a goal waits for its transform.
+      if (nav_->hasGoal()) stop_ticks_ = std::max(1, static_cast<int>(std::lround(1.0 / nav_->params().planner.dt)));
       nav_->clearGoal();
       acceptPendingGoal();
     });
@@ -179,10 +188,12 @@ class PlannerNodelet : public nodelet::Nodelet {
     ros_glue::guarded("PlannerNodelet", sub_odom_.getTopic(), [&] {
       const auto& p = msg->pose.pose;
       // The pose must be of the base in the odometry frame that goals, costmaps and scans are
-      // placed in (empty frame names are taken as those).
-      const std::string &frame = msg->header.frame_id, &child = msg->child_frame_id;
-      if ((!frame.empty() && frame != odom_frame_) || (!child.empty() && child != base_frame_)) {
-        if (throttle_.ready(sub_odom_.getTopic() + " frames " + frame + " " + child))
+      // placed in (empty frame names are taken as those; tf1's leading '/' is ignored).
+      const std::string frame = withoutSlash(msg->header.frame_id), child = withoutSlash(msg->child_frame_id);
+      const bool other_frame = !frame.empty() && frame != odom_frame_;
+      if (other_frame || (!child.empty() && child != base_frame_)) {
+        // Throttled per field, not per name: the names come from the sender.
+        if (throttle_.ready(sub_odom_.getTopic() + (other_frame ? " frame_id" : " child_frame_id")))
           NODELET_ERROR("%s: odometry of '%s' in '%s' refused: the planner needs '%s' in '%s' (robot/base_frame, robot/odom_frame)",
                         sub_odom_.getTopic().c_str(), child.c_str(), frame.c_str(), base_frame_.c_str(), odom_frame_.c_str());
         diag_->rejected(sub_odom_.getTopic(), "odometry in other frames");
@@ -240,9 +251,27 @@ class PlannerNodelet : public nodelet::Nodelet {
       }
       // The scanner's mounting at the scan's stamp, no wait: a static one resolves at any stamp, a
       // moving one (a scanner on a legged robot's body) only when tf has it near the scan.
+      // tf may not have the scan's instant yet (no wait here): then the newest transform, if it
+      // is within ~tf_tolerance of the scan; otherwise refused with both stamps.
       geometry_msgs::TransformStamped tf;
       try {
         tf = tf_buffer_->lookupTransform(base_frame_, msg->header.frame_id, msg->header.stamp);
+      } catch (const tf2::ExtrapolationException&) {
+        try {
+          tf = tf_buffer_->lookupTransform(base_frame_, msg->header.frame_id, ros::Time(0));
+        } catch (const tf2::TransformException& e) {
+          NODELET_ERROR_THROTTLE(5.0, "%s: no transform %s <- %s: %s", topic.c_str(), base_frame_.c_str(),
+                                 msg->header.frame_id.c_str(), e.what());
+          diag_->rejected(topic, "no transform to the base frame");
+          return;
+        }
+        if (std::abs((tf.header.stamp - msg->header.stamp).toSec()) > tf_tolerance_) {
+          NODELET_ERROR_THROTTLE(5.0, "%s: transform %s <- %s is stale: stamp %.3f, scan stamp %.3f (tolerance %.2f s)",
+                                 topic.c_str(), base_frame_.c_str(), msg->header.frame_id.c_str(), tf.header.stamp.toSec(),
+                                 msg->header.stamp.toSec(), tf_tolerance_);
+          diag_->rejected(topic, "stale scanner transform");
+          return;
+        }
       } catch (const tf2::TransformException& e) {
         NODELET_ERROR_THROTTLE(5.0, "%s: no transform %s <- %s at the scan's stamp %.3f: %s", topic.c_str(),
                                base_frame_.c_str(), msg->header.frame_id.c_str(), msg->header.stamp.toSec(), e.what());
@@ -268,9 +297,12 @@ class PlannerNodelet : public nodelet::Nodelet {
       const core::NavCommand cmd = nav_->step(now());
       const double step_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (cmd.planned) publishMarkers(cmd.plan);
-      // A goal waiting for its transform has replaced a goal the robot may have been driving to:
-      // it is told to stop, not left with its last command.
-      if (had_goal || goal_pending_ || cmd.status == core::NavStatus::kGoalReached) {
+      // A goal waiting for its transform has replaced a goal the robot was driving to: it is told
+      // to stop for a second (stop_ticks_), not left with its last command.
+      const bool stop_owed = goal_pending_ && stop_ticks_ > 0;
+      if (stop_owed) --stop_ticks_;
+      if (!goal_pending_) stop_ticks_ = 0;
+      if (had_goal || stop_owed || cmd.status == core::NavStatus::kGoalReached) {
         geometry_msgs::TwistPtr out(new geometry_msgs::Twist);
         out->linear.x = cmd.linear;
         out->angular.z = cmd.angular;
@@ -351,6 +383,8 @@ class PlannerNodelet : public nodelet::Nodelet {
   std::string odom_frame_, base_frame_, status_;  // status_ under mutex_
   geometry_msgs::PoseStamped goal_msg_;
   bool goal_pending_ = false;  ///< goal_msg_ received, not yet transformable into odom
+  int stop_ticks_ = 0;         ///< zero commands still owed after a pending goal replaced a driven one
+  double tf_tolerance_ = 0.5;  ///< s, newest scanner transform accepted this far from the scan
   ros_glue::KeyedThrottle throttle_{5.0};
   // Last: destroyed first, so its timer callback never reads a member already gone.
   std::unique_ptr<ros_glue::NodeletDiagnostics> diag_;

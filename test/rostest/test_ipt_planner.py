@@ -44,35 +44,43 @@ class TestIptPlanner(unittest.TestCase):
         return error_logged(self.logs, *needles, timeout=timeout)
 
     def stream(self, seconds, bad=None):
-        """Publishes IMU at 200 Hz and legs/feet at 25 Hz in real time (stamps = now)."""
-        t_end = time.time() + seconds
-        k = 0
-        while time.time() < t_end:
-            now = rospy.Time.now()
-            m = Imu()
-            m.header.stamp = now
-            m.angular_velocity.x = math.sin(k * 0.3)
-            m.linear_acceleration.z = 9.81 + 0.1 * math.cos(k * 0.7)
-            if bad == "imu":
-                m.angular_velocity.y = float("nan")
-            self.imu.publish(m)
-            if k % 8 == 0:
+        """Publishes IMU at 200 Hz and legs/feet at 25 Hz for `seconds` of wall time. Stamps follow the
+        nominal schedule from the start (k / rate), and every sample that is due is sent, so a loaded
+        machine's late wake-ups delay samples (well within max_latency) but never leave a gap in the
+        stamps, which the window would rightly call a gap."""
+        t0_wall, t0 = time.time(), rospy.Time.now()
+        sent = {"imu": 0, "legs": 0}
+        while time.time() - t0_wall < seconds:
+            elapsed = time.time() - t0_wall
+            while sent["imu"] <= elapsed * 200.0:
+                k = sent["imu"]
+                m = Imu()
+                m.header.stamp = t0 + rospy.Duration.from_sec(k / 200.0)
+                m.angular_velocity.x = math.sin(k * 0.3)
+                m.linear_acceleration.z = 9.81 + 0.1 * math.cos(k * 0.7)
+                if bad == "imu":
+                    m.angular_velocity.y = float("nan")
+                self.imu.publish(m)
+                sent["imu"] += 1
+            while sent["legs"] <= elapsed * 25.0:
+                k = sent["legs"]
+                stamp = t0 + rospy.Duration.from_sec(k / 25.0)
                 j = JointState()
-                j.header.stamp = now
+                j.header.stamp = stamp
                 j.name = list(LEG_JOINTS)
-                j.position = [0.1 * math.sin(k * 0.01)] * 12
+                j.position = [0.1 * math.sin(k * 0.08)] * 12
                 j.velocity = [0.0] * (11 if bad == "legs" else 12)
                 j.effort = [5.0] * 12
                 self.legs.publish(j)
                 f = FootStates()
-                f.header.stamp = now
+                f.header.stamp = stamp
                 f.names = list(FEET)
                 f.contact = [True] * 4
                 f.position = [Point(0.3, 0.17, -0.5)] * (3 if bad == "feet" else 4)
                 f.penetration_mean = [0.01] * 4
                 f.penetration_std = [0.002] * 4
                 self.feet.publish(f)
-            k += 1
+                sent["legs"] += 1
             time.sleep(0.005)
 
     def test_ipt(self):
@@ -139,11 +147,13 @@ class TestIptPlanner(unittest.TestCase):
         g.pose.position.x = 5.0
         g.pose.orientation.w = 1.0
         del self.status[:]
+        del self.cmds[:]
         self.goal.publish(g)
         self.assertTrue(self.error_logged("move_base_simple/goal", "cannot transform the goal", "kept"))
-        self.drive_inputs(10.0, stop=lambda: "waiting_for_goal_transform" in self.status)
+        self.drive_inputs(10.0, stop=lambda: "waiting_for_goal_transform" in self.status, at_least=1.0)
         self.assertIn("waiting_for_goal_transform", self.status)
         self.assertNotIn("driving", self.status)
+        self.assertEqual(self.cmds, [])  # idle before it: nothing to stop, cmd_vel left to others
         t = TransformStamped()
         t.header.stamp = rospy.Time.now()
         t.header.frame_id, t.child_frame_id = "test_map", "odom"

@@ -23,7 +23,8 @@ class Interrupted(KeyboardInterrupt):
 def signals_interrupt():
     """The first stop signal raises Interrupted in the main thread (later ones are ignored while the
     cleanup runs). Installed explicitly for SIGINT too: a background job of a non-interactive shell
-    starts with SIGINT ignored. Nested uses each restore what they replaced."""
+    starts with SIGINT ignored; an ignored SIGHUP (nohup) stays ignored. Nested uses each restore
+    what they replaced."""
     if threading.current_thread() is not threading.main_thread():  # signal.signal works in the main thread only
         yield
         return
@@ -35,7 +36,10 @@ def signals_interrupt():
             raise Interrupted(signum)
         log.warning("%s: already stopping", signal.Signals(signum).name)
 
-    previous = {s: signal.signal(s, handler) for s in STOP_SIGNALS}
+    # SIGHUP stays ignored where it is (nohup): a benchmark started with `nohup ... &` survives the
+    # logout it was started to survive.
+    caught = [s for s in STOP_SIGNALS if not (s == signal.SIGHUP and signal.getsignal(s) is signal.SIG_IGN)]
+    previous = {s: signal.signal(s, handler) for s in caught}
     try:
         yield
     finally:

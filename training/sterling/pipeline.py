@@ -30,12 +30,16 @@ class ClusterConfig:
     @classmethod
     def load(cls, config=None, **overrides):
         """From the training YAML `config` (None: config/training.yaml) and the `overrides` that are not
-        None. Keys of the section that are not settings are ignored."""
+        None. A key of the section that is not a setting is a ConfigError (a typo)."""
         path, sec = training_section(config, "cluster")
         names = [f.name for f in dataclasses.fields(cls)]
+        unknown = sorted(set(sec) - set(names))
+        if unknown:
+            raise ConfigError(path, "cluster", f"unknown cluster option(s): {', '.join(unknown)} "
+                                               f"(known: {', '.join(names)})")
         sec.update({k: v for k, v in overrides.items() if v is not None})
         try:
-            cfg = cls(**typed_values(cls, {k: sec[k] for k in names if k in sec}, "cluster"))
+            cfg = cls(**typed_values(cls, sec, "cluster"))
             if cfg.k_max < 2 or cfg.n_init < 1 or cfg.examples < 1:
                 raise ValueError(f"cluster.k_max must be >= 2 (got {cfg.k_max}), n_init and examples >= 1 "
                                  f"(got {cfg.n_init}, {cfg.examples})")

@@ -186,12 +186,16 @@ def _train(dataset_paths, run_dir, cfg, resume, val_paths, progress, ranks, devi
             raise InputError(ckpt_path, f"does not fit this run's model (other data?): {exc}") from None
         start_epoch, history = ck["epoch"], ck["history"]
         log.info("resumed %s after epoch %d", ckpt_path, start_epoch)
-    elif ranks.main and os.path.exists(os.path.join(run_dir, "model.pt")):
-        # A fresh run in a used folder: the earlier run's model would otherwise sit beside this run's
-        # config.yaml and checkpoint until the end, and a reader (benchmark --reuse-run) take it for ours.
-        log.warning("%s: a model from an earlier run is in the folder; it is removed, this run starts from epoch 0 "
-                    "(--resume continues a run instead)", run_dir)
-        os.remove(os.path.join(run_dir, "model.pt"))
+    elif ranks.main:
+        # A fresh run in a used folder: the earlier run's model and checkpoint would otherwise sit
+        # beside this run's config.yaml until they are overwritten, and a reader (benchmark
+        # --reuse-run, a later --resume) take them for this run's.
+        earlier = [f for f in ("model.pt", "checkpoint.pt") if os.path.exists(os.path.join(run_dir, f))]
+        if earlier:
+            log.warning("%s: %s of an earlier run removed; this run starts from epoch 0%s", run_dir,
+                        " and ".join(earlier), "" if resume else " (--resume continues a run instead)")
+            for f in earlier:
+                os.remove(os.path.join(run_dir, f))
     if ranks.main:
         atomic_write_text(os.path.join(run_dir, "config.yaml"), yaml.safe_dump(
             {"train": dataclasses.asdict(cfg), "data": [os.path.abspath(p) for p in dataset_paths],

@@ -594,3 +594,22 @@ def test_sigterm_mid_write_leaves_no_temporary_file_and_no_output(tmp_path):
     assert proc.returncode == 128 + signal.SIGTERM, output
     assert "Traceback" not in output and "interrupted (SIGTERM)" in output, output
     assert os.listdir(tmp_path / "bags") == [], os.listdir(tmp_path / "bags")
+
+
+def test_an_ignored_sighup_stays_ignored_under_nohup_and_handlers_are_restored():
+    from sterling.interrupt import Interrupted, signals_interrupt
+
+    before = {s: signal.getsignal(s) for s in (signal.SIGHUP, signal.SIGTERM)}
+    try:
+        signal.signal(signal.SIGHUP, signal.SIG_IGN)  # as nohup leaves it
+        with signals_interrupt():
+            assert signal.getsignal(signal.SIGHUP) is signal.SIG_IGN
+            with pytest.raises(Interrupted) as got:
+                os.kill(os.getpid(), signal.SIGTERM)
+                time.sleep(1.0)  # the handler runs at the next bytecode
+            assert got.value.signum == signal.SIGTERM
+        assert signal.getsignal(signal.SIGTERM) == before[signal.SIGTERM]
+        assert signal.getsignal(signal.SIGHUP) is signal.SIG_IGN
+    finally:
+        for s, h in before.items():
+            signal.signal(s, h)

@@ -291,24 +291,24 @@ def test_costmap_stride_from_the_robot_yaml_as_the_nodelet_decides(tmp_path, cap
 
 
 def _fake_steps(calls, fail_with=None):
-    """A stand-in for the `python3 -m sterling <step>` processes of the benchmark's preparation: it
+    """A stand-in for prepare._run_step (the `python3 -m sterling <step>` processes of the benchmark's preparation): it
     writes the file each step promises (an empty placeholder) and exits 0, except fit-utility of
     STERLING (no --min-tier-gap) for the ranking r0, which refuses (exit 3) and writes nothing;
     `fail_with` (exit code of cluster) breaks that step outright."""
     from sterling.utility import TierSeparationError
 
-    def run(argv, **kwargs):
-        step, args = argv[3], argv[4:]
+    def run(argv):
+        step, args = argv[0], argv[1:]
         calls.append(step)
         out = args[args.index("--out") + 1]
         if step == "cluster" and fail_with:
-            return subprocess.CompletedProcess(argv, fail_with)
+            return fail_with
         if step == "fit-utility" and "--min-tier-gap" not in args and out.endswith("_r0.pt"):
-            return subprocess.CompletedProcess(argv, TierSeparationError.EXIT_CODE)
+            return TierSeparationError.EXIT_CODE
         target = {"train": os.path.join(out, "model.pt"), "cluster": os.path.join(out, "clusters.yaml")}.get(step, out)
         os.makedirs(os.path.dirname(target), exist_ok=True)
         open(target, "w").close()
-        return subprocess.CompletedProcess(argv, 0)
+        return 0
 
     return run
 
@@ -324,7 +324,7 @@ def test_a_refused_utility_is_a_model_missing_from_the_table_not_a_stopped_bench
     from sterling.bench.run import run_benchmark
 
     calls = []
-    monkeypatch.setattr(prepare.subprocess, "run", _fake_steps(calls))
+    monkeypatch.setattr(prepare, "_run_step", _fake_steps(calls))
     cfg = BenchmarkConfig(seeds=[0, 1], methods=["geometric", "sterling", "ser", "sterling-novelty", "sterling-runtime"])
     rankings = {"r0": "cement_sidewalk>grass", "r1": "grass>cement_sidewalk"}
     models = prepare.prepare_models(cfg, ["train"], [], str(tmp_path / "work"), rankings)
@@ -339,7 +339,7 @@ def test_a_refused_utility_is_a_model_missing_from_the_table_not_a_stopped_bench
         assert all(isinstance(models[("sterling-runtime", r, seed)], prepare.NoModel) for r in rankings.values())
     assert calls.count("export") == 2 * 3  # sterling r1, ser r0 and r1, per seed: none for the refused utility
 
-    monkeypatch.setattr(prepare.subprocess, "run", _fake_steps([], fail_with=1))
+    monkeypatch.setattr(prepare, "_run_step", _fake_steps([], fail_with=1))
     with pytest.raises(RuntimeError, match=r"`python3 -m sterling cluster .*` failed \(exit 1\)"):
         prepare.prepare_models(cfg, ["train"], [], str(tmp_path / "broken"), rankings)
 

@@ -41,7 +41,8 @@ inline int paramInRange(const ros::NodeHandle& pnh, const std::string& name, int
 }
 
 /// A tf frame name: ~name if set, else ~robot/name (the robot YAML's `robot:` section, which the
-/// simulator also reads, so one key names the frame everywhere), else `def`. Empty counts as unset.
+/// simulator also reads, so one key names the robot's frames for both), else `def`. Empty counts as
+/// unset. (The costmap's own frame, `costmap/frame`, is a separate choice: base_link or odom.)
 inline std::string frameParam(const ros::NodeHandle& pnh, const std::string& name, const std::string& def) {
   std::string v;
   if (pnh.getParam(name, v) && !v.empty()) return v;

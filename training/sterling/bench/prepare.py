@@ -3,6 +3,7 @@ data (never per environment), for every ranking the environments ask for."""
 import dataclasses
 import logging
 import os
+import signal
 import subprocess
 import sys
 
@@ -65,6 +66,23 @@ def prepare_models(cfg, train_paths, val_paths, work, rankings, reuse=None, othe
     return models
 
 
+def _run_step(argv):
+    """`python3 -m sterling ARGV` in its own process; its exit code. Stopped (Ctrl-C, SIGTERM), the
+    step gets the same signal and up to 60 s to unwind (its temporary files removed) before this
+    process goes on stopping; subprocess.run would SIGKILL it after 0.25 s."""
+    proc = subprocess.Popen([sys.executable, "-m", "sterling", *argv])
+    try:
+        return proc.wait()
+    except KeyboardInterrupt as exc:
+        proc.send_signal(getattr(exc, "signum", signal.SIGINT))
+        try:
+            proc.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+        raise
+
+
 def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, other_train, other_val, reuse):
     models = {}
 
@@ -78,7 +96,7 @@ def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, other_train
             log.info("benchmark: reusing %s", out)
             return None
         log.info("benchmark: sterling %s", " ".join(argv))
-        rc = subprocess.run([sys.executable, "-m", "sterling", *argv]).returncode
+        rc = _run_step(argv)
         if refusal and rc == refusal[0] and not os.path.exists(out):
             log.error("benchmark: seed %d: `sterling %s` refused: %s; its trials count as failures (no model)",
                       seed, argv[0], refusal[1])

@@ -133,6 +133,7 @@ class CostSource:
                     dense = self._costs_of(f.reshape(-1, f.shape[-1])).reshape(f.shape[:2])
                 else:
                     dense = self.model.dense(x)[0].numpy()
+                    dense = core.mark_invalid_costs_unseen(dense.ravel().astype(np.float32))[0].reshape(dense.shape)
             return tiler.assemble_dense(dense, int(self.meta["dense_stride_px"]), valid)
         chw, cells = tiler.tile(bev, valid, True)
         costs = self.costs(chw, cells, tiler, world, true_pose) if len(cells) else np.zeros(0, np.float32)
@@ -156,7 +157,8 @@ class CostSource:
             with self.torch.no_grad():
                 if self.runtime_costs is not None or self.detector is not None:
                     return self._costs_of(self.model.embed(self.torch.from_numpy(chw)).numpy())
-                return self.model(self.torch.from_numpy(chw)).numpy().astype(np.float32)
+                # As model::Costmapper: a cost outside [0, 1] (or NaN) is an unseen cell.
+                return core.mark_invalid_costs_unseen(self.model(self.torch.from_numpy(chw)).numpy().astype(np.float32))[0]
         # Ground truth: the terrain at each cell's centre, seen from the true pose at the frame.
         if self._centres is None:
             empty = tiler.assemble([], [])

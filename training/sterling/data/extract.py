@@ -334,6 +334,7 @@ def write_shard(path, meta, arrays):
     parent = os.path.dirname(os.path.abspath(path))
     os.makedirs(parent, exist_ok=True)
     tmp = tempfile.mkdtemp(prefix="." + os.path.basename(path) + ".", suffix=".part", dir=parent)
+    old = None  # where the shard this one replaces was moved aside, while it is there
     try:
         for k, a in arrays.items():
             np.save(os.path.join(tmp, k + ".npy"), np.ascontiguousarray(a))
@@ -345,20 +346,18 @@ def write_shard(path, meta, arrays):
         if os.path.exists(path):
             # The old shard is moved aside before the new one takes its name and deleted after, so
             # that an interruption leaves the old or the new shard at `path`, never neither.
-            old = tempfile.mkdtemp(prefix="." + os.path.basename(path) + ".", suffix=".old", dir=parent)
-            os.rmdir(old)
+            aside = tempfile.mkdtemp(prefix="." + os.path.basename(path) + ".", suffix=".old", dir=parent)
+            os.rmdir(aside)
+            old = aside
             os.rename(path, old)
-            try:
-                os.rename(tmp, path)
-            except BaseException:
-                os.rename(old, path)
-                raise
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.rename(tmp, path)
+        os.rename(tmp, path)
     except BaseException:
+        if old is not None and os.path.isdir(old) and not os.path.exists(path):
+            os.rename(old, path)  # the new shard never took its place: the old one goes back
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
 
 
 def extract_bags(bags, robot, out_dir, options=None, overwrite=False, progress_factory=None):
