@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 #include <array>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -54,6 +55,10 @@ inline MatView matFromArray(const py::array& input, const std::string& what) {
   else
     throw std::invalid_argument(what + " must be uint8, uint16 or float32, got " +
                                 std::string(py::str(input.dtype())));
+  for (py::ssize_t d = 0; d < input.ndim(); ++d)  // cv::Mat sizes are int: a larger one would wrap
+    if (input.shape(d) > std::numeric_limits<int>::max())
+      throw std::invalid_argument(what + " is too large (" + std::to_string(input.shape(d)) + " along axis " +
+                                  std::to_string(d) + ")");
   MatView v;
   v.keep = py::array::ensure(input, py::array::c_style);
   const int rows = static_cast<int>(v.keep.shape(0)), cols = static_cast<int>(v.keep.shape(1));

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "bindings.hpp"
@@ -34,6 +35,8 @@ FeatureClusters clustersFromArray(const FloatArray& centers, const std::vector<s
 int featureRows(const FloatArray& features, int dim, const char* what) {
   if (features.ndim() != 2 || features.shape(1) != dim)
     throw std::invalid_argument(std::string(what) + ": features must be [N, " + std::to_string(dim) + "]");
+  if (features.shape(0) > std::numeric_limits<int>::max())
+    throw std::invalid_argument(std::string(what) + ": more than 2^31 - 1 features");
   return static_cast<int>(features.shape(0));
 }
 
