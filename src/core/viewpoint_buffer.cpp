@@ -64,8 +64,9 @@ ViewpointBuffer::AddResult ViewpointBuffer::add(double stamp, const Pose2D& pose
   }
   if (valid.type() != CV_8UC1 || valid.size() != bev.size())
     fail("ViewpointBuffer::add: the validity mask must be CV_8UC1 of the BEV image's size");
-  // Patches of one sample are cut from every kept frame into one array: the frames must agree.
-  if (!frames_.empty() && bev.type() != frames_.front().image.type()) {
+  // Patches of one sample are cut from every kept frame into one array: the frames must agree
+  // (after a time jump the buffer starts again, and any type may start it).
+  if (!frames_.empty() && !(stamp < frames_.back().stamp) && bev.type() != frames_.front().image.type()) {
     std::ostringstream os;
     os << "ViewpointBuffer::add: BEV image has " << bev.channels() << " channel(s) of depth " << bev.depth()
        << ", the buffered frames " << frames_.front().image.channels() << " of depth " << frames_.front().image.depth();

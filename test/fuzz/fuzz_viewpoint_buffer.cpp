@@ -75,15 +75,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       for (int r = 0; r < valid.rows; ++r)  // a band pattern of seen pixels
         for (int c = 0; c < valid.cols * valid.channels(); ++c)
           valid.ptr<std::uint8_t>(r)[c] = ((r * 7 + c * 3 + a) % 16) < (b % 17) ? 255 : 0;
+      // A frame of another type than the buffered ones (unless a time jump restarts the buffer).
+      const bool other_type = !buf->frames().empty() && !(stamp < buf->frames().back().stamp) &&
+                              image.type() != buf->frames().front().image.type();
       try {
         const auto r = buf->add(stamp, p, image, valid);
         FUZZ_CHECK(rows == bev.height() && cols == bev.width() && mask_type == CV_8UC1 && p.isFinite() &&
-                       std::isfinite(stamp),
+                       std::isfinite(stamp) && !other_type,
                    "add accepted a bad frame");
         if (r != core::ViewpointBuffer::AddResult::kTooClose) last = p;
       } catch (const std::invalid_argument&) {
         FUZZ_CHECK(rows != bev.height() || cols != bev.width() || mask_type != CV_8UC1 || !p.isFinite() ||
-                       !std::isfinite(stamp) || image.empty(),
+                       !std::isfinite(stamp) || image.empty() || other_type,
                    "add refused a good frame");
       }
       FUZZ_CHECK(buf->size() <= static_cast<std::size_t>(params.max_frames), "%zu frames kept, max %d", buf->size(),
