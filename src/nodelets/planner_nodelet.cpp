@@ -18,8 +18,8 @@
 #include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/MarkerArray.h>
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <mutex>
@@ -249,10 +249,9 @@ class PlannerNodelet : public nodelet::Nodelet {
         diag_->rejected(topic, "scan refused");
         return;
       }
-      // The scanner's mounting at the scan's stamp, no wait: a static one resolves at any stamp, a
-      // moving one (a scanner on a legged robot's body) only when tf has it near the scan.
-      // tf may not have the scan's instant yet (no wait here): then the newest transform, if it
-      // is within ~tf_tolerance of the scan; otherwise refused with both stamps.
+      // The scanner's mounting at the scan's stamp, no wait: a static one resolves at any stamp; for
+      // a moving one (a scanner on a legged robot's body) tf may not have that instant yet, and then
+      // the newest transform serves if it is within ~tf_tolerance of the scan (else refused, both stamps).
       geometry_msgs::TransformStamped tf;
       try {
         tf = tf_buffer_->lookupTransform(base_frame_, msg->header.frame_id, msg->header.stamp);

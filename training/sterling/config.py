@@ -105,6 +105,7 @@ def typed_values(cls, d, what):
     float field, an integral float (10.0) for an int field, and a string that reads as a number for a
     float field (YAML 1.1, which PyYAML follows, reads 5e-5 without a dot as a string)."""
     import math
+    import types
     import typing
 
     hints = typing.get_type_hints(cls)
@@ -112,7 +113,7 @@ def typed_values(cls, d, what):
     for key, value in d.items():
         kind = hints.get(key)
         args = typing.get_args(kind)
-        if typing.get_origin(kind) is typing.Union and type(None) in args:
+        if typing.get_origin(kind) in (typing.Union, types.UnionType) and type(None) in args:  # Optional, X | None
             if value is None:
                 continue
             kind = next(a for a in args if a is not type(None))
