@@ -83,6 +83,18 @@ class TestIptPlanner(unittest.TestCase):
                 sent["legs"] += 1
             time.sleep(0.005)
 
+    def test_a_bad_stream_topic_is_refused_at_start_and_the_manager_lives(self):
+        """ipt_bad (ipt_planner.test) has an invalid IPT topic name: it advertises nothing, and a
+        listener on its output does not take the manager (and the other nodelets) down."""
+        rospy.Subscriber("ipt_bad/features", IptFeatures, lambda m: None, queue_size=1)
+        time.sleep(2.0)  # a throwing connectCb would have killed the manager by now
+        published = {name for name, _ in rospy.get_published_topics()}
+        self.assertNotIn("/ipt_bad/features", published)
+        self.assertIn("/ipt/features", published)
+        del self.ipt[:]
+        self.stream(3.0)
+        self.assertTrue(any(all(m.present) for m in self.ipt), [m.status for m in self.ipt[-3:]])
+
     def test_ipt(self):
         self.stream(0.6, bad="imu")
         self.assertTrue(self.error_logged("/imu/data", "rejected"))
