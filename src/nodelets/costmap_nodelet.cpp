@@ -314,6 +314,11 @@ class CostmapNodelet : public nodelet::Nodelet {
     nav_msgs::OccupancyGridPtr grid(new nav_msgs::OccupancyGrid);
     ros_glue::toOccupancyGrid(m, bev.header, *grid);  // origin in the BEV's frame
     if (frame_ != bev.header.frame_id) {
+      if (bev.header.stamp.isZero()) {  // tf at time 0 is "the newest": it would place the grid anywhere
+        NODELET_ERROR_THROTTLE(5.0, "CostmapNodelet: a BEV stamped 0 cannot be placed in %s; costmap not published",
+                               frame_.c_str());
+        return false;
+      }
       try {
         const auto tf = tf_buffer_->lookupTransform(frame_, bev.header.frame_id, bev.header.stamp);  // no wait
         tf2::doTransform(grid->info.origin, grid->info.origin, tf);

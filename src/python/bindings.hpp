@@ -48,10 +48,12 @@ inline MatView matFromArray(const py::array& input, const std::string& what) {
   if (input.ndim() != 2 && input.ndim() != 3)
     throw std::invalid_argument(what + " must have shape (H, W) or (H, W, C), got " +
                                 std::to_string(input.ndim()) + " dimensions");
+  // equal(), not is(): the same type with metadata is another dtype object; a byte-swapped one is
+  // not equal and is refused.
   int depth;
-  if (input.dtype().is(py::dtype::of<uint8_t>())) depth = CV_8U;
-  else if (input.dtype().is(py::dtype::of<uint16_t>())) depth = CV_16U;
-  else if (input.dtype().is(py::dtype::of<float>())) depth = CV_32F;
+  if (input.dtype().equal(py::dtype::of<uint8_t>())) depth = CV_8U;
+  else if (input.dtype().equal(py::dtype::of<uint16_t>())) depth = CV_16U;
+  else if (input.dtype().equal(py::dtype::of<float>())) depth = CV_32F;
   else
     throw std::invalid_argument(what + " must be uint8, uint16 or float32, got " +
                                 std::string(py::str(input.dtype())));
