@@ -86,6 +86,18 @@ def training_section(path, name):
     return path, dict(sec)
 
 
+def load_section(config, name, build, overrides):
+    """(path, build(section)) for the `name` section of the training YAML `config` (None:
+    config/training.yaml) with the `overrides` that are not None on top; a bad value (build's
+    TypeError or ValueError) is a ConfigError naming the file and the section."""
+    path, sec = training_section(config, name)
+    sec.update({k: v for k, v in overrides.items() if v is not None})
+    try:
+        return path, build(sec)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(path, name, str(exc)) from None
+
+
 def dataclass_from_dict(cls, d, what):
     """cls(**d), refusing keys that are not fields (typos), e.g. what = "train" -> "unknown train option(s)",
     and values of the wrong type (typed_values)."""

@@ -14,7 +14,7 @@ import logging
 import os
 from typing import Optional
 
-from .config import ConfigError, training_section, typed_values
+from .config import ConfigError, dataclass_from_dict, load_section
 
 log = logging.getLogger("sterling.pipeline")
 
@@ -30,21 +30,11 @@ class ClusterConfig:
     @classmethod
     def load(cls, config=None, **overrides):
         """From the training YAML `config` (None: config/training.yaml) and the `overrides` that are not
-        None. A key of the section that is not a setting is a ConfigError (a typo)."""
-        path, sec = training_section(config, "cluster")
-        names = [f.name for f in dataclasses.fields(cls)]
-        unknown = sorted(set(sec) - set(names))
-        if unknown:
-            raise ConfigError(path, "cluster", f"unknown cluster option(s): {', '.join(unknown)} "
-                                               f"(known: {', '.join(names)})")
-        sec.update({k: v for k, v in overrides.items() if v is not None})
-        try:
-            cfg = cls(**typed_values(cls, sec, "cluster"))
-            if cfg.k_max < 2 or cfg.n_init < 1 or cfg.examples < 1:
-                raise ValueError(f"cluster.k_max must be >= 2 (got {cfg.k_max}), n_init and examples >= 1 "
-                                 f"(got {cfg.n_init}, {cfg.examples})")
-        except ValueError as exc:
-            raise ConfigError(path, "cluster", str(exc)) from None
+        None; a typo'd key or a value of the wrong type is a ConfigError (config.load_section)."""
+        path, cfg = load_section(config, "cluster", lambda d: dataclass_from_dict(cls, d, "cluster"), overrides)
+        if cfg.k_max < 2 or cfg.n_init < 1 or cfg.examples < 1:
+            raise ConfigError(path, "cluster", f"cluster.k_max must be >= 2 (got {cfg.k_max}), n_init and examples "
+                                               f">= 1 (got {cfg.n_init}, {cfg.examples})")
         return cfg
 
 
@@ -64,18 +54,8 @@ class UtilityConfig:
     @classmethod
     def load(cls, config=None, **overrides):
         """From the training YAML `config` (None: config/training.yaml) and the `overrides` that are not
-        None. A key of the section that is not a setting is a ConfigError (a typo)."""
-        path, sec = training_section(config, "utility")
-        names = [f.name for f in dataclasses.fields(cls)]
-        unknown = sorted(set(sec) - set(names))
-        if unknown:
-            raise ConfigError(path, "utility", f"unknown utility option(s): {', '.join(unknown)} "
-                                               f"(known: {', '.join(names)})")
-        sec.update({k: v for k, v in overrides.items() if v is not None})
-        try:
-            return cls(**typed_values(cls, sec, "utility"))
-        except ValueError as exc:
-            raise ConfigError(path, "utility", str(exc)) from None
+        None; a typo'd key or a value of the wrong type is a ConfigError (config.load_section)."""
+        return load_section(config, "utility", lambda d: dataclass_from_dict(cls, d, "utility"), overrides)[1]
 
 
 @dataclasses.dataclass(kw_only=True)

@@ -75,16 +75,9 @@ def count(lo):
 def from_config(args, name, build, overrides=()):
     """`build(section)` on the `name` section of --config with the command-line `overrides` applied
     (those not None); a bad value is a ConfigError naming the file and the section."""
-    from ..config import ConfigError, training_section
+    from ..config import load_section
 
-    path, sec = training_section(args.config, name)
-    for key in overrides:
-        if getattr(args, key, None) is not None:
-            sec[key] = getattr(args, key)
-    try:
-        return build(sec)
-    except (TypeError, ValueError) as exc:
-        raise ConfigError(path, name, str(exc)) from None
+    return load_section(args.config, name, build, {key: getattr(args, key, None) for key in overrides})[1]
 
 
 def find_bags(paths):
