@@ -173,13 +173,13 @@ def test_viewpoint_buffer_bad_input():
         buf.patches_at((0.0, 1.0))  # not a pose
     assert len(buf) == 0
     assert buf.patches_at((0.0, 0.0, 0.0))["patches"].shape == (0, 64, 64, 3)
-    # Frames of one buffer share their channels (a sample's patches are one array): a grey frame
-    # after an RGB one was read past its end.
     swapped = np.zeros((spec.height, spec.width, 3), np.dtype(">u2"))  # big-endian: not what cv::Mat reads
     with pytest.raises(ValueError, match="uint8, uint16 or float32"):
         buf.add(0.0, (0, 0, 0), swapped, mask)
     tagged = good.astype(np.dtype(np.uint8, metadata={"source": "camera"}))  # uint8 all the same
     assert buf.add(0.0, (0, 0, 0), tagged, mask) == "added"
+    # Frames of one buffer share their channels (a sample's patches are one array): a grey frame
+    # after an RGB one was read past its end.
     buf = core.ViewpointBuffer(spec)
     assert buf.add(0.0, (0, 0, 0), good, mask) == "added"
     with pytest.raises(ValueError, match="1 channel.*buffered frames 3"):
