@@ -5,6 +5,7 @@
 <launch>
   <arg name="world" default="campus" doc="world name in config/worlds or a YAML path"/>
   <arg name="robot" default="spot" doc="spot or jackal (config/ROBOT.yaml)"/>
+  <arg name="config" default="$(find sterling)/config/$(arg robot).yaml" doc="the robot YAML (a path); default: robot's file in config/"/>
   <arg name="seed" default="0"/>
   <arg name="speed" default="1.0" doc="simulated seconds per wall-clock second"/>
   <arg name="duration" default="0" doc="s of simulated time, 0 = until shutdown"/>
@@ -16,7 +17,7 @@
   <param name="/use_sim_time" value="$(arg sim_clock)"/>
   <node pkg="sterling" type="sim_node" name="sim" output="screen" required="true">
     <param name="world" value="$(arg world)"/>
-    <param name="robot" value="$(arg robot)"/>
+    <param name="robot" value="$(arg config)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="speed" value="$(arg speed)"/>
     <param name="duration" value="$(arg duration)"/>
@@ -24,6 +25,7 @@
   </node>
   <include if="$(arg pipeline)" file="$(find sterling)/launch/sterling.launch">
     <arg name="robot" value="$(arg robot)"/>
+    <arg name="config" value="$(arg config)"/>
     <arg name="model" value="$(arg model)"/>
     <arg name="use_terrain" value="$(arg use_terrain)"/>
   </include>

@@ -53,27 +53,65 @@ class ConfigError(ValueError):
         return type(self), (self.path, self.key, self.problem)
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, refusing a key given twice in one mapping (PyYAML keeps the last one
+    silently: a pasted block would override an earlier value without a word)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            if isinstance(key_node, yaml.ScalarNode):
+                key = self.construct_object(key_node, deep=True)
+                if isinstance(key, (str, int, float, bool)) and key in seen:
+                    raise yaml.constructor.ConstructorError(
+                        None, None, f"key {key!r} given twice in one mapping", key_node.start_mark)
+                seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
 def load_yaml(path):
-    """Reads a YAML mapping; raises ConfigError for a missing file, bad YAML or a non-mapping."""
+    """Reads a YAML mapping; raises ConfigError for a missing file, a folder, bad YAML or text that
+    is not UTF-8, a key given twice, or a non-mapping."""
+    if os.path.isdir(path):
+        raise ConfigError(path, None, "is a folder, not a YAML file")
     if not os.path.isfile(path):
         raise ConfigError(path, None, "file not found")
     try:
         with open(path, "r", encoding="utf-8") as f:
-            data = yaml.safe_load(f)
+            data = yaml.load(f, Loader=_UniqueKeyLoader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         raise ConfigError(path, None, f"invalid YAML{where}: {getattr(exc, 'problem', exc)}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(path, None, f"not UTF-8 text (byte {exc.object[exc.start]:#04x} at offset {exc.start})") from None
+    except OSError as exc:
+        raise ConfigError(path, None, f"cannot read: {exc.strerror or exc}") from None
     if not isinstance(data, dict):
         raise ConfigError(path, None, f"expected a mapping, got {type(data).__name__}")
     return data
 
 
-def resolve_config(name, folder="", suffix=".yaml"):
-    """A config given by path, or by name inside config/<folder> (e.g. 'campus' -> config/worlds/campus.yaml)."""
-    if os.path.sep in name or name.endswith(suffix) or os.path.exists(name):
+def resolve_config(name, folder="", suffix=".yaml", relative_to=None):
+    """A config given by path, or by name (e.g. 'campus' -> config/worlds/campus.yaml).
+
+    A name with a path separator or the suffix is a path (relative to `relative_to`, a folder, when
+    given: a world's `base:` is found beside the world file). A bare name is looked up beside
+    `relative_to` first, then in config/<folder>; a file of that name in the working directory is used
+    only when the config folder has none, so that a run's output folder named like a world (e.g.
+    `--out test_small`) does not hide the world."""
+    if os.path.sep in name or name.endswith(suffix):
+        if relative_to is not None and not os.path.isabs(name):
+            return os.path.join(relative_to, name)
         return name
-    return os.path.join(CONFIG_DIR, folder, name + suffix)
+    if relative_to is not None:
+        beside = os.path.join(relative_to, name + suffix)
+        if os.path.isfile(beside):
+            return beside
+    packaged = os.path.join(CONFIG_DIR, folder, name + suffix)
+    if not os.path.isfile(packaged) and os.path.isfile(name):
+        return name
+    return packaged
 
 
 def training_section(path, name):

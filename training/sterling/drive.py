@@ -179,6 +179,8 @@ def check_model(model, use_terrain):
 
 def drive(world_name, model, out_dir, robot="spot", speed=1.0, timeout=120.0, seed=0, use_terrain=True,
           variant="default", preference_order=None):
+    from .bench.config import ranking_of
+    from .robot import load_robot
     from .sim.world import World
 
     if not (speed > 0 and timeout > 0 and math.isfinite(speed) and math.isfinite(timeout)):
@@ -187,11 +189,15 @@ def drive(world_name, model, out_dir, robot="spot", speed=1.0, timeout=120.0, se
     world = World(world_name)
     if world.evaluation is None:
         raise ValueError(f"{world.path}: no evaluation section (start, goal) to drive to")
+    ranking_of(world, variant)  # an unknown variant is refused now, not after the drive
+    # Both files are checked here and handed to roslaunch as absolute paths: the nodes run in
+    # ROS_HOME, and a robot file roslaunch cannot find ends the launch before its master is up.
+    robot_file = os.path.abspath(load_robot(robot).path)
     os.makedirs(out_dir, exist_ok=True)
     port = _free_port()
     env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_IP="127.0.0.1", ROS_HOSTNAME="127.0.0.1")
     os.environ.update({k: env[k] for k in ("ROS_MASTER_URI", "ROS_IP", "ROS_HOSTNAME")})
-    cmd = ["roslaunch", "-p", str(port), "sterling", "sim.launch", f"world:={world_name}", f"robot:={robot}",
+    cmd = ["roslaunch", "-p", str(port), "sterling", "sim.launch", f"world:={os.path.abspath(world.path)}", f"config:={robot_file}",
            f"model:={os.path.abspath(model) if model else ''}", f"speed:={speed}", f"seed:={seed}",
            f"use_terrain:={'true' if use_terrain else 'false'}", "sim_clock:=true"]
     log.info("drive: %s", " ".join(cmd))
@@ -249,8 +255,20 @@ def _run(world, variant, proc, out_dir, timeout, speed, saved_logging, preferenc
     from .bench.config import EnvSpec, ranking_of
     from .bench.plots import plot_env
 
+    import rosgraph
+
     deadline = time.monotonic() + 60.0
-    while True:  # the master comes up with roslaunch
+    # The master comes up with roslaunch. rospy.init_node retries registration forever, so it is
+    # called only once the master answers: a launch that ends first (a missing file, a bad
+    # argument) is reported instead of waited for.
+    while not rosgraph.is_master_online():
+        if proc.poll() is not None:
+            raise RuntimeError(f"roslaunch ended (exit {proc.returncode}) before its master was up "
+                               f"(see {out_dir}/roslaunch.log)")
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"roslaunch's master did not come up in 60 s (see {out_dir}/roslaunch.log)")
+        time.sleep(0.2)
+    while True:
         try:
             rospy.init_node("sterling_drive", anonymous=True, disable_signals=True)
             break

@@ -115,6 +115,40 @@ class RobotConfig:
                                     patch_m=self.patch["m"], min_valid_fraction=self.patch["min_valid_fraction"])
 
 
+def _sim_section(s):
+    """The robot YAML's `sim` section (the simulator's motion, odometry, IMU, lighting and laser
+    models), every key checked and defaulted, as the plain dict the simulator reads."""
+    def pair(name, default, lo=0.0):
+        return s.vector(name, 2, default, lo=lo)
+
+    out = dict(
+        max_speed=s.number("max_speed", 1.6, lo=0.05, hi=20.0), max_yaw_rate=s.number("max_yaw_rate", 1.5, lo=0.05, hi=20.0),
+        max_accel=s.number("max_accel", 1.0, lo=0.01, hi=100.0), max_decel=s.number("max_decel", 1.5, lo=0.01, hi=100.0),
+        max_yaw_accel=s.number("max_yaw_accel", 3.0, lo=0.01, hi=100.0),
+        odom_scale_std=s.number("odom_scale_std", 0.02, lo=0.0, hi=0.5),
+        odom_yaw_bias_std=s.number("odom_yaw_bias_std", 0.01, lo=0.0, hi=1.0),
+        odom_noise=pair("odom_noise", [0.02, 0.02]), imu_noise=pair("imu_noise", [0.03, 0.004]),
+        body_resonance=s.number("body_resonance", 22.0, lo=0.5, hi=500.0),
+        gait_frequency=pair("gait_frequency", [1.5, 0.5]))
+    li = s.section("lighting", {})
+    out["lighting"] = dict(
+        exposure_std=li.number("exposure_std", 0.12, lo=0.0, hi=2.0),
+        white_balance_std=li.number("white_balance_std", 0.03, lo=0.0, hi=1.0),
+        cloud_shadow=li.number("cloud_shadow", 0.35, lo=0.0, hi=1.0), cloud_speed=li.number("cloud_speed", 0.8, lo=0.0, hi=50.0),
+        sensor_noise=li.number("sensor_noise", 2.5, lo=0.0, hi=100.0), vignetting=li.number("vignetting", 0.25, lo=0.0, hi=1.0))
+    li.reject_unknown()
+    sc = s.section("scan", {})
+    out["scan"] = dict(topic=sc.string("topic", "/scan"), frame=sc.string("frame", "laser"),
+                       rate=sc.number("rate", 10.0, lo=0.5, hi=100.0), range_max=sc.number("range_max", 8.0, lo=0.1, hi=100.0),
+                       fov_deg=sc.number("fov_deg", 270.0, lo=1.0, hi=360.0), beams=sc.number("beams", 271, lo=2, hi=10000, integer=True))
+    for key in ("topic", "frame"):
+        if not out["scan"][key]:
+            raise sc.error(key, "must not be empty")
+    sc.reject_unknown()
+    s.reject_unknown()
+    return out
+
+
 def load_robot(name_or_path):
     path = resolve_config(name_or_path)
     d = Section(load_yaml(path), path)
@@ -167,7 +201,9 @@ def load_robot(name_or_path):
     o = d.section("odometry")
     odom_topic, odom_rate = o.string("topic"), o.number("rate", lo=1.0, hi=1000.0)
     o.reject_unknown()
-    sim = d.raw("sim", {})
+    if "imu" not in streams:  # every robot has one; the simulator's IPT model starts from it
+        raise streams_sec.error("imu", "missing (required)")
+    sim = _sim_section(d.section("sim", {}))
     d.raw("planner", {})  # runtime-only sections (read by the nodelets)
     d.raw("costmap", {})
     d.reject_unknown()

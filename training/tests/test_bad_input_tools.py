@@ -235,6 +235,50 @@ def test_drive_refuses_nonsensical_numbers(cli, no_roslaunch, tmp_path, args):
     assert rc == 2 and f"argument {args[0]}:" in text and "must be" in text, text
 
 
+@pytest.mark.parametrize("args, problem", [
+    (["--robot", "nope"], "nope.yaml: <top level>: file not found"),
+    (["--variant", "nope"], "evaluation.preferences: no variant 'nope'"),
+])
+def test_drive_refuses_an_unknown_robot_or_variant_before_roslaunch(cli, no_roslaunch, tmp_path, args, problem):
+    """roslaunch given a robot file it cannot find ended before its master was up, and drive waited
+    for the master for ever; an unknown variant was refused only after the whole drive."""
+    rc, text = cli("drive", "--geometric", "--world", "env1", *args, "--out", str(tmp_path / "d"))
+    assert rc == 2 and problem in one_error_line(text), text
+
+
+def test_drive_reports_a_launch_that_ends_before_its_master(tmp_path, monkeypatch):
+    """roslaunch exiting before its master answers is an error naming the log, not a wait."""
+    import sterling.drive
+
+    class Ended:
+        returncode = 1
+
+        def poll(self):
+            return 1
+
+    monkeypatch.setenv("ROS_MASTER_URI", "http://127.0.0.1:9")  # nothing listens on the discard port
+    with pytest.raises(RuntimeError, match=r"roslaunch ended \(exit 1\) before its master was up \(see .*roslaunch.log\)"):
+        sterling.drive._run(None, "default", Ended(), str(tmp_path), 10.0, 1.0, ([], logging.INFO))
+
+
+@pytest.mark.parametrize("args, problem", [(["--trials", "0"], "argument --trials: must be an integer >= 1"),
+                                           (["--workers", "0"], "argument --workers: must be an integer >= 1")])
+def test_benchmark_refuses_zero_trials_or_workers(cli, tmp_path, args, problem):
+    rc, text = cli("benchmark", "--train", str(tmp_path), "--work", str(tmp_path / "w"), *args)
+    assert rc == 2 and problem in text, text
+    assert not (tmp_path / "w").exists()
+
+
+def test_a_benchmark_config_with_two_envs_of_one_name_is_refused(tmp_path):
+    from sterling.bench.config import BenchmarkConfig
+    from sterling.config import ConfigError
+
+    path = tmp_path / "bench.yaml"
+    path.write_text("envs:\n  - {name: x, world: env1}\n  - {name: x, world: env2}\n")
+    with pytest.raises(ConfigError, match=r"bench.yaml: envs\[1\].name: 'x' names an earlier env too"):
+        BenchmarkConfig.load(str(path))
+
+
 def _proc_table():
     """pid -> (pgid, environ bytes, cmdline) of this user's processes (no psutil)."""
     table = {}

@@ -7,9 +7,10 @@ import textwrap
 import cv2
 import numpy as np
 import pytest
+import yaml
 
 import sterling._core as core
-from sterling.config import ConfigError
+from sterling.config import CONFIG_DIR, ConfigError
 from sterling.robot import load_robot
 from sterling.sim.simulator import Simulator, TeleopPolicy
 from sterling.sim.world import World
@@ -249,12 +250,101 @@ def test_sidewalk_look_varies_with_light():
     ("name: x\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\nevaluation: {start: [1, 1, 0], goal: [2, 1], preferences: [grass, grass]}\n",
      "ranked twice"),
     ("name: [unclosed\n", "invalid YAML at line"),
+    ("name: x\nname: y\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\n", "key 'name' given twice"),
+    ("name: sub/x\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\n", "name: expected a plain file name"),
+    ("name: x\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\nregions:\n  - {terrain: grass, polygon: [[0,0],[.inf,0],[1,1]]}\n",
+     r"regions\[0\].polygon: coordinates must be finite"),
+    ("name: x\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\nregions:\n  - {terrain: grass, polygon: [[0,0],[1.0e+12,0],[1,1]]}\n",
+     r"regions\[0\].polygon: coordinates must be finite numbers of at most 1e6 m"),
+    ("name: x\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\nevaluation: {start: [1, 1, 0], goal: [2, 1], preferences: [[[grass]], bush]}\n",
+     "preferences: expected terrain names"),
+    ("name: x\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\nevaluation: {start: [1, 1, 0], goal: [2, 1], preferences: {}}\n",
+     "preferences: expected a list of terrain names or a mapping"),
+    ("name: x\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\nobstacles: [{name: box, center: [5, 5], size: [2, 2]}]\n"
+     "evaluation: {start: [1, 1, 0], goal: [5.5, 5], preferences: [grass]}\n", "evaluation.goal: .* inside obstacle 'box'"),
+    ("name: x\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\ntrail: {origin: [1, 1], surfaces: []}\n",
+     "trail.surfaces: expected at least one terrain"),
+    ("name: x\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\nregions:\n"
+     + "".join(f"  - {{terrain: grass, polygon: [[{i % 10}, {i // 10 % 10}], [{i % 10 + 1}, {i // 10 % 10}], [{i % 10}, {i // 10 % 10 + 1}]]}}\n"
+               for i in range(256)), "regions: 256 regions; at most 255"),
 ])
 def test_malformed_world_names_file_key_and_problem(tmp_path, body, match):
     path = write_world(tmp_path, body, "bad")
     with pytest.raises(ConfigError, match=match) as err:
         World(path)
     assert str(err.value).startswith(path)
+
+
+def test_a_world_file_that_is_not_utf8_or_is_a_folder_is_named_with_its_fault(tmp_path):
+    latin = tmp_path / "latin.yaml"
+    latin.write_bytes("name: caf\xe9\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\n".encode("latin-1"))
+    with pytest.raises(ConfigError, match=r"latin.yaml: <top level>: not UTF-8 text \(byte 0xe9"):
+        World(str(latin))
+    (tmp_path / "folder.yaml").mkdir()
+    with pytest.raises(ConfigError, match="folder.yaml: <top level>: is a folder, not a YAML file"):
+        World(str(tmp_path / "folder.yaml"))
+
+
+def test_a_base_world_is_found_beside_the_world_file(tmp_path):
+    """A held-out pair outside config/worlds (park.yaml, park_shifted.yaml with `base: park`) loads."""
+    held = tmp_path / "held"
+    held.mkdir()
+    write_world(held, "name: park\nextent: [0, 0, 12, 8]\ndefault_terrain: grass\nregions:\n"
+                      "  - {terrain: dirt, polygon: [[1, 1], [5, 1], [5, 5], [1, 5]]}\n", "park")
+    for base in ("park", "park.yaml"):
+        w = World(write_world(held, f"base: {base}\nname: park_shifted\nappearance: {{wetness: 0.5}}\n", "park_shifted"))
+        assert w.name == "park_shifted" and w.size == (12.0, 8.0) and [r.terrain for r in w.regions] == ["dirt"]
+
+
+def test_a_folder_named_like_a_world_in_the_working_directory_does_not_hide_it(tmp_path, monkeypatch):
+    """`simulate --world test_small --out test_small` run twice: the second run still finds the world."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "test_small").mkdir()
+    (tmp_path / "spot").mkdir()
+    assert World("test_small").path == os.path.join(CONFIG_DIR, "worlds", "test_small.yaml")
+    assert load_robot("spot").path == os.path.join(CONFIG_DIR, "spot.yaml")
+
+
+@pytest.mark.parametrize("sim, match", [
+    ("[1, 2]", "sim: expected a mapping"),
+    ("{max_speed: fast}", "sim.max_speed: expected a number"),
+    ("{max_speed: -1}", "sim.max_speed: must be >= 0.05"),
+    ("{max_speed: .nan}", "sim.max_speed: must be finite"),
+    ("{max_sped: 1.0}", "sim.max_sped: unknown key"),
+    ("{odom_noise: 0.02}", "sim.odom_noise: expected a list of numbers"),
+    ("{gait_frequency: [1, 2, 3]}", "sim.gait_frequency: expected 2 numbers"),
+    ("{lighting: [1]}", "sim.lighting: expected a mapping"),
+    ("{scan: {rate: 0}}", "sim.scan.rate: must be >= 0.5"),
+    ("{scan: {beams: 1}}", "sim.scan.beams: must be >= 2"),
+])
+def test_a_robot_sim_section_is_checked_key_by_key(tmp_path, sim, match):
+    spot = yaml.safe_load(open(load_robot("spot").path))
+    spot["sim"] = yaml.safe_load(sim)
+    path = tmp_path / "robot.yaml"
+    path.write_text(yaml.safe_dump(spot))
+    with pytest.raises(ConfigError, match=match) as err:
+        load_robot(str(path))
+    assert str(err.value).startswith(str(path))
+
+
+def test_a_robot_without_an_imu_stream_is_refused(tmp_path):
+    spot = yaml.safe_load(open(load_robot("spot").path))
+    del spot["ipt"]["streams"]["imu"]
+    path = tmp_path / "robot.yaml"
+    path.write_text(yaml.safe_dump(spot))
+    with pytest.raises(ConfigError, match=r"ipt.streams.imu: missing \(required\)"):
+        load_robot(str(path))
+
+
+def test_the_shipped_robots_sim_sections_are_read_as_written():
+    for name in ("spot", "jackal"):
+        robot = load_robot(name)
+        raw = yaml.safe_load(open(robot.path))["sim"]
+        for key, value in raw.items():
+            if isinstance(value, dict):
+                assert {k: robot.sim[key][k] for k in value} == value, (name, key)
+            else:
+                assert robot.sim[key] == value, (name, key)
 
 
 def test_simulate_cli_reports_a_bad_world_and_writes_nothing(tmp_path):

@@ -72,8 +72,11 @@ class BenchmarkConfig:
         for i, e in enumerate(envs):
             if not isinstance(e, dict) or "world" not in e:
                 raise d.error(f"envs[{i}]", "expected {name, world, variant (optional)}")
-            c.envs.append(EnvSpec(str(e.get("name", e["world"])), str(e["world"]), str(e.get("variant", "default")),
-                                  index=len(c.envs)))
+            spec = EnvSpec(str(e.get("name", e["world"])), str(e["world"]), str(e.get("variant", "default")),
+                           index=len(c.envs))
+            if any(o.name == spec.name for o in c.envs):  # the table's columns and env_NAME.png are by name
+                raise d.error(f"envs[{i}].name", f"{spec.name!r} names an earlier env too; names must be distinct")
+            c.envs.append(spec)
         d.reject_unknown()
         return c
 

@@ -26,14 +26,14 @@ def add_benchmark(sub):
     b.add_argument("--methods", help="comma-separated subset of geometric,rca,ser,supervised,sterling, and ganav "
                                      "(with --other-train); ablations: sterling-tiers, sterling-runtime, "
                                      "sterling-novelty (need sterling's run, listed first)")
-    b.add_argument("--trials", type=int, help="trials per environment, method and seed")
-    b.add_argument("--seed", type=int, help="one seed (training and trial starts) instead of the config's seeds")
+    b.add_argument("--trials", type=count(1), help="trials per environment, method and seed, >= 1 (default: the config's trials)")
+    b.add_argument("--seed", type=count(0), help="one seed (training and trial starts) instead of the config's seeds")
     b.add_argument("--seeds", help="comma-separated seeds, e.g. 0,1,2 (each trains the learned methods again)")
-    b.add_argument("--epochs", type=int, help="encoder training epochs (STERLING, SE-R-like)")
+    b.add_argument("--epochs", type=count(1), help="encoder training epochs (STERLING, SE-R-like)")
     b.add_argument("--cost-epochs", dest="cost_epochs", type=count(1), help="supervised / RCA-like epochs, >= 1 (default: the config's cost_epochs)")
     b.add_argument("--reuse-run", dest="reuse_run", action="append", metavar="METHOD=RUN_DIR", type=method_run,
                    help="use an existing training run (e.g. from evaluate) instead of training again")
-    b.add_argument("--workers", type=int, help="parallel trial processes (default: up to 2)")
+    b.add_argument("--workers", type=count(1), help="parallel trial processes (default: up to 2)")
     b.set_defaults(func=cmd_benchmark)
 
 
@@ -217,8 +217,8 @@ def add_calibrate(sub):
     cb.add_argument("--worlds", help="comma-separated calibration worlds (default calib_a,calib_b,calib_c)")
     cb.add_argument("--weights", help="comma-separated terrain weights (default 12.5 ... 1600, doubling)")
     cb.add_argument("--trials", type=count(1), default=3, help="trials per world and weight (default 3)")
-    cb.add_argument("--seed", type=int, default=0, help="trial starts and simulator seeds")
-    cb.add_argument("--workers", type=int, help="parallel trial processes (default: up to 2)")
+    cb.add_argument("--seed", type=count(0), default=0, help="trial starts and simulator seeds")
+    cb.add_argument("--workers", type=count(1), help="parallel trial processes (default: up to 2)")
     cb.set_defaults(func=cmd_calibrate)
 
 

@@ -71,6 +71,9 @@ def cmd_simulate(args):
             if not regions:
                 raise SystemExit(f"simulate: world {world.path} has no region of terrain {args.terrain!r}")
             region = max(regions, key=lambda r: r.area)
+        if args.start is not None and not world.is_free(*args.start[:2]):
+            raise SystemExit(f"simulate: --start {args.start[0]:g},{args.start[1]:g} is outside {world.path}'s "
+                             "extent or inside an obstacle")
         jobs.append(dict(out=args.out, seed=args.seed, minutes=args.minutes, region=region, start=args.start))
 
     for job in jobs:  # argparse refuses minutes <= 0; this is the tiny end (no simulation step at all)
@@ -182,13 +185,20 @@ def add_gallery(sub):
     g.add_argument("--robot", default="spot", help="spot, jackal or a robot YAML path (default spot)")
     g.add_argument("--seed", type=count(0), default=0, help="simulator seed, >= 0 (default 0)")
     g.add_argument("--out", default="docs/sim", help="output folder (default docs/sim)")
+    g.add_argument("--bev-pose", dest="bev_pose", type=parse_pose,
+                   help="X,Y,YAW_DEG (m, m, deg, world frame) of bev.png's camera frame (default: the world's "
+                        "evaluation start, else the centre of its extent facing +x); docs/sim: 3,30.5,20")
     g.set_defaults(func=cmd_gallery)
 
 
 def cmd_gallery(args):
     from ..sim.gallery import make_gallery
+    from ..sim.world import World
 
-    for path in make_gallery(args.out, args.world, args.robot, args.seed):
+    world = World(args.world)
+    if args.bev_pose is not None and not world.inside(*args.bev_pose[:2]):
+        raise ValueError(f"--bev-pose {args.bev_pose[0]:g},{args.bev_pose[1]:g} is outside {world.path}'s extent")
+    for path in make_gallery(args.out, args.world, args.robot, args.seed, args.bev_pose):
         print(path)
     return 0
 
@@ -197,8 +207,13 @@ def random_start(world, region, rng):
     import math
 
     lo, hi = region.polygon.min(axis=0), region.polygon.max(axis=0)
-    for _ in range(1000):
-        x, y = rng.uniform(lo, hi)
-        if region.contains(x, y, margin=1.0) and world.is_free(x, y, margin=1.0):
-            return (float(x), float(y), float(rng.uniform(-math.pi, math.pi)))
-    raise SystemExit(f"simulate: region {region.name!r} has no free start pose 1 m from its edges")
+    # 1 m from the region's edges where it is wide enough; a narrow strip (a 1.7 m sidewalk) starts
+    # nearer its edges rather than being refused.
+    for margin in (1.0, 0.5, 0.2):
+        for _ in range(1000):
+            x, y = rng.uniform(lo, hi)
+            if region.contains(x, y, margin=margin) and world.is_free(x, y, margin=margin):
+                return (float(x), float(y), float(rng.uniform(-math.pi, math.pi)))
+    where = "" if world.inside(*lo) and world.inside(*hi) else " (it is not inside the world's extent)"
+    raise SystemExit(f"simulate: region {region.name!r} of {world.path} has no free start pose 0.2 m from its "
+                     f"edges and from obstacles{where}")

@@ -68,7 +68,7 @@ def add_evaluate(sub):
     ev.add_argument("--methods", help="comma-separated subset of sterling,vi,mm,rae,ser,random")
     ev.add_argument("--epochs", type=count(0), help="training epochs of each method, >= 0 (default train.epochs: 50)")
     ev.add_argument("--batch-size", dest="batch_size", type=count(4), help="samples per step, >= 4 (default train.batch_size: 128)")
-    ev.add_argument("--seed", type=int, default=0, help="training and clustering seed of a single run (default 0)")
+    ev.add_argument("--seed", type=count(0), default=0, help="training and clustering seed of a single run (default 0)")
     ev.add_argument("--seeds", help="comma-separated seeds, e.g. 0,1,2: one run per seed in OUT/seed<N> and a "
                                     "summary (mean +- sd, range, ranks) in OUT/evaluate.md")
     ev.add_argument("--no-tsne", action="store_true", help="skip the t-SNE picture (the slowest part of the report)")
@@ -177,7 +177,7 @@ def add_fit_utility(sub):
     u.add_argument("--out", required=True, help="utility.pt")
     u.add_argument("--config", help="training YAML (default config/training.yaml), section utility")
     u.add_argument("--head", choices=["rank", "paper"], help="rank (default) | paper (exp(-u), calibrated)")
-    u.add_argument("--epochs", type=int, help="passes over the samples (rank head: batches of 256 samples; "
+    u.add_argument("--epochs", type=count(1), help="passes over the samples (rank head: batches of 256 samples; "
                                               "paper head: 1024 pairs per step; default 300)")
     u.add_argument("--lr", type=float, help="Adam learning rate (default 1e-3)")
     u.add_argument("--margin", type=float, help="paper head: utility gap between adjacent tiers (default 1)")
@@ -188,7 +188,7 @@ def add_fit_utility(sub):
                         "targets' spacing, 0.5/(n-1) for n tiers: 0.1 for 6; 0 disables the check)")
     u.add_argument("--holdout", type=float, help="without --val: fraction of each training shard (its last "
                                                  "samples in time) held out (default 0.2)")
-    u.add_argument("--seed", type=int, help="default 0")
+    u.add_argument("--seed", type=count(0), help="default 0")
     u.set_defaults(func=cmd_fit_utility)
 
 

@@ -1,6 +1,6 @@
 """Pictures of the simulator for people: one camera frame per terrain, a frame and its BEV, a world map.
 
-    /usr/bin/python3 -m sterling gallery --out docs/sim
+    /usr/bin/python3 -m sterling gallery --out docs/sim --bev-pose 3,30.5,20
 """
 import os
 
@@ -12,6 +12,7 @@ import sterling._core as core
 from ..io import atomic_path
 from ..robot import load_robot
 from .camera import CameraSim
+from .simulator import world_start
 from .world import World
 
 
@@ -42,10 +43,14 @@ def terrain_frames(world, robot, seed=0):
         # Stand near the region's low-y edge, look across it (+y), so the view stays on the terrain.
         pose = (0.5 * (lo[0] + hi[0]), lo[1] + 0.5, np.pi / 2)
         frames[name] = cam.render(world, pose, (0.0, 0.0, 0.0), 0.0, 0.1)
+    if not frames:  # a world of its default terrain only
+        frames[world.default_terrain] = cam.render(world, tuple(world_start(world)), (0.0, 0.0, 0.0), 0.0, 0.1)
     return frames
 
 
-def make_gallery(out_dir, world_name="campus", robot_name="spot", seed=0):
+def make_gallery(out_dir, world_name="campus", robot_name="spot", seed=0, bev_pose=None):
+    """Writes terrains.png, bev.png (the camera frame at `bev_pose` = (x, y, yaw rad), default
+    the world's evaluation start or the centre of its extent, and its BEV) and WORLD.png; returns their paths."""
     world = World(world_name)
     robot = load_robot(robot_name)
     os.makedirs(out_dir, exist_ok=True)
@@ -61,7 +66,7 @@ def make_gallery(out_dir, world_name="campus", robot_name="spot", seed=0):
 
     # A frame and its BEV (the core's homography warp), with the patch under a pose 1.5 m ahead.
     cam = CameraSim(robot, np.random.default_rng(seed + 1))
-    pose = (3.0, 30.5, 0.35)  # on the sidewalk, looking at its leaf-covered corner
+    pose = tuple(world_start(world)) if bev_pose is None else bev_pose
     frame = cam.render(world, pose, (0.0, 0.0, 0.0), 0.0, 0.1)
     proj = core.BevProjector(robot.camera.model(), robot.bev_spec())
     bev, valid = proj.warp(frame)

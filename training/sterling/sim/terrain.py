@@ -107,7 +107,7 @@ class TerrainLibrary:
 def _colors(sec, key):
     v = sec.raw(key)
     if (not isinstance(v, list) or not v or
-            not all(isinstance(c, list) and len(c) == 3 and all(isinstance(x, (int, float)) and 0 <= x <= 255 for x in c)
+            not all(isinstance(c, list) and len(c) == 3 and all(isinstance(x, (int, float)) and not isinstance(x, bool) and 0 <= x <= 255 for x in c)
                     for c in v)):
         raise sec.error(key, "expected a list of [b, g, r] colours with values in 0-255")
     return [[float(x) for x in c] for c in v]
@@ -120,6 +120,9 @@ def _appearance(a):
         "scale": a.number("scale", lo=1e-3, hi=10.0),
         "contrast": a.number("contrast", 1.0, lo=0.0, hi=5.0),
     }
+    need = textures.MIN_COLORS.get(out["pattern"], 1)
+    if len(out["colors"]) < need:
+        raise a.error("colors", f"pattern {out['pattern']!r} needs at least {need} colours, got {len(out['colors'])}")
     if a.has("mortar"):
         out["mortar"] = a.vector("mortar", 3, lo=0, hi=255)
     if a.has("image"):
@@ -134,7 +137,8 @@ def _feel(f):
     bands = []
     for k, band in enumerate(vib):
         if (not isinstance(band, list) or len(band) != 3 or
-                not all(isinstance(x, (int, float)) and x >= 0 for x in band) or band[0] <= 0 or band[1] <= 0):
+                not all(isinstance(x, (int, float)) and not isinstance(x, bool) and 0 <= x < float("inf") for x in band)
+                or band[0] <= 0 or band[1] <= 0):
             raise f.error(f"vibration[{k}]", "expected [freq Hz > 0, bandwidth Hz > 0, rms m/s^2 >= 0]")
         bands.append(tuple(float(x) for x in band))
     periodic = f.section("periodic", {})

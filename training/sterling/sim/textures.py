@@ -241,6 +241,10 @@ GENERATORS = {
 }
 
 
+# Colours a pattern's generator reads by index (the others pick from any non-empty palette).
+MIN_COLORS = {"blades": 4, "soil": 3, "sand": 3}
+
+
 def terrain_tile(appearance, size, res, seed):
     """A seamless uint8 BGR tile of one terrain (`appearance` is the terrain's appearance mapping)."""
     rng = np.random.default_rng(seed)

@@ -43,7 +43,11 @@ class TrailSpec:
         def terrains(key, default):
             names = t.raw(key, default)
             names = names if isinstance(names, list) else [names]
+            if not names:
+                raise t.error(key, "expected at least one terrain name")
             for n in names:
+                if not isinstance(n, str):
+                    raise t.error(key, f"expected terrain names, got {n!r}")
                 if n not in library:
                     raise t.error(key, f"unknown terrain {n!r} (known: {', '.join(library.names)})")
             return [str(n) for n in names]

@@ -6,6 +6,7 @@ robot. Obstacles are boxes: the laser scanner sees them; the camera sees only th
 flat renderer cannot draw their sides: a documented limitation).
 """
 import dataclasses
+import os
 from typing import Dict, List, Optional
 
 import cv2
@@ -18,6 +19,19 @@ from .appearance import AppearanceShift
 from .feel_shift import FeelShift
 from .terrain import TerrainLibrary
 from .textures import fft_noise
+
+
+# Peak memory of building a world's rasters per texture pixel (texture, region index, edge noise,
+# label map), measured: a 76 x 76 m texture at 100 px/m (58 Mpx) peaked at 1.24 GB.
+BYTES_PER_TEXTURE_PIXEL = 21
+
+
+def _physical_memory():
+    """Bytes of RAM of this machine, 0 when unknown."""
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return 0
 
 
 @dataclasses.dataclass
@@ -81,6 +95,9 @@ class World:
         self.library = library or TerrainLibrary()
         d = Section(self._with_base(self.path), self.path)
         self.name = d.string("name")
+        # The name names output files (gallery's NAME.png, a benchmark's env_NAME.png): one plain file name.
+        if not self.name or self.name.startswith(".") or os.path.sep in self.name or "\0" in self.name:
+            raise d.error("name", f"expected a plain file name (no '/', not starting with '.'), got {self.name!r}")
         self.base = d.raw("base", None)  # the world file whose layout this one shares, if any
         # An appearance domain (sterling.sim.appearance): the same terrains, looking different.
         self.appearance = AppearanceShift.parse(d.section("appearance")) if d.has("appearance") else AppearanceShift()
@@ -106,6 +123,11 @@ class World:
         h = (self.y_max - self.y_min + 2 * self.margin) * self.texture_resolution
         if max(w, h) > 32000:
             raise d.error("texture_resolution", f"the texture would be {w:.0f} x {h:.0f} px; at most 32000 per side")
+        need, have = w * h * BYTES_PER_TEXTURE_PIXEL, _physical_memory()
+        if have and need > 0.8 * have:
+            raise d.error("texture_resolution",
+                          f"the texture would be {w:.0f} x {h:.0f} px, about {need / 2**30:.1f} GiB to build, and "
+                          f"this machine has {have / 2**30:.1f} GiB: lower texture_resolution or the extent")
         self.regions = [self._region(d, i, r) for i, r in enumerate(d.list("regions", []))]
         self.trail = None  # a procedural trail (sterling.sim.trail): its regions paint under the listed ones
         if d.has("trail"):
@@ -115,6 +137,8 @@ class World:
             self.regions = [Region(g["name"], g["terrain"], g["polygon"], 0.0, 0.0) for g in generated] + self.regions
             if len(self.regions) > 255:
                 raise d.error("trail", f"{len(self.regions)} regions; at most 255 (shorter stretches or fewer forks)")
+        if len(self.regions) > 255:  # the region raster is uint8, 0 = the default terrain
+            raise d.error("regions", f"{len(self.regions)} regions; at most 255")
         self.obstacles = [self._obstacle(d, i, o) for i, o in enumerate(d.list("obstacles", []))]
         self.evaluation = self._evaluation(d.section("evaluation")) if d.has("evaluation") else None
         d.reject_unknown()
@@ -132,7 +156,7 @@ class World:
             return data
         if not isinstance(base, str):
             raise ConfigError(path, "base", f"expected a world name or file, got {base!r}")
-        base_path = resolve_config(base, "worlds")
+        base_path = resolve_config(base, "worlds", relative_to=os.path.dirname(os.path.abspath(path)))
         try:
             merged = load_yaml(base_path)
         except ConfigError as e:
@@ -151,11 +175,17 @@ class World:
         if len(pts) < 3 or not all(isinstance(p, list) and len(p) == 2 and
                                    all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in p) for p in pts):
             raise r.error("polygon", "expected a list of at least 3 [x, y] points")
+        # Finite and within 1000 km of the origin: the rasteriser works in int32 pixel units
+        # (NaN drew nothing, 1e12 wrapped round), and no world is larger.
+        if not all(np.isfinite(v) and abs(v) <= 1e6 for p in pts for v in p):
+            raise r.error("polygon", "coordinates must be finite numbers of at most 1e6 m")
         region = Region(r.string("name", f"region{i}"), terrain, np.array(pts, float),
                         r.number("leaves", 0.0, lo=0.0, hi=1.0), r.number("shadows", 0.0, lo=0.0, hi=1.0),
                         FeelShift.parse(r.section("feel")) if r.has("feel") else FeelShift())
         if region.area <= 0:
             raise r.error("polygon", "the polygon has zero area")
+        if region.leaves > 0 and "leaves" not in self.library.overlays:
+            raise r.error("leaves", f"{self.library.path} defines no 'leaves' overlay to draw them with")
         r.reject_unknown()
         return region
 
@@ -177,6 +207,8 @@ class World:
         noise[2] = np.deg2rad(noise[2])
         raw = e.raw("preferences")
         variants = raw if isinstance(raw, dict) else {"default": raw}
+        if not variants:
+            raise e.error("preferences", "expected a list of terrain names or a mapping of variants, got {}")
         prefs = {}
         for variant, tiers in variants.items():
             key = "preferences" if not isinstance(raw, dict) else f"preferences.{variant}"
@@ -186,6 +218,8 @@ class World:
             for tier in tiers:
                 tier = tier if isinstance(tier, list) else [tier]
                 for name in tier:
+                    if not isinstance(name, str):
+                        raise e.error(key, f"expected terrain names (a tier is a list of names), got {name!r}")
                     if name not in self.library:
                         raise e.error(key, f"unknown terrain {name!r}")
                     if name in seen:
@@ -193,6 +227,10 @@ class World:
                     seen.add(name)
                 out.append(list(tier))
             prefs[str(variant)] = out
+        for key, p in (("start", start), ("goal", goal)):
+            for o in self.obstacles:  # parsed before the evaluation
+                if o.distance(p[0], p[1]) <= 0.0:
+                    raise e.error(key, f"{p[:2].tolist()} is inside obstacle {o.name!r}")
         ev = Evaluation(start, goal, e.number("goal_tolerance", 0.5, lo=0.05), noise, prefs)
         e.reject_unknown()
         return ev
