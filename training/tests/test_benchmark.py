@@ -114,6 +114,16 @@ def test_trial_starts_are_reproducible_and_differ_between_trials():
     assert np.hypot(*(s0[:2] - w.evaluation.start[:2])) < 1.5
 
 
+def test_trial_starts_scatter_by_the_worlds_start_noise_in_its_units():
+    """env1's start_noise [0.25 m, 0.25 m, 8 deg]: over 400 trials the starts' spread is that (the yaw
+    was converted to radians twice, a 0.14 deg spread, until 2026-12-17)."""
+    w = World("env1")
+    starts = np.array([trial_start(w, 0, 0, k)[0] for k in range(400)])
+    d = starts - w.evaluation.start
+    assert np.allclose(d[:, :2].std(axis=0), 0.25, rtol=0.15)
+    assert np.degrees(d[:, 2].std()) == pytest.approx(8.0, rel=0.15)
+
+
 def test_benchmark_config_names_file_and_key(tmp_path):
     bad = tmp_path / "b.yaml"
     bad.write_text("envs: [{world: env1}]\nmethods: [geometric, magic]\n")

@@ -289,12 +289,14 @@ def no_model_trial(world, start):
 
 
 def trial_start(world, seed, env_index, trial):
-    """Start pose of a trial: the evaluation start with Gaussian noise (x, y m; yaw deg), and the
-    simulator seed (sensor noise, odometry drift, lighting) of the trial; same for every method."""
+    """Start pose of a trial: the evaluation start with Gaussian noise (the world's start_noise: x, y
+    m and yaw, which the world file gives in degrees and World holds in radians), and the simulator
+    seed (sensor noise, odometry drift, lighting) of the trial; same for every method."""
     ev = world.evaluation
     rng = np.random.default_rng([seed, env_index, trial])
-    n = ev.start_noise
-    start = ev.start + rng.standard_normal(3) * np.array([n[0], n[1], math.radians(n[2])])
+    # ev.start_noise is (m, m, rad) already: converting its yaw again (before 2026-12-17) shrank an
+    # 8 deg std to 0.14 deg.
+    start = ev.start + rng.standard_normal(3) * ev.start_noise
     return start, int(rng.integers(0, 2**31 - 1))
 
 
