@@ -34,18 +34,23 @@ void ArcPlannerParams::validate() const {
   if (!(clearance_fraction > 0.0 && clearance_fraction <= 1.0)) fail("clearance_fraction", "in (0, 1]");
   if (!(collision_step > 0.001 && collision_step <= 0.5)) fail("collision_step", "in (0.001, 0.5] m");
   if (!(alpha >= 0.0 && alpha <= 1.0)) fail("alpha", "in [0, 1]");
-  if (!std::isfinite(distance_weight) || !std::isfinite(free_path_weight) || !std::isfinite(clearance_weight) ||
-      !std::isfinite(terrain_weight))
-    fail("the weights", "finite");
-  if (!(gamma > 0.0 && gamma <= 1.0)) fail("gamma", "in (0, 1]");
+  // Bounded, not only finite: a weight of 1e308 made every arc's cost inf, so none was chosen and a
+  // robot with 31 free arcs braked. The bounds are also dynamic_reconfigure's (cfg/Planner.cfg).
+  auto within = [](double v, double lo, double hi) { return v >= lo && v <= hi; };
+  if (!within(distance_weight, -1000.0, 1000.0)) fail("distance_weight", "in [-1000, 1000] 1/m");
+  if (!within(free_path_weight, -1000.0, 1000.0)) fail("free_path_weight", "in [-1000, 1000] 1/m");
+  if (!within(clearance_weight, -1000.0, 1000.0)) fail("clearance_weight", "in [-1000, 1000] 1/m");
+  if (!within(terrain_weight, 0.0, 100000.0)) fail("terrain_weight", "in [0, 100000] m");
+  if (!(gamma >= 0.01 && gamma <= 1.0)) fail("gamma", "in [0.01, 1]");
   if (terrain_samples < 1 || terrain_samples > 1000) fail("terrain_samples", "in [1, 1000]");
   if (!(terrain_spacing > 0.0 && terrain_spacing <= 5.0)) fail("terrain_spacing", "in (0, 5] m");
   if (!(footprint_step >= 0.0 && footprint_step <= 10.0)) fail("footprint_step", "in [0, 10] m (0: centre only)");
   if (!(unseen_cost >= 0.0 && std::isfinite(unseen_cost))) fail("unseen_cost", ">= 0 and finite");
-  if (!(max_speed > 0.0 && max_speed <= 10.0)) fail("max_speed", "in (0, 10] m/s");
-  if (!(max_accel > 0.0 && max_accel <= 50.0) || !(max_decel > 0.0 && max_decel <= 50.0))
-    fail("max_accel/max_decel", "in (0, 50] m/s^2");
-  if (!(dt > 0.0 && dt <= 1.0)) fail("dt", "in (0, 1] s");
+  if (!(max_speed >= 0.01 && max_speed <= 10.0)) fail("max_speed", "in [0.01, 10] m/s");
+  if (!(max_accel >= 0.01 && max_accel <= 50.0) || !(max_decel >= 0.01 && max_decel <= 50.0))
+    fail("max_accel/max_decel", "in [0.01, 50] m/s^2");
+  // The control period is the planner nodelet's timer: 1e-6 s was accepted and kept a core busy.
+  if (!(dt >= 0.01 && dt <= 1.0)) fail("dt", "in [0.01, 1] s");
   if (!(latency >= 0.0 && latency <= 2.0)) fail("latency", "in [0, 2] s");
   if (!(max_yaw_rate > 0.0 && max_yaw_rate <= 20.0)) fail("max_yaw_rate", "in (0, 20] rad/s");
   if (!(robot_length <= 10.0 && robot_width <= 10.0)) fail("robot_length/robot_width", "<= 10 m");

@@ -10,6 +10,9 @@ namespace core {
 namespace {
 
 constexpr int kMaxBevSide = 16384;  // px; far beyond any sensible BEV, keeps remap tables sane
+// px in all: 4096 x 4096 (48 MB of BGR, 16 times the 8 m x 8 m view at 128 px/m); a 16384 x 16384
+// BEV passed the side limit and cost each nodelet about 4 GB of remap tables and 800 MB per message.
+constexpr double kMaxBevPixels = 4096.0 * 4096.0;
 
 [[noreturn]] void fail(const std::string& what) { throw std::invalid_argument(what); }
 
@@ -41,6 +44,12 @@ void BevSpec::validate() const {
     std::ostringstream os;
     os << "BevSpec gives a " << std::round(w) << " x " << std::round(h) << " px image; each side must be in [1, "
        << kMaxBevSide << "] px (check resolution, half_width, x_min, x_max)";
+    fail(os.str());
+  }
+  if (!(w * h <= kMaxBevPixels)) {
+    std::ostringstream os;
+    os << "BevSpec gives a " << std::round(w) << " x " << std::round(h) << " px image; at most " << kMaxBevPixels
+       << " px in all (check resolution, half_width, x_min, x_max)";
     fail(os.str());
   }
 }

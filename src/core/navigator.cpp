@@ -40,7 +40,8 @@ void NavigatorParams::validate() const {
   if (!positive(time_jump_tolerance, 60.0)) fail("time_jump_tolerance", "in (0, 60] s");
   if (!positive(pose_history, 60.0)) fail("pose_history", "in (0, 60] s");
   if (!(pose_extrapolation >= 0.0 && pose_extrapolation <= 5.0)) fail("pose_extrapolation", "in [0, 5] s");
-  if (max_costmap_cells < 1 || max_costmap_cells > 100000000) fail("max_costmap_cells", "in [1, 1e8]");
+  // 1e7 cells: the terrain memory keeps up to 50 grids of 4-byte cells (2 GB at this bound; 1e8 allowed 20 GB).
+  if (max_costmap_cells < 1 || max_costmap_cells > 10000000) fail("max_costmap_cells", "in [1, 1e7]");
   if (max_scan_points < 1 || max_scan_points > 10000000) fail("max_scan_points", "in [1, 1e7]");
 }
 

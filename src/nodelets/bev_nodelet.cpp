@@ -42,27 +42,26 @@ class BevNodelet : public nodelet::Nodelet {
       spec_ = ros_glue::loadBevSpec(pnh_);
       tf_tolerance_ = ros_glue::paramInRange(pnh_, "tf_tolerance", 0.5, 0.0, 60.0);
       max_image_pixels_ = ros_glue::paramInRange(pnh_, "max_image_pixels", 16777216.0, 1.0, 1e9);
+      base_frame_ = ros_glue::frameParam(pnh_, "base_frame", "base_link");
+      transport_ = ros_glue::paramString(pnh_, "image_transport", "raw");
+      if (transport_ != "raw" && transport_ != "compressed")
+        throw std::invalid_argument("~image_transport must be raw or compressed, got '" + transport_ + "'");
+      // Inside the try: the diagnostics read ~diagnostic_period, and an exception leaving onInit
+      // would fail the load with no word of which parameter.
+      diag_ = std::make_unique<ros_glue::NodeletDiagnostics>(
+          nh_, pnh_, "sterling bev (" + getName() + ")", [this](diagnostic_updater::DiagnosticStatusWrapper& s) {
+            std::lock_guard<std::mutex> lock(info_mutex_);
+            s.add("camera_info received", have_info_ ? "yes" : "no");
+            s.add("camera transform found", have_tf_ ? "yes" : "no");
+            s.add("transport", transport_);
+          });
     } catch (const std::exception& e) {
       NODELET_FATAL("BevNodelet: %s; the nodelet stays idle", e.what());
-      return;
-    }
-    base_frame_ = ros_glue::frameParam(pnh_, "base_frame", "base_link");
-    pnh_.param<std::string>("image_transport", transport_, "raw");
-    if (transport_ != "raw" && transport_ != "compressed") {
-      NODELET_FATAL("BevNodelet: ~image_transport must be raw or compressed, got '%s'; the nodelet stays idle",
-                    transport_.c_str());
       return;
     }
     tf_buffer_ = std::make_shared<tf2_ros::Buffer>();
     tf_listener_ = std::make_shared<tf2_ros::TransformListener>(*tf_buffer_);
     it_ = std::make_shared<image_transport::ImageTransport>(nh_);
-    diag_ = std::make_unique<ros_glue::NodeletDiagnostics>(
-        nh_, pnh_, "sterling bev (" + getName() + ")", [this](diagnostic_updater::DiagnosticStatusWrapper& s) {
-          std::lock_guard<std::mutex> lock(info_mutex_);
-          s.add("camera_info received", have_info_ ? "yes" : "no");
-          s.add("camera transform found", have_tf_ ? "yes" : "no");
-          s.add("transport", transport_);
-        });
     std::lock_guard<std::mutex> lock(connect_mutex_);
     const ros::SubscriberStatusCallback cb = boost::bind(&BevNodelet::connectCb, this);
     pub_bev_ = nh_.advertise<sterling::Bev>("bev/bev", 2, cb, cb);

@@ -38,26 +38,29 @@ class CostmapNodelet : public nodelet::Nodelet {
     nh_ = getNodeHandle();
     pnh_ = getPrivateNodeHandle();
     try {
+      ros_glue::rejectUnknownKeys(pnh_, "costmap", {"threads", "min_valid_fraction", "stride_px", "novelty", "novel_cost",
+                                                    "frame", "preference_order"});
       threads_ = ros_glue::paramInRange(pnh_, "costmap/threads", 2, 0, 64);
       min_valid_ = ros_glue::paramInRange(pnh_, "costmap/min_valid_fraction", core::TilerParams{}.min_valid_fraction, 0.0, 1.0);
       stride_px_ = ros_glue::paramInRange(pnh_, "costmap/stride_px", core::TilerParams{}.stride_px, 0, 1024);
       novelty_.enabled = ros_glue::paramBool(pnh_, "costmap/novelty", core::NoveltyParams{}.enabled);
       novelty_.novel_cost = ros_glue::paramInRange(pnh_, "costmap/novel_cost", core::NoveltyParams{}.novel_cost, 0.0, 1.0);
+      model_path_ = ros_glue::paramString(pnh_, "model", "");
+      frame_ = ros_glue::checkedFrame(pnh_, "costmap/frame", ros_glue::paramString(pnh_, "costmap/frame", "base_link"));
+      if (frame_.empty()) frame_ = "base_link";
+      order_ = ros_glue::paramString(pnh_, "costmap/preference_order", "");
+      diag_ = std::make_unique<ros_glue::NodeletDiagnostics>(
+          nh_, pnh_, "sterling costmap (" + getName() + ")",
+          [this](diagnostic_updater::DiagnosticStatusWrapper& s) { modelDiagnostics(s); });
     } catch (const std::exception& e) {
       NODELET_FATAL("CostmapNodelet: %s; the nodelet stays idle", e.what());
       return;
     }
-    pnh_.param<std::string>("model", model_path_, "");
-    pnh_.param<std::string>("costmap/frame", frame_, "base_link");
-    pnh_.param<std::string>("costmap/preference_order", order_, "");
     loadModel();
     tf_buffer_ = std::make_shared<tf2_ros::Buffer>();
     tf_listener_ = std::make_shared<tf2_ros::TransformListener>(*tf_buffer_);
     reload_srv_ = pnh_.advertiseService("reload_model", &CostmapNodelet::reloadCb, this);
     order_srv_ = pnh_.advertiseService("set_preference_order", &CostmapNodelet::orderCb, this);
-    diag_ = std::make_unique<ros_glue::NodeletDiagnostics>(
-        nh_, pnh_, "sterling costmap (" + getName() + ")",
-        [this](diagnostic_updater::DiagnosticStatusWrapper& s) { modelDiagnostics(s); });
     std::lock_guard<std::mutex> lock(connect_mutex_);
     const ros::SubscriberStatusCallback cb = boost::bind(&CostmapNodelet::connectCb, this);
     pub_grid_ = nh_.advertise<nav_msgs::OccupancyGrid>("costmap", 2, cb, cb);
@@ -179,9 +182,13 @@ class CostmapNodelet : public nodelet::Nodelet {
   bool reloadCb(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
     res.success = false;
     ros_glue::guarded("CostmapNodelet", pnh_.resolveName("reload_model"), [&] {
-      std::string path = model_path_;
-      if (!pnh_.getParam("model", path)) path = model_path_;
-      model_path_ = path;
+      try {
+        model_path_ = ros_glue::paramString(pnh_, "model", model_path_);  // a number is refused, not ignored
+      } catch (const std::exception& e) {
+        res.message = e.what();
+        NODELET_ERROR("CostmapNodelet: reload refused, the model in use stays: %s", e.what());
+        return;
+      }
       res.success = loadModel();
       res.message = res.success ? "loaded " + model_path_ : model_error_;
     });

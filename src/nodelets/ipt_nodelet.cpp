@@ -12,6 +12,7 @@
 #include <sensor_msgs/Imu.h>
 #include <sensor_msgs/JointState.h>
 
+#include <algorithm>
 #include <atomic>
 #include <map>
 #include <memory>
@@ -34,6 +35,8 @@ class IptNodelet : public nodelet::Nodelet {
     pnh_ = getPrivateNodeHandle();
     try {
       core::SpectralWindowParams wp;
+      ros_glue::rejectUnknownKeys(pnh_, "ipt", {"window", "max_latency", "max_gap_periods", "max_future", "publish_rate",
+                                                "streams", "joints"});
       wp.window = ros_glue::paramInRange(pnh_, "ipt/window", wp.window, 0.1, 60.0);
       wp.max_latency = ros_glue::paramInRange(pnh_, "ipt/max_latency", wp.max_latency, 0.0, 10.0);
       wp.max_gap_periods = ros_glue::paramInRange(pnh_, "ipt/max_gap_periods", wp.max_gap_periods, 1.0, 1000.0);
@@ -49,8 +52,9 @@ class IptNodelet : public nodelet::Nodelet {
         const int channels = ros_glue::iptChannels(name);
         if (channels == 0) throw std::invalid_argument("unknown IPT stream '" + name + "' (imu, legs, feet)");
         const std::string base = "ipt/streams/" + name + "/";
-        std::string topic;
-        if (!pnh_.getParam(base + "topic", topic)) throw std::invalid_argument("parameter " + pnh_.resolveName(base + "topic") + " is missing");
+        ros_glue::rejectUnknownKeys(pnh_, "ipt/streams/" + name, {"topic", "rate", "bins"});
+        const std::string topic = ros_glue::paramString(pnh_, base + "topic", "");
+        if (topic.empty()) throw std::invalid_argument("parameter " + pnh_.resolveName(base + "topic") + " is missing or empty");
         // An invalid graph name would only throw when the first listener connects (connectCb),
         // so it is refused here, at start.
         try {
@@ -64,23 +68,36 @@ class IptNodelet : public nodelet::Nodelet {
         specs.push_back({name, rate, channels, bins});
         topics_[name] = topic;
       }
-      pnh_.param("ipt/joints", joints_, std::vector<std::string>{
-          "fl_hip_x", "fl_hip_y", "fl_knee", "fr_hip_x", "fr_hip_y", "fr_knee",
-          "hl_hip_x", "hl_hip_y", "hl_knee", "hr_hip_x", "hr_hip_y", "hr_knee"});
-      if (joints_.size() != static_cast<std::size_t>(ros_glue::kLegJoints))
-        throw std::invalid_argument("parameter ~ipt/joints must list 12 joints");
+      joints_ = {"fl_hip_x", "fl_hip_y", "fl_knee", "fr_hip_x", "fr_hip_y", "fr_knee",
+                 "hl_hip_x", "hl_hip_y", "hl_knee", "hr_hip_x", "hr_hip_y", "hr_knee"};
+      XmlRpc::XmlRpcValue joints;
+      if (pnh_.getParam("ipt/joints", joints)) {  // checked here: NodeHandle::param fell back to Spot's for "a b c"
+        const std::string name = pnh_.resolveName("ipt/joints");
+        if (joints.getType() != XmlRpc::XmlRpcValue::TypeArray || joints.size() != ros_glue::kLegJoints)
+          throw std::invalid_argument("parameter " + name + " must list " + std::to_string(ros_glue::kLegJoints) +
+                                      " joint names, got " + ros_glue::typeName(joints));
+        joints_.clear();
+        for (int k = 0; k < joints.size(); ++k) {
+          if (joints[k].getType() != XmlRpc::XmlRpcValue::TypeString || static_cast<std::string>(joints[k]).empty())
+            throw std::invalid_argument("parameter " + name + "[" + std::to_string(k) + "] must be a joint name");
+          const std::string j = static_cast<std::string>(joints[k]);
+          if (std::find(joints_.begin(), joints_.end(), j) != joints_.end())
+            throw std::invalid_argument("parameter " + name + " names joint '" + j + "' twice");
+          joints_.push_back(j);
+        }
+      }
       window_ = std::make_unique<core::SpectralWindow>(specs, wp);
+      diag_ = std::make_unique<ros_glue::NodeletDiagnostics>(
+          nh_, pnh_, "sterling ipt (" + getName() + ")", [this](diagnostic_updater::DiagnosticStatusWrapper& s) {
+            const int complete = complete_windows_, streams = stream_count_;
+            s.add("complete windows in the last published features", std::to_string(complete) + " of " + std::to_string(streams));
+            if (streams > 0 && complete < streams)
+              s.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "IPT windows incomplete (a stream is late or missing)");
+          });
     } catch (const std::exception& e) {
       NODELET_FATAL("IptNodelet: %s; the nodelet stays idle", e.what());
       return;
     }
-    diag_ = std::make_unique<ros_glue::NodeletDiagnostics>(
-        nh_, pnh_, "sterling ipt (" + getName() + ")", [this](diagnostic_updater::DiagnosticStatusWrapper& s) {
-          const int complete = complete_windows_, streams = stream_count_;
-          s.add("complete windows in the last published features", std::to_string(complete) + " of " + std::to_string(streams));
-          if (streams > 0 && complete < streams)
-            s.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "IPT windows incomplete (a stream is late or missing)");
-        });
     std::lock_guard<std::mutex> lock(connect_mutex_);
     const ros::SubscriberStatusCallback cb = boost::bind(&IptNodelet::connectCb, this);
     pub_ = nh_.advertise<sterling::IptFeatures>("ipt/features", 5, cb, cb);

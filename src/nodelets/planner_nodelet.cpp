@@ -62,25 +62,25 @@ class PlannerNodelet : public nodelet::Nodelet {
       p = ros_glue::loadNavigatorParams(pnh_, "planner");
       nav_ = std::make_unique<core::Navigator>(p);
       tf_tolerance_ = ros_glue::paramInRange(pnh_, "tf_tolerance", 0.5, 0.0, 60.0);
+      odom_frame_ = ros_glue::frameParam(pnh_, "odom_frame", "odom");
+      base_frame_ = ros_glue::frameParam(pnh_, "base_frame", "base_link");
+      diag_ = std::make_unique<ros_glue::NodeletDiagnostics>(
+          nh_, pnh_, "sterling planner (" + getName() + ")", [this](diagnostic_updater::DiagnosticStatusWrapper& s) {
+            std::lock_guard<std::mutex> lock(mutex_);
+            s.add("status", status_);
+            s.add("terrain costs used", nav_->params().use_terrain ? "yes" : "no");
+            // Stops that mean the robot cannot drive although it has a goal: something upstream is sick.
+            static const std::set<std::string> kSick{"stale_odometry", "stale_costmap", "no_free_arc", "waiting_for_odometry",
+                                                     "waiting_for_costmap", "waiting_for_goal_transform"};
+            if (kSick.count(status_))
+              s.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "planner " + status_);
+          });
     } catch (const std::exception& e) {
       NODELET_FATAL("PlannerNodelet: %s; the nodelet stays idle (it commands nothing)", e.what());
       return;
     }
-    odom_frame_ = ros_glue::frameParam(pnh_, "odom_frame", "odom");
-    base_frame_ = ros_glue::frameParam(pnh_, "base_frame", "base_link");
     tf_buffer_ = std::make_shared<tf2_ros::Buffer>();
     tf_listener_ = std::make_shared<tf2_ros::TransformListener>(*tf_buffer_);
-    diag_ = std::make_unique<ros_glue::NodeletDiagnostics>(
-        nh_, pnh_, "sterling planner (" + getName() + ")", [this](diagnostic_updater::DiagnosticStatusWrapper& s) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          s.add("status", status_);
-          s.add("terrain costs used", nav_->params().use_terrain ? "yes" : "no");
-          // Stops that mean the robot cannot drive although it has a goal: something upstream is sick.
-          static const std::set<std::string> kSick{"stale_odometry", "stale_costmap", "no_free_arc", "waiting_for_odometry",
-                                                   "waiting_for_costmap", "waiting_for_goal_transform"};
-          if (kSick.count(status_))
-            s.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "planner " + status_);
-        });
     pub_cmd_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 2);
     pub_markers_ = nh_.advertise<visualization_msgs::MarkerArray>("planner/arcs", 2);
     pub_status_ = nh_.advertise<std_msgs::String>("planner/status", 2, true);

@@ -7,6 +7,7 @@
 #include <exception>
 
 #include "sterling/ros/guard.hpp"
+#include "sterling/ros/params.hpp"
 
 namespace sterling {
 namespace ros_glue {
@@ -19,8 +20,17 @@ std::string fixed(double v, int digits) {
 }
 }  // namespace
 
+namespace {
+// diagnostic_updater reads ~diagnostic_period itself and throws from ros::Duration for 1e10 or NaN
+// without naming it: checked first.
+ros::NodeHandle& checkedPeriod(ros::NodeHandle& nh, const ros::NodeHandle& pnh) {
+  paramInRange(pnh, "diagnostic_period", 1.0, 0.01, 3600.0);
+  return nh;
+}
+}  // namespace
+
 NodeletDiagnostics::NodeletDiagnostics(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name, Extra extra)
-    : last_report_(ros::WallTime::now()), extra_(std::move(extra)), name_(name), updater_(nh, pnh) {
+    : last_report_(ros::WallTime::now()), extra_(std::move(extra)), name_(name), updater_(checkedPeriod(nh, pnh), pnh) {
   updater_.setHardwareID("sterling");
   updater_.add(name_, [this](diagnostic_updater::DiagnosticStatusWrapper& s) { fill(s); });
   // The updater publishes at most once per its period; the wall timer only asks it often enough.

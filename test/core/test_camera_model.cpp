@@ -132,4 +132,7 @@ TEST(BevSpec, SizesThatWrapAroundAnIntAreRefused) {
   EXPECT_THROW(wraps.validate(), std::invalid_argument);
   EXPECT_THROW((BevSpec{1e10, 0.0, 2e-9, 2.5}).validate(), std::invalid_argument);  // 5e10 x 20 px
   EXPECT_NO_THROW((BevSpec{1.0, 0.0, 2.0, 8192.0}).validate());                     // 16384 x 2 px: the limit
+  EXPECT_NO_THROW((BevSpec{128.0, 0.0, 32.0, 16.0}).validate());                   // 4096 x 4096 px: the area limit
+  EXPECT_THROW((BevSpec{1000.0, 0.0, 16.38, 8.19}).validate(), std::invalid_argument);  // 16380 x 16380 px
+  EXPECT_THROW((BevSpec{128.0, 0.0, 32.1, 16.0}).validate(), std::invalid_argument);
 }

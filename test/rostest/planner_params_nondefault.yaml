@@ -9,7 +9,7 @@ max_clearance: 0.9
 clearance_fraction: 0.72
 collision_step: 0.018
 alpha: 0.45
-distance_weight: 0.9
+distance_weight: 30.0         # outside Planner.cfg's old range (20): reconfiguring alpha clamped it
 free_path_weight: -0.9
 clearance_weight: -0.45
 terrain_weight: 180.0
@@ -18,7 +18,7 @@ terrain_samples: 21
 terrain_spacing: 0.225
 footprint_step: 0.225
 unseen_cost: 0.9
-max_speed: 0.9
+max_speed: 4.0               # outside Planner.cfg's old range (3)
 max_accel: 0.45
 max_decel: 0.45
 dt: 0.045

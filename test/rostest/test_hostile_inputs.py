@@ -390,14 +390,14 @@ def c_reconf_max_speed_nan(self):
 
 @hostile(RECONF, None)
 def c_reconf_max_speed_negative(self):
-    """max_speed: -1: clamped to the cfg minimum 0.05; cmd_vel then stays <= 0.05 (the advertised value is the one in use)."""
+    """max_speed: -1: clamped to the cfg minimum 0.01 (the core's); cmd_vel then stays <= 0.01 (the advertised value is the one in use)."""
     try:
-        self.reconfigure_expect({"max_speed": -1.0}, {"max_speed": 0.05})
+        self.reconfigure_expect({"max_speed": -1.0}, {"max_speed": 0.01})
         t0 = self.S.t
         self.wait_sim(1.0)
         after = self.cmds_between(t0 + 0.3, t0 + 1.0)
         self.assertTrue(after, "no cmd_vel after max_speed was lowered")
-        self.assertLessEqual(max(v for _, v, _ in after), 0.05 + 1e-6)
+        self.assertLessEqual(max(v for _, v, _ in after), 0.01 + 1e-6)
     finally:
         self.reconfigure_expect({"max_speed": 1.0}, {"max_speed": 1.0})
 
