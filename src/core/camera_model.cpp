@@ -46,10 +46,10 @@ void BevSpec::validate() const {
        << kMaxBevSide << "] px (check resolution, half_width, x_min, x_max)";
     fail(os.str());
   }
-  if (!(w * h <= kMaxBevPixels)) {
+  if (!(static_cast<double>(width()) * height() <= kMaxBevPixels)) {
     std::ostringstream os;
-    os << "BevSpec gives a " << std::round(w) << " x " << std::round(h) << " px image; at most " << kMaxBevPixels
-       << " px in all (check resolution, half_width, x_min, x_max)";
+    os << "BevSpec gives a " << width() << " x " << height() << " px image; at most "
+       << static_cast<long long>(kMaxBevPixels) << " px in all (check resolution, half_width, x_min, x_max)";
     fail(os.str());
   }
 }

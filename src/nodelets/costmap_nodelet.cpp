@@ -49,6 +49,7 @@ class CostmapNodelet : public nodelet::Nodelet {
       frame_ = ros_glue::checkedFrame(pnh_, "costmap/frame", ros_glue::paramString(pnh_, "costmap/frame", "base_link"));
       if (frame_.empty()) frame_ = "base_link";
       order_ = ros_glue::paramString(pnh_, "costmap/preference_order", "");
+      loadModel();  // before the diagnostics, whose timer would wait on model_mutex_ during the load
       diag_ = std::make_unique<ros_glue::NodeletDiagnostics>(
           nh_, pnh_, "sterling costmap (" + getName() + ")",
           [this](diagnostic_updater::DiagnosticStatusWrapper& s) { modelDiagnostics(s); });
@@ -56,7 +57,6 @@ class CostmapNodelet : public nodelet::Nodelet {
       NODELET_FATAL("CostmapNodelet: %s; the nodelet stays idle", e.what());
       return;
     }
-    loadModel();
     tf_buffer_ = std::make_shared<tf2_ros::Buffer>();
     tf_listener_ = std::make_shared<tf2_ros::TransformListener>(*tf_buffer_);
     reload_srv_ = pnh_.advertiseService("reload_model", &CostmapNodelet::reloadCb, this);

@@ -74,8 +74,9 @@ class IptNodelet : public nodelet::Nodelet {
       if (pnh_.getParam("ipt/joints", joints)) {  // checked here: NodeHandle::param fell back to Spot's for "a b c"
         const std::string name = pnh_.resolveName("ipt/joints");
         if (joints.getType() != XmlRpc::XmlRpcValue::TypeArray || joints.size() != ros_glue::kLegJoints)
-          throw std::invalid_argument("parameter " + name + " must list " + std::to_string(ros_glue::kLegJoints) +
-                                      " joint names, got " + ros_glue::typeName(joints));
+          throw std::invalid_argument(
+              "parameter " + name + " must list " + std::to_string(ros_glue::kLegJoints) + " joint names, got " +
+              (joints.getType() == XmlRpc::XmlRpcValue::TypeArray ? std::to_string(joints.size()) : ros_glue::typeName(joints)));
         joints_.clear();
         for (int k = 0; k < joints.size(); ++k) {
           if (joints[k].getType() != XmlRpc::XmlRpcValue::TypeString || static_cast<std::string>(joints[k]).empty())

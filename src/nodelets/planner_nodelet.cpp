@@ -126,10 +126,6 @@ class PlannerNodelet : public nodelet::Nodelet {
 
   static double now() { return ros::Time::now().toSec(); }
 
-  static std::string withoutSlash(const std::string& frame) {
-    return !frame.empty() && frame[0] == '/' ? frame.substr(1) : frame;
-  }
-
   void goalCb(const geometry_msgs::PoseStampedConstPtr& msg) {
     diag_->received(sub_goal_.getTopic());
     ros_glue::guarded("PlannerNodelet", sub_goal_.getTopic(), [&] {
@@ -189,7 +185,8 @@ class PlannerNodelet : public nodelet::Nodelet {
       const auto& p = msg->pose.pose;
       // The pose must be of the base in the odometry frame that goals, costmaps and scans are
       // placed in (empty frame names are taken as those; tf1's leading '/' is ignored).
-      const std::string frame = withoutSlash(msg->header.frame_id), child = withoutSlash(msg->child_frame_id);
+      const std::string frame = ros_glue::withoutLeadingSlash(msg->header.frame_id),
+                        child = ros_glue::withoutLeadingSlash(msg->child_frame_id);
       const bool other_frame = !frame.empty() && frame != odom_frame_;
       if (other_frame || (!child.empty() && child != base_frame_)) {
         // Throttled per field, not per name: the names come from the sender.

@@ -7,6 +7,7 @@
 #include <pybind11/stl.h>
 
 #include <array>
+#include <cmath>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -50,9 +51,14 @@ NavigatorParams paramsFromDict(const py::dict& d) {
       if (!py::isinstance<py::bool_>(v)) throw std::invalid_argument(std::string(name) + " must be true or false");
       value = v.cast<bool>();
     } else if constexpr (std::is_same_v<T, int>) {
-      if (py::isinstance<py::bool_>(v) || !py::isinstance<py::int_>(v))
+      // As the nodelet reads the same YAML (ros_glue::typedValue<int>): an int, or an integral float
+      // (YAML "25.0") in int's range.
+      const bool is_int = !py::isinstance<py::bool_>(v) && py::isinstance<py::int_>(v);
+      const double x = is_int || py::isinstance<py::float_>(v) ? v.cast<double>() : std::nan("");
+      if (!(is_int || py::isinstance<py::float_>(v)) || !std::isfinite(x) || x != std::floor(x) ||
+          std::abs(x) > 2147483647.0)
         throw std::invalid_argument(std::string(name) + " must be an integer");
-      value = v.cast<int>();
+      value = static_cast<int>(x);
     } else {
       if (py::isinstance<py::bool_>(v) || !(py::isinstance<py::int_>(v) || py::isinstance<py::float_>(v)))
         throw std::invalid_argument(std::string(name) + " must be a number");

@@ -35,7 +35,7 @@ class TestPlannerParams(unittest.TestCase):
         while not self.reported and time.time() < deadline:
             time.sleep(0.1)
         self.assertTrue(self.reported, "no planner/parameters from the nodelet")
-        got = yaml.safe_load(self.reported[-1])
+        got = yaml.safe_load(self.reported[0])  # as loaded (another test reconfigures alpha later)
         wanted = rospy.get_param("/planner/planner")
         defaults = core.NavigatorParams().to_dict()
         fields = core.NavigatorParams.fields()
@@ -81,6 +81,8 @@ class TestPlannerParams(unittest.TestCase):
             if "/manager" in pubs and self.rosout.get_num_connections() >= len(pubs):
                 break
             time.sleep(0.1)
+        else:
+            self.fail(f"/rosout: connected to {self.rosout.get_num_connections()} of its publishers {pubs}")
         spot = yaml.safe_load(open(os.path.join(rospkg.RosPack().get_path("sterling"), "config", "spot.yaml")))
         load = rospy.ServiceProxy("/manager/load_nodelet", NodeletLoad)
         unload = rospy.ServiceProxy("/manager/unload_nodelet", NodeletUnload)
@@ -106,14 +108,17 @@ class TestPlannerParams(unittest.TestCase):
         while not self.reported and time.time() < deadline:
             time.sleep(0.1)
         client = dynamic_reconfigure.client.Client("/planner", timeout=30.0)
-        self.reported.clear()
-        client.update_configuration({"alpha": 0.3})
-        self.assertTrue(until(lambda: self.reported and yaml.safe_load(self.reported[-1])["alpha"] == 0.3, 20.0),
-                        f"alpha not reconfigured: {self.reported[-1:]}")
-        got = yaml.safe_load(self.reported[-1])
+        n = len(self.reported)
         wanted = rospy.get_param("/planner/planner")
-        for name in ("max_speed", "distance_weight", "terrain_weight", "gamma", "max_accel"):
-            self.assertAlmostEqual(float(got[name]), float(wanted[name]), places=9, msg=name)
+        try:
+            client.update_configuration({"alpha": 0.3})
+            self.assertTrue(until(lambda: len(self.reported) > n and yaml.safe_load(self.reported[-1])["alpha"] == 0.3,
+                                  20.0), f"alpha not reconfigured: {self.reported[-1:]}")
+            got = yaml.safe_load(self.reported[-1])
+            for name in ("max_speed", "distance_weight", "terrain_weight", "gamma", "max_accel"):
+                self.assertAlmostEqual(float(got[name]), float(wanted[name]), places=9, msg=name)
+        finally:
+            client.update_configuration({"alpha": wanted["alpha"]})
 
 
 if __name__ == "__main__":

@@ -185,7 +185,14 @@ def load_robot(name_or_path):
     window = ipt.number("window", lo=0.1, hi=60.0)
     window_params = {"max_latency": ipt.number("max_latency", 0.2, lo=0.0, hi=10.0),
                      "max_gap_periods": ipt.number("max_gap_periods", 4.0, lo=1.0, hi=1000.0)}
-    ipt.number("publish_rate", 10.0, lo=0.1, hi=200.0)  # the runtime nodelet's output rate
+    # The runtime nodelet's keys (src/nodelets/ipt_nodelet.cpp), checked here as there, so that one
+    # robot file is accepted or refused by both.
+    ipt.number("publish_rate", 10.0, lo=0.1, hi=200.0)
+    ipt.number("max_future", 0.5, lo=0.0, hi=10.0)
+    joints = ipt.raw("joints", None)
+    if joints is not None and (not isinstance(joints, list) or len(joints) != 12 or len(set(joints)) != 12 or
+                               not all(isinstance(j, str) and j for j in joints)):
+        raise ipt.error("joints", "expected 12 distinct joint names")
     streams_sec = ipt.section("streams")
     streams = {}
     allowed = {"imu"} | ({"legs", "feet"} if kind == "legged" else set())

@@ -261,7 +261,8 @@ def test_drive_reports_a_launch_that_ends_before_its_master(tmp_path, monkeypatc
         sterling.drive._run(None, "default", Ended(), str(tmp_path), 10.0, 1.0, ([], logging.INFO))
 
 
-@pytest.mark.parametrize("args, problem", [(["--trials", "0"], "argument --trials: must be an integer >= 1"),
+@pytest.mark.parametrize("args, problem", [(["--trials", "0"], "argument --trials: must be an integer in [1, 1000]"),
+                                           (["--trials", "1001"], "argument --trials: must be an integer in [1, 1000]"),
                                            (["--workers", "0"], "argument --workers: must be an integer >= 1")])
 def test_benchmark_refuses_zero_trials_or_workers(cli, tmp_path, args, problem):
     rc, text = cli("benchmark", "--train", str(tmp_path), "--work", str(tmp_path / "w"), *args)
@@ -274,9 +275,10 @@ def test_a_benchmark_config_with_two_envs_of_one_name_is_refused(tmp_path):
     from sterling.config import ConfigError
 
     path = tmp_path / "bench.yaml"
-    path.write_text("envs:\n  - {name: x, world: env1}\n  - {name: x, world: env2}\n")
-    with pytest.raises(ConfigError, match=r"bench.yaml: envs\[1\].name: 'x' names an earlier env too"):
-        BenchmarkConfig.load(str(path))
+    for a, b in (("x", "x"), ("'6 (a)'", "'6 a'")):  # one name, or one picture (env_6_a.png)
+        path.write_text(f"envs:\n  - {{name: {a}, world: env1}}\n  - {{name: {b}, world: env2}}\n")
+        with pytest.raises(ConfigError, match=r"bench.yaml: envs\[1\].name: .* names the same env"):
+            BenchmarkConfig.load(str(path))
 
 
 def _proc_table():

@@ -249,9 +249,26 @@ def test_planner_yaml_keys_mean_the_same_in_the_benchmark_as_on_the_robot():
     defaults = core.NavigatorParams().to_dict()
     for key in fields:
         assert got[key] == pytest.approx(nondefault[key]) and got[key] != defaults[key], key
-    for bad in ({"max_sped": 0.3}, {"num_arcs": 2.5}, {"alpha": float("nan")}, {"use_terrain": 1}):
+    for bad in ({"max_sped": 0.3}, {"num_arcs": 2.5}, {"num_arcs": 1e10}, {"alpha": float("nan")}, {"use_terrain": 1}):
         with pytest.raises(ValueError):
             core.NavigatorParams.from_dict(bad)
+    assert core.NavigatorParams.from_dict({"num_arcs": 31.0}).to_dict()["num_arcs"] == 31  # YAML "31.0", as the nodelet
+
+
+def test_the_reconfigure_ranges_are_the_cores():
+    """dynamic_reconfigure clamps every field to its cfg range whenever any field is set: a range
+    narrower than the core's silently changed valid YAML values (max_speed 4 -> 3), a wider one would
+    pass values the core refuses. Each cfg bound is valid for the core and just beyond it is not."""
+    import sterling._core as core
+    from sterling.cfg import PlannerConfig
+
+    for p in PlannerConfig.config_description["parameters"]:
+        name, lo, hi = p["name"], p["min"], p["max"]
+        for v in (lo, hi):
+            assert core.NavigatorParams.from_dict({name: v}).to_dict()[name] == v, (name, v)
+        for v in (lo - 1e-3 * max(1.0, abs(lo)), hi + 1e-3 * max(1.0, abs(hi))):
+            with pytest.raises(ValueError):
+                core.NavigatorParams.from_dict({name: v})
 
 
 def test_costmap_stride_from_the_robot_yaml_as_the_nodelet_decides(tmp_path, caplog):

@@ -256,6 +256,8 @@ def test_sidewalk_look_varies_with_light():
      r"regions\[0\].polygon: coordinates must be finite"),
     ("name: x\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\nregions:\n  - {terrain: grass, polygon: [[0,0],[1.0e+12,0],[1,1]]}\n",
      r"regions\[0\].polygon: coordinates must be finite numbers of at most 1e6 m"),
+    ("name: x\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\nregions:\n  - {terrain: grass, polygon: [[0,0],[100000000000000000000,0],[1,1]]}\n",
+     r"regions\[0\].polygon: coordinates must be finite numbers of at most 1e6 m"),
     ("name: x\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\nevaluation: {start: [1, 1, 0], goal: [2, 1], preferences: [[[grass]], bush]}\n",
      "preferences: expected terrain names"),
     ("name: x\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\nevaluation: {start: [1, 1, 0], goal: [2, 1], preferences: {}}\n",
@@ -283,6 +285,14 @@ def test_a_world_file_that_is_not_utf8_or_is_a_folder_is_named_with_its_fault(tm
     (tmp_path / "folder.yaml").mkdir()
     with pytest.raises(ConfigError, match="folder.yaml: <top level>: is a folder, not a YAML file"):
         World(str(tmp_path / "folder.yaml"))
+
+
+def test_yaml_merge_keys_still_load(tmp_path):
+    """`<<: *anchor` is not a key given twice (the duplicate-key check skips it)."""
+    w = World(write_world(tmp_path, "name: m\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\nregions:\n"
+                                    "  - &sq {terrain: dirt, polygon: [[1, 1], [4, 1], [4, 4], [1, 4]]}\n"
+                                    "  - {<<: *sq, terrain: mulch}\n", "m"))
+    assert [r.terrain for r in w.regions] == ["dirt", "mulch"]
 
 
 def test_a_base_world_is_found_beside_the_world_file(tmp_path):

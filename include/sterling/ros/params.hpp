@@ -30,19 +30,49 @@ inline const char* typeName(const XmlRpc::XmlRpcValue& v) {
   }
 }
 
+/// A parameter value as T, or std::invalid_argument naming the parameter `name`: a double takes an
+/// int or a double; an int takes an int or an integral double in int's range (roscpp's getParam
+/// rounded 15.6 to 16 and turned 1e10 into INT_MIN; 25.0 is what a YAML "25.0" gives, and the Python
+/// loader reads the same file); a bool takes a bool only; a string a string only.
+template <typename T>
+T typedValue(const XmlRpc::XmlRpcValue& x, const std::string& name) {
+  const auto type = x.getType();
+  auto refuse = [&](const char* want) -> T {
+    std::string got = typeName(x);
+    if (type == XmlRpc::XmlRpcValue::TypeDouble) got += " (" + std::to_string(static_cast<double>(const_cast<XmlRpc::XmlRpcValue&>(x))) + ")";
+    throw std::invalid_argument("parameter " + name + " must be " + want + ", got " + got);
+  };
+  auto& v = const_cast<XmlRpc::XmlRpcValue&>(x);  // XmlRpcValue's conversions are non-const
+  if constexpr (std::is_same_v<T, bool>) {
+    return type == XmlRpc::XmlRpcValue::TypeBoolean ? static_cast<bool>(v) : refuse("true or false");
+  } else if constexpr (std::is_same_v<T, int>) {
+    if (type == XmlRpc::XmlRpcValue::TypeInt) return static_cast<int>(v);
+    if (type == XmlRpc::XmlRpcValue::TypeDouble) {
+      const double d = static_cast<double>(v);
+      if (std::isfinite(d) && d == std::floor(d) && std::abs(d) <= 2147483647.0) return static_cast<int>(d);
+    }
+    return refuse("an integer");
+  } else if constexpr (std::is_same_v<T, double>) {
+    if (type == XmlRpc::XmlRpcValue::TypeInt) return static_cast<int>(v);
+    if (type == XmlRpc::XmlRpcValue::TypeDouble) return static_cast<double>(v);
+    return refuse("a number");
+  } else {
+    static_assert(std::is_same_v<T, std::string>, "typedValue: bool, int, double or std::string");
+    return type == XmlRpc::XmlRpcValue::TypeString ? static_cast<std::string>(v) : refuse("a string");
+  }
+}
+
+/// ~name (private handle) or `def`, of type T; std::invalid_argument for a value of another type.
+template <typename T>
+T typedParam(const ros::NodeHandle& pnh, const std::string& name, const T& def) {
+  XmlRpc::XmlRpcValue x;
+  return pnh.getParam(name, x) ? typedValue<T>(x, pnh.resolveName(name)) : def;
+}
+
 /// ~name (private handle) or `def`; throws std::invalid_argument when it is set but not a number
 /// (NodeHandle::param would return the default for a string "8.0", silently) or is outside [lo, hi].
 inline double paramInRange(const ros::NodeHandle& pnh, const std::string& name, double def, double lo, double hi) {
-  double v = def;
-  XmlRpc::XmlRpcValue x;
-  if (pnh.getParam(name, x)) {
-    if (x.getType() == XmlRpc::XmlRpcValue::TypeInt)
-      v = static_cast<int>(x);
-    else if (x.getType() == XmlRpc::XmlRpcValue::TypeDouble)
-      v = static_cast<double>(x);
-    else
-      throw std::invalid_argument("parameter " + pnh.resolveName(name) + " must be a number, got " + typeName(x));
-  }
+  const double v = typedParam<double>(pnh, name, def);
   if (!(v >= lo && v <= hi)) {
     std::ostringstream os;
     os << "parameter " << pnh.resolveName(name) << " = " << v << " is outside [" << lo << ", " << hi << "]";
@@ -51,16 +81,9 @@ inline double paramInRange(const ros::NodeHandle& pnh, const std::string& name, 
   return v;
 }
 
-/// ~name or `def`; an integer parameter must be set as one (roscpp would round 15.6 to 16, and turn
-/// 1e10 into INT_MIN).
+/// ~name or `def`, an integer (typedValue<int>) in [lo, hi].
 inline int paramInRange(const ros::NodeHandle& pnh, const std::string& name, int def, int lo, int hi) {
-  int v = def;
-  XmlRpc::XmlRpcValue x;
-  if (pnh.getParam(name, x)) {
-    if (x.getType() != XmlRpc::XmlRpcValue::TypeInt)
-      throw std::invalid_argument("parameter " + pnh.resolveName(name) + " must be an integer, got " + typeName(x));
-    v = static_cast<int>(x);
-  }
+  const int v = typedParam<int>(pnh, name, def);
   if (v < lo || v > hi) {
     std::ostringstream os;
     os << "parameter " << pnh.resolveName(name) << " = " << v << " is outside [" << lo << ", " << hi << "]";
@@ -72,17 +95,19 @@ inline int paramInRange(const ros::NodeHandle& pnh, const std::string& name, int
 /// ~name or `def`; throws std::invalid_argument when it is set but not a string (a number would
 /// otherwise read as the default).
 inline std::string paramString(const ros::NodeHandle& pnh, const std::string& name, const std::string& def) {
-  XmlRpc::XmlRpcValue x;
-  if (!pnh.getParam(name, x)) return def;
-  if (x.getType() != XmlRpc::XmlRpcValue::TypeString)
-    throw std::invalid_argument("parameter " + pnh.resolveName(name) + " must be a string, got " + typeName(x));
-  return static_cast<std::string>(x);
+  return typedParam<std::string>(pnh, name, def);
+}
+
+/// A frame name without tf1's leading '/' (tf2 refuses it on every lookup).
+inline std::string withoutLeadingSlash(std::string frame) {
+  while (!frame.empty() && frame.front() == '/') frame.erase(frame.begin());
+  return frame;
 }
 
 /// A tf2 frame name from parameter `key`: tf1's leading '/' is dropped (tf2 refuses it on every
 /// lookup); empty means unset; a name with white space is refused.
-inline std::string checkedFrame(const ros::NodeHandle& pnh, const std::string& key, std::string v) {
-  while (!v.empty() && v.front() == '/') v.erase(v.begin());
+inline std::string checkedFrame(const ros::NodeHandle& pnh, const std::string& key, const std::string& value) {
+  const std::string v = withoutLeadingSlash(value);
   if (v.find_first_of(" \t\n\r") != std::string::npos)
     throw std::invalid_argument("parameter " + pnh.resolveName(key) + " = '" + v + "' is not a frame name (white space)");
   return v;
@@ -118,11 +143,7 @@ inline void rejectUnknownKeys(const ros::NodeHandle& pnh, const std::string& ns,
 /// ~name (private handle) or `def`; throws std::invalid_argument when it is set but not a boolean
 /// (a "false" string would otherwise read as the default).
 inline bool paramBool(const ros::NodeHandle& pnh, const std::string& name, bool def) {
-  XmlRpc::XmlRpcValue v;
-  if (!pnh.getParam(name, v)) return def;
-  if (v.getType() != XmlRpc::XmlRpcValue::TypeBoolean)
-    throw std::invalid_argument("parameter " + pnh.resolveName(name) + " must be true or false");
-  return static_cast<bool>(v);
+  return typedParam<bool>(pnh, name, def);
 }
 
 /// The BEV's ground region from ~bev/{resolution, x_min, x_max, half_width} (core defaults).
@@ -145,38 +166,11 @@ inline core::BevSpec loadBevSpec(const ros::NodeHandle& pnh) {
 inline core::NavigatorParams loadNavigatorParams(const ros::NodeHandle& pnh, const std::string& ns = "planner") {
   core::NavigatorParams p;
   std::set<std::string> known;
-  auto read = [&](const char* field, auto& value) {
-    using T = std::decay_t<decltype(value)>;
-    const std::string key = ns + "/" + field;
-    known.insert(field);
-    XmlRpc::XmlRpcValue v;
-    if (!pnh.getParam(key, v)) return;
-    const auto type = v.getType();
-    const std::string name = pnh.resolveName(key);
-    if constexpr (std::is_same_v<T, bool>) {
-      if (type != XmlRpc::XmlRpcValue::TypeBoolean) throw std::invalid_argument("parameter " + name + " must be true or false");
-      value = static_cast<bool>(v);
-    } else if constexpr (std::is_same_v<T, int>) {
-      if (type != XmlRpc::XmlRpcValue::TypeInt) throw std::invalid_argument("parameter " + name + " must be an integer");
-      value = static_cast<int>(v);
-    } else {
-      if (type == XmlRpc::XmlRpcValue::TypeInt)
-        value = static_cast<int>(v);
-      else if (type == XmlRpc::XmlRpcValue::TypeDouble)
-        value = static_cast<double>(v);
-      else
-        throw std::invalid_argument("parameter " + name + " must be a number");
-    }
-  };
-  XmlRpc::XmlRpcValue all;
-  if (pnh.getParam(ns, all) && all.getType() != XmlRpc::XmlRpcValue::TypeStruct)
-    throw std::invalid_argument("parameter " + pnh.resolveName(ns) + " must be a mapping, got " + typeName(all));
-  core::visitNavigatorFields(p, read);
-  if (pnh.getParam(ns, all))
-    for (const auto& kv : all)
-      if (!known.count(kv.first))
-        throw std::invalid_argument("unknown parameter " + pnh.resolveName(ns + "/" + kv.first) +
-                                    " (see the README's planner parameters)");
+  core::visitNavigatorFields(p, [&](const char* field, auto&) { known.insert(field); });
+  rejectUnknownKeys(pnh, ns, known);  // and a ~planner that is not a mapping
+  core::visitNavigatorFields(p, [&](const char* field, auto& value) {
+    value = typedParam<std::decay_t<decltype(value)>>(pnh, ns + "/" + field, value);
+  });
   try {
     p.validate();
   } catch (const std::invalid_argument& e) {

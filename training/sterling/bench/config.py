@@ -28,6 +28,11 @@ class EnvSpec:
     index: Optional[int] = None
 
 
+def env_slug(name):
+    """An env's name as a file name part ("6 (a)" -> "6_a", its picture env_6_a.png)."""
+    return "".join(c if c.isalnum() else "_" for c in name).strip("_").replace("__", "_")
+
+
 def seed_list(d, default):
     """The `seeds` key of a config section (benchmark, hike): a non-empty list of distinct
     non-negative integers (training seeds), or `default` when the key is absent."""
@@ -74,8 +79,10 @@ class BenchmarkConfig:
                 raise d.error(f"envs[{i}]", "expected {name, world, variant (optional)}")
             spec = EnvSpec(str(e.get("name", e["world"])), str(e["world"]), str(e.get("variant", "default")),
                            index=len(c.envs))
-            if any(o.name == spec.name for o in c.envs):  # the table's columns and env_NAME.png are by name
-                raise d.error(f"envs[{i}].name", f"{spec.name!r} names an earlier env too; names must be distinct")
+            for o in c.envs:  # the table's columns and the pictures (env_SLUG.png) are by name
+                if o.name == spec.name or env_slug(o.name) == env_slug(spec.name):
+                    raise d.error(f"envs[{i}].name", f"{spec.name!r} names the same env (or picture, "
+                                                     f"env_{env_slug(spec.name)}.png) as {o.name!r}; names must be distinct")
             c.envs.append(spec)
         d.reject_unknown()
         return c

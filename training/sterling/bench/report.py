@@ -9,7 +9,7 @@ import os
 
 from ..io import atomic_path, atomic_write_csv, atomic_write_text
 from ..sim.world import World
-from .config import ranking_of
+from .config import env_slug, ranking_of
 from .plots import LABELS, plot_env
 from .trial import best_tier, judge, off_best_metres, traversed
 
@@ -93,7 +93,7 @@ def write_report(cfg, results, out_dir, wall, sensitivity=(1.0, 2.0), missing=()
             for k in range(cfg.trials):
                 for method, res in results[(i, k, seed)][5].items():
                     trajs.setdefault(method, []).append(res["trajectory"])
-        plot_env(world, env, ranking_of(world, env.variant), trajs, os.path.join(out_dir, f"env_{_slug(env.name)}.png"))
+        plot_env(world, env, ranking_of(world, env.variant), trajs, os.path.join(out_dir, f"env_{env_slug(env.name)}.png"))
     atomic_write_csv(os.path.join(out_dir, "trials.csv"), rows)
     names = [e.name for e in cfg.envs]
     with atomic_path(os.path.join(out_dir, "table.csv")) as tmp:
@@ -123,5 +123,3 @@ def write_report(cfg, results, out_dir, wall, sensitivity=(1.0, 2.0), missing=()
     return table, wall
 
 
-def _slug(name):
-    return "".join(c if c.isalnum() else "_" for c in name).strip("_").replace("__", "_")

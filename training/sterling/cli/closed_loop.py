@@ -26,7 +26,7 @@ def add_benchmark(sub):
     b.add_argument("--methods", help="comma-separated subset of geometric,rca,ser,supervised,sterling, and ganav "
                                      "(with --other-train); ablations: sterling-tiers, sterling-runtime, "
                                      "sterling-novelty (need sterling's run, listed first)")
-    b.add_argument("--trials", type=count(1), help="trials per environment, method and seed, >= 1 (default: the config's trials)")
+    b.add_argument("--trials", type=count(1, 1000), help="trials per environment, method and seed, in [1, 1000] (default: the config's trials)")
     b.add_argument("--seed", type=count(0), help="one seed (training and trial starts) instead of the config's seeds")
     b.add_argument("--seeds", help="comma-separated seeds, e.g. 0,1,2 (each trains the learned methods again)")
     b.add_argument("--epochs", type=count(1), help="encoder training epochs (STERLING, SE-R-like)")
@@ -231,8 +231,8 @@ def cmd_calibrate(args):
     except ValueError:
         log.error("calibrate: --weights must be comma-separated numbers, got %r", args.weights)
         return 2
-    if not all(math.isfinite(w) and w > 0 for w in weights):
-        log.error("calibrate: --weights must be positive")
+    if not all(math.isfinite(w) and 0 < w <= 100000 for w in weights):  # the core's terrain_weight range
+        log.error("calibrate: --weights must be in (0, 100000], got %r", args.weights)
         return 2
     bar = progress_bar(len(weights) * len(worlds) * args.trials, "calibrate")
 

@@ -56,19 +56,20 @@ def method_run(text):
     return method.strip(), run.strip()
 
 
-def count(lo):
-    """argparse type: an integer >= lo."""
+def count(lo, hi=None):
+    """argparse type: an integer >= lo (and <= hi when given)."""
+    what = f"an integer >= {lo}" if hi is None else f"an integer in [{lo}, {hi}]"
 
     def parse(text):
         try:
             v = int(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected an integer >= {lo}, got {text!r}") from None
-        if v < lo:
-            raise argparse.ArgumentTypeError(f"must be an integer >= {lo}, got {text!r}")
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+        if v < lo or (hi is not None and v > hi):
+            raise argparse.ArgumentTypeError(f"must be {what}, got {text!r}")
         return v
 
-    parse.__name__ = f"integer >= {lo}"
+    parse.__name__ = what[3:]
     return parse
 
 

@@ -198,7 +198,7 @@ def cmd_gallery(args):
     world = World(args.world)
     if args.bev_pose is not None and not world.inside(*args.bev_pose[:2]):
         raise ValueError(f"--bev-pose {args.bev_pose[0]:g},{args.bev_pose[1]:g} is outside {world.path}'s extent")
-    for path in make_gallery(args.out, args.world, args.robot, args.seed, args.bev_pose):
+    for path in make_gallery(args.out, world, args.robot, args.seed, args.bev_pose):
         print(path)
     return 0
 

@@ -48,10 +48,10 @@ def terrain_frames(world, robot, seed=0):
     return frames
 
 
-def make_gallery(out_dir, world_name="campus", robot_name="spot", seed=0, bev_pose=None):
+def make_gallery(out_dir, world="campus", robot_name="spot", seed=0, bev_pose=None):
     """Writes terrains.png, bev.png (the camera frame at `bev_pose` = (x, y, yaw rad), default
     the world's evaluation start or the centre of its extent, and its BEV) and WORLD.png; returns their paths."""
-    world = World(world_name)
+    world = world if isinstance(world, World) else World(world)  # a name, a path or a loaded World
     robot = load_robot(robot_name)
     os.makedirs(out_dir, exist_ok=True)
     written = []

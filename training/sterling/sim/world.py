@@ -22,8 +22,9 @@ from .textures import fft_noise
 
 
 # Peak memory of building a world's rasters per texture pixel (texture, region index, edge noise,
-# label map), measured: a 76 x 76 m texture at 100 px/m (58 Mpx) peaked at 1.24 GB.
-BYTES_PER_TEXTURE_PIXEL = 21
+# label map), measured: a 76 x 76 m texture at 100 px/m (58 Mpx) took 0.97 GB above the interpreter's
+# 0.16 GB (`/usr/bin/time -f %M`, 2026-12-17).
+BYTES_PER_TEXTURE_PIXEL = 17
 
 
 def _physical_memory():
@@ -124,7 +125,7 @@ class World:
         if max(w, h) > 32000:
             raise d.error("texture_resolution", f"the texture would be {w:.0f} x {h:.0f} px; at most 32000 per side")
         need, have = w * h * BYTES_PER_TEXTURE_PIXEL, _physical_memory()
-        if have and need > 0.8 * have:
+        if have and need > have:  # cannot be built here (a 1 Gpx world ended in cv2's "Insufficient memory")
             raise d.error("texture_resolution",
                           f"the texture would be {w:.0f} x {h:.0f} px, about {need / 2**30:.1f} GiB to build, and "
                           f"this machine has {have / 2**30:.1f} GiB: lower texture_resolution or the extent")
@@ -135,10 +136,9 @@ class World:
 
             generated, self.trail = trail_regions(self, d.section("trail"))
             self.regions = [Region(g["name"], g["terrain"], g["polygon"], 0.0, 0.0) for g in generated] + self.regions
-            if len(self.regions) > 255:
-                raise d.error("trail", f"{len(self.regions)} regions; at most 255 (shorter stretches or fewer forks)")
         if len(self.regions) > 255:  # the region raster is uint8, 0 = the default terrain
-            raise d.error("regions", f"{len(self.regions)} regions; at most 255")
+            raise d.error("trail" if self.trail else "regions", f"{len(self.regions)} regions; at most 255" +
+                          (" (shorter stretches or fewer forks)" if self.trail else ""))
         self.obstacles = [self._obstacle(d, i, o) for i, o in enumerate(d.list("obstacles", []))]
         self.evaluation = self._evaluation(d.section("evaluation")) if d.has("evaluation") else None
         d.reject_unknown()
@@ -177,7 +177,7 @@ class World:
             raise r.error("polygon", "expected a list of at least 3 [x, y] points")
         # Finite and within 1000 km of the origin: the rasteriser works in int32 pixel units
         # (NaN drew nothing, 1e12 wrapped round), and no world is larger.
-        if not all(np.isfinite(v) and abs(v) <= 1e6 for p in pts for v in p):
+        if not all(abs(float(v)) <= 1e6 for p in pts for v in p):  # NaN fails too; float() takes any YAML int
             raise r.error("polygon", "coordinates must be finite numbers of at most 1e6 m")
         region = Region(r.string("name", f"region{i}"), terrain, np.array(pts, float),
                         r.number("leaves", 0.0, lo=0.0, hi=1.0), r.number("shadows", 0.0, lo=0.0, hi=1.0),
