@@ -59,9 +59,10 @@ catkin_package(
 # The ROS glue the nodelets share (include/sterling/ros/): message <-> core conversions and the
 # zero-copy record. Static, so that its gtest links it without loading the nodelet plugin library
 # (and libtorch); linked into sterling_nodelets only, so the zero-copy record stays one per process.
-add_library(sterling_ros STATIC src/ros/conversions.cpp src/ros/diagnostics.cpp src/ros/zero_copy.cpp)
+add_library(sterling_ros STATIC src/ros/conversions.cpp src/ros/diagnostics.cpp src/ros/logger_service.cpp src/ros/zero_copy.cpp)
 target_include_directories(sterling_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
-target_link_libraries(sterling_ros PUBLIC sterling_core ${catkin_LIBRARIES})
+# log4cxx: the safe ~get_loggers (src/ros/logger_service.cpp) reads Debian's log4cxx directly.
+target_link_libraries(sterling_ros PUBLIC sterling_core ${catkin_LIBRARIES} log4cxx)
 target_compile_options(sterling_ros PRIVATE -Wall -Wextra)
 set_target_properties(sterling_ros PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_dependencies(sterling_ros ${PROJECT_NAME}_generate_messages_cpp)

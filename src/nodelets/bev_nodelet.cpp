@@ -28,6 +28,7 @@
 #include "sterling/ros/conversions.hpp"
 #include "sterling/ros/diagnostics.hpp"
 #include "sterling/ros/guard.hpp"
+#include "sterling/ros/logger_service.hpp"
 #include "sterling/ros/params.hpp"
 #include "sterling/ros/zero_copy.hpp"
 
@@ -36,6 +37,7 @@ namespace sterling {
 class BevNodelet : public nodelet::Nodelet {
  private:
   void onInit() override {
+    ros_glue::installSafeGetLoggers();  // Debian's ~get_loggers frees the loggers: see logger_service.hpp
     nh_ = getNodeHandle();
     pnh_ = getPrivateNodeHandle();
     try {

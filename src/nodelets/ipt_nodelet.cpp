@@ -24,6 +24,7 @@
 #include "sterling/ros/conversions.hpp"
 #include "sterling/ros/diagnostics.hpp"
 #include "sterling/ros/guard.hpp"
+#include "sterling/ros/logger_service.hpp"
 #include "sterling/ros/params.hpp"
 
 namespace sterling {
@@ -31,6 +32,7 @@ namespace sterling {
 class IptNodelet : public nodelet::Nodelet {
  private:
   void onInit() override {
+    ros_glue::installSafeGetLoggers();  // Debian's ~get_loggers frees the loggers: see logger_service.hpp
     nh_ = getNodeHandle();
     pnh_ = getPrivateNodeHandle();
     try {

@@ -33,6 +33,7 @@
 #include "sterling/ros/conversions.hpp"
 #include "sterling/ros/diagnostics.hpp"
 #include "sterling/ros/guard.hpp"
+#include "sterling/ros/logger_service.hpp"
 #include "sterling/ros/params.hpp"
 
 namespace sterling {
@@ -55,6 +56,7 @@ constexpr std::pair<ConfigField, ParamField> kReconfigurable[] = {
 class PlannerNodelet : public nodelet::Nodelet {
  private:
   void onInit() override {
+    ros_glue::installSafeGetLoggers();  // Debian's ~get_loggers frees the loggers: see logger_service.hpp
     nh_ = getNodeHandle();
     pnh_ = getPrivateNodeHandle();
     core::NavigatorParams p;

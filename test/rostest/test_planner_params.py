@@ -99,6 +99,22 @@ class TestPlannerParams(unittest.TestCase):
         listed = rospy.ServiceProxy("/manager/list", NodeletList)()
         self.assertIn("/planner", listed.nodelets)
 
+    def test_the_logger_services_leave_the_manager_running(self):
+        """rqt_logger_level's calls: ~get_loggers, then ~set_logger_level and ~get_loggers again. With
+        Debian's rosconsole the first call freed log4cxx's repository and the second segfaulted the
+        manager; the nodelets replace ~get_loggers (ros_glue::installSafeGetLoggers)."""
+        from nodelet.srv import NodeletList
+        from roscpp.srv import GetLoggers, SetLoggerLevel
+
+        get = rospy.ServiceProxy("/manager/get_loggers", GetLoggers)
+        get.wait_for_service(30.0)
+        names = {l.name: l.level for l in get().loggers}
+        self.assertIn("ros", names)
+        rospy.ServiceProxy("/manager/set_logger_level", SetLoggerLevel)("ros.nodelet", "debug")
+        self.assertEqual({l.name: l.level for l in get().loggers}.get("ros.nodelet"), "debug")
+        rospy.ServiceProxy("/manager/set_logger_level", SetLoggerLevel)("ros.nodelet", "info")
+        self.assertIn("/planner", rospy.ServiceProxy("/manager/list", NodeletList)().nodelets)
+
     def test_reconfiguring_one_field_leaves_the_others_as_loaded(self):
         """max_speed 4.0 and distance_weight 30 (valid for the core) are outside the old cfg ranges
         (3, 20): setting alpha alone clamped them without a word."""
