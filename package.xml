@@ -45,6 +45,7 @@
   <!-- Debian package names (scripts/setup.sh installs them): find_package(Torch), find_package(nlohmann_json) -->
   <depend>libtorch-dev</depend>
   <build_depend>nlohmann-json3-dev</build_depend>
+  <depend>log4cxx</depend>  <!-- liblog4cxx-dev: the nodelets' safe ~get_loggers -->
 
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>

@@ -27,6 +27,7 @@ packages=(
   libdiagnostic-msgs-dev python3-diagnostic-msgs libdiagnostic-updater-dev
   # C++ libraries
   libopencv-dev libeigen3-dev pybind11-dev libtorch-dev libgtest-dev nlohmann-json3-dev
+  liblog4cxx-dev  # the nodelets' safe ~get_loggers (src/ros/logger_service.cpp)
   # Python (Debian's /usr/bin/python3)
   python3-pybind11 python3-torch python3-numpy python3-scipy python3-opencv python3-yaml python3-tqdm
   python3-sklearn python3-matplotlib python3-skimage python3-pytest
