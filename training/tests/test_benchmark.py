@@ -114,6 +114,17 @@ def test_trial_starts_are_reproducible_and_differ_between_trials():
     assert np.hypot(*(s0[:2] - w.evaluation.start[:2])) < 1.5
 
 
+def test_trial_starts_stay_inside_the_world(tmp_path):
+    """A start at the world's corner: noisy draws outside the extent are drawn again."""
+    path = tmp_path / "corner.yaml"
+    path.write_text("name: corner\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\n"
+                    "evaluation: {start: [0, 0, 45], goal: [9, 9], start_noise: [0.5, 0.5, 8], preferences: [grass]}\n")
+    w = World(str(path))
+    starts = [trial_start(w, 0, 0, k)[0] for k in range(50)]
+    assert all(w.inside(s[0], s[1]) for s in starts)
+    assert len({tuple(np.round(s, 6)) for s in starts}) == 50
+
+
 def test_trial_starts_scatter_by_the_worlds_start_noise_in_its_units():
     """env1's start_noise [0.25 m, 0.25 m, 8 deg]: over 400 trials the starts' spread is that (the yaw
     was converted to radians twice, a 0.14 deg spread, until 2026-12-17)."""

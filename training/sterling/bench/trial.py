@@ -295,8 +295,14 @@ def trial_start(world, seed, env_index, trial):
     ev = world.evaluation
     rng = np.random.default_rng([seed, env_index, trial])
     # ev.start_noise is (m, m, rad) already: converting its yaw again (before 2026-12-17) shrank an
-    # 8 deg std to 0.14 deg.
-    start = ev.start + rng.standard_normal(3) * ev.start_noise
+    # 8 deg std to 0.14 deg. A draw outside the world or in an obstacle (a start near an edge) is
+    # drawn again; the first draw is kept whenever it is free, so free starts never change.
+    for _ in range(100):
+        start = ev.start + rng.standard_normal(3) * ev.start_noise
+        if world.is_free(start[0], start[1]):
+            break
+    else:
+        start = ev.start.copy()  # World refuses a start that is not free itself
     return start, int(rng.integers(0, 2**31 - 1))
 
 
