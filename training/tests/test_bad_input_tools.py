@@ -313,6 +313,28 @@ def _wait_for(cond, timeout, what):
     raise AssertionError(f"timed out after {timeout} s waiting for {what}")
 
 
+def test_drive_takes_a_world_and_a_robot_by_relative_path(tmp_path):
+    """A held-out world and robot file given relative to the working directory reach the simulator
+    and the nodelets (roslaunch runs its nodes in ROS_HOME, and sterling.launch read only
+    config/ROBOT.yaml): the geometric planner drives test_small's goal through sim.launch."""
+    from sterling.config import CONFIG_DIR
+
+    work = tmp_path / "held_out"
+    work.mkdir()
+    (work / "world.yaml").write_text(open(os.path.join(CONFIG_DIR, "worlds", "test_small.yaml")).read())
+    # Its own base frame: the simulator publishes `body`, so the nodelets drive only if they read this
+    # file too (with config/spot.yaml's base_link the planner refuses every odometry message).
+    spot = open(os.path.join(CONFIG_DIR, "spot.yaml")).read()
+    assert "base_frame: base_link" in spot
+    (work / "robot.yaml").write_text(spot.replace("base_frame: base_link", "base_frame: body"))
+    env = dict(os.environ, PYTHONPATH=TRAINING + os.pathsep + os.environ.get("PYTHONPATH", ""),
+               ROS_HOME=str(tmp_path / "ros_home"))
+    p = subprocess.run([PY, "-m", "sterling", "drive", "--world", "world.yaml", "--robot", "robot.yaml", "--geometric",
+                        "--timeout", "60", "--out", "out"], cwd=work, capture_output=True, text=True, timeout=300, env=env)
+    assert p.returncode == 0 and "goal REACHED" in p.stdout, p.stdout + p.stderr
+    assert f"world:={work}/world.yaml" in p.stderr and f"config:={work}/robot.yaml" in p.stderr, p.stderr
+
+
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT-in-background"])
 def test_drive_stops_roslaunch_master_and_nodes_when_killed(tmp_path, sig):
     """drive in its own process group, stopped once roslaunch runs the simulator; nothing it started
