@@ -257,11 +257,20 @@ def _run(world, variant, proc, out_dir, timeout, speed, saved_logging, preferenc
 
     import rosgraph
 
+    def master_online():
+        # Not rosgraph.is_master_online: its bare `except:` swallowed the stop signal's
+        # KeyboardInterrupt (Interrupted), so a Ctrl-C while the master started was lost.
+        try:
+            rosgraph.Master("/sterling_drive_probe").getPid()
+            return True
+        except Exception:  # noqa: BLE001 - refused connection, socket errors, XML-RPC faults
+            return False
+
     deadline = time.monotonic() + 60.0
     # The master comes up with roslaunch. rospy.init_node retries registration forever, so it is
     # called only once the master answers: a launch that ends first (a missing file, a bad
     # argument) is reported instead of waited for.
-    while not rosgraph.is_master_online():
+    while not master_online():
         if proc.poll() is not None:
             raise RuntimeError(f"roslaunch ended (exit {proc.returncode}) before its master was up "
                                f"(see {out_dir}/roslaunch.log)")

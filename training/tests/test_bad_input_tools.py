@@ -261,6 +261,32 @@ def test_drive_reports_a_launch_that_ends_before_its_master(tmp_path, monkeypatc
         sterling.drive._run(None, "default", Ended(), str(tmp_path), 10.0, 1.0, ([], logging.INFO))
 
 
+def test_a_stop_signal_while_waiting_for_the_master_is_not_swallowed(tmp_path, monkeypatch):
+    """rosgraph.is_master_online's bare `except:` ate the Interrupted of a Ctrl-C that arrived while
+    drive waited for roslaunch's master (seen in CI: the drive then ran to its end)."""
+    import rosgraph
+
+    import sterling.drive
+    from sterling.interrupt import Interrupted
+
+    class Running:
+        returncode = None
+
+        def poll(self):
+            return None
+
+    class Master:
+        def __init__(self, *a, **k):
+            pass
+
+        def getPid(self):
+            raise Interrupted(signal.SIGINT)
+
+    monkeypatch.setattr(rosgraph, "Master", Master)
+    with pytest.raises(Interrupted):
+        sterling.drive._run(None, "default", Running(), str(tmp_path), 10.0, 1.0, ([], logging.INFO))
+
+
 @pytest.mark.parametrize("args, problem", [(["--trials", "0"], "argument --trials: must be an integer in [1, 1000]"),
                                            (["--trials", "1001"], "argument --trials: must be an integer in [1, 1000]"),
                                            (["--workers", "0"], "argument --workers: must be an integer >= 1")])
