@@ -81,9 +81,8 @@ class IptNodelet : public nodelet::Nodelet {
               (joints.getType() == XmlRpc::XmlRpcValue::TypeArray ? std::to_string(joints.size()) : ros_glue::typeName(joints)));
         joints_.clear();
         for (int k = 0; k < joints.size(); ++k) {
-          if (joints[k].getType() != XmlRpc::XmlRpcValue::TypeString || static_cast<std::string>(joints[k]).empty())
-            throw std::invalid_argument("parameter " + name + "[" + std::to_string(k) + "] must be a joint name");
-          const std::string j = static_cast<std::string>(joints[k]);
+          const std::string j = ros_glue::typedValue<std::string>(joints[k], name + "[" + std::to_string(k) + "]");
+          if (j.empty()) throw std::invalid_argument("parameter " + name + "[" + std::to_string(k) + "] is an empty joint name");
           if (std::find(joints_.begin(), joints_.end(), j) != joints_.end())
             throw std::invalid_argument("parameter " + name + " names joint '" + j + "' twice");
           joints_.push_back(j);

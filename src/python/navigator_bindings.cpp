@@ -53,10 +53,9 @@ NavigatorParams paramsFromDict(const py::dict& d) {
     } else if constexpr (std::is_same_v<T, int>) {
       // As the nodelet reads the same YAML (ros_glue::typedValue<int>): an int, or an integral float
       // (YAML "25.0") in int's range.
-      const bool is_int = !py::isinstance<py::bool_>(v) && py::isinstance<py::int_>(v);
-      const double x = is_int || py::isinstance<py::float_>(v) ? v.cast<double>() : std::nan("");
-      if (!(is_int || py::isinstance<py::float_>(v)) || !std::isfinite(x) || x != std::floor(x) ||
-          std::abs(x) > 2147483647.0)
+      const bool number = !py::isinstance<py::bool_>(v) && (py::isinstance<py::int_>(v) || py::isinstance<py::float_>(v));
+      const double x = number ? v.cast<double>() : 0.0;
+      if (!number || !std::isfinite(x) || x != std::floor(x) || std::abs(x) > 2147483647.0)
         throw std::invalid_argument(std::string(name) + " must be an integer");
       value = static_cast<int>(x);
     } else {

@@ -18,9 +18,7 @@ std::string fixed(double v, int digits) {
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
   return buf;
 }
-}  // namespace
 
-namespace {
 // diagnostic_updater reads ~diagnostic_period itself and throws from ros::Duration for 1e10 or NaN
 // without naming it: checked first.
 ros::NodeHandle& checkedPeriod(ros::NodeHandle& nh, const ros::NodeHandle& pnh) {

@@ -37,12 +37,12 @@ inline const char* typeName(const XmlRpc::XmlRpcValue& v) {
 template <typename T>
 T typedValue(const XmlRpc::XmlRpcValue& x, const std::string& name) {
   const auto type = x.getType();
+  auto& v = const_cast<XmlRpc::XmlRpcValue&>(x);  // XmlRpcValue's conversions are non-const
   auto refuse = [&](const char* want) -> T {
     std::string got = typeName(x);
-    if (type == XmlRpc::XmlRpcValue::TypeDouble) got += " (" + std::to_string(static_cast<double>(const_cast<XmlRpc::XmlRpcValue&>(x))) + ")";
+    if (type == XmlRpc::XmlRpcValue::TypeDouble) got += " (" + std::to_string(static_cast<double>(v)) + ")";
     throw std::invalid_argument("parameter " + name + " must be " + want + ", got " + got);
   };
-  auto& v = const_cast<XmlRpc::XmlRpcValue&>(x);  // XmlRpcValue's conversions are non-const
   if constexpr (std::is_same_v<T, bool>) {
     return type == XmlRpc::XmlRpcValue::TypeBoolean ? static_cast<bool>(v) : refuse("true or false");
   } else if constexpr (std::is_same_v<T, int>) {
