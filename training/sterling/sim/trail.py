@@ -50,7 +50,7 @@ class TrailSpec:
                     raise t.error(key, f"expected terrain names, got {n!r}")
                 if n not in library:
                     raise t.error(key, f"unknown terrain {n!r} (known: {', '.join(library.names)})")
-            return [str(n) for n in names]
+            return list(names)
 
         stretch = t.vector("stretch", 2, [40.0, 120.0], lo=2.0)
         if stretch[1] < stretch[0]:

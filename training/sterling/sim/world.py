@@ -199,9 +199,12 @@ class World:
     def _evaluation(self, e):
         start = np.array(e.vector("start", 3))
         goal = np.array(e.vector("goal", 2))
-        for key, p in (("start", start), ("goal", goal)):
-            if not (self.x_min <= p[0] <= self.x_max and self.y_min <= p[1] <= self.y_max):
+        for key, p in (("start", start), ("goal", goal)):  # the obstacles are parsed before the evaluation
+            if not self.inside(p[0], p[1]):
                 raise e.error(key, f"{p[:2].tolist()} is outside the world's extent")
+            hit = next((o for o in self.obstacles if o.distance(p[0], p[1]) <= 0.0), None)
+            if hit is not None:
+                raise e.error(key, f"{p[:2].tolist()} is inside obstacle {hit.name!r}")
         start[2] = np.deg2rad(start[2])
         noise = np.array(e.vector("start_noise", 3, [0.3, 0.3, 10.0], lo=0.0))
         noise[2] = np.deg2rad(noise[2])
@@ -227,10 +230,6 @@ class World:
                     seen.add(name)
                 out.append(list(tier))
             prefs[str(variant)] = out
-        for key, p in (("start", start), ("goal", goal)):
-            for o in self.obstacles:  # parsed before the evaluation
-                if o.distance(p[0], p[1]) <= 0.0:
-                    raise e.error(key, f"{p[:2].tolist()} is inside obstacle {o.name!r}")
         ev = Evaluation(start, goal, e.number("goal_tolerance", 0.5, lo=0.05), noise, prefs)
         e.reject_unknown()
         return ev
