@@ -98,9 +98,10 @@ planner:
   obstacle_margin: 0.15         # m
   alpha: 0.5                    # J = alpha J_geom + (1 - alpha) J_terrain
   gamma: 0.8
-  terrain_weight: 200.0         # m; Spot's calibrated weight: the Jackal's calibration accepted none, 200 had the lowest mean off-tier metres (README "The Jackal")
+  terrain_weight: 400.0         # m; calibrated once on the ground-truth demonstration on calib_a-c (README "Planner calibration")
   terrain_samples: 20           # N + 1 states along each arc (Eq. 2)
-  terrain_spacing: 0.5          # m of arc between states: one 0.5 m patch (past the free end they stay at the end)
+  terrain_spacing: 0.5          # m of arc between states: one 0.5 m patch
+  terrain_to_goal: true         # states past an unobstructed arc's end follow the straight line to the goal (false: they stay at the end)
   footprint_step: 0.25          # m between footprint sample points; a state's cost is the footprint's mean (0: centre only)
   unseen_cost: 1.0
   max_speed: 1.0                # m/s

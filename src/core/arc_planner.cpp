@@ -181,16 +181,40 @@ double ArcPlanner::footprintCost(const Pose2D& q, const TerrainQuery& terrain) c
 }
 
 double ArcPlanner::terrainCost(const Arc& arc, const TerrainQuery& terrain) const {
+  return terrainCost(arc, terrain, Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN()));
+}
+
+double ArcPlanner::terrainCost(const Arc& arc, const TerrainQuery& terrain, const Eigen::Vector2d& goal) const {
   const ArcPlannerParams& p = params_;
   if (!terrain) return 0.0;
   // States a fixed distance apart, so the discount's horizon (gamma per state) is the same number of
   // metres on every arc; N is fixed, so the 1 / (N + 1) of Eq. 2 is the same for all arcs and a
-  // short arc is not favoured by its length. States past the free end stay at the end.
+  // short arc is not favoured by its length.
+  // Past the arc's end the states either stay there or (terrain_to_goal) follow the straight line to
+  // the goal that J_geom's distance term assumes. Staying made an arc that the goal rule or the
+  // stopping distance cut to 0.2 m cost only the ground under the robot: facing a strip of grass it
+  // had to cross, the robot preferred turning on the spot and then took a detour through a lawn
+  // (calib_c); measured on the calibration worlds, README "Planner calibration".
+  const Pose2D end = arc.poseAt(arc.free_length);
+  const bool blocked = arc.free_length + 1e-9 < arc.length;
+  const bool onward = p.terrain_to_goal && !blocked && std::isfinite(goal.x()) && std::isfinite(goal.y());
+  const Eigen::Vector2d to_goal(goal.x() - end.x, goal.y() - end.y);
+  const double rest = onward ? to_goal.norm() : 0.0;
+  const double heading = rest > 1e-9 ? std::atan2(to_goal.y(), to_goal.x()) : end.theta;
   const int n = p.terrain_samples;  // N + 1 states s_0 .. s_N
   double sum = 0.0, g = 1.0;
   for (int i = 0; i < n; ++i) {
-    const double s = std::min(i * p.terrain_spacing, arc.free_length);
-    sum += g * footprintCost(arc.poseAt(s), terrain);
+    const double s = i * p.terrain_spacing;
+    Pose2D q;
+    if (s <= arc.free_length) {
+      q = arc.poseAt(s);
+    } else if (rest > 1e-9) {
+      const double t = std::min(s - arc.free_length, rest) / rest;
+      q = {end.x + t * to_goal.x(), end.y + t * to_goal.y(), heading};
+    } else {
+      q = end;
+    }
+    sum += g * footprintCost(q, terrain);
     g *= p.gamma;
   }
   return sum / n;
@@ -205,8 +229,14 @@ PlanResult ArcPlanner::plan(const Eigen::Vector2d& goal, const std::vector<Eigen
   for (int i = 0; i < p.num_arcs; ++i) {
     const double k = p.num_arcs == 1 ? 0.0 : -p.max_curvature + 2.0 * p.max_curvature * i / (p.num_arcs - 1);
     Arc a = evaluateGeometry(k, goal, obstacles, v);
-    a.j_geom = p.distance_weight * a.goal_distance + p.free_path_weight * a.free_length + p.clearance_weight * a.clearance;
-    a.j_terrain = p.terrain_weight * terrainCost(a, terrain);
+    // graph_navigation's LinearEvaluator: the distance term is the length of the path to the goal
+    // through this arc (the free path, then straight from its end), so with its default weights
+    // (1, -1) the free-path term offsets the arc's own length. Scoring the end's distance alone
+    // (before 2026-12-17) rewarded every metre of a long arc twice: a robot started turned off its
+    // lane kept to the long gentle arcs and cut the corner rather than take a short one back.
+    a.j_geom = p.distance_weight * (a.free_length + a.goal_distance) + p.free_path_weight * a.free_length +
+               p.clearance_weight * a.clearance;
+    a.j_terrain = p.terrain_weight * terrainCost(a, terrain, goal);
     a.j = p.alpha * a.j_geom + (1.0 - p.alpha) * a.j_terrain;
     if (a.feasible && a.j < best) {
       best = a.j;

@@ -49,7 +49,7 @@ void sterling::python::bindPlanner(py::module_& m) {
       STERLING_FIELD(max_clearance) STERLING_FIELD(clearance_fraction) STERLING_FIELD(collision_step)
       STERLING_FIELD(alpha) STERLING_FIELD(distance_weight) STERLING_FIELD(free_path_weight)
       STERLING_FIELD(clearance_weight) STERLING_FIELD(terrain_weight) STERLING_FIELD(gamma)
-      STERLING_FIELD(terrain_samples) STERLING_FIELD(terrain_spacing) STERLING_FIELD(footprint_step) STERLING_FIELD(unseen_cost) STERLING_FIELD(max_speed)
+      STERLING_FIELD(terrain_samples) STERLING_FIELD(terrain_spacing) STERLING_FIELD(terrain_to_goal) STERLING_FIELD(footprint_step) STERLING_FIELD(unseen_cost) STERLING_FIELD(max_speed)
       STERLING_FIELD(max_accel) STERLING_FIELD(max_decel) STERLING_FIELD(dt) STERLING_FIELD(latency)
       STERLING_FIELD(max_yaw_rate)
 #undef STERLING_FIELD

@@ -86,20 +86,113 @@ TEST(ArcPlanner, ChosenArcFollowsTheCheapLaneAndIgnoresTerrainAtAlphaOne) {
   p.alpha = 0.1;
   p.terrain_weight = 20.0;
   p.free_path_weight = 0.0;
-  // An expensive patch (a bush) straight ahead between the robot and the goal; cheap all around.
-  const TerrainQuery terrain = [](double x, double y) { return (x > 1.0 && std::abs(y) < 0.8) ? 1.0 : 0.0; };
+  // An expensive patch (a bush, 2 x 1.6 m) straight ahead between the robot and the goal; cheap all
+  // around. Past an arc's end the states go on to the goal (terrain_to_goal), so the goal itself is
+  // on cheap ground: a route around the patch exists.
+  const TerrainQuery terrain = [](double x, double y) { return (x > 1.0 && x < 3.0 && std::abs(y) < 0.8) ? 1.0 : 0.0; };
   const Eigen::Vector2d goal(5.0, 0.0);
   const PlanResult r = ArcPlanner(p).plan(goal, {}, terrain, 0.5);
   ASSERT_GE(r.best, 0);
   const Arc& straight = r.arcs[p.num_arcs / 2];
   EXPECT_NEAR(straight.curvature, 0.0, 1e-12);
   EXPECT_GT(std::abs(r.arcs[r.best].curvature), 0.2) << "should curve around the expensive patch";
-  EXPECT_LT(r.arcs[r.best].j_terrain, 0.5 * straight.j_terrain);
+  EXPECT_LT(r.arcs[r.best].j_terrain, straight.j_terrain);
   EXPECT_NEAR(r.yaw_rate, r.speed * r.arcs[r.best].curvature, 1e-12);
   p.alpha = 1.0;  // geometry only: straight to the goal
   const PlanResult g = ArcPlanner(p).plan(goal, {}, terrain, 0.5);
   EXPECT_NEAR(g.arcs[g.best].curvature, 0.0, 1e-9);
   EXPECT_NEAR(g.yaw_rate, 0.0, 1e-9);
+}
+
+TEST(ArcPlanner, DistanceTermIsThePathLengthThroughTheArcAsGraphNavigation) {
+  // graph_navigation's LinearEvaluator: dw * (arc length + distance from its end to the goal) +
+  // fw * arc length + cw * clearance. With its defaults (1, -1, -0.5) an arc's own length cancels:
+  // in the open every arc is scored by how close its end gets to the goal.
+  const ArcPlannerParams p = params();
+  const PlanResult r = ArcPlanner(p).plan(Eigen::Vector2d(12.0, 3.0), {}, TerrainQuery{}, 0.0);
+  for (const Arc& a : r.arcs) {
+    EXPECT_NEAR(a.j_geom, p.distance_weight * (a.free_length + a.goal_distance) + p.free_path_weight * a.free_length +
+                              p.clearance_weight * a.clearance, 1e-9);
+    EXPECT_NEAR(a.j_geom, a.goal_distance - 0.5 * a.clearance, 1e-9);
+  }
+}
+
+TEST(ArcPlanner, RobotTurnedOffItsLaneTurnsBackRatherThanCutAcross) {
+  // A 2 m lane along x (cheap) in a lawn (0.25), the goal 15 m down the lane; the robot near the
+  // lane's upper edge, turned 20 deg towards the lawn (calib_b's noisy starts). Scoring the end's
+  // distance alone (as before 2026-12-17) paid every metre of the long gentle arcs twice and the
+  // robot drove 4 m of lawn; the path-length term lets the short arc back to the lane win.
+  ArcPlannerParams p;  // Spot's footprint and the calibrated weights
+  const double y0 = 0.6, th = 20.0 * M_PI / 180.0, c = std::cos(th), s = std::sin(th);
+  // World -> base_link at (0, y0, th): the lane |y_world| < 1 seen from the robot.
+  const TerrainQuery lane = [=](double x, double y) { return std::abs(y0 + s * x + c * y) < 1.0 ? 0.0 : 0.25; };
+  const Eigen::Vector2d goal_world(15.0, 0.0);
+  const Eigen::Vector2d d(goal_world.x(), goal_world.y() - y0);
+  const Eigen::Vector2d goal(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
+  const PlanResult r = ArcPlanner(p).plan(goal, {}, lane, 1.0);
+  ASSERT_GE(r.best, 0);
+  const Arc& best = r.arcs[r.best];
+  EXPECT_LT(best.curvature, -0.3) << "should turn back to the lane";
+  // Its states (centre line) stay on the lane for its first 2 m.
+  for (double t = 0.0; t <= std::min(2.0, best.free_length); t += 0.1) {
+    const Pose2D q = best.poseAt(t);
+    EXPECT_LT(std::abs(y0 + s * q.x + c * q.y), 1.0) << "at " << t << " m";
+  }
+}
+
+TEST(ArcPlanner, StatesPastAnUnobstructedArcFollowTheLineToTheGoal) {
+  ArcPlannerParams p = params();
+  p.terrain_samples = 6;
+  p.terrain_spacing = 0.5;
+  p.footprint_step = 0.0;
+  p.gamma = 1.0;
+  std::vector<Eigen::Vector2d> pts;
+  const TerrainQuery record = [&pts](double x, double y) {
+    pts.emplace_back(x, y);
+    return 0.0;
+  };
+  Arc a;  // straight, 1 m, the goal 1 m to its left
+  a.length = a.free_length = 1.0;
+  const ArcPlanner planner(p);
+  planner.terrainCost(a, record, Eigen::Vector2d(1.0, 1.0));
+  ASSERT_EQ(pts.size(), 6u);  // 0, 0.5, 1 m on the arc; then 0.5, 1 m towards the goal; then at the goal
+  EXPECT_NEAR(pts[2].x(), 1.0, 1e-12);
+  EXPECT_NEAR(pts[3].x(), 1.0, 1e-12);
+  EXPECT_NEAR(pts[3].y(), 0.5, 1e-12);
+  EXPECT_NEAR(pts[4].y(), 1.0, 1e-12);
+  EXPECT_NEAR(pts[5].y(), 1.0, 1e-12);
+  // An arc an obstacle cuts short keeps its states at its free end (the robot stops there).
+  pts.clear();
+  a.length = 3.0;
+  planner.terrainCost(a, record, Eigen::Vector2d(1.0, 1.0));
+  for (std::size_t i = 2; i < pts.size(); ++i) EXPECT_NEAR(pts[i].y(), 0.0, 1e-12);
+  // terrain_to_goal false: at the end, as before.
+  pts.clear();
+  a.length = 1.0;
+  p.terrain_to_goal = false;
+  ArcPlanner(p).terrainCost(a, record, Eigen::Vector2d(1.0, 1.0));
+  for (std::size_t i = 2; i < pts.size(); ++i) {
+    EXPECT_NEAR(pts[i].x(), 1.0, 1e-12);
+    EXPECT_NEAR(pts[i].y(), 0.0, 1e-12);
+  }
+}
+
+TEST(ArcPlanner, AStripToCrossIsCrossedNotTurnedAwayFrom) {
+  // A 0.8 m strip of grass (0.4) across the way, the goal 8 m beyond on cheap ground, the robot at
+  // 1 m/s 1 m before it (calib_c's gap). When the states of short arcs (cut by the goal rule and the
+  // stopping distance) stayed at their end, a tight turn cost only the ground under the robot, and
+  // the robot turned away on the spot and detoured over a lawn; with the states going on to the
+  // goal every way to it pays for the strip and the straight arc wins.
+  ArcPlannerParams p;  // Spot's footprint and the calibrated weights
+  const TerrainQuery strip = [](double x, double) { return (x > 1.0 && x < 1.8) ? 0.4 : 0.0; };
+  const Eigen::Vector2d goal(9.0, 0.0);
+  const PlanResult r = ArcPlanner(p).plan(goal, {}, strip, 1.0);
+  ASSERT_GE(r.best, 0);
+  EXPECT_LT(std::abs(r.arcs[r.best].curvature), 0.2);
+  p.terrain_to_goal = false;
+  const PlanResult old = ArcPlanner(p).plan(goal, {}, strip, 1.0);
+  ASSERT_GE(old.best, 0);
+  EXPECT_GT(std::abs(old.arcs[old.best].curvature), 1.0) << "the mechanism this parameter removes";
 }
 
 TEST(ArcPlanner, TerrainCostIsTheDiscountedMeanAndUnseenUsesItsParameter) {

@@ -201,7 +201,7 @@ TEST(Navigator, ParamsVisitEveryFieldOnceAndValidate) {
   NavigatorParams p;
   int count = 0;
   visitNavigatorFields(p, [&](const char*, auto&) { ++count; });
-  EXPECT_EQ(count, 40);
+  EXPECT_EQ(count, 41);
   p.planner.alpha = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(p.validate(), std::invalid_argument);
   p = NavigatorParams{};

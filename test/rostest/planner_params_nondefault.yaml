@@ -16,6 +16,7 @@ terrain_weight: 180.0
 gamma: 0.72
 terrain_samples: 21
 terrain_spacing: 0.225
+terrain_to_goal: false
 footprint_step: 0.225
 unseen_cost: 0.9
 max_speed: 4.0               # outside Planner.cfg's old range (3)

@@ -244,7 +244,7 @@ class TestIptPlanner(unittest.TestCase):
         client = Client("planner", timeout=10)
         before = client.get_configuration(timeout=5)
         self.assertAlmostEqual(before["max_speed"], 1.0)  # config/spot.yaml
-        self.assertAlmostEqual(before["terrain_weight"], 200.0)
+        self.assertAlmostEqual(before["terrain_weight"], 400.0)  # config/spot.yaml
         g = PoseStamped()
         g.header.frame_id = "odom"
         g.pose.position.x = 5.0

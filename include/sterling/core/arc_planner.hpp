@@ -24,14 +24,18 @@ struct ArcPlannerParams {
   double collision_step = 0.02;      ///< m, arc sampling for collision checks
   // J = alpha * J_geom + (1 - alpha) * J_terrain
   double alpha = 0.5;                ///< 1 = geometry only (terrain ignored)
-  double distance_weight = 1.0;      ///< J_geom weight of the distance from the arc's end to the goal
+  double distance_weight = 1.0;      ///< J_geom weight of the path length to the goal through the arc (free path + straight from its end)
   double free_path_weight = -1.0;    ///< J_geom weight of the free path length (negative: longer is better)
   double clearance_weight = -0.5;    ///< J_geom weight of the clearance
-  double terrain_weight = 200.0;     ///< scales J_terrain (costs in [0, 1]); calibrated on the benchmark demonstration
+  double terrain_weight = 400.0;     ///< scales J_terrain (costs in [0, 1]); calibrated on the calibration worlds (README "Planner calibration")
   double gamma = 0.8;                ///< discount per state along the arc (Eq. 2: gamma^i)
   int terrain_samples = 20;          ///< N + 1 states s_0 .. s_N along an arc where the terrain cost is read
-  double terrain_spacing = 0.5;      ///< m of arc between states (one 0.5 m patch, the paper's footprint); past the
-                                     ///< arc's free end stay at its end (the robot stops there)
+  double terrain_spacing = 0.5;      ///< m of arc between states (one 0.5 m patch, the paper's footprint)
+  /// States past the end of an arc that no obstacle cuts short: true, they go on along the straight
+  /// line from the arc's end to the goal (the path J_geom's distance term measures) and stay at the
+  /// goal; false (before 2026-12-17), they stay at the arc's end. An arc cut short by an obstacle
+  /// keeps them at its end either way (the robot stops there).
+  bool terrain_to_goal = true;
   double footprint_step = 0.25;      ///< m between the footprint's sample points (0: centre point only)
   double unseen_cost = 1.0;          ///< terrain cost of footprint points the costmap does not cover
   // 1D time-optimal control
@@ -81,8 +85,12 @@ class ArcPlanner {
                        double current_speed) const;
   /// J_terrain = sum_i gamma^i C(s_i) / (N + 1) (the paper's Eq. 2) over N + 1 states spaced
   /// `terrain_spacing` m along the arc's free path; C(s_i) is the mean cost over the robot's
-  /// footprint at state s_i (a grid of points `footprint_step` apart covering the box).
+  /// footprint at state s_i (a grid of points `footprint_step` apart covering the box). States
+  /// past the free end stay at the end.
   double terrainCost(const Arc& arc, const TerrainQuery& terrain) const;
+  /// As above, but with `terrain_to_goal` the states past the end of an arc no obstacle cuts short
+  /// continue on the straight line from its end to `goal` (base_link) and stay at the goal.
+  double terrainCost(const Arc& arc, const TerrainQuery& terrain, const Eigen::Vector2d& goal) const;
   /// Mean cost over the footprint at pose q (base_link); unseen points cost `unseen_cost`.
   double footprintCost(const Pose2D& q, const TerrainQuery& terrain) const;
   /// Footprint sample points in the robot's frame (centred box, robot_length x robot_width).

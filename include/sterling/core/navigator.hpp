@@ -74,6 +74,7 @@ void visitNavigatorFields(P& p, V&& v) {
   v("gamma", a.gamma);
   v("terrain_samples", a.terrain_samples);
   v("terrain_spacing", a.terrain_spacing);
+  v("terrain_to_goal", a.terrain_to_goal);
   v("footprint_step", a.footprint_step);
   v("unseen_cost", a.unseen_cost);
   v("max_speed", a.max_speed);
