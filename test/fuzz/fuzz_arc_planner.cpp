@@ -40,6 +40,7 @@ core::ArcPlannerParams params(fuzz::Input& in) {
   p.dt = in.real(0.0, 0.2);
   p.latency = in.real(0.0, 0.5);
   p.max_yaw_rate = in.real(0.0, 3.0);
+  p.terrain_to_goal = in.integer(0, 1) == 1;
   return p;
 }
 
