@@ -21,6 +21,16 @@ ArcPlannerParams params() {
   return p;
 }
 
+// States `spacing` m apart, the centre point only and no discount: where the states are is what is read.
+ArcPlannerParams recordingParams(int samples, double spacing) {
+  ArcPlannerParams p = params();
+  p.terrain_samples = samples;
+  p.terrain_spacing = spacing;
+  p.footprint_step = 0.0;
+  p.gamma = 1.0;
+  return p;
+}
+
 }  // namespace
 
 TEST(Arc, PosesLieOnTheCircle) {
@@ -141,11 +151,7 @@ TEST(ArcPlanner, RobotTurnedOffItsLaneTurnsBackRatherThanCutAcross) {
 }
 
 TEST(ArcPlanner, StatesPastAnUnobstructedArcFollowTheLineToTheGoal) {
-  ArcPlannerParams p = params();
-  p.terrain_samples = 6;
-  p.terrain_spacing = 0.5;
-  p.footprint_step = 0.0;
-  p.gamma = 1.0;
+  ArcPlannerParams p = recordingParams(6, 0.5);
   std::vector<Eigen::Vector2d> pts;
   const TerrainQuery record = [&pts](double x, double y) {
     pts.emplace_back(x, y);
@@ -210,11 +216,7 @@ TEST(ArcPlanner, TerrainCostIsTheDiscountedMeanAndUnseenUsesItsParameter) {
 }
 
 TEST(ArcPlanner, StatesAreSpacedByDistanceAndStayAtTheFreeEnd) {
-  ArcPlannerParams p = params();
-  p.terrain_samples = 4;
-  p.terrain_spacing = 0.5;
-  p.footprint_step = 0.0;
-  p.gamma = 1.0;
+  const ArcPlannerParams p = recordingParams(4, 0.5);
   const ArcPlanner planner(p);
   std::vector<double> xs;
   const TerrainQuery record = [&xs](double x, double) {
