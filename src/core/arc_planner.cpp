@@ -199,7 +199,7 @@ double ArcPlanner::terrainCost(const Arc& arc, const TerrainQuery& terrain, cons
   const bool blocked = arc.free_length + 1e-9 < arc.length;
   const bool onward = p.terrain_to_goal && !blocked && std::isfinite(goal.x()) && std::isfinite(goal.y());
   const Eigen::Vector2d to_goal(goal.x() - end.x, goal.y() - end.y);
-  const double rest = onward ? to_goal.norm() : 0.0;
+  const double rest = onward ? std::hypot(to_goal.x(), to_goal.y()) : 0.0;  // hypot: no overflow for far goals
   const double heading = rest > 1e-9 ? std::atan2(to_goal.y(), to_goal.x()) : end.theta;
   const int n = p.terrain_samples;  // N + 1 states s_0 .. s_N
   double sum = 0.0, g = 1.0;

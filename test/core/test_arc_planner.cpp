@@ -106,7 +106,7 @@ TEST(ArcPlanner, ChosenArcFollowsTheCheapLaneAndIgnoresTerrainAtAlphaOne) {
   const Arc& straight = r.arcs[p.num_arcs / 2];
   EXPECT_NEAR(straight.curvature, 0.0, 1e-12);
   EXPECT_GT(std::abs(r.arcs[r.best].curvature), 0.2) << "should curve around the expensive patch";
-  EXPECT_LT(r.arcs[r.best].j_terrain, straight.j_terrain);
+  EXPECT_LT(r.arcs[r.best].j_terrain, 0.75 * straight.j_terrain);  // 0.56 x: the line to the goal grazes the patch
   EXPECT_NEAR(r.yaw_rate, r.speed * r.arcs[r.best].curvature, 1e-12);
   p.alpha = 1.0;  // geometry only: straight to the goal
   const PlanResult g = ArcPlanner(p).plan(goal, {}, terrain, 0.5);
@@ -165,7 +165,9 @@ TEST(ArcPlanner, StatesPastAnUnobstructedArcFollowTheLineToTheGoal) {
   EXPECT_NEAR(pts[2].x(), 1.0, 1e-12);
   EXPECT_NEAR(pts[3].x(), 1.0, 1e-12);
   EXPECT_NEAR(pts[3].y(), 0.5, 1e-12);
+  EXPECT_NEAR(pts[4].x(), 1.0, 1e-12);
   EXPECT_NEAR(pts[4].y(), 1.0, 1e-12);
+  EXPECT_NEAR(pts[5].x(), 1.0, 1e-12);
   EXPECT_NEAR(pts[5].y(), 1.0, 1e-12);
   // An arc an obstacle cuts short keeps its states at its free end (the robot stops there).
   pts.clear();

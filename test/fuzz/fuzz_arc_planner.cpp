@@ -76,6 +76,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   core::TerrainQuery terrain;
   if (n > 0)
     terrain = [&](double x, double y) {
+      // Every state is a real place: a NaN here would index the navigator's grids (terrain_to_goal's
+      // line to the goal is built from the goal, which may be anything).
+      FUZZ_CHECK(std::isfinite(x) && std::isfinite(y), "terrain queried at (%.17g, %.17g)", x, y);
       const double fx = std::floor((x - x0) / cell), fy = std::floor((y - y0) / cell);
       if (!(fx >= 0.0 && fy >= 0.0 && fx < n && fy < n)) return -1.0;
       return cells[static_cast<std::size_t>(fy) * n + static_cast<std::size_t>(fx)];
@@ -97,6 +100,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     FUZZ_CHECK(a.length <= p.max_free_path_length + 1e-12, "arc of %.17g m, max %.17g", a.length,
                p.max_free_path_length);
     FUZZ_CHECK(a.clearance >= 0.0 && a.clearance <= p.max_clearance, "clearance %.17g", a.clearance);
+    FUZZ_CHECK(std::isfinite(a.j_terrain) && a.j_terrain >= 0.0, "j_terrain %.17g", a.j_terrain);
   }
   // The controller alone, for any measured speed and distance.
   const double mv = in.real(-5.0, 5.0), md = in.real(-5.0, 20.0);
