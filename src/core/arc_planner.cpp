@@ -73,8 +73,10 @@ std::vector<Eigen::Vector2d> footprintGrid(const ArcPlannerParams& p) {
   std::vector<Eigen::Vector2d> pts;
   if (!(p.footprint_step > 0.0)) return {Eigen::Vector2d::Zero()};
   // Points on a regular grid that includes the box's corners and edges, at most footprint_step apart.
-  const int nx = 1 + static_cast<int>(std::ceil(p.robot_length / p.footprint_step - 1e-9));
-  const int ny = 1 + static_cast<int>(std::ceil(p.robot_width / p.footprint_step - 1e-9));
+  // At least the two edges: a box far smaller than the step (1e-39 m) made one point at 0 / 0, a NaN
+  // footprint point whose terrain query was at NaN (found by fuzz_arc_planner's finite-query check).
+  const int nx = std::max(2, 1 + static_cast<int>(std::ceil(p.robot_length / p.footprint_step - 1e-9)));
+  const int ny = std::max(2, 1 + static_cast<int>(std::ceil(p.robot_width / p.footprint_step - 1e-9)));
   for (int i = 0; i < nx; ++i)
     for (int j = 0; j < ny; ++j)
       pts.emplace_back(p.robot_length * (static_cast<double>(i) / (nx - 1) - 0.5),

@@ -256,6 +256,13 @@ TEST(ArcPlanner, FootprintPointsCoverTheBoxIncludingItsCorners) {
   // Half the body on an expensive side pays half of it.
   const double c = planner.footprintCost(Pose2D{0, 0, 0}, [](double, double y) { return y > 1e-9 ? 1.0 : 0.0; });
   EXPECT_NEAR(c, 4.0 / 12.0, 1e-12);  // the y = +0.2 row of 3 rows
+  // A box far smaller than the step still has its two edges, every point finite (a 1e-39 m box
+  // gave one point at 0 / 0 = NaN; found by fuzz_arc_planner).
+  p.robot_length = 3.2e-39;
+  p.footprint_step = 0.11;
+  const ArcPlanner tiny(p);
+  ASSERT_EQ(tiny.footprintPoints().size(), 2u * 5u);  // 2 along x; ceil(0.4 / 0.11) + 1 = 5 along y
+  for (const auto& q : tiny.footprintPoints()) EXPECT_TRUE(std::isfinite(q.x()) && std::isfinite(q.y()));
 }
 
 // A 0.6 m cheap lane along x; everything beside it is expensive. A gentle curve keeps the centre line
