@@ -202,7 +202,7 @@ double ArcPlanner::terrainCost(const Arc& arc, const TerrainQuery& terrain, cons
   const bool onward = p.terrain_to_goal && !blocked && std::isfinite(goal.x()) && std::isfinite(goal.y());
   const Eigen::Vector2d to_goal(goal.x() - end.x, goal.y() - end.y);
   const double rest = onward ? std::hypot(to_goal.x(), to_goal.y()) : 0.0;  // hypot: no overflow for far goals
-  const double heading = rest > 1e-9 ? std::atan2(to_goal.y(), to_goal.x()) : end.theta;
+  const double heading = std::atan2(to_goal.y(), to_goal.x());  // read only while rest > 0
   const int n = p.terrain_samples;  // N + 1 states s_0 .. s_N
   double sum = 0.0, g = 1.0;
   for (int i = 0; i < n; ++i) {
