@@ -56,14 +56,17 @@ class TestBevCostmap(unittest.TestCase):
         cls.frame = cam.render(world, (1.0, 1.2, 0.0), (0.0, 0.0, 0.0), 0.0, 0.1)
         cls.logs = []
         rospy.Subscriber("/rosout", Log, cls.logs.append, queue_size=100)
-        cls.bevs, cls.grids, cls.dense_grids, cls.novel_grids = [], [], [], []
+        cls.bevs, cls.grids, cls.dense_grids, cls.novel_grids, cls.odom_grids = [], [], [], [], []
         cls.outputs = [rospy.Subscriber("bev/bev", Bev, cls.bevs.append, queue_size=10),
                        rospy.Subscriber("costmap", OccupancyGrid, cls.grids.append, queue_size=10),
                        rospy.Subscriber("costmap_dense", OccupancyGrid, cls.dense_grids.append, queue_size=10),
-                       rospy.Subscriber("costmap_novel", OccupancyGrid, cls.novel_grids.append, queue_size=10)]
+                       rospy.Subscriber("costmap_novel", OccupancyGrid, cls.novel_grids.append, queue_size=10),
+                       rospy.Subscriber("costmap_odom", OccupancyGrid, cls.odom_grids.append, queue_size=10)]
         cls.pub_img = rospy.Publisher("camera/image", Image, queue_size=2)
         cls.pub_info = rospy.Publisher("camera/camera_info", CameraInfo, queue_size=2, latch=True)
         cls.pub_tf = rospy.Publisher("/tf_static", TFMessage, queue_size=1, latch=True)
+        cls.pub_odom_tf = rospy.Publisher("/tf", TFMessage, queue_size=10)
+        cls.pub_bev = rospy.Publisher("bev/bev", Bev, queue_size=2)  # a second publisher beside the BEV nodelet
         cls.pub_tf.publish(cls.factory.static_tf(0.0))
         info = cls.factory.camera_info
         info.header.stamp = rospy.Time.now()
@@ -75,6 +78,12 @@ class TestBevCostmap(unittest.TestCase):
               60.0)
         time.sleep(0.5)
 
+    @classmethod
+    def tearDownClass(cls):
+        for path in (cls.model, cls.model + ".novelty.pt", cls.model + ".nodense.pt"):
+            if os.path.exists(path):
+                os.remove(path)
+
     def image(self, encoding="bgr8", data=None, width=640, height=480):
         m = Image()
         m.header.stamp = rospy.Time.now()
@@ -84,11 +93,13 @@ class TestBevCostmap(unittest.TestCase):
         m.data = self.frame.tobytes() if data is None else data
         return m
 
-    def publish_frame(self, **kw):
-        """Publishes a camera image and returns its stamp, strictly later than the previous one: the
-        BEV and each costmap carry it, so a test can pick the output of this very frame (on a loaded
-        machine the output of an earlier frame may still be arriving)."""
+    def publish_frame(self, stamp=None, **kw):
+        """Publishes a camera image and returns its stamp (`stamp`, or now), strictly later than the
+        previous one: the BEV and each costmap carry it, so a test can pick the output of this very
+        frame (on a loaded machine the output of an earlier frame may still be arriving)."""
         m = self.image(**kw)
+        if stamp is not None:
+            m.header.stamp = stamp
         if m.header.stamp <= self.last_stamp:
             m.header.stamp = self.last_stamp + rospy.Duration(0, 1000)
         type(self).last_stamp = m.header.stamp
@@ -274,6 +285,51 @@ class TestBevCostmap(unittest.TestCase):
         self.assertTrue((a[5:][a[5:] >= 0] == b[5:][b[5:] >= 0]).all(), (a, b))
         self.assertTrue((a[:5][a[:5] >= 0] == 77).all(), a)
         self.assertGreater((a[:5] >= 0).sum(), 5)
+
+        # 4e. ~costmap/frame odom: without odom <- base_link at the BEV's stamp the grid is refused
+        # (no wait, no guess); with it, the same cells with the origin moved by that transform; a BEV
+        # stamped 0 is refused although a lookup at 0 ("the newest") would succeed by now.
+        res = rospy.ServiceProxy("costmap_odom/reload_model", Trigger)()
+        self.assertTrue(res.success, res.message)
+        stamp = self.publish_frame()
+        self.assertIsNotNone(self.output_of(self.grids, stamp))
+        self.assertTrue(self.error_logged("CostmapNodelet", "no transform odom <- base_link"),
+                        "no error for a costmap without its tf")
+        self.assertFalse([m for m in self.odom_grids if m.header.stamp == stamp], "a costmap placed without tf")
+
+        def odom_tf(t):
+            tf = TransformStamped()
+            tf.header.stamp, tf.header.frame_id, tf.child_frame_id = t, "odom", "base_link"
+            tf.transform.translation.x, tf.transform.translation.y = 3.0, 4.0
+            tf.transform.rotation.z = tf.transform.rotation.w = np.sqrt(0.5)  # yaw 90 deg
+            return tf
+
+        until(lambda: self.pub_odom_tf.get_num_connections() > 0, 10.0)
+        stamp = max(rospy.Time.now(), self.last_stamp) + rospy.Duration(0.2)
+        self.pub_odom_tf.publish(TFMessage([odom_tf(stamp - rospy.Duration(0.1)), odom_tf(stamp + rospy.Duration(0.1))]))
+        time.sleep(0.5)  # the tf reaches the nodelet's buffer before the frame does
+        self.assertEqual(self.publish_frame(stamp), stamp)
+        placed, base = self.output_of(self.odom_grids, stamp), self.output_of(self.grids, stamp)
+        self.assertIsNotNone(placed, "no costmap in odom with the tf there")
+        self.assertIsNotNone(base)
+        self.assertEqual(placed.header.frame_id, "odom")
+        o, ob = placed.info.origin, base.info.origin
+        self.assertAlmostEqual(o.position.x, 3.0 - ob.position.y, places=5)
+        self.assertAlmostEqual(o.position.y, 4.0 + ob.position.x, places=5)
+        self.assertAlmostEqual(o.orientation.z, np.sqrt(0.5), places=5)
+        self.assertAlmostEqual(o.orientation.w, np.sqrt(0.5), places=5)
+        np.testing.assert_array_equal(np.array(placed.data), np.array(base.data))
+
+        zero = self.output_of(self.bevs, stamp)
+        self.assertIsNotNone(zero)
+        zero.header.stamp = rospy.Time(0)
+        n_odom = len(self.odom_grids)
+        until(lambda: self.pub_bev.get_num_connections() > 0, 10.0)
+        self.pub_bev.publish(zero)
+        self.assertTrue(self.error_logged("CostmapNodelet", "stamped 0 cannot be placed in odom"),
+                        "no error for a BEV stamped 0")
+        self.assertIsNotNone(self.output_of(self.grids, rospy.Time(0)), "the base_link costmap of that BEV is placed")
+        self.assertFalse([m for m in self.odom_grids[n_odom:] if m.header.stamp.is_zero()], "a costmap placed at stamp 0")
 
         # 5. A broken model file: reload reports it and keeps publishing nothing.
         with open(self.model, "wb") as f:
