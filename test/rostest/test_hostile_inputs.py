@@ -695,11 +695,23 @@ def c_time_jump_back_60s(self):
         self.S.jump(-60.0)
         self.assertTrue(self.wait_until(lambda: len(self.S.jumps) > n, 10.0), "the clock did not jump")
         tj = self.S.jumps[-1]
-        self.wait_sim(1.5)
-        after = self.cmds_between(tj + 0.5, tj + 1.5)
-        self.assertGreaterEqual(len(after), 5, f"the planner stopped publishing after the jump ({len(after)} cmd_vel)")
-        moving = [(v, w) for _, v, w in after if v != 0.0 or w != 0.0]
-        self.assertFalse(moving, f"the robot kept driving on pre-jump inputs: {moving[:3]}")
+        self.wait_sim(3.0)
+        after = self.cmds_between(tj + 0.5, tj + 3.0)
+        self.assertGreaterEqual(len(after), 10, f"the planner stopped publishing after the jump ({len(after)} cmd_vel)")
+        # A cmd_vel is stamped when this process handles it: on a loaded machine commands published
+        # before the jump arrive after it (seen in CI: 0.4 s of a pre-jump acceleration at tj + 0.5 s).
+        # Those come first on the connection, so the planner's own answer is the run at the end: the
+        # fault this guards against (pre-jump inputs taken as fresh, 60 s ahead of the clock) drives
+        # through the whole 2.5 s.
+        stopped = 0
+        for _, v, w in reversed(after):
+            if v != 0.0 or w != 0.0:
+                break
+            stopped += 1
+        moving = [(round(r - tj, 3), v, w) for r, v, w in after[len(after) - stopped - 3:len(after) - stopped]]
+        self.assertGreaterEqual(stopped, 10, f"the robot kept driving on pre-jump inputs: only the last {stopped} of the "
+                                             f"{len(after)} cmd_vel 0.5-3 s after the jump are zero; the last moving ones "
+                                             f"(s after the jump, v, w): {moving}")
         st = [s for r, s in self.status if tj <= r]
         self.assertTrue(set(st) & {"waiting_for_odometry", "stale_odometry", "waiting_for_costmap", "stale_costmap"},
                         f"status after the jump: {st}")
