@@ -74,7 +74,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const double cell = in.real(0.05, 1.0), x0 = in.real(-6.0, 0.0), y0 = in.real(-6.0, 0.0);
   std::vector<double> cells(static_cast<std::size_t>(n) * n);
   for (double& c : cells) c = in.real(-0.5, 1.5);
-  const bool costs_in_contract = std::all_of(cells.begin(), cells.end(), [](double c) { return !(c > 1.0) || !std::isfinite(c); });
+  // Non-finite and negative cells are costed as unseen; only a finite cost above 1 breaks the contract.
+  const bool costs_in_contract =
+      std::none_of(cells.begin(), cells.end(), [](double c) { return std::isfinite(c) && c > 1.0; });
   core::TerrainQuery terrain;
   if (n > 0)
     terrain = [&](double x, double y) {
