@@ -46,9 +46,7 @@ class TestBevCostmap(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node("test_bev_costmap")
         cls.model = rospy.get_param("~model")
-        for stale in (cls.model, cls.model + ".novelty.pt"):
-            if os.path.exists(stale):
-                os.remove(stale)
+        cls.remove_models()
         cls.robot = load_robot("spot")
         cls.factory = MessageFactory(cls.robot)
         world = World("test_small")
@@ -80,6 +78,11 @@ class TestBevCostmap(unittest.TestCase):
 
     @classmethod
     def tearDownClass(cls):
+        cls.remove_models()
+
+    @classmethod
+    def remove_models(cls):
+        """The model files this test writes (stale ones of an earlier run given the same ~model too)."""
         for path in (cls.model, cls.model + ".novelty.pt", cls.model + ".nodense.pt"):
             if os.path.exists(path):
                 os.remove(path)

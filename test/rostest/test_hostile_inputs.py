@@ -708,7 +708,8 @@ def c_time_jump_back_60s(self):
             if v != 0.0 or w != 0.0:
                 break
             stopped += 1
-        moving = [(round(r - tj, 3), v, w) for r, v, w in after[len(after) - stopped - 3:len(after) - stopped]]
+        end = len(after) - stopped  # the last moving command is after[end - 1]
+        moving = [(round(r - tj, 3), v, w) for r, v, w in after[max(0, end - 3):end]]
         self.assertGreaterEqual(stopped, 10, f"the robot kept driving on pre-jump inputs: only the last {stopped} of the "
                                              f"{len(after)} cmd_vel 0.5-3 s after the jump are zero; the last moving ones "
                                              f"(s after the jump, v, w): {moving}")
