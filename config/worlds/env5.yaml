@@ -1,4 +1,8 @@
 # Env. 5: a yellow-brick plaza edged by marble rocks; the straight route crosses the rocks, the bricks go around.
+# The rock bed was x 6-18, y 2-9.2 until 2026-12-17: there the ground-truth demonstration itself left
+# the bricks (the bed's grass side, or straight through it) in 9 of the 15 starts of `check-worlds`
+# (issue 10 item 5). The bed now starts 2 m later and lies 1 m further south, chosen by that check
+# alone (docs/benchmark/worldcheck/plan.md: candidate D, the first of four to pass, 15 of 15).
 name: env5
 extent: [0, 0, 24, 14]
 texture_resolution: 100
@@ -18,10 +22,10 @@ regions:
 - name: rock_bed
   terrain: marble_rocks
   polygon:
-  - [6, 2]
-  - [18, 2]
-  - [18, 9.2]
-  - [6, 9.2]
+  - [8, 1]
+  - [18, 1]
+  - [18, 8.2]
+  - [8, 8.2]
 - name: pad_start
   terrain: yellow_bricks
   polygon:

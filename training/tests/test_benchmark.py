@@ -395,3 +395,33 @@ def test_a_refused_utility_is_a_model_missing_from_the_table_not_a_stopped_bench
     assert f"- STERLING (ours), seed 1, ranking `{order}`: fit-utility refused" in md
     summary = json.loads((tmp_path / "results" / "summary.json").read_text())
     assert summary["no_model"] == [{"method": "sterling", "seed": 1, "ranking": order, "reason": missing.reason}]
+
+
+def test_a_demonstration_off_its_routes_best_terrain_is_an_environment_fault():
+    from sterling.bench.worldcheck import demonstration_fault
+    rank = {"cement_sidewalk": 0, "grass": 1, "marble_rocks": 2}
+    kept = {"reached": True, "status": "goal", "distance_on": {"cement_sidewalk": 20.0, "grass": 0.4, "marble_rocks": 0.1}}
+    assert demonstration_fault(kept, rank, 0.5) == (pytest.approx(0.5), None)  # 0.5 m below the best: allowed
+    strays = dict(kept, distance_on={"cement_sidewalk": 12.0, "grass": 10.5, "marble_rocks": 3.2})
+    off, fault = demonstration_fault(strays, rank, 0.5)
+    assert off == pytest.approx(13.7) and "grass 10.5 m" in fault and "marble_rocks 3.2 m" in fault
+    lost = dict(kept, reached=False, status="time_limit")
+    assert "goal not reached (time_limit)" in demonstration_fault(lost, rank, 0.5)[1]
+    # A route on grass alone has grass as its best terrain: nothing below it was driven.
+    assert demonstration_fault(dict(kept, distance_on={"grass": 20.0}), rank, 0.5)[1] is None
+
+
+def test_check_worlds_passes_a_kept_route_and_fails_a_forced_crossing(tmp_path):
+    """check-worlds (issue 10 item 5) drives the demonstration alone: Env. 1's sidewalk way round the
+    lawn keeps to the preferred terrain; calib_c's brick path has a grass gap that must be crossed,
+    so its demonstration drives grass and the check exits 1 naming it."""
+    cfg = tmp_path / "bench.yaml"
+    cfg.write_text("envs:\n- {name: \"1\", world: env1}\n- {name: gap, world: calib_c}\ntrials: 1\n")
+    p = subprocess.run([PY, "-m", "sterling", "check-worlds", "--config", str(cfg), "--seeds", "100", "--workers", "1",
+                        "--out", str(tmp_path / "out")], capture_output=True, text=True)
+    assert p.returncode == 1, p.stderr[-3000:]
+    assert "leaves the preferred terrain in Env. gap" in p.stderr and "Env. 1," not in p.stderr
+    import json
+    rep = json.loads((tmp_path / "out" / "worldcheck.json").read_text())
+    assert rep["faults"]["1"] == [] and len(rep["faults"]["gap"]) == 1 and "grass" in rep["faults"]["gap"][0]
+    assert "| 1 | env1:default | 1 | 1 | 1 |" in (tmp_path / "out" / "worldcheck.md").read_text()

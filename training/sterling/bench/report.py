@@ -68,7 +68,8 @@ def _markdown(cfg, table):
 
 def _demonstration_md(cfg, rows):
     """Mean metres of the demonstration per terrain and environment (what the judging allows)."""
-    md = ["| Env. | demonstration: mean m per terrain | mean m off the best tier |", "|---|---|---|"]
+    md = ["| Env. | demonstration: mean m per terrain | mean m off the best tier | off it by more than "
+          f"{cfg.min_traverse} m, or no goal |", "|---|---|---|---|"]
     for env in cfg.envs:
         demo = [r for r in rows if r["env"] == env.name and r["method"] == "demonstration"]
         per = {}
@@ -77,8 +78,11 @@ def _demonstration_md(cfg, rows):
                 t, d = item.split(":")
                 per[t] = per.get(t, 0.0) + float(d) / len(demo)
         off = sum(r["off_best_m"] for r in demo) / max(len(demo), 1)
+        # Item 5's condition on the environments (check-worlds): a demonstration off its route's best
+        # tier makes the per-terrain rule compare methods with a reference off the preferred terrain.
+        strays = sum(r["off_best_m"] > cfg.min_traverse or not r["reached"] for r in demo)
         md.append(f"| {env.name} | " + ", ".join(f"{t} {d:.1f}" for t, d in sorted(per.items(), key=lambda x: -x[1]))
-                  + f" | {off:.2f} |")
+                  + f" | {off:.2f} | {strays}/{len(demo)} |")
     return md
 
 

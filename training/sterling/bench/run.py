@@ -55,8 +55,9 @@ def _job(args):
     return env_index, trial, seed, start, sim_seed, out
 
 
-def run_benchmark(cfg, models, out_dir, workers=None, progress=None):
-    os.makedirs(out_dir, exist_ok=True)
+def run_jobs(cfg, models, workers=None, progress=None):
+    """Every (environment, trial, seed) of `cfg` driven by the demonstration and cfg.methods; returns
+    {(env index, trial, seed): _job's result} and the wall time in s."""
     workers = workers or min(os.cpu_count() or 1, 2)
     jobs = [(i, env, k, seed, cfg, models, 1) for seed in cfg.seeds for i, env in enumerate(cfg.envs)
             for k in range(cfg.trials)]
@@ -79,5 +80,10 @@ def run_benchmark(cfg, models, out_dir, workers=None, progress=None):
     else:
         for j in jobs:
             done(_job(j))
-    wall = time.monotonic() - t0
+    return results, time.monotonic() - t0
+
+
+def run_benchmark(cfg, models, out_dir, workers=None, progress=None):
+    os.makedirs(out_dir, exist_ok=True)
+    results, wall = run_jobs(cfg, models, workers, progress)
     return write_report(cfg, results, out_dir, wall, missing=missing_models(models))

@@ -10,7 +10,8 @@ log = logging.getLogger("sterling")
 # `--help`.
 COMMANDS = (data.add_simulate, data.add_extract, training.add_train, training.add_evaluate, training.add_cluster,
             training.add_rank, training.add_fit_utility, training.add_export, training.add_train_cost,
-            closed_loop.add_benchmark, closed_loop.add_hike, closed_loop.add_calibrate, closed_loop.add_drive, data.add_gallery)
+            closed_loop.add_benchmark, closed_loop.add_hike, closed_loop.add_calibrate,
+            closed_loop.add_check_worlds, closed_loop.add_drive, data.add_gallery)
 
 
 def build_parser():

@@ -37,6 +37,18 @@ def add_benchmark(sub):
     b.set_defaults(func=cmd_benchmark)
 
 
+def select_envs(cfg, text, command):
+    """Keeps the environments of `cfg` that --envs names (names such as 1 or '6 (a)', worlds such as
+    env1, or env6:b); False (logged) when none matches."""
+    if text:
+        wanted = [e.strip() for e in text.split(",")]
+        cfg.envs = [e for e in cfg.envs if e.name in wanted or e.world in wanted or f"{e.world}:{e.variant}" in wanted]
+        if not cfg.envs:
+            log.error("%s: no environment matches --envs %s", command, text)
+            return False
+    return True
+
+
 def cmd_benchmark(args):
     from ..bench.config import ABLATIONS, METHODS, METHODS_OTHER_DOMAIN, BenchmarkConfig
     from ..bench.prepare import missing_models, prepare_models, rankings_of
@@ -44,12 +56,8 @@ def cmd_benchmark(args):
 
     cfg = BenchmarkConfig.load(args.config)
     all_envs = list(cfg.envs)
-    if args.envs:
-        wanted = [e.strip() for e in args.envs.split(",")]
-        cfg.envs = [e for e in cfg.envs if e.name in wanted or e.world in wanted or f"{e.world}:{e.variant}" in wanted]
-        if not cfg.envs:
-            log.error("benchmark: no environment matches --envs %s", args.envs)
-            return 2
+    if not select_envs(cfg, args.envs, "benchmark"):
+        return 2
     if args.methods:
         cfg.methods = [m.strip() for m in args.methods.split(",")]
         known = METHODS + METHODS_OTHER_DOMAIN + ABLATIONS
@@ -254,6 +262,53 @@ def cmd_calibrate(args):
         log.error("calibrate: no terrain weight lets the demonstration keep to the preferred terrain")
         return 1
     print(f"set `planner: terrain_weight: {chosen:g}` in config/{args.robot}.yaml")
+    return 0
+
+
+def add_check_worlds(sub):
+    c = sub.add_parser("check-worlds", help="check that each benchmark environment's demonstration keeps to the preferred terrain",
+                       description="Drives only the demonstration (the planner on ground-truth costs) in every "
+                                   "environment of the benchmark config, from the starts of seeds Table 1 does not use, "
+                                   "and fails (exit 1) when one reaches no goal or drives more than min_traverse m "
+                                   "below the best terrain of its route (README: Table 1, the environments).")
+    c.add_argument("--out", required=True, help="folder for worldcheck.md / worldcheck.json")
+    c.add_argument("--config", help="benchmark YAML (default config/benchmark.yaml)")
+    c.add_argument("--envs", help="comma-separated subset: names (1, '6 (a)') or worlds (env1, env6:b)")
+    c.add_argument("--seeds", help="comma-separated trial seeds (default 100,101,102, which Table 1 does not use)")
+    c.add_argument("--trials", type=count(1, 1000), help="trials per environment and seed (default: the config's trials)")
+    c.add_argument("--workers", type=count(1), help="parallel trial processes (default: up to 2)")
+    c.set_defaults(func=cmd_check_worlds)
+
+
+def cmd_check_worlds(args):
+    from ..bench.config import BenchmarkConfig
+    from ..bench.worldcheck import CHECK_SEEDS, check_worlds
+
+    cfg = BenchmarkConfig.load(args.config)
+    if not select_envs(cfg, args.envs, "check-worlds"):
+        return 2
+    if args.trials is not None:
+        cfg.trials = args.trials
+    seeds = parse_seeds(args.seeds) if args.seeds else CHECK_SEEDS
+    if seeds is None:
+        log.error("check-worlds: --seeds must be comma-separated integers >= 0, got %r", args.seeds)
+        return 2
+    bar = progress_bar(len(cfg.envs) * cfg.trials * len(seeds), "check-worlds")
+
+    def progress(done, total):
+        if bar is not None:
+            bar.n = done
+            bar.refresh()
+
+    faults = check_worlds(cfg, args.out, seeds=seeds, workers=args.workers, progress=progress)
+    if bar is not None:
+        bar.close()
+    print(open(os.path.join(args.out, "worldcheck.md")).read())
+    bad = [n for n, f in faults.items() if f]
+    if bad:
+        log.error("check-worlds: the demonstration leaves the preferred terrain in Env. %s: fix the world "
+                  "before any method is driven there", ", ".join(bad))
+        return 1
     return 0
 
 
