@@ -27,5 +27,6 @@ simulator seeds from k, so Table 1 counts len(seeds) x trials trials per cell.
 
 Modules: config (benchmark.yaml, rankings), trial (one lockstep trial and its judging), prepare (the
 learned methods' models, each step a `python3 -m sterling` process), run (the trials in worker
-processes), report (tables and pictures), calibrate (the planner's terrain weight), plots.
+processes), report (tables and pictures), calibrate (the planner's terrain weight), worldcheck (`check-worlds`:
+the demonstration alone, judged by itself, per environment), plots.
 """
