@@ -172,6 +172,9 @@ def test_geometric_only_crosses_the_lawn_where_the_demonstration_keeps_to_the_si
     assert table == [{"approach": "Geometric-only", "1": "0/1", "6 (b)": "1/1"}]
     md = (res / "table.md").read_text()
     assert "The demonstration (the planner on ground-truth costs)" in md and "cement_sidewalk" in md
+    # item 5's condition, per environment: no demonstration left its route's best terrain
+    demo_rows = [ln for ln in md.splitlines() if ln.startswith("| 1 | ") or ln.startswith("| 6 (b) | ")]
+    assert len(demo_rows) == 2 and all(ln.endswith(" | 0/1 |") for ln in demo_rows), demo_rows
     trials = {(r["env"], r["method"]): r for r in read_csv(res / "trials.csv")}
     demo1, geo1 = trials[("1", "demonstration")], trials[("1", "geometric")]
     assert demo1["reached"] == "1" and float(demo1["off_best_m"]) < 1.0, demo1  # keeps to the sidewalk
