@@ -1,19 +1,23 @@
 """Merges benchmark trials.csv files of separate runs (same demonstration, starts and simulator
 seeds per (env, seed, trial)) into one Table 1 with per-seed totals, judged at several thresholds.
 
-    /usr/bin/python3 docs/benchmark/merge_trials.py A/trials.csv B/trials.csv:supervised ..."""
+    /usr/bin/python3 docs/benchmark/merge_trials.py A/trials.csv B/trials.csv:supervised C/trials.csv!5 ..."""
 import csv, sys
 from sterling.bench.trial import judge
 from sterling.bench.plots import LABELS
 from sterling.sim.world import World
 
 # Each argument is a trials.csv, optionally with ":m1,m2" to take only those methods from it (and
-# its demonstrations), e.g. results_s5_sup/trials.csv:supervised to leave out a superseded method.
+# its demonstrations), e.g. results_s5_sup/trials.csv:supervised to leave out a superseded method,
+# and with "!e1,e2" at the end to leave out those environments (a layout driven again elsewhere).
 rows = []
 for arg in sys.argv[1:]:
+    arg, _, drop = arg.partition("!")
     p, _, only = arg.partition(":")
     keep = set(only.split(",")) | {"demonstration"} if only else None
-    rows += [dict(r, file=p) for r in csv.DictReader(open(p)) if keep is None or r["method"] in keep]
+    skip = set(drop.split(",")) if drop else set()
+    rows += [dict(r, file=p) for r in csv.DictReader(open(p))
+             if (keep is None or r["method"] in keep) and r["env"] not in skip]
 envs = ["1", "2", "3", "4", "5", "6 (a)", "6 (b)"]
 order = ["geometric", "ganav", "rca", "ser", "supervised", "sterling", "sterling-tiers"]
 methods = [m for m in order if any(r["method"] == m for r in rows)]
