@@ -401,7 +401,7 @@ def test_a_refused_utility_is_a_model_missing_from_the_table_not_a_stopped_bench
 
 
 def test_a_demonstration_off_its_routes_best_terrain_is_an_environment_fault():
-    from sterling.bench.worldcheck import demonstration_fault
+    from sterling.bench.trial import demonstration_fault
     rank = {"cement_sidewalk": 0, "grass": 1, "marble_rocks": 2}
     kept = {"reached": True, "status": "goal", "distance_on": {"cement_sidewalk": 20.0, "grass": 0.4, "marble_rocks": 0.1}}
     assert demonstration_fault(kept, rank, 0.5) == (pytest.approx(0.5), None)  # 0.5 m below the best: allowed
@@ -412,6 +412,24 @@ def test_a_demonstration_off_its_routes_best_terrain_is_an_environment_fault():
     assert "goal not reached (time_limit)" in demonstration_fault(lost, rank, 0.5)[1]
     # A route on grass alone has grass as its best terrain: nothing below it was driven.
     assert demonstration_fault(dict(kept, distance_on={"grass": 20.0}), rank, 0.5)[1] is None
+
+
+def test_the_tables_demonstration_count_is_check_worlds_rule_on_unrounded_metres():
+    """table.md's "off it by more than 0.5 m" column and check-worlds judge a demonstration by one
+    function on the raw metres: 0.504 m off is a stray (it rounds to 0.50 in trials.csv)."""
+    from sterling.bench.config import BenchmarkConfig, EnvSpec
+    from sterling.bench.report import _demonstration_md
+    from sterling.bench.trial import demonstration_fault
+    cfg = BenchmarkConfig(trials=2, seeds=[0], methods=[], envs=[EnvSpec("1", "env1", "default")])
+    on = [{"cement_sidewalk": 20.0, "grass": 0.504}, {"cement_sidewalk": 20.0, "grass": 0.496}]
+    results = {(0, k, 0): (None, None, None, None, None,
+                           {"demonstration": {"reached": True, "status": "goal", "distance_on": d}})
+               for k, d in enumerate(on)}
+    md = _demonstration_md(cfg, results)
+    assert md[-1].startswith("| 1 | cement_sidewalk 20.0, grass 0.5 | 0.50 |") and md[-1].endswith(" | 1/2 |"), md
+    rank = {"cement_sidewalk": 0, "grass": 1}
+    assert [demonstration_fault(results[(0, k, 0)][5]["demonstration"], rank, 0.5)[1] is not None
+            for k in range(2)] == [True, False]
 
 
 def test_check_worlds_passes_a_kept_route_and_fails_a_forced_crossing(tmp_path):

@@ -11,7 +11,7 @@ from ..io import atomic_path, atomic_write_csv, atomic_write_text
 from ..sim.world import World
 from .config import env_slug, ranking_of
 from .plots import LABELS, plot_env
-from .trial import best_tier, judge, off_best_metres, traversed
+from .trial import best_tier, demonstration_fault, judge, off_best_metres, traversed
 
 
 def success_table(cfg, results, min_traverse):
@@ -66,23 +66,26 @@ def _markdown(cfg, table):
     return md
 
 
-def _demonstration_md(cfg, rows):
-    """Mean metres of the demonstration per terrain and environment (what the judging allows)."""
+def _demonstration_md(cfg, results):
+    """Mean metres of the demonstration per terrain and environment (what the judging allows), from
+    the unrounded results, judged by check-worlds' own rule (`demonstration_fault`)."""
     md = ["| Env. | demonstration: mean m per terrain | mean m off the best tier | off it by more than "
           f"{cfg.min_traverse} m, or no goal |", "|---|---|---|---|"]
-    for env in cfg.envs:
-        demo = [r for r in rows if r["env"] == env.name and r["method"] == "demonstration"]
+    for i, env in enumerate(cfg.envs):
+        world = World(env.world)
+        rank = world.evaluation.rank(env.variant)
+        demos = [results[(i, k, seed)][5]["demonstration"] for seed in cfg.seeds for k in range(cfg.trials)]
         per = {}
-        for r in demo:
-            for item in filter(None, r["distance_on"].split(";")):
-                t, d = item.split(":")
-                per[t] = per.get(t, 0.0) + float(d) / len(demo)
-        off = sum(r["off_best_m"] for r in demo) / max(len(demo), 1)
+        for demo in demos:
+            for t, d in demo["distance_on"].items():
+                per[t] = per.get(t, 0.0) + d / len(demos)
+        judged = [demonstration_fault(demo, rank, cfg.min_traverse) for demo in demos]
+        off = sum(o for o, _ in judged) / max(len(judged), 1)
         # Item 5's condition on the environments (check-worlds): a demonstration off its route's best
         # tier makes the per-terrain rule compare methods with a reference off the preferred terrain.
-        strays = sum(r["off_best_m"] > cfg.min_traverse or not r["reached"] for r in demo)
+        strays = sum(fault is not None for _, fault in judged)
         md.append(f"| {env.name} | " + ", ".join(f"{t} {d:.1f}" for t, d in sorted(per.items(), key=lambda x: -x[1]))
-                  + f" | {off:.2f} | {strays}/{len(demo)} |")
+                  + f" | {off:.2f} | {strays}/{len(demos)} |")
     return md
 
 
@@ -114,7 +117,7 @@ def write_report(cfg, results, out_dir, wall, sensitivity=(1.0, 2.0), missing=()
                f"trial starts); a trial fails when it drives more than the demonstration plus {cfg.min_traverse} m on "
                f"a terrain less preferred than the best of the demonstration's route; robot {cfg.robot}; wall time "
                f"{wall / 60:.1f} min.", "", "The demonstration (the planner on ground-truth costs):", ""]
-    md += _demonstration_md(cfg, rows)
+    md += _demonstration_md(cfg, results)
     for thr in sensitivity:
         md += ["", f"Same trials judged with a terrain counted as traversed after {thr} m:", ""]
         md += _markdown(cfg, success_table(cfg, results, thr)[0])

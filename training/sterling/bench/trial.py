@@ -334,3 +334,16 @@ def judge(result, demonstration, rank, min_traverse):
 def off_best_metres(result, rank, best):
     """Metres driven on terrains ranked below tier `best`."""
     return float(sum(d for t, d in result["distance_on"].items() if rank.get(t, len(rank)) > best))
+
+
+def demonstration_fault(demo, rank, min_traverse):
+    """(metres off the best tier of the demonstration's own route, fault or None): a demonstration
+    that does not reach the goal, or drives more than `min_traverse` m below its route's best tier."""
+    best = best_tier(demo, rank, min_traverse)
+    off = off_best_metres(demo, rank, best)
+    if not demo["reached"]:
+        return off, f"goal not reached ({demo['status']})"
+    if off > min_traverse:
+        worse = {t: d for t, d in demo["distance_on"].items() if rank.get(t, len(rank)) > best and d > 0.05}
+        return off, "off the preferred terrain: " + ", ".join(f"{t} {d:.1f} m" for t, d in sorted(worse.items()))
+    return off, None

@@ -14,24 +14,11 @@ from ..io import atomic_write_text
 from ..sim.world import World
 from .config import ranking_of
 from .run import run_jobs
-from .trial import best_tier, off_best_metres
+from .trial import demonstration_fault
 
 # Trial starts of the check: seeds far from Table 1's (0, 1, 2), so that a world is judged on starts
 # the table never drives (and the table's own demonstrations stay a second, separate look).
 CHECK_SEEDS = [100, 101, 102]
-
-
-def demonstration_fault(demo, rank, min_traverse):
-    """(metres off the best tier of the demonstration's own route, fault or None): a demonstration
-    that does not reach the goal, or drives more than `min_traverse` m below its route's best tier."""
-    best = best_tier(demo, rank, min_traverse)
-    off = off_best_metres(demo, rank, best)
-    if not demo["reached"]:
-        return off, f"goal not reached ({demo['status']})"
-    if off > min_traverse:
-        worse = {t: d for t, d in demo["distance_on"].items() if rank.get(t, len(rank)) > best and d > 0.05}
-        return off, "off the preferred terrain: " + ", ".join(f"{t} {d:.1f} m" for t, d in sorted(worse.items()))
-    return off, None
 
 
 def check_worlds(cfg, out_dir, seeds=None, workers=None, progress=None):
