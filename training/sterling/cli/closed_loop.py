@@ -5,7 +5,7 @@ import math
 import os
 import time
 
-from .common import count, method_run, parse_seeds, positive, progress_bar
+from .common import CountProgress, count, method_run, parse_seeds, positive, progress_bar
 
 log = logging.getLogger("sterling")
 
@@ -91,18 +91,8 @@ def cmd_benchmark(args):
                             other_train=args.other_train, other_val=args.other_val) if learned else {}
     t_prep = time.monotonic() - t0
     out = args.out or os.path.join(args.work, "results")
-    bar = progress_bar(len(cfg.envs) * cfg.trials * len(cfg.seeds), "benchmark")
-    if bar is not None:
-        bar.unit = "trial"
-
-    def progress(done, total):
-        if bar is not None:
-            bar.n = done
-            bar.refresh()
-
-    table, wall = run_benchmark(cfg, models, out, workers=args.workers, progress=progress)
-    if bar is not None:
-        bar.close()
+    with CountProgress(len(cfg.envs) * cfg.trials * len(cfg.seeds), "benchmark") as progress:
+        table, wall = run_benchmark(cfg, models, out, workers=args.workers, progress=progress)
     print(open(os.path.join(out, "table.md")).read())
     print(f"preparation {t_prep / 60:.1f} min, trials {wall / 60:.1f} min; results in {out} "
           f"(table.md, table.csv, trials.csv, env_*.png)")
@@ -242,21 +232,13 @@ def cmd_calibrate(args):
     if not all(math.isfinite(w) and 0 < w <= 100000 for w in weights):  # the core's terrain_weight range
         log.error("calibrate: --weights must be in (0, 100000], got %r", args.weights)
         return 2
-    bar = progress_bar(len(weights) * len(worlds) * args.trials, "calibrate")
-
-    def progress(done, total):
-        if bar is not None:
-            bar.n = done
-            bar.refresh()
-
     try:
-        chosen, _ = calibrate(args.out, robot=args.robot, worlds=worlds, weights=weights, trials=args.trials,
-                              seed=args.seed, workers=args.workers, progress=progress)
+        with CountProgress(len(weights) * len(worlds) * args.trials, "calibrate") as progress:
+            chosen, _ = calibrate(args.out, robot=args.robot, worlds=worlds, weights=weights, trials=args.trials,
+                                  seed=args.seed, workers=args.workers, progress=progress)
     except ValueError as e:
         log.error("%s", e)
         return 2
-    if bar is not None:
-        bar.close()
     print(open(os.path.join(args.out, "calibration.md")).read())
     if chosen is None:
         log.error("calibrate: no terrain weight lets the demonstration keep to the preferred terrain")
@@ -293,16 +275,8 @@ def cmd_check_worlds(args):
     if seeds is None:
         log.error("check-worlds: --seeds must be comma-separated integers >= 0, got %r", args.seeds)
         return 2
-    bar = progress_bar(len(cfg.envs) * cfg.trials * len(seeds), "check-worlds")
-
-    def progress(done, total):
-        if bar is not None:
-            bar.n = done
-            bar.refresh()
-
-    faults = check_worlds(cfg, args.out, seeds=seeds, workers=args.workers, progress=progress)
-    if bar is not None:
-        bar.close()
+    with CountProgress(len(cfg.envs) * cfg.trials * len(seeds), "check-worlds") as progress:
+        faults = check_worlds(cfg, args.out, seeds=seeds, workers=args.workers, progress=progress)
     print(open(os.path.join(args.out, "worldcheck.md")).read())
     bad = [n for n, f in faults.items() if f]
     if bad:

@@ -14,6 +14,28 @@ def progress_bar(total, desc):
                 disable=None)
 
 
+class CountProgress:
+    """A progress bar over a count of jobs (trials) whose instance is the runners' `progress(done,
+    total)` callback; closes on leaving a `with` block, also when the run raises."""
+
+    def __init__(self, total, desc, unit="trial"):
+        self.bar = progress_bar(total, desc)
+        if self.bar is not None:
+            self.bar.unit = unit
+
+    def __call__(self, done, total):
+        if self.bar is not None:
+            self.bar.n = done
+            self.bar.refresh()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        if self.bar is not None:
+            self.bar.close()
+
+
 def parse_pose(text):
     import math
 
