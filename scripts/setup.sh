@@ -30,7 +30,7 @@ packages=(
   liblog4cxx-dev  # the nodelets' safe ~get_loggers (src/ros/logger_service.cpp)
   # Python (Debian's /usr/bin/python3)
   python3-pybind11 python3-torch python3-numpy python3-scipy python3-opencv python3-yaml python3-tqdm
-  python3-sklearn python3-matplotlib python3-skimage python3-pytest
+  python3-sklearn python3-matplotlib python3-skimage python3-pytest python3-pytest-xdist
   # the ranking page's end-to-end test (headless Chromium through Selenium)
   chromium chromium-driver python3-selenium
   # scripts/sanitize.sh: clang + libFuzzer/ASan/UBSan runtimes; the bag fuzz target's ROS pieces

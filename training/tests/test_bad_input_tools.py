@@ -668,17 +668,22 @@ def test_a_file_output_that_is_a_folder_is_refused_before_the_work(files, cli, t
     assert os.listdir(folder) == []
 
 
-def test_sigterm_mid_write_leaves_no_temporary_file_and_no_output(tmp_path):
+@pytest.mark.parametrize("bags", [1, 2], ids=["one-bag", "two-worker-processes"])
+def test_sigterm_mid_write_leaves_no_temporary_file_and_no_output(tmp_path, bags):
     """`kill` (SIGTERM) stops a command as Ctrl-C does: the bag being written is a `.part` file
-    until it is complete; the signal removes it, and the exit code says which signal."""
-    out = tmp_path / "bags" / "x.bag"
+    until it is complete; the signal removes it, and the exit code says which signal. With two bags
+    in two worker processes (`--recipe --workers 2`), the parent stops both workers and each removes
+    its own `.part` file."""
+    out = tmp_path / "bags"
     e = dict(os.environ, PYTHONPATH=TRAINING + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    proc = subprocess.Popen([PY, "-m", "sterling", "simulate", "--world", "test_small", "--terrains", "grass",
-                             "--minutes", "5", "--out", str(out)], env=e, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT)
+    where = ["--world", "test_small", "--out", str(out / "x.bag")] if bags == 1 else [
+        "--recipe", "paper", "--world", "test_terrains", "--terrains", "grass", "--trajectories", "2", "--workers", "2",
+        "--out", str(out)]
+    proc = subprocess.Popen([PY, "-m", "sterling", "simulate", "--minutes", "5", *where],
+                            env=e, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     try:
-        _wait_for(lambda: proc.poll() is not None or list((tmp_path / "bags").glob(".*.part")), 120,
-                  "simulate to start writing its bag")
+        _wait_for(lambda: proc.poll() is not None or len(list(out.glob("**/.*.part"))) >= bags, 120,
+                  f"simulate to start writing {bags} bag(s)")
         assert proc.poll() is None, proc.stdout.read().decode()
         proc.send_signal(signal.SIGTERM)
         output = proc.communicate(timeout=60)[0].decode()
@@ -687,7 +692,8 @@ def test_sigterm_mid_write_leaves_no_temporary_file_and_no_output(tmp_path):
             proc.kill()
     assert proc.returncode == 128 + signal.SIGTERM, output
     assert "Traceback" not in output and "interrupted (SIGTERM)" in output, output
-    assert os.listdir(tmp_path / "bags") == [], os.listdir(tmp_path / "bags")
+    time.sleep(1.0)  # a worker the parent terminated has removed its file before it exited; nothing lingers
+    assert [f for f in out.rglob("*") if f.is_file()] == [], list(out.rglob("*"))
 
 
 def test_an_ignored_sighup_stays_ignored_under_nohup_and_handlers_are_restored():

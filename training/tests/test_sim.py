@@ -45,6 +45,25 @@ def test_same_seed_gives_byte_identical_bags(tmp_path):
     assert not [f for f in os.listdir(tmp_path) if f.endswith(".part")]  # no temporary left behind
 
 
+def test_recipe_bags_are_the_same_for_any_number_of_worker_processes(tmp_path):
+    """`simulate --recipe --workers N` simulates one bag per process; each bag's seed fixes its
+    bytes, so two processes write what one writes."""
+    def recipe(workers):
+        out = tmp_path / f"w{workers}"
+        p = subprocess.run(["/usr/bin/python3", "-m", "sterling", "simulate", "--recipe", "paper", "--world",
+                            "test_terrains", "--terrains", "grass,bush", "--trajectories", "2", "--minutes", "0.05",
+                            "--seed", "4", "--workers", str(workers), "--out", str(out)],
+                           check=True, capture_output=True, text=True)
+        return {str(f.relative_to(out)): sha(f) for f in sorted(out.rglob("*.bag"))}, p.stderr
+
+    one, _ = recipe(1)
+    two, log = recipe(2)
+    assert sorted(one) == ["train/bush_0.bag", "train/grass_0.bag", "val/bush_1.bag", "val/grass_1.bag"]
+    assert one == two
+    assert "(2 processes)" in log, log
+    assert not list(tmp_path.rglob(".*.part"))
+
+
 def test_bag_topics_rates_frames_and_stamps_in_python_and_cpp(tmp_path):
     import rosbag
 

@@ -122,6 +122,30 @@ def test_extract_is_resumable_and_reports_bad_bags(data, tmp_path):
     assert "shard exists, skipped" in p.stderr
 
 
+def test_extract_writes_the_same_shards_in_one_or_two_processes(data, tmp_path):
+    """`extract --workers 2` extracts one bag per process: the shards equal one process's, array by
+    array. Two bags of one file name (they would write the same shard) are refused before any work."""
+    bags = sorted((data / "bags" / "train").glob("*.bag"))[:2]
+    p = run("extract", *map(str, bags), "--out", str(tmp_path / "one"), "--workers", "1")
+    run("extract", *map(str, bags), "--out", str(tmp_path / "two"), "--workers", "2")
+    names = sorted(d.name for d in (tmp_path / "one").iterdir())
+    assert names == sorted(b.stem + ".shard" for b in bags) == sorted(d.name for d in (tmp_path / "two").iterdir())
+    for name in names:
+        files = sorted(f.name for f in (tmp_path / "one" / name).iterdir())
+        assert files == sorted(f.name for f in (tmp_path / "two" / name).iterdir())
+        for f in files:
+            if f.endswith(".npy"):
+                assert np.array_equal(np.load(tmp_path / "one" / name / f), np.load(tmp_path / "two" / name / f)), f
+    assert "2 shard(s)" in p.stderr
+    twin = tmp_path / "elsewhere" / bags[0].name
+    twin.parent.mkdir()
+    twin.write_bytes(bags[0].read_bytes())
+    p = run("extract", str(bags[0]), str(twin), "--out", str(tmp_path / "three"), check=False)
+    line = next((l for l in p.stderr.splitlines() if "would both be extracted to" in l), "")
+    assert p.returncode == 2 and str(bags[0]) in line and str(twin) in line, p.stderr
+    assert not (tmp_path / "three").exists()
+
+
 def test_wrong_config_key_names_the_file_and_key(data, tmp_path):
     cfg = tmp_path / "training.yaml"
     cfg.write_text("train:\n  epochz: 3\n")

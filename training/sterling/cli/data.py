@@ -1,11 +1,13 @@
 """Subcommands from the simulator to the training data: `simulate` (rosbags), `extract` (shards),
 `gallery` (pictures of the simulator)."""
+import contextlib
 import logging
 import os
 import sys
 import time
 
-from .common import count, find_bags, from_config, parse_pose, positive, progress_bar
+from ..jobs import default_workers, map_jobs
+from .common import CountProgress, count, find_bags, from_config, parse_pose, positive, progress_bar
 
 log = logging.getLogger("sterling")
 
@@ -28,6 +30,8 @@ def add_simulate(sub):
     s.add_argument("--split", choices=["train", "val"],
                    help="with --recipe: write only this split (e.g. val bags of a separate world instance)")
     s.add_argument("--overwrite", action="store_true", help="with --recipe: redo bags that exist")
+    s.add_argument("--workers", type=count(1), help="with --recipe: bags simulated in parallel processes (default: "
+                                                     "up to 2); the bags are the same for any number")
     s.set_defaults(func=cmd_simulate)
 
 
@@ -35,8 +39,7 @@ def cmd_simulate(args):
     import numpy as np
 
     from ..robot import load_robot
-    from ..sim.rosio import write_bag
-    from ..sim.simulator import Simulator, TeleopPolicy, world_start
+    from ..sim.simulator import world_start
     from ..sim.world import World
 
     world = World(args.world)
@@ -59,7 +62,7 @@ def cmd_simulate(args):
                     continue
                 seed = args.seed * 100000 + world.library[name].id * 100 + k
                 out = os.path.join(args.out, split, f"{name}_{k}.bag")
-                jobs.append(dict(out=out, seed=seed, minutes=minutes, region=region, start=None))
+                jobs.append(dict(out=out, seed=seed, minutes=minutes, terrain=name, region=region, start=None))
     else:
         if args.minutes is None:
             raise SystemExit("simulate: --minutes is required (or use --recipe paper)")
@@ -74,7 +77,8 @@ def cmd_simulate(args):
         if args.start is not None and not world.is_free(*args.start[:2]):
             raise SystemExit(f"simulate: --start {args.start[0]:g},{args.start[1]:g} is outside {world.path}'s "
                              "extent or inside an obstacle")
-        jobs.append(dict(out=args.out, seed=args.seed, minutes=args.minutes, region=region, start=args.start))
+        jobs.append(dict(out=args.out, seed=args.seed, minutes=args.minutes, terrain=args.terrain, region=region,
+                         start=args.start))
 
     for job in jobs:  # argparse refuses minutes <= 0; this is the tiny end (no simulation step at all)
         if job["minutes"] * 60.0 * robot.odom_rate < 1.0:
@@ -82,41 +86,73 @@ def cmd_simulate(args):
                       job["minutes"], 1.0 / robot.odom_rate)
             return 2
     log.info("world %s (%s), robot %s, %d bag(s)", world.name, world.path, robot.name, len(jobs))
-    t_start = time.time()
-    total_sim = 0.0
-    for i, job in enumerate(jobs):
+    todo = []
+    for job in jobs:
         if args.recipe and os.path.exists(job["out"]) and not args.overwrite:
             log.info("%s exists: skipped (use --overwrite to redo)", job["out"])
             continue
-        rng = np.random.default_rng(job["seed"])
         start = job["start"]
         if start is None and job["region"] is not None:
-            start = random_start(world, job["region"], rng)
+            start = random_start(world, job["region"], np.random.default_rng(job["seed"]))
         elif start is None:
             start = world_start(world)
-        sim = Simulator(world, robot, seed=job["seed"], start=start, scan=False)
-        policy = TeleopPolicy(world, np.random.default_rng([job["seed"], 1]), region=job["region"])
-        duration = job["minutes"] * 60.0
-        bar = progress_bar(int(round(duration)), f"[{i + 1}/{len(jobs)}] {os.path.basename(job['out'])}")
-        last = [0]
-
-        def progress(done, steps, bar=bar, last=last, duration=duration):
+        # What a worker process needs, by value: the world and robot by path, the region by terrain.
+        job.update(world=world.path, robot=robot.path, start=tuple(float(v) for v in start), region=None)
+        todo.append(job)
+    workers = args.workers or default_workers()
+    t_start = time.time()
+    total_sim = 0.0
+    # One bag per process when there are several: each bag's seed fixes its bytes, so the bags are
+    # the same for any --workers (one bag uses about 1.2 cores: the stepping and its render thread).
+    parallel = workers > 1 and len(todo) > 1
+    for i, job in enumerate(todo):
+        job.update(bar=None if parallel else f"[{i + 1}/{len(todo)}] {os.path.basename(job['out'])}")
+    with CountProgress(len(todo), "simulate", unit="bag") if parallel else contextlib.nullcontext() as bar:
+        for k, info in enumerate(map_jobs(_simulate_bag, todo, workers)):
+            total_sim += info["duration"]
+            log.info("wrote %s: %.0f s simulated (%.1fx real time), %.1f m driven, seed %d%s", info["path"],
+                     info["duration"], info["duration"] / max(info["wall"], 1e-9), info["distance"], info["seed"],
+                     f", {info['collisions']} blocked steps" if info["collisions"] else "")
             if bar is not None:
-                sec = int(done / steps * duration)
-                bar.update(sec - last[0])
-                last[0] = sec
+                bar(k + 1, len(todo))
+    log.info("done: %.0f s simulated in %.0f s (%d process%s)", total_sim, time.time() - t_start,
+             min(workers, max(len(todo), 1)), "es" if parallel else "")
+    return 0
 
-        t0 = time.time()
+
+def _simulate_bag(job):
+    """One bag of `simulate` (a job of `map_jobs`: it loads its world and robot by path)."""
+    import numpy as np
+
+    from ..robot import load_robot
+    from ..sim.rosio import write_bag
+    from ..sim.simulator import Simulator, TeleopPolicy
+    from ..sim.world import World
+
+    world, robot = World(job["world"]), load_robot(job["robot"])
+    region = None
+    if job["terrain"] is not None:  # the teleoperation keeps to the terrain's largest region
+        region = max(world.regions_of(job["terrain"]), key=lambda r: r.area)
+    sim = Simulator(world, robot, seed=job["seed"], start=job["start"], scan=False)
+    policy = TeleopPolicy(world, np.random.default_rng([job["seed"], 1]), region=region)
+    duration = job["minutes"] * 60.0
+    bar = progress_bar(int(round(duration)), job["bar"]) if job["bar"] else None
+    last = [0]
+
+    def progress(done, steps):
+        if bar is not None:
+            sec = int(done / steps * duration)
+            bar.update(sec - last[0])
+            last[0] = sec
+
+    t0 = time.time()
+    try:
         info = write_bag(job["out"], sim, policy, duration, progress=progress)
+    finally:
         if bar is not None:
             bar.close()
-        wall = time.time() - t0
-        total_sim += info["duration"]
-        log.info("wrote %s: %.0f s simulated (%.1fx real time), %.1f m driven, seed %d%s", job["out"], info["duration"],
-                 info["duration"] / max(wall, 1e-9), info["distance"], job["seed"],
-                 f", {info['collisions']} blocked steps" if info["collisions"] else "")
-    log.info("done: %.0f s simulated in %.0f s", total_sim, time.time() - t_start)
-    return 0
+    info.update(wall=time.time() - t0, seed=job["seed"])
+    return info
 
 
 def add_extract(sub):
@@ -134,6 +170,8 @@ def add_extract(sub):
     e.add_argument("--max-patches", dest="max_patches", type=count(1),
                    help="viewpoints stored per sample at most, >= min-patches (default extract.max_patches: 20)")
     e.add_argument("--overwrite", action="store_true", help="redo shards that exist")
+    e.add_argument("--workers", type=count(1), help="bags extracted in parallel processes (default: up to 2); the "
+                                                     "shards are the same for any number")
     e.set_defaults(func=cmd_extract)
 
 
@@ -171,8 +209,11 @@ def cmd_extract(args):
 
         return P()
 
-    done, failed = extract_bags(bags, robot, args.out, options, overwrite=args.overwrite,
-                                progress_factory=progress_factory)
+    workers = args.workers or default_workers()
+    parallel = workers > 1 and len(bags) > 1  # then one bar over the bags (workers cannot share a terminal)
+    with CountProgress(len(bags), "extract", unit="bag") if parallel else contextlib.nullcontext() as bar:
+        done, failed = extract_bags(bags, robot, args.out, options, overwrite=args.overwrite,
+                                    progress_factory=progress_factory, workers=workers, bag_done=bar)
     log.info("extract: %d shard(s) in %s, %d bag(s) failed", len(done), args.out, len(failed))
     for bag, why in failed:
         log.error("failed: %s", why)

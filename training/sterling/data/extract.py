@@ -27,6 +27,7 @@ import sterling._core as core
 
 from ..config import dataclass_from_dict
 from ..io import publish_permissions
+from ..jobs import map_jobs
 from ..robot import FEET, LEG_JOINTS
 
 log = logging.getLogger("sterling.extract")
@@ -360,26 +361,54 @@ def write_shard(path, meta, arrays):
         shutil.rmtree(old, ignore_errors=True)
 
 
-def extract_bags(bags, robot, out_dir, options=None, overwrite=False, progress_factory=None):
-    """Extracts every bag (resumable: a finished shard is skipped). Returns (done, failed) lists."""
-    done, failed = [], []
+def extract_bags(bags, robot, out_dir, options=None, overwrite=False, progress_factory=None, workers=1,
+                 bag_done=None):
+    """Extracts every bag (resumable: a finished shard is skipped). Returns (done, failed) lists.
+
+    With workers > 1 the bags are extracted in that many processes (the shards are the same);
+    `progress_factory(i, bag)` (a per-bag progress callback) is then not used, and `bag_done(k,
+    total)` is called after each bag in either case. Two bags that would write the same shard (the
+    same file name in different folders) are refused before any work: the second would have been
+    skipped as done."""
+    targets = {}
+    for bag in bags:
+        target = shard_path(out_dir, bag)
+        if target in targets:
+            raise ValueError(f"{targets[target]} and {bag} would both be extracted to {target}: rename one, or "
+                             "extract them to separate --out folders")
+        targets[target] = bag
+    done, failed, todo = [], [], []
     for i, bag in enumerate(bags):
         target = shard_path(out_dir, bag)
         if os.path.isdir(target) and not overwrite:
             log.info("[%d/%d] %s: shard exists, skipped", i + 1, len(bags), target)
             done.append(target)
             continue
-        progress = progress_factory(i, bag) if progress_factory else None
-        try:
-            meta = extract_bag(bag, robot, out_dir, options, progress=progress)
-        except ExtractError as exc:
-            log.error("[%d/%d] %s", i + 1, len(bags), exc)
-            failed.append((bag, str(exc)))
-            continue
-        finally:
-            if progress is not None and hasattr(progress, "close"):
-                progress.close()
-        log.info("[%d/%d] %s: %d samples in %.1f s (skipped: %s)", i + 1, len(bags), target, meta["samples"],
-                 meta["seconds"], ", ".join(f"{k} {v}" for k, v in meta["skipped"].items() if v) or "none")
-        done.append(target)
-    return done, failed
+        todo.append((i, bag))
+    parallel = workers > 1 and len(todo) > 1
+    jobs = [(i, bag, robot, out_dir, options, None if parallel else progress_factory) for i, bag in todo]
+    for i, bag, meta, fault in map_jobs(_extract_job, jobs, workers):
+        if fault is not None:
+            log.error("[%d/%d] %s", i + 1, len(bags), fault)
+            failed.append((bag, fault))
+        else:
+            target = shard_path(out_dir, bag)
+            log.info("[%d/%d] %s: %d samples in %.1f s (skipped: %s)", i + 1, len(bags), target, meta["samples"],
+                     meta["seconds"], ", ".join(f"{k} {v}" for k, v in meta["skipped"].items() if v) or "none")
+            done.append(target)
+        if bag_done is not None:  # skipped shards count as done
+            bag_done(len(done) + len(failed), len(bags))
+    return sorted(done), sorted(failed)
+
+
+def _extract_job(job):
+    """One bag of `extract_bags` (a job of `map_jobs`): (index, bag, meta or None, fault or None)."""
+    i, bag, robot, out_dir, options, progress_factory = job
+    progress = progress_factory(i, bag) if progress_factory else None
+    try:
+        return i, bag, extract_bag(bag, robot, out_dir, options, progress=progress), None
+    except ExtractError as exc:
+        return i, bag, None, str(exc)
+    finally:
+        if progress is not None and hasattr(progress, "close"):
+            progress.close()
