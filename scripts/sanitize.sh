@@ -12,6 +12,8 @@
 #   scripts/sanitize.sh --runs 100000         N runs per target instead of the CI counts
 #   scripts/sanitize.sh --only fuzz_navigator --fuzz-seconds 60   some targets only, no gtests
 #   scripts/sanitize.sh --no-fuzz             build and gtests only
+#   scripts/sanitize.sh --build-only          build only (scripts/test.sh builds in the background
+#                                             while the rostests run, then runs the stage)
 #   options: --results DIR (JUnit files; default _build/sanitize/results), --jobs N (build and
 #            parallel fuzz runs; default STERLING_JOBS or the number of cores)
 #
@@ -29,6 +31,7 @@ runs_override=""
 only=()
 fuzz=1
 gtests=1
+build_only=0
 
 # Runs per target in CI: 5-15 s each on a loaded 2-core machine; the whole stage took 4.5 min there
 # (3.3 min of it the clean build).
@@ -52,9 +55,10 @@ while [ $# -gt 0 ]; do
     --runs) runs_override=$2; shift 2 ;;
     --only) only+=("$2"); gtests=0; shift 2 ;;
     --no-fuzz) fuzz=0; shift ;;
+    --build-only) build_only=1; shift ;;
     --results) results=$2; shift 2 ;;
     --jobs) jobs=$2; shift 2 ;;
-    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
     *) echo "sanitize.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -112,6 +116,7 @@ if ! cmake --build "$build" -j "$jobs" >"$logs/build.log" 2>&1; then
 fi
 t_build=$(( $(date +%s) - t0 ))
 echo "sanitize.sh: built in ${t_build} s"
+[ "$build_only" = 0 ] || exit 0
 # The binaries must run the instrumented core and model loader, never the Release ones of _build/devel.
 loaded=$(ldd "$build/test_se2" "$build/test_torch_cost_model" 2>&1 || true)
 for lib in sterling_core_sanitize sterling_model_sanitize; do

@@ -26,14 +26,28 @@ jobs=${STERLING_JOBS:-$(nproc)}
 echo "== building tests"
 cmake --build "$build" --target tests -j "$jobs"
 
+# The sanitizer build (clang, _build/sanitize) runs in the background at low priority while the
+# rostests run: they mostly wait on simulated time and leave about one of two cores idle (measured:
+# 3.5 min at 102 % CPU). Its tests run after pytest; a failed build is reported there.
+sanitize_build_pid=""
+if [ -z "${STERLING_SKIP_SANITIZE:-}" ]; then
+  mkdir -p "$build/sanitize"
+  nice -n 10 bash "$root/scripts/sanitize.sh" --build-only --jobs "$jobs" >"$build/sanitize/background-build.log" 2>&1 &
+  sanitize_build_pid=$!
+fi
+
 echo "== gtest and rostest (catkin run_tests)"
 # run_tests exits 0 even when tests fail; the summary below reads the result files instead.
 cmake --build "$build" --target run_tests -j 1 || true
 
 echo "== pytest"
+# Test files in parallel processes (python3-pytest-xdist), each file in one process (--dist loadfile
+# keeps a module's fixtures to one process), the end-to-end file first: it is the longest.
+pytest_workers=${STERLING_PYTEST_WORKERS:-$(( jobs < 4 ? jobs : 4 ))}
 pytest_rc=0
-/usr/bin/python3 -m pytest "$root/training/tests" -q -p no:cacheprovider \
-  --junitxml="$results/sterling/pytest-training.xml" "$@" || pytest_rc=$?
+/usr/bin/python3 -m pytest -n "$pytest_workers" --dist loadfile "$root/training/tests/test_end_to_end.py" \
+  "$root/training/tests" -q -p no:cacheprovider --junitxml="$results/sterling/pytest-training.xml" "$@" \
+  || pytest_rc=$?
 if [ "$pytest_rc" != 0 ] && [ "$pytest_rc" != 1 ]; then
   echo "pytest exited with $pytest_rc (5 = no tests collected, 2-4 = usage or internal error)"
 fi
@@ -43,6 +57,7 @@ fi
 # number of runs on its committed corpus (fuzz-*.xml). STERLING_SKIP_SANITIZE=1 leaves it out.
 sanitize_rc=0
 if [ -z "${STERLING_SKIP_SANITIZE:-}" ]; then
+  wait "$sanitize_build_pid" || true  # its result is the build below (up to date when it passed)
   echo "== sanitizers and fuzzing (scripts/sanitize.sh)"
   bash "$root/scripts/sanitize.sh" --results "$results/sterling" || sanitize_rc=$?
 fi

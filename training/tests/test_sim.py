@@ -64,6 +64,27 @@ def test_recipe_bags_are_the_same_for_any_number_of_worker_processes(tmp_path):
     assert not list(tmp_path.rglob(".*.part"))
 
 
+def test_the_bag_file_writes_what_a_plain_file_does(tmp_path):
+    """`rosio.BagFile` (rosbag's seek to the end before each message made free) writes the same bytes
+    as Python's own file, across chunks whose headers rosbag rewrites in place, and reads back."""
+    import rosbag
+    from std_msgs.msg import String
+
+    from sterling.sim.rosio import BagFile, stamp
+
+    def write(target):
+        with rosbag.Bag(target, "w", chunk_threshold=300) as bag:  # a new chunk every few messages
+            for i in range(200):
+                bag.write("/a" if i % 3 else "/b", String(data="x" * (i % 17)), stamp(1000.0 + 0.01 * i))
+
+    write(str(tmp_path / "plain.bag"))
+    write(BagFile(str(tmp_path / "ours.bag"), block=64))  # blocks smaller than a chunk: flushed in between
+    assert (tmp_path / "ours.bag").read_bytes() == (tmp_path / "plain.bag").read_bytes()
+    with rosbag.Bag(str(tmp_path / "ours.bag")) as bag:
+        assert bag.get_message_count() == 200
+        assert [m.data for _, m, _ in bag.read_messages(topics=["/b"])][:3] == ["", "x" * 3, "x" * 6]
+
+
 def test_bag_topics_rates_frames_and_stamps_in_python_and_cpp(tmp_path):
     import rosbag
 

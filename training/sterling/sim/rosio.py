@@ -1,6 +1,8 @@
 """Simulator events -> ROS 1 messages, and the rosbag writer of `python3 -m sterling simulate`."""
 import concurrent.futures
+import io
 import math
+import os
 
 import numpy as np
 import rospy
@@ -21,6 +23,25 @@ POSE_TOPIC = "/sim/pose"
 def stamp(t):
     """rospy.Time of t seconds, rounded to the nanosecond (from_sec truncates: 1000.04 -> ...039999999)."""
     return rospy.Time(0, int(round(t * 1e9)))
+
+
+class BagStamp(rospy.Time):
+    """The receive time a message is written to a bag with. rosbag inserts each one into sorted
+    indexes (`bisect.insort`), and genpy's `<` goes through `__cmp__` and two `to_nsec` calls: half
+    of that sorting's time in `simulate`. The (secs, nsecs) pair compares the same (genpy keeps
+    0 <= nsecs < 1e9); it serialises as rospy.Time."""
+
+    __slots__ = ()
+
+    def __lt__(self, other):
+        if type(other) is BagStamp:
+            return (self.secs, self.nsecs) < (other.secs, other.nsecs)
+        return super().__lt__(other)
+
+
+def bag_stamp(t):
+    """`stamp(t)` for bag.write's time argument."""
+    return BagStamp(0, int(round(t * 1e9)))
 
 
 def yaw_quat(yaw):
@@ -174,6 +195,95 @@ def latched_header(topic, msg):
             "latching": "1"}
 
 
+class BagFile(io.RawIOBase):
+    """The file under a `rosbag.Bag` being written. rosbag seeks to the end before every message;
+    on Python's buffered file that flushes the buffer (a write and an lseek system call per message,
+    about a tenth of `simulate`'s time). Here that seek is free when the position is already the
+    end, and writes are gathered into 1 MiB blocks; the bytes written are the same."""
+
+    mode = "w+b"  # rosbag checks for binary mode
+
+    def __init__(self, path, block=1 << 20):
+        super().__init__()
+        self._f = open(path, "w+b", buffering=0)
+        self._buf = bytearray()
+        self._block = block
+        self._pos = self._end = 0  # logical position and size
+        self._buf_at = 0  # file offset of the buffer's first byte
+
+    def _flush_buf(self):
+        if self._buf:
+            self._f.seek(self._buf_at)
+            self._f.write(self._buf)
+            self._buf.clear()
+
+    def writable(self):
+        return True
+
+    def readable(self):
+        return True
+
+    def seekable(self):
+        return True
+
+    def write(self, b):
+        n = len(b)
+        if not self._buf or self._buf_at + len(self._buf) != self._pos:
+            self._flush_buf()
+            self._buf_at = self._pos
+        self._buf += b
+        self._pos += n
+        self._end = max(self._end, self._pos)
+        if len(self._buf) >= self._block:
+            self._flush_buf()
+        return n
+
+    def tell(self):
+        return self._pos
+
+    def seek(self, offset, whence=os.SEEK_SET):
+        target = {os.SEEK_SET: 0, os.SEEK_CUR: self._pos, os.SEEK_END: self._end}[whence] + offset
+        if target < 0:
+            raise ValueError(f"negative seek position {target}")
+        self._pos = target
+        return target
+
+    def read(self, n=-1):
+        self._flush_buf()
+        self._f.seek(self._pos)
+        data = self._f.read(n)
+        self._pos += len(data)
+        return data
+
+    def readline(self, limit=-1):
+        self._flush_buf()
+        self._f.seek(self._pos)
+        line = io.FileIO.readline(self._f, limit)
+        self._pos += len(line)
+        return line
+
+    def truncate(self, size=None):
+        self._flush_buf()
+        size = self._pos if size is None else size
+        self._f.truncate(size)
+        self._end = min(self._end, size)
+        return size
+
+    def flush(self):
+        self._flush_buf()
+
+    def fileno(self):
+        return self._f.fileno()
+
+    def close(self):
+        if not self.closed:
+            try:
+                self._flush_buf()
+            finally:
+                self._f.close()
+                super().close()
+
+
 def write_bag(path, sim, policy, duration, progress=None, description=""):
     """Drives `sim` with `policy` for `duration` s and writes every topic to the bag at `path`.
 
@@ -187,13 +297,13 @@ def write_bag(path, sim, policy, duration, progress=None, description=""):
     steps = int(round(duration * sim.rate))
     t0 = sim.t
     with atomic_path(path) as tmp:
-        bag = rosbag.Bag(tmp, "w")
+        bag = rosbag.Bag(BagFile(tmp), "w")
         try:
             # Written once, so recorded as latched (as sim_node and a robot publish them): `rosbag play`
             # then latches them too, and a tf listener that connects after the first message still
             # gets the camera's mounting (pipeline.test lost it for a whole replay when it did not).
             for topic, msg in (("/tf_static", factory.static_tf(t0)), (TERRAIN_MAP_TOPIC, factory.terrain_map(sim.world, t0))):
-                bag.write(topic, msg, stamp(t0), connection_header=latched_header(topic, msg))
+                bag.write(topic, msg, bag_stamp(t0), connection_header=latched_header(topic, msg))
             pending = []
             with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
                 def render_job(ev):
@@ -205,7 +315,7 @@ def write_bag(path, sim, policy, duration, progress=None, description=""):
                     while pending and pending[0][0].stamp <= upto:
                         ev, fut = pending.pop(0)
                         for topic, msg in factory.convert(ev, jpeg=fut.result()):
-                            bag.write(topic, msg, stamp(ev.stamp))
+                            bag.write(topic, msg, bag_stamp(ev.stamp))
 
                 for i in range(steps):
                     v, w = policy(sim.pose, sim.dt)
@@ -215,7 +325,7 @@ def write_bag(path, sim, policy, duration, progress=None, description=""):
                             pending.append((ev, pool.submit(render_job, ev)))
                             continue
                         for topic, msg in factory.convert(ev):
-                            bag.write(topic, msg, stamp(ev.stamp))
+                            bag.write(topic, msg, bag_stamp(ev.stamp))
                     flush(sim.t - 1.0 / sim.cam_rate)
                     if progress is not None:
                         progress(i + 1, steps)
