@@ -209,11 +209,17 @@ def cmd_extract(args):
 
         return P()
 
-    workers = args.workers or default_workers()
-    parallel = workers > 1 and len(bags) > 1  # then one bar over the bags (workers cannot share a terminal)
-    with CountProgress(len(bags), "extract", unit="bag") if parallel else contextlib.nullcontext() as bar:
+    with contextlib.ExitStack() as stack:
+        count_bar = []  # in parallel, one bar over the bags (worker processes cannot share a terminal)
+
+        def bag_done(done, total):
+            if not count_bar:
+                count_bar.append(stack.enter_context(CountProgress(total, "extract", unit="bag")))
+            count_bar[0](done, total)
+
         done, failed = extract_bags(bags, robot, args.out, options, overwrite=args.overwrite,
-                                    progress_factory=progress_factory, workers=workers, bag_done=bar)
+                                    progress_factory=progress_factory, workers=args.workers or default_workers(),
+                                    bag_done=bag_done)
     log.info("extract: %d shard(s) in %s, %d bag(s) failed", len(done), args.out, len(failed))
     for bag, why in failed:
         log.error("failed: %s", why)

@@ -365,9 +365,10 @@ def extract_bags(bags, robot, out_dir, options=None, overwrite=False, progress_f
                  bag_done=None):
     """Extracts every bag (resumable: a finished shard is skipped). Returns (done, failed) lists.
 
-    With workers > 1 the bags are extracted in that many processes (the shards are the same);
-    `progress_factory(i, bag)` (a per-bag progress callback) is then not used, and `bag_done(k,
-    total)` is called after each bag in either case. Two bags that would write the same shard (the
+    With workers > 1 and more than one bag to extract, the bags are extracted in that many
+    processes (the shards are the same) and `bag_done(done, total)` is called after each (bags
+    skipped as done count); else `progress_factory(i, bag)` gives each bag its progress callback.
+    Two bags that would write the same shard (the
     same file name in different folders) are refused before any work: the second would have been
     skipped as done."""
     targets = {}
@@ -396,7 +397,7 @@ def extract_bags(bags, robot, out_dir, options=None, overwrite=False, progress_f
             log.info("[%d/%d] %s: %d samples in %.1f s (skipped: %s)", i + 1, len(bags), target, meta["samples"],
                      meta["seconds"], ", ".join(f"{k} {v}" for k, v in meta["skipped"].items() if v) or "none")
             done.append(target)
-        if bag_done is not None:  # skipped shards count as done
+        if parallel and bag_done is not None:
             bag_done(len(done) + len(failed), len(bags))
     return sorted(done), sorted(failed)
 
