@@ -1,4 +1,5 @@
-"""Independent jobs (one bag each) in parallel processes, for `simulate` and `extract`."""
+"""Independent jobs (one bag each) in parallel processes, for `simulate` and `extract`; the default
+number of worker processes of every parallel command."""
 import os
 
 
@@ -58,5 +59,6 @@ def _in_worker(fn, job):
 
 
 def default_workers():
-    """Parallel processes when --workers is not given: up to 2 (each job uses more than one thread)."""
+    """Parallel processes when --workers is not given (simulate, extract, benchmark, calibrate,
+    check-worlds): up to 2 (each job uses more than one thread)."""
     return min(os.cpu_count() or 1, 2)

@@ -11,6 +11,7 @@ import numpy as np
 
 from ..allocator import tune_allocator_for_inference
 from ..io import atomic_write_text
+from ..jobs import default_workers
 from ..robot import load_robot
 from ..sim.world import World
 from .config import ground_truth_costs, ranking_of
@@ -70,7 +71,7 @@ def calibrate(out_dir, robot="spot", worlds=None, weights=None, trials=3, seed=0
     jobs = [(w, k, wt, robot, seed, time_per_metre, time_extra) for w in worlds for k in range(trials) for wt in weights]
     results = []
     t0 = time.monotonic()
-    workers = workers or min(os.cpu_count() or 1, 2)
+    workers = workers or default_workers()
     if workers > 1:
         with mp.get_context("spawn").Pool(workers, initializer=tune_allocator_for_inference) as pool:
             for r in pool.imap_unordered(_calibration_job, jobs):

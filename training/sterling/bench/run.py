@@ -11,6 +11,7 @@ import numpy as np
 import sterling._core as core
 
 from ..allocator import tune_allocator_for_inference
+from ..jobs import default_workers
 from ..robot import load_robot
 from ..sim.world import World
 from .config import ground_truth_costs, ranking_of, terrain_order
@@ -58,7 +59,7 @@ def _job(args):
 def run_jobs(cfg, models, workers=None, progress=None):
     """Every (environment, trial, seed) of `cfg` driven by the demonstration and cfg.methods; returns
     {(env index, trial, seed): _job's result} and the wall time in s."""
-    workers = workers or min(os.cpu_count() or 1, 2)
+    workers = workers or default_workers()
     jobs = [(i, env, k, seed, cfg, models, 1) for seed in cfg.seeds for i, env in enumerate(cfg.envs)
             for k in range(cfg.trials)]
     results = {}
