@@ -20,9 +20,10 @@ TERRAIN_MAP_TOPIC = "/sim/terrain_map"
 POSE_TOPIC = "/sim/pose"
 
 
-def stamp(t):
-    """rospy.Time of t seconds, rounded to the nanosecond (from_sec truncates: 1000.04 -> ...039999999)."""
-    return rospy.Time(0, int(round(t * 1e9)))
+def stamp(t, kind=rospy.Time):
+    """rospy.Time (or `kind`) of t seconds, rounded to the nanosecond (from_sec truncates: 1000.04 ->
+    ...039999999)."""
+    return kind(0, int(round(t * 1e9)))
 
 
 class BagStamp(rospy.Time):
@@ -37,11 +38,6 @@ class BagStamp(rospy.Time):
         if type(other) is BagStamp:
             return (self.secs, self.nsecs) < (other.secs, other.nsecs)
         return super().__lt__(other)
-
-
-def bag_stamp(t):
-    """`stamp(t)` for bag.write's time argument."""
-    return BagStamp(0, int(round(t * 1e9)))
 
 
 def yaw_quat(yaw):
@@ -242,7 +238,14 @@ class BagFile(io.RawIOBase):
         return self._pos
 
     def seek(self, offset, whence=os.SEEK_SET):
-        target = {os.SEEK_SET: 0, os.SEEK_CUR: self._pos, os.SEEK_END: self._end}[whence] + offset
+        if whence == os.SEEK_END:
+            target = self._end + offset
+        elif whence == os.SEEK_CUR:
+            target = self._pos + offset
+        elif whence == os.SEEK_SET:
+            target = offset
+        else:
+            raise ValueError(f"invalid whence {whence}")
         if target < 0:
             raise ValueError(f"negative seek position {target}")
         self._pos = target
@@ -258,7 +261,7 @@ class BagFile(io.RawIOBase):
     def readline(self, limit=-1):
         self._flush_buf()
         self._f.seek(self._pos)
-        line = io.FileIO.readline(self._f, limit)
+        line = self._f.readline(limit)
         self._pos += len(line)
         return line
 
@@ -303,7 +306,7 @@ def write_bag(path, sim, policy, duration, progress=None, description=""):
             # then latches them too, and a tf listener that connects after the first message still
             # gets the camera's mounting (pipeline.test lost it for a whole replay when it did not).
             for topic, msg in (("/tf_static", factory.static_tf(t0)), (TERRAIN_MAP_TOPIC, factory.terrain_map(sim.world, t0))):
-                bag.write(topic, msg, bag_stamp(t0), connection_header=latched_header(topic, msg))
+                bag.write(topic, msg, stamp(t0, BagStamp), connection_header=latched_header(topic, msg))
             pending = []
             with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
                 def render_job(ev):
@@ -315,7 +318,7 @@ def write_bag(path, sim, policy, duration, progress=None, description=""):
                     while pending and pending[0][0].stamp <= upto:
                         ev, fut = pending.pop(0)
                         for topic, msg in factory.convert(ev, jpeg=fut.result()):
-                            bag.write(topic, msg, bag_stamp(ev.stamp))
+                            bag.write(topic, msg, stamp(ev.stamp, BagStamp))
 
                 for i in range(steps):
                     v, w = policy(sim.pose, sim.dt)
@@ -325,7 +328,7 @@ def write_bag(path, sim, policy, duration, progress=None, description=""):
                             pending.append((ev, pool.submit(render_job, ev)))
                             continue
                         for topic, msg in factory.convert(ev):
-                            bag.write(topic, msg, bag_stamp(ev.stamp))
+                            bag.write(topic, msg, stamp(ev.stamp, BagStamp))
                     flush(sim.t - 1.0 / sim.cam_rate)
                     if progress is not None:
                         progress(i + 1, steps)
