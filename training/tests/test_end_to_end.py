@@ -1,7 +1,7 @@
 """End to end on the demo's data (scripts/demo.sh): simulate, extract, train STERLING, cluster, rank,
 fit the cost head, export, and drive Env. 1 in lockstep (the benchmark) and through the nodelets.
 
-Its own file, the suite's longest (about 10 min on two cores): `pytest -n 2 --dist loadfile`
+Its own file, the suite's longest (21 min of test time in a CI run on two cores, 2026-12-18): `pytest -n 2 --dist loadfile`
 (scripts/test.sh) runs it beside the other files instead of after the benchmark's."""
 import os
 

@@ -368,9 +368,8 @@ def extract_bags(bags, robot, out_dir, options=None, overwrite=False, progress_f
     With workers > 1 and more than one bag to extract, the bags are extracted in that many
     processes (the shards are the same) and `bag_done(done, total)` is called after each (bags
     skipped as done count); else `progress_factory(i, bag)` gives each bag its progress callback.
-    Two bags that would write the same shard (the
-    same file name in different folders) are refused before any work: the second would have been
-    skipped as done."""
+    Two bags that would write the same shard (the same file name in different folders) are refused
+    before any work: the second would have been skipped as done."""
     targets = {}
     for bag in bags:
         target = shard_path(out_dir, bag)
@@ -379,8 +378,7 @@ def extract_bags(bags, robot, out_dir, options=None, overwrite=False, progress_f
                              "extract them to separate --out folders")
         targets[target] = bag
     done, failed, todo = [], [], []
-    for i, bag in enumerate(bags):
-        target = shard_path(out_dir, bag)
+    for i, (target, bag) in enumerate(targets.items()):  # in the order of `bags`
         if os.path.isdir(target) and not overwrite:
             log.info("[%d/%d] %s: shard exists, skipped", i + 1, len(bags), target)
             done.append(target)
