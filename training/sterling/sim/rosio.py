@@ -251,19 +251,19 @@ class BagFile(io.RawIOBase):
         self._pos = target
         return target
 
-    def read(self, n=-1):
+    def _read_with(self, reader, n):
+        """`reader(n)` of the file at the logical position, after the pending writes."""
         self._flush_buf()
         self._f.seek(self._pos)
-        data = self._f.read(n)
+        data = reader(n)
         self._pos += len(data)
         return data
 
+    def read(self, n=-1):
+        return self._read_with(self._f.read, n)
+
     def readline(self, limit=-1):
-        self._flush_buf()
-        self._f.seek(self._pos)
-        line = self._f.readline(limit)
-        self._pos += len(line)
-        return line
+        return self._read_with(self._f.readline, limit)
 
     def truncate(self, size=None):
         self._flush_buf()
