@@ -5,7 +5,10 @@
 // against the targets (costmap >= 15 Hz, planner >= 40 Hz).
 //
 //   runtime_bench MODEL.pt FRAMES.bin N [threads] [tune_allocator 1|0] [stride_px] [x_max half_width]
+//                 [limit_blas 1|0]
 // tune_allocator 0 leaves glibc malloc at its defaults (what the nodelet did before it tuned it);
+// limit_blas 0 leaves OpenBLAS's own thread pool at its default (what the nodelet did before it held
+// it to one thread, model::limitBlasThreads);
 // stride_px as ~costmap/stride_px (0 = tiling); x_max, half_width (m) the BEV's extent (5 2.5 = spot.yaml).
 // FRAMES.bin: N camera frames, 480 x 640 x 3 uint8 BGR (bench/runtime_bench.py writes them).
 #include <algorithm>
@@ -34,7 +37,7 @@ static double median(std::vector<double> v) {
 int main(int argc, char** argv) {
   if (argc < 4) {
     std::fprintf(stderr, "usage: runtime_bench MODEL.pt FRAMES.bin N [threads] [tune_allocator 1|0] [stride_px] "
-                         "[x_max half_width]\n");
+                         "[x_max half_width] [limit_blas 1|0]\n");
     return 2;
   }
   const int n = std::atoi(argv[3]);
@@ -42,6 +45,7 @@ int main(int argc, char** argv) {
   const bool tune = argc > 5 ? std::atoi(argv[5]) != 0 : true;
   const int stride_px = argc > 6 ? std::atoi(argv[6]) : 0;
   const double x_max = argc > 8 ? std::atof(argv[7]) : 5.0, half_width = argc > 8 ? std::atof(argv[8]) : 2.5;
+  const bool limit_blas = argc > 9 ? std::atoi(argv[9]) != 0 : true;
   std::ifstream f(argv[2], std::ios::binary);
   std::vector<uint8_t> data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   if (data.size() != static_cast<std::size_t>(n) * 480 * 640 * 3) {
@@ -63,7 +67,7 @@ int main(int argc, char** argv) {
   const sterling::core::BevProjector projector(sterling::core::GroundPlaneCamera(K, T, 640, 480), spec);
   std::unique_ptr<sterling::model::TorchCostModel> loaded;
   try {
-    loaded = std::make_unique<sterling::model::TorchCostModel>(argv[1], threads, tune);
+    loaded = std::make_unique<sterling::model::TorchCostModel>(argv[1], threads, tune, limit_blas);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 1;
@@ -109,9 +113,10 @@ int main(int argc, char** argv) {
   }
   const double b = median(t_bev), c = median(t_cost), pl = median(t_plan), tot = median(t_total);
   const auto& tp = costmapper->tiler().params();
-  std::printf("frames %d, %d threads, allocator %s, BEV %.1f m x +-%.1f m (%d x %d px), %s at %d px: "
+  std::printf("frames %d, %d threads%s, allocator %s, BEV %.1f m x +-%.1f m (%d x %d px), %s at %d px: "
               "%d x %d cells of %.3f m, median squares costed per frame %.0f\n",
-              n - 1, threads, tune ? "tuned" : "glibc defaults", x_max, half_width, spec.height(), spec.width(),
+              n - 1, threads, limit_blas ? "" : " (OpenBLAS pool at its default)", tune ? "tuned" : "glibc defaults",
+              x_max, half_width, spec.height(), spec.width(),
               tp.dense() ? "dense" : "tiled", tp.stride(), costmapper->tiler().rows(), costmapper->tiler().cols(),
               costmapper->tiler().cellMetres(), median(cells));
   std::printf("  BEV warp          %7.2f ms\n", b);

@@ -7,6 +7,9 @@ sterling/allocator.py) and with glibc's defaults, each in a fresh process that h
 
     /usr/bin/python3 bench/runtime_bench.py [--model sterling.pt] [--frames 40] [--threads 2]
 
+The C++ step also with OpenBLAS's own thread pool left at its default (sterling::model::limitBlasThreads
+not applied; sterling/threads.py is the Python twin).
+
 Then the costmap modes side by side (tuned allocator, the nodelet's model::Costmapper): today's
 5 m x +-2.5 m BEV and the full view 8 m x +-4 m (config/spot_fullview.yaml), each tiled (0.5 m cells)
 and dense (~costmap/stride_px 16: 0.125 m cells). Without --model an untrained model of the same
@@ -34,8 +37,9 @@ def python_step(model_path, frames_path, n, threads, tune):
     import sterling._core as core
     from sterling.export import load_exported
     from sterling.robot import load_robot
+    from sterling.threads import set_torch_threads
 
-    torch.set_num_threads(threads)
+    set_torch_threads(threads)  # and OpenBLAS held to one thread, as the C++ step (model::limitBlasThreads)
     frames = np.fromfile(frames_path, np.uint8).reshape(n, 480, 640, 3)
     model, meta = load_exported(model_path)
     robot = load_robot("spot")
@@ -103,6 +107,11 @@ def main():
         child = [sys.executable, os.path.abspath(__file__), "--model", model_path, "--frames", str(len(frames)),
                  "--threads", str(args.threads), "--python-step", path, tune]
         py[tune] = float(subprocess.run(child, capture_output=True, text=True, check=True).stdout.split()[-1])
+    # OpenBLAS's own thread pool at its default (model::limitBlasThreads not applied), allocator tuned.
+    out = subprocess.run([exe, model_path, path, str(len(frames)), str(args.threads), "1", "0", "5", "2.5", "0"],
+                         capture_output=True, text=True, check=True).stdout
+    print(out.rstrip().rsplit("\n", 1)[0])
+    cpp["blas_pool"] = float(out.strip().splitlines()[-1].split()[1])
     # The alternatives to tuning glibc: Debian's jemalloc and tcmalloc preloaded (glibc left untuned).
     for name, lib, package in (("jemalloc", "libjemalloc.so.2", "libjemalloc2"),
                                ("tcmalloc", "libtcmalloc_minimal.so.4", "libtcmalloc-minimal4")):
@@ -116,6 +125,8 @@ def main():
     print(f"costmap step, C++ (the nodelet's code): {cpp['1']:.2f} ms tuned allocator, {cpp['0']:.2f} ms glibc "
           f"defaults: tuning {cpp['0'] / cpp['1']:.2f}x faster" +
           "".join(f"; {n} preloaded {cpp[n]:.2f} ms ({cpp['0'] / cpp[n]:.2f}x)" for n in ("jemalloc", "tcmalloc") if n in cpp))
+    print(f"costmap step, C++: {cpp['1']:.2f} ms with OpenBLAS held to one thread, {cpp['blas_pool']:.2f} ms with its "
+          f"default pool (one spinning worker per core): holding it {cpp['blas_pool'] / cpp['1']:.2f}x faster")
     print(f"costmap step, Python/PyTorch per frame: {py['1']:.2f} ms tuned allocator, {py['0']:.2f} ms glibc "
           f"defaults: tuning {py['0'] / py['1']:.2f}x faster")
     print(f"C++ against Python, both tuned: Python / C++ = {py['1'] / cpp['1']:.2f}x")

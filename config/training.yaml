@@ -22,7 +22,7 @@ train:                     # the paper's hyperparameter table unless noted
   photometric_white_balance: 0.0  # std of a per-channel gain per view (neither paper nor code; 0 = off)
   ipt_log: false           # log10 before min-max normalisation (neither paper nor code)
   activation: relu         # relu (paper) | mish (authors' code)
-  threads: 0               # 0 = all cores
+  threads: 0               # 0 = all cores (OMP_NUM_THREADS when set)
   device: auto             # auto | cpu | cuda
   rae_beta: 1.0e-3
   ser_clusters: 0          # 0 = by silhouette over 2..12

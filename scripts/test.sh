@@ -44,8 +44,12 @@ echo "== pytest"
 # Test files in parallel processes (python3-pytest-xdist), each file in one process (--dist loadfile
 # keeps a module's fixtures to one process), the end-to-end file first: it is the longest.
 pytest_workers=${STERLING_PYTEST_WORKERS:-$(( jobs < 4 ? jobs : 4 ))}
+# torch's threads per pytest process: the cores shared out among them (a command given 0 threads
+# takes OMP_NUM_THREADS, sterling/threads.py): one torch thread trains in 0.8x the CPU of two (README
+# "OpenBLAS's thread pool"), and the pytest processes already fill the cores.
+omp_threads=${OMP_NUM_THREADS:-$(( jobs / pytest_workers > 0 ? jobs / pytest_workers : 1 ))}
 pytest_rc=0
-/usr/bin/python3 -m pytest -n "$pytest_workers" --dist loadfile "$root/training/tests/test_end_to_end.py" \
+OMP_NUM_THREADS="$omp_threads" /usr/bin/python3 -m pytest -n "$pytest_workers" --dist loadfile "$root/training/tests/test_end_to_end.py" \
   "$root/training/tests" -q -p no:cacheprovider --junitxml="$results/sterling/pytest-training.xml" "$@" \
   || pytest_rc=$?
 if [ "$pytest_rc" != 0 ] && [ "$pytest_rc" != 1 ]; then

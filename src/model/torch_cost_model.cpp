@@ -3,6 +3,8 @@
 #include <ATen/Parallel.h>
 #include <torch/script.h>
 
+#include <dlfcn.h>
+
 #include <cmath>
 #include <climits>
 #if defined(__GLIBC__)
@@ -51,9 +53,23 @@ bool tuneAllocatorForInference(const AllocatorTuning& tuning) {
 #endif
 }
 
-TorchCostModel::TorchCostModel(const std::string& path, int threads, bool tune_allocator)
+bool limitBlasThreads(int threads) {
+  if (threads < 1) return false;
+  using SetThreads = void (*)(int);
+  // libopenblas.so.0 is already loaded (libtorch -> libblas.so.3 -> libopenblas.so.0): RTLD_NOLOAD
+  // finds it even when a nodelet was dlopened RTLD_LOCAL and the symbol is not in the global scope.
+  void* handle = dlopen("libopenblas.so.0", RTLD_NOW | RTLD_NOLOAD);
+  void* sym = dlsym(handle ? handle : RTLD_DEFAULT, "openblas_set_num_threads");
+  if (handle) dlclose(handle);  // drops the reference NOLOAD took; the library stays loaded
+  if (!sym) return false;
+  reinterpret_cast<SetThreads>(sym)(threads);
+  return true;
+}
+
+TorchCostModel::TorchCostModel(const std::string& path, int threads, bool tune_allocator, bool limit_blas)
     : impl_(new Impl), path_(path) {
   if (tune_allocator) tuneAllocatorForInference();
+  if (limit_blas) limitBlasThreads(1);
   if (threads > 0) at::set_num_threads(threads);
   torch::jit::ExtraFilesMap extra{{"metadata.json", ""}};
   try {

@@ -1,7 +1,9 @@
 // tuneAllocatorForInference (include/sterling/model/torch_cost_model.hpp): after it, a block of the
 // size of a costmap forward's activations comes from the heap instead of a fresh mmap, and its
 // pages stay mapped for the next frame after it is freed. Not run under the sanitizers (ASan
-// replaces malloc, so glibc's statistics would not describe it).
+// replaces malloc, so glibc's statistics would not describe it). And limitBlasThreads, the other
+// process-wide setting the model loader applies: OpenBLAS's pool held to one thread.
+#include <dlfcn.h>
 #include <gtest/gtest.h>
 #include <malloc.h>
 
@@ -49,4 +51,31 @@ TEST(AllocatorTuning, RefusesValuesMalloptCannotTake) {
   sterling::model::AllocatorTuning too_big;
   too_big.mmap_threshold = std::size_t(1) << 40;
   EXPECT_FALSE(sterling::model::tuneAllocatorForInference(too_big));
+}
+
+namespace {
+
+// OpenBLAS's own view of its pool (-1 where the process has no OpenBLAS).
+int openblasThreads() {
+  void* sym = dlsym(RTLD_DEFAULT, "openblas_get_num_threads");
+  return sym ? reinterpret_cast<int (*)()>(sym)() : -1;
+}
+
+}  // namespace
+
+TEST(BlasThreads, TheModelLoadersBlasIsOpenBlasAndItsPoolIsHeldToOneThread) {
+  // This binary links libtorch -> libblas.so.3 -> libopenblas.so.0, as the nodelets do: on Debian
+  // that is OpenBLAS (a BLAS without the symbol would make this test, not the product, fail).
+  ASSERT_GE(openblasThreads(), 1) << "no OpenBLAS in the process";
+  ASSERT_TRUE(sterling::model::limitBlasThreads(1));
+  EXPECT_EQ(openblasThreads(), 1);
+  EXPECT_TRUE(sterling::model::limitBlasThreads(1));  // idempotent
+  EXPECT_EQ(openblasThreads(), 1);
+}
+
+TEST(BlasThreads, RefusesFewerThanOneThread) {
+  ASSERT_TRUE(sterling::model::limitBlasThreads(1));
+  EXPECT_FALSE(sterling::model::limitBlasThreads(0));
+  EXPECT_FALSE(sterling::model::limitBlasThreads(-3));
+  EXPECT_EQ(openblasThreads(), 1);
 }

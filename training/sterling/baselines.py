@@ -37,7 +37,6 @@ tell two adjacent tiers apart is a result to see before any closed-loop trial, n
 import copy
 import dataclasses
 import logging
-import os
 
 import numpy as np
 import torch
@@ -45,6 +44,7 @@ import torch
 from .augment import augment
 from .data.dataset import Dataset
 from .models import RankHead, VisualEncoder
+from .threads import set_torch_threads
 from .train import TrainConfig, _bar, pick_device, to_tensor
 from .utility_report import cost_stats, default_min_gap, tier_gaps, tier_targets
 
@@ -171,7 +171,7 @@ def fit_cost_baseline(data_paths, method, order, cfg: TrainConfig, val_paths=Non
     """Trains the `method` baseline (`order`: the terrain ranking, supervised) with `cfg` and
     normalises its costs to [0, 1]; returns the FittedCost that pipeline.train_cost exports."""
     device = pick_device(cfg.device)
-    torch.set_num_threads(cfg.threads or os.cpu_count() or 1)
+    set_torch_threads(cfg.threads)
     torch.use_deterministic_algorithms(True, warn_only=True)
     data = Dataset.load(data_paths)
     y_all = targets(data, method, order)

@@ -22,6 +22,7 @@ import numpy as np
 import torch
 
 from .io import atomic_path
+from .threads import set_torch_threads
 
 log = logging.getLogger("sterling.export")
 
@@ -73,7 +74,7 @@ def export_model(visual, head, out_path, metadata, sample_patches, threads=0, no
     """Scripts, freezes, saves and verifies; returns the max abs difference to the eager model.
     `novelty_bank` [N, 64]: the training features novelty is scored against (metadata["novelty"])."""
     if threads:
-        torch.set_num_threads(threads)
+        set_torch_threads(threads)
     import copy
 
     if (novelty_bank is None) != (metadata.get("novelty") is None):

@@ -23,6 +23,7 @@ from .io import InputError, atomic_path, atomic_write_text, read_torch
 from .losses import sterling_loss
 from .models import Decoder, IptEncoder, Projector, VisualEncoder, conv_mflops, count_parameters
 from .ser import ser_ipt_embedding, ser_pseudo_labels, soft_triplet_loss
+from .threads import set_torch_threads
 
 log = logging.getLogger("sterling.train")
 
@@ -138,10 +139,8 @@ def train(dataset_paths, run_dir, cfg: TrainConfig, resume=False, val_paths=None
 
 
 def _train(dataset_paths, run_dir, cfg, resume, val_paths, progress, ranks, device):
-    if cfg.threads > 0:
-        torch.set_num_threads(cfg.threads)
-    elif device.type == "cpu":
-        torch.set_num_threads(max(1, (os.cpu_count() or 1) // ranks.world))  # Debian's torch starts with 1 thread
+    if cfg.threads > 0 or device.type == "cpu":  # Debian's torch starts with 1 thread
+        set_torch_threads(cfg.threads, ranks.world)
     torch.use_deterministic_algorithms(True, warn_only=True)
     data = Dataset.load(ranks.share(dataset_paths))
     val = Dataset.load(val_paths) if val_paths and ranks.main else None

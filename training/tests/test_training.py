@@ -72,6 +72,33 @@ def test_vicreg_equals_an_independent_computation():
 
 # --- extraction -------------------------------------------------------------------------------------
 
+def test_torch_threads_hold_openblas_to_one_thread_and_follow_omp_num_threads(monkeypatch):
+    """sterling/threads.py: OpenBLAS's own pool (which torch.set_num_threads does not reach, and whose
+    idle workers spin) is held to one thread wherever torch's threads are set; 0 threads means
+    OMP_NUM_THREADS when set (test.sh's share per pytest process), else the cores per rank."""
+    import ctypes
+
+    from sterling.threads import default_threads, set_torch_threads
+
+    blas = ctypes.CDLL("libopenblas.so.0")  # Debian's torch BLAS (libblas.so.3 -> OpenBLAS)
+    blas.openblas_set_num_threads(2)
+    assert blas.openblas_get_num_threads() == 2
+    before = torch.get_num_threads()
+    try:
+        monkeypatch.setenv("OMP_NUM_THREADS", "3")
+        assert default_threads() == 3 and default_threads(ranks=2) == 3
+        assert set_torch_threads(0) == 3 and torch.get_num_threads() == 3
+        assert blas.openblas_get_num_threads() == 1
+        monkeypatch.delenv("OMP_NUM_THREADS")
+        cores = os.cpu_count() or 1
+        assert default_threads() == cores and default_threads(ranks=2) == max(1, cores // 2)
+        monkeypatch.setenv("OMP_NUM_THREADS", "none")  # not a count: ignored
+        assert default_threads() == cores
+        assert set_torch_threads(1) == 1 and torch.get_num_threads() == 1
+    finally:
+        torch.set_num_threads(before)
+
+
 def test_extraction_matches_the_core_on_the_same_messages(data):
     import rosbag
 

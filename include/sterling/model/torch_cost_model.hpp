@@ -31,6 +31,16 @@ struct AllocatorTuning {
 /// (not glibc, or mallopt refused a value). Idempotent.
 bool tuneAllocatorForInference(const AllocatorTuning& tuning = {});
 
+/// Holds OpenBLAS's own thread pool to `threads`. Debian's libtorch calls BLAS (sgemm) through
+/// libblas.so.3, which is OpenBLAS's pthread build: a pool of one worker per core, apart from
+/// libtorch's OpenMP threads (at::set_num_threads does not reach it), whose idle workers spin in
+/// sched_yield after every call. With 1 the calling thread does the BLAS work and the OpenMP threads
+/// (`threads` of TorchCostModel) stay the only parallelism. Measured side by side in
+/// bench/runtime_bench.py (the README's Benchmarks): the costmap step 25.8 -> 20.2 ms per frame on
+/// two cores, and the BEV warp beside it 12.9 -> 5.2 ms; training up to a third less CPU.
+/// Process-wide, idempotent. Returns false where the process has no OpenBLAS (nothing to do).
+bool limitBlasThreads(int threads = 1);
+
 /// What the model's metadata.json says about its input.
 struct ModelInfo {
   int format_version = 0;
@@ -58,8 +68,11 @@ class TorchCostModel {
   /// @param threads intra-op threads for inference (0 = leave libtorch's setting).
   /// @param tune_allocator apply tuneAllocatorForInference() before loading (the default: the fast
   ///        path needs no environment variable); false leaves malloc as it is (benchmarks compare).
+  /// @param limit_blas apply limitBlasThreads(1) before loading (the default); false leaves
+  ///        OpenBLAS's pool as it is (benchmarks compare).
   /// @throws std::runtime_error naming the file and what is wrong.
-  explicit TorchCostModel(const std::string& path, int threads = 0, bool tune_allocator = true);
+  explicit TorchCostModel(const std::string& path, int threads = 0, bool tune_allocator = true,
+                          bool limit_blas = true);
   ~TorchCostModel();
   TorchCostModel(const TorchCostModel&) = delete;
   TorchCostModel& operator=(const TorchCostModel&) = delete;

@@ -31,9 +31,10 @@ def run_frame_tool(args, measure, needs=None):
     from ..io import atomic_write_text
     from ..robot import load_robot
     from ..sim.world import World
+    from ..threads import set_torch_threads
 
     tune_allocator_for_inference()
-    torch.set_num_threads(args.threads)
+    set_torch_threads(args.threads)
     model, meta = check_exported(args.model)
     why = needs(meta) if needs else None
     if why:

@@ -94,8 +94,9 @@ class CostSource:
             import torch
 
             from ..export import load_exported
+            from ..threads import set_torch_threads
 
-            torch.set_num_threads(threads)
+            set_torch_threads(threads)
             self.model, self.meta = load_exported(model_path)
             self.torch = torch
         clusters = (self.meta or {}).get("clusters") if self.model is not None else None

@@ -34,7 +34,7 @@ def add_train(sub):
     t.add_argument("--seed", type=count(0), help="random seed, >= 0 (default train.seed: 0)")
     t.add_argument("--device", choices=["auto", "cpu", "cuda"],
                    help="auto: CUDA when present, else CPU (default train.device: auto)")
-    t.add_argument("--threads", type=count(0), help="torch intra-op threads, 0 = all cores (default train.threads: 0)")
+    t.add_argument("--threads", type=count(0), help="torch intra-op threads, 0 = all cores or OMP_NUM_THREADS (default train.threads: 0)")
     t.add_argument("--no-augment", dest="augment", action="store_false", default=None,
                    help="train without augmentations")
     t.add_argument("--photometric-exposure", dest="photometric_exposure", type=float,
