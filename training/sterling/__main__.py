@@ -4,7 +4,7 @@ import sys
 from .cli import main
 
 if __name__ == "__main__":  # not when multiprocessing's spawn re-imports the main module
-    from .allocator import tune_allocator_for_inference
+    from .jobs import start_process
 
-    tune_allocator_for_inference()  # every command: forwards reuse heap pages (sterling/allocator.py)
+    start_process()  # every command: malloc tuned for inference, OpenBLAS's pool held to one thread
     sys.exit(main())

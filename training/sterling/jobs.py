@@ -1,6 +1,18 @@
-"""Independent jobs (one bag each) in parallel processes, for `simulate` and `extract`; the default
-number of worker processes of every parallel command."""
+"""Independent jobs in parallel processes (a bag each for `simulate` and `extract`, a trial each for
+`benchmark`, `check-worlds` and `calibrate`); the default number of worker processes of every
+parallel command; and what every process of the package applies at start."""
 import os
+
+
+def start_process():
+    """The process-wide settings of `python3 -m sterling` and of each of its worker processes (a
+    spawned worker does not run the main module's start): glibc malloc tuned for inference
+    (sterling/allocator.py) and OpenBLAS's own thread pool held to one thread (sterling/threads.py)."""
+    from .allocator import tune_allocator_for_inference
+    from .threads import limit_blas_threads
+
+    tune_allocator_for_inference()
+    limit_blas_threads(1)
 
 
 def map_jobs(fn, jobs, workers):
@@ -20,7 +32,7 @@ def map_jobs(fn, jobs, workers):
 
     # spawn, not fork: a forked child inherits the parent's locks and threads (rospy, tqdm).
     pool = cf.ProcessPoolExecutor(min(workers, len(jobs)), mp_context=mp.get_context("spawn"),
-                                  initializer=_ignore_sigint)
+                                  initializer=_start_worker)
     try:
         futures = [pool.submit(functools.partial(_in_worker, fn), job) for job in jobs]
         for fut in cf.as_completed(futures):
@@ -38,11 +50,13 @@ def map_jobs(fn, jobs, workers):
     pool.shutdown(wait=True)
 
 
-def _ignore_sigint():
-    """An idle worker leaves Ctrl-C to the parent, which then stops the pool."""
+def _start_worker():
+    """A worker starts as `python3 -m sterling` does; idle, it leaves Ctrl-C to the parent, which
+    then stops the pool."""
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    start_process()
 
 
 def _in_worker(fn, job):

@@ -1,7 +1,8 @@
-"""End to end on the demo's data (scripts/demo.sh): simulate, extract, train STERLING, cluster, rank,
-fit the cost head, export, and drive Env. 1 in lockstep (the benchmark) and through the nodelets.
+"""End to end on the demo's training data (scripts/demo.sh): simulate, extract, train STERLING,
+cluster, rank, fit the cost head, export, and drive Env. 1 in lockstep (the benchmark) and through
+the nodelets.
 
-Its own file, the suite's longest (21 min of test time in a CI run on two cores, 2026-12-18): `pytest -n 2 --dist loadfile`
+Its own file, the suite's longest (12.6 min alone on two cores, 21 min in a CI run beside the other files before its validation bags were shortened, 2026-12-18): `pytest -n 2 --dist loadfile`
 (scripts/test.sh) runs it beside the other files instead of after the benchmark's."""
 import os
 
@@ -12,12 +13,18 @@ from test_benchmark import read_csv, run
 
 @pytest.fixture(scope="module")
 def tiny_campus(tmp_path_factory):
-    """The demo's training data (scripts/demo.sh): the nine campus terrains, one train and one
-    validation trajectory of 75 s each. (A 45 s two-terrain set used before was too little data: its
-    model gave a third of held-out sidewalk patches a grass-like cost and drove 9 m of grass.)"""
+    """The demo's training data (scripts/demo.sh): the nine campus terrains, one train trajectory of
+    75 s each, the same bags as the demo's (a bag's seed is its terrain and index, not its length);
+    and the first 30 s of the demo's validation trajectories. Nothing the drives use depends on the
+    validation data (train only logs its loss; the cost head is fitted on train and checked on it),
+    and 30 s per terrain still gives fit-utility's check 674 held-out samples, 57-313 per tier
+    (measured 2026-12-18); the shorter bags save a third of the fixture's simulation and extraction. (A 45 s two-terrain
+    training set used before was too little data: its model gave a third of held-out sidewalk
+    patches a grass-like cost and drove 9 m of grass.)"""
     root = tmp_path_factory.mktemp("e2e")
-    run("simulate", "--recipe", "paper", "--world", "campus", "--trajectories", "2", "--scale", "0.25", "--seed", "1",
-        "--out", str(root / "bags"))
+    common = ("--recipe", "paper", "--world", "campus", "--trajectories", "2", "--seed", "1", "--out", str(root / "bags"))
+    run("simulate", *common, "--split", "train", "--scale", "0.25")
+    run("simulate", *common, "--split", "val", "--scale", "0.1")
     run("extract", str(root / "bags" / "train"), "--out", str(root / "train"))
     run("extract", str(root / "bags" / "val"), "--out", str(root / "val"))
     return root

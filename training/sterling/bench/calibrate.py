@@ -2,16 +2,14 @@
 never Table 1's environments) with the ground-truth demonstration (README: planner calibration)."""
 import json
 import math
-import multiprocessing as mp
 import os
 import time
 
 import cv2
 import numpy as np
 
-from ..allocator import tune_allocator_for_inference
 from ..io import atomic_write_text
-from ..jobs import default_workers
+from ..jobs import default_workers, map_jobs
 from ..robot import load_robot
 from ..sim.world import World
 from .config import ground_truth_costs, ranking_of
@@ -72,17 +70,10 @@ def calibrate(out_dir, robot="spot", worlds=None, weights=None, trials=3, seed=0
     results = []
     t0 = time.monotonic()
     workers = workers or default_workers()
-    if workers > 1:
-        with mp.get_context("spawn").Pool(workers, initializer=tune_allocator_for_inference) as pool:
-            for r in pool.imap_unordered(_calibration_job, jobs):
-                results.append(r)
-                if progress:
-                    progress(len(results), len(jobs))
-    else:
-        for j in jobs:
-            results.append(_calibration_job(j))
-            if progress:
-                progress(len(results), len(jobs))
+    for r in map_jobs(_calibration_job, jobs, workers):
+        results.append(r)
+        if progress:
+            progress(len(results), len(jobs))
     by = {(w, k, wt): res for w, k, wt, res in results}
     rows = []
     acceptable = []

@@ -1,7 +1,6 @@
 """The benchmark's run: every environment x seed x trial as one job (the demonstration and every
 method from the same start), in spawned worker processes, then the report."""
 import logging
-import multiprocessing as mp
 import os
 import time
 
@@ -10,8 +9,7 @@ import numpy as np
 
 import sterling._core as core
 
-from ..allocator import tune_allocator_for_inference
-from ..jobs import default_workers
+from ..jobs import default_workers, map_jobs
 from ..robot import load_robot
 from ..sim.world import World
 from .config import ground_truth_costs, ranking_of, terrain_order
@@ -74,13 +72,8 @@ def run_jobs(cfg, models, workers=None, progress=None):
         if progress:
             progress(len(results), len(jobs))
 
-    if workers > 1 and len(jobs) > 1:
-        with mp.get_context("spawn").Pool(workers, initializer=tune_allocator_for_inference) as pool:
-            for r in pool.imap_unordered(_job, jobs):
-                done(r)
-    else:
-        for j in jobs:
-            done(_job(j))
+    for r in map_jobs(_job, jobs, workers):
+        done(r)
     return results, time.monotonic() - t0
 
 
