@@ -23,17 +23,16 @@ def run_frame_tool(args, measure, needs=None):
     """Loads the exported model of `args`, refuses it when `needs(meta)` returns a reason, then
     returns measure(model, meta, robot, world, frames, seed, progress) with a progress bar, the model's
     path added; the result is written to args.out (atomically) when given."""
-    import torch
     from tqdm import tqdm
 
-    from ..allocator import tune_allocator_for_inference
     from ..export import check_exported
     from ..io import atomic_write_text
+    from ..jobs import start_process
     from ..robot import load_robot
     from ..sim.world import World
     from ..threads import set_torch_threads
 
-    tune_allocator_for_inference()
+    start_process()  # run as a script (bench/), not through `python3 -m sterling`, which applies it
     set_torch_threads(args.threads)
     model, meta = check_exported(args.model)
     why = needs(meta) if needs else None
