@@ -327,6 +327,28 @@ def test_a_world_file_that_is_not_utf8_or_is_a_folder_is_named_with_its_fault(tm
         World(str(tmp_path / "folder.yaml"))
 
 
+def test_shared_world_is_reused_until_its_files_change(tmp_path):
+    """World.shared (one World per worker process, its texture built once for all its jobs): the same
+    object while the world file and its base say the same, a new one when either changes, and its
+    texture is the one a fresh World builds."""
+    base = write_world(tmp_path, "name: b\nextent: [0, 0, 6, 4]\ntexture_resolution: 20\ntile_size: 64\n"
+                                 "default_terrain: grass\nregions:\n"
+                                 "  - {terrain: dirt, polygon: [[1, 1], [3, 1], [3, 3], [1, 3]]}\n", "b")
+    path = write_world(tmp_path, "base: b\nname: s\n", "s")
+    a = World.shared(path)
+    assert World.shared(path) is a
+    tex = a.texture_image()
+    np.testing.assert_array_equal(tex, World(path).texture_image())
+    write_world(tmp_path, "base: b\nname: s\nappearance: {wetness: 0.5}\n", "s")
+    b = World.shared(path)
+    assert b is not a and b.appearance != a.appearance
+    assert World.shared(path) is b
+    write_world(tmp_path, open(base).read().replace("terrain: dirt", "terrain: mulch"), "b")  # the base only
+    c = World.shared(path)
+    assert c is not b and [r.terrain for r in c.regions] == ["mulch"]
+    assert World.shared("test_small") is not c and World.shared("test_small") is World.shared("test_small")
+
+
 def test_yaml_merge_keys_still_load(tmp_path):
     """`<<: *anchor` is not a key given twice (the duplicate-key check skips it)."""
     w = World(write_world(tmp_path, "name: m\nextent: [0, 0, 10, 10]\ndefault_terrain: grass\nregions:\n"

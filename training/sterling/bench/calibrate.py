@@ -22,7 +22,7 @@ CALIBRATION_WEIGHTS = [12.5, 25.0, 50.0, 100.0, 200.0, 400.0, 800.0, 1600.0]
 def _calibration_job(args):
     world_name, trial, weight, robot_name, seed, time_per_metre, time_extra = args
     cv2.setNumThreads(1)
-    world = World(world_name)
+    world = World.shared(world_name)
     robot = load_robot(robot_name)
     tiers = ranking_of(world, "default")
     start, sim_seed = trial_start(world, seed, CALIBRATION_WORLDS.index(world_name) if world_name in CALIBRATION_WORLDS

@@ -23,7 +23,7 @@ log = logging.getLogger("sterling.benchmark")
 def _job(args):
     env_index, env, trial, seed, cfg, models, threads = args
     cv2.setNumThreads(1)
-    world = World(env.world)
+    world = World.shared(env.world)
     robot = load_robot(cfg.robot)
     tiers = ranking_of(world, env.variant)
     order = terrain_order(tiers)

@@ -129,7 +129,7 @@ def _simulate_bag(job):
     from ..sim.simulator import Simulator, TeleopPolicy
     from ..sim.world import World
 
-    world, robot = World(job["world"]), load_robot(job["robot"])
+    world, robot = World.shared(job["world"]), load_robot(job["robot"])
     region = None
     if job["terrain"] is not None:  # the teleoperation keeps to the terrain's largest region
         region = max(world.regions_of(job["terrain"]), key=lambda r: r.area)

@@ -1,4 +1,5 @@
 """The terrain library (config/terrains.yaml): appearance and feel of each terrain."""
+import copy
 import dataclasses
 import hashlib
 import json
@@ -47,7 +48,9 @@ class TerrainLibrary:
 
     def __init__(self, path=None):
         self.path = resolve_config(path or "terrains")
-        data = Section(load_yaml(self.path), self.path)
+        raw = load_yaml(self.path)
+        self.source = copy.deepcopy(raw)  # the file's mapping, as read (World.shared compares it)
+        data = Section(raw, self.path)
         terrains = data.section("terrains")
         if not terrains.data:
             raise terrains.error("terrains", "no terrain defined")

@@ -5,6 +5,7 @@ renders the texture through the core's ground-plane model, the IPT model reads t
 robot. Obstacles are boxes: the laser scanner sees them; the camera sees only their footprint (a
 flat renderer cannot draw their sides: a documented limitation).
 """
+import copy
 import dataclasses
 import os
 from typing import Dict, List, Optional
@@ -94,7 +95,11 @@ class World:
     def __init__(self, path, library: Optional[TerrainLibrary] = None):
         self.path = resolve_config(path, "worlds")
         self.library = library or TerrainLibrary()
-        d = Section(self._with_base(self.path), self.path)
+        merged = self._with_base(self.path)
+        # What this World was built from (World.shared compares it): the world file with its base, and
+        # the terrain library's file.
+        self._source = (self.path, copy.deepcopy(merged), self.library.path, self.library.source)
+        d = Section(merged, self.path)
         self.name = d.string("name")
         # The name names output files (gallery's NAME.png, a benchmark's env_NAME.png): one plain file name.
         if not self.name or self.name.startswith(".") or os.path.sep in self.name or "\0" in self.name:
@@ -144,6 +149,24 @@ class World:
         d.reject_unknown()
         self._fine = None
         self._texture = None
+
+    @classmethod
+    def shared(cls, spec):
+        """The World of `spec` (a name or a path), kept for the next call in this process while the
+        files it is built from say the same: the jobs one worker process runs (a bag of `simulate`, a
+        trial of `benchmark` or `calibrate`) reuse its ground texture and label raster instead of
+        building them again per job (campus: 6.4 s per texture, measured 2026-12-18, about half of a
+        75 s bag's simulation). A World does not change once built (texture and rasters are caches),
+        so sharing it changes no result. One World is kept (the last asked for), so a process that
+        goes through many worlds holds one texture at a time, as it did before."""
+        world = cls(spec)  # parsing only (the texture and rasters are built when first used)
+        cached = World._shared_world
+        if cached is not None and cached._source == world._source:
+            return cached
+        World._shared_world = world
+        return world
+
+    _shared_world = None
 
     # --- parsing ---------------------------------------------------------------------------------
     @staticmethod
