@@ -26,14 +26,23 @@ jobs=${STERLING_JOBS:-$(nproc)}
 echo "== building tests"
 cmake --build "$build" --target tests -j "$jobs"
 
-# The sanitizer build (clang, _build/sanitize) runs in the background at low priority while the
-# rostests run: they mostly wait on simulated time and leave about one of two cores idle (measured:
-# 3.5 min at 102 % CPU). Its tests run after pytest; a failed build is reported there.
-sanitize_build_pid=""
+# Sanitizers and fuzzing (scripts/sanitize.sh, its own clang build in _build/sanitize): every core
+# gtest and the model loader's test under ASan + UBSan (asan-*.xml), every fuzz target for a fixed
+# number of runs on its committed corpus (fuzz-*.xml). STERLING_SKIP_SANITIZE=1 leaves it out.
+# The whole stage runs in the background at low priority, beside the rostests (they mostly wait on
+# simulated time and leave about one of two cores idle: measured 3.5 min at 102 % CPU) and then
+# pytest: the build at nice 10, its tests and fuzzing at nice 19, so they take the CPU the other
+# suites leave idle (the rostests' waits, pytest's last minutes on one worker) and barely any of the
+# rest (CFS gives a nice-19 process 1.5 % of a core against a busy nice-0 one). Its output is
+# printed after pytest, where it waits for it.
+sanitize_pid=""
+sanitize_log="$build/sanitize/background.log"
 if [ -z "${STERLING_SKIP_SANITIZE:-}" ]; then
   mkdir -p "$build/sanitize"
-  nice -n 10 bash "$root/scripts/sanitize.sh" --build-only --jobs "$jobs" >"$build/sanitize/background-build.log" 2>&1 &
-  sanitize_build_pid=$!
+  ( nice -n 10 bash "$root/scripts/sanitize.sh" --build-only --results "$results/sterling" --jobs "$jobs" \
+      && nice -n 19 bash "$root/scripts/sanitize.sh" --results "$results/sterling" --jobs "$jobs" ) \
+    >"$sanitize_log" 2>&1 &
+  sanitize_pid=$!
 fi
 
 echo "== gtest and rostest (catkin run_tests)"
@@ -56,14 +65,11 @@ if [ "$pytest_rc" != 0 ] && [ "$pytest_rc" != 1 ]; then
   echo "pytest exited with $pytest_rc (5 = no tests collected, 2-4 = usage or internal error)"
 fi
 
-# Sanitizers and fuzzing (scripts/sanitize.sh, its own clang build in _build/sanitize): every core
-# gtest and the model loader's test under ASan + UBSan (asan-*.xml), every fuzz target for a fixed
-# number of runs on its committed corpus (fuzz-*.xml). STERLING_SKIP_SANITIZE=1 leaves it out.
 sanitize_rc=0
-if [ -z "${STERLING_SKIP_SANITIZE:-}" ]; then
-  wait "$sanitize_build_pid" || true  # its result is the build below (up to date when it passed)
-  echo "== sanitizers and fuzzing (scripts/sanitize.sh)"
-  bash "$root/scripts/sanitize.sh" --results "$results/sterling" || sanitize_rc=$?
+if [ -n "$sanitize_pid" ]; then
+  echo "== sanitizers and fuzzing (scripts/sanitize.sh, in the background since the rostests)"
+  wait "$sanitize_pid" || sanitize_rc=$?
+  cat "$sanitize_log"
 fi
 
 # Result files each suite must produce, as registered by CMakeLists.txt.
