@@ -155,10 +155,10 @@ class World:
         """The World of `spec` (a name or a path), kept for the next call in this process while the
         files it is built from say the same: the jobs one worker process runs (a bag of `simulate`, a
         trial of `benchmark` or `calibrate`) reuse its ground texture and label raster instead of
-        building them again per job (campus: 6.4 s per texture, measured 2026-12-18, about half of a
-        75 s bag's simulation). A World does not change once built (texture and rasters are caches),
-        so sharing it changes no result. One World is kept (the last asked for), so a process that
-        goes through many worlds holds one texture at a time, as it did before."""
+        building them again per job (campus: 6.4 s per texture, measured 2026-12-18, 44 % of the CPU
+        of a 75 s bag's simulation). A World does not change once built (texture and rasters are
+        caches), so sharing it changes no result. One World is kept (the last asked for), so a
+        process holds at most one texture between jobs, whatever number of worlds it goes through."""
         world = cls(spec)  # parsing only (the texture and rasters are built when first used)
         cached = World._shared_world
         if cached is not None and cached._source == world._source:
