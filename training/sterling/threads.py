@@ -12,8 +12,9 @@ import os
 
 def limit_blas_threads(threads=1):
     """Holds OpenBLAS's pool to `threads` in this process; False where there is no OpenBLAS (another
-    BLAS, nothing to do). libopenblas.so.0 is the library OpenCV and torch already loaded, so this is
-    the same instance (dlopen returns the loaded one)."""
+    BLAS, nothing to do). One soname, one copy in the process: called before torch is imported
+    (jobs.start_process in `python3 -m sterling`) this loads the libopenblas.so.0 that torch's
+    libblas.so.3 then binds to; called after, dlopen returns the one torch and OpenCV loaded."""
     try:
         lib = ctypes.CDLL("libopenblas.so.0")
         fn = lib.openblas_set_num_threads
