@@ -171,7 +171,7 @@ def test_hike_leaves_out_a_method_whose_model_was_refused_and_names_it(tmp_path,
 
     monkeypatch.setattr(prepare, "prepare_models", refused)
     cfg = tmp_path / "hike.yaml"
-    cfg.write_text("world: test_trail\nmethods: [geometric, sterling]\n")
+    cfg.write_text("world: test_trail\nmethods: [geometric, sterling, sterling-novelty]\n")
     out = tmp_path / "out"
     args = ["hike", "--config", str(cfg), "--train", str(tmp_path / "none"), "--work", str(tmp_path / "w"),
             "--length", "10"]
@@ -180,5 +180,6 @@ def test_hike_leaves_out_a_method_whose_model_was_refused_and_names_it(tmp_path,
     assert len(rows) == 2 and rows[1].startswith("geometric,0,")
     md = (out / "hike.md").read_text()
     assert "Not hiked (no model):\n- STERLING (ours) seed 0: fit-utility refused: tiers not separated" in md
+    assert "- STERLING with novelty scoring (~costmap/novelty) seed 0: fit-utility refused" in md
     assert main([*args, "--methods", "sterling", "--out", str(tmp_path / "out2")]) == 1
     assert not (tmp_path / "out2").exists()

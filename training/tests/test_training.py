@@ -372,6 +372,22 @@ def test_cluster_rank_utility_export_and_cpp_load(data, tmp_path):
         s = core.NoveltyDetector(bank, nov["k"], nov["threshold"]).scores(m.embed(torch.from_numpy(chw2)).numpy())
     np.testing.assert_allclose(c_novel, np.where(s > 1, 0.7, c_plain), atol=1e-6)
     assert novel.novel_cells == int((s > 1).sum()) and plain.novel_cells == 0
+    # Table 1's trials and the hike build their sources through one function: sterling-novelty is
+    # STERLING's export with novelty on at the robot YAML's novel_cost (config/spot.yaml ships it
+    # off, so plain sterling scores none), sterling-runtime applies the order it is given.
+    from sterling.bench.trial import method_cost_source, novelty_params
+
+    spot = load_robot("spot")
+    assert not novelty_params(spot).enabled
+    by_method = {mth: method_cost_source(mth, spot, str(tmp_path / "sterling.pt"), order=reversed_order)
+                 for mth in ("sterling", "sterling-novelty", "sterling-runtime")}
+    assert by_method["sterling"].detector is None and by_method["sterling-runtime"].detector is None
+    assert by_method["sterling-novelty"].novelty.enabled
+    assert by_method["sterling-novelty"].novelty.novel_cost == novelty_params(spot).novel_cost
+    by_costs = {mth: src.costs(chw2, None, None, None, None) for mth, src in by_method.items()}
+    np.testing.assert_allclose(by_costs["sterling-novelty"],
+                               np.where(s > 1, novelty_params(spot).novel_cost, by_costs["sterling"]), atol=1e-6)
+    np.testing.assert_array_equal(by_costs["sterling-runtime"], flipped.costs(chw2, None, None, None, None))
     # A file that is not a model is refused with its name.
     (tmp_path / "junk.pt").write_bytes(b"not a model")
     p = subprocess.run(["rosrun", "sterling", "model_check", str(tmp_path / "junk.pt")], capture_output=True, text=True)

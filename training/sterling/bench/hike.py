@@ -94,9 +94,11 @@ def per_km(result):
     return len(result["interventions"]) / km if km > 0 else float("nan")
 
 
-# Methods whose models drive the hike as exported (no runtime re-ranking, no novelty switch, no
-# other-domain data: sterling-runtime, sterling-novelty and ganav are the benchmark's only).
-HIKE_METHODS = ["geometric", "rca", "ser", "supervised", "sterling", "sterling-tiers"]
+# Methods that drive the hike on models exported for the trail's one ranking (as Table 1's trials,
+# through trial.method_cost_source); sterling-novelty drives STERLING's exports with novelty scoring
+# on (list sterling first). Not here: sterling-runtime (re-ranks per environment, the trail has one
+# ranking) and ganav (another domain's data).
+HIKE_METHODS = ["geometric", "rca", "ser", "supervised", "sterling", "sterling-tiers", "sterling-novelty"]
 
 
 def check_hike_methods(methods):

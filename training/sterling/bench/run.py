@@ -7,15 +7,13 @@ import time
 import cv2
 import numpy as np
 
-import sterling._core as core
-
 from ..jobs import default_workers, map_jobs
 from ..robot import load_robot
 from ..sim.world import World
 from .config import ground_truth_costs, ranking_of, terrain_order
 from .prepare import NoModel, missing_models
 from .report import write_report
-from .trial import CostSource, no_model_trial, novelty_params, run_trial, trial_start
+from .trial import method_cost_source, no_model_trial, run_trial, trial_start
 
 log = logging.getLogger("sterling.benchmark")
 
@@ -29,23 +27,14 @@ def _job(args):
     order = terrain_order(tiers)
     start, sim_seed = trial_start(world, seed, env_index if env.index is None else env.index, trial)
     limit = cfg.time_extra + cfg.time_per_metre * float(np.hypot(*(world.evaluation.goal - start[:2])))
-    novelty = novelty_params(robot)  # the robot YAML's costmap.novelty / novel_cost, as the nodelet reads them
     out = {}
     for method in ["demonstration", *cfg.methods]:
         if isinstance(models.get((method, order, seed)), NoModel):
             out[method] = dict(no_model_trial(world, start), wall=0.0, novel_cells=0)
             continue
-        if method == "demonstration":
-            source = CostSource(method, gt_costs=ground_truth_costs(world, tiers))
-        elif method == "geometric":
-            source = CostSource(method)
-        else:
-            # sterling-runtime: the environment's ranking set on one model at runtime; sterling-novelty:
-            # STERLING's models with novelty scoring on whatever the robot YAML says.
-            source = CostSource(method, model_path=models[(method, order, seed)], threads=threads,
-                                preference_order=order if method == "sterling-runtime" else None,
-                                novelty=core.NoveltyParams(True, novelty.novel_cost) if method == "sterling-novelty"
-                                else novelty)
+        source = method_cost_source(method, robot, model_path=models.get((method, order, seed)), order=order,
+                                    gt_costs=ground_truth_costs(world, tiers) if method == "demonstration" else None,
+                                    threads=threads)
         t = time.monotonic()
         res = run_trial(world, robot, source, start, sim_seed, limit)
         res["wall"] = time.monotonic() - t

@@ -172,6 +172,22 @@ class CostSource:
                          for px, py in zip(x + c * bx - s * by, y + s * bx + c * by)], np.float32)
 
 
+def method_cost_source(method, robot, model_path=None, order=None, gt_costs=None, threads=1):
+    """The CostSource a method drives with, the same for Table 1's trials and the hike: the
+    demonstration on ground-truth costs, geometric-only on none, every learned method on its exported
+    model with the robot YAML's novelty setting; sterling-novelty on STERLING's model with novelty
+    on (the YAML's novel_cost), sterling-runtime with `order` applied at runtime."""
+    if method == "demonstration":
+        return CostSource(method, gt_costs=gt_costs)
+    if method == "geometric":
+        return CostSource(method)
+    novelty = novelty_params(robot)  # the robot YAML's costmap.novelty / novel_cost, as the nodelet reads them
+    if method == "sterling-novelty":
+        novelty = core.NoveltyParams(True, novelty.novel_cost)
+    return CostSource(method, model_path=model_path, threads=threads,
+                      preference_order=order if method == "sterling-runtime" else None, novelty=novelty)
+
+
 def _se2_inv(p):
     x, y, t = p
     c, s = math.cos(t), math.sin(t)

@@ -126,7 +126,7 @@ def cmd_hike(args):
     from ..bench.config import BenchmarkConfig, EnvSpec
     from ..bench.hike import HikeConfig, check_hike_methods, per_km, run_hike, write_hike_report
     from ..bench.prepare import NoModel, missing_models, prepare_models, rankings_of
-    from ..bench.trial import CostSource, novelty_params
+    from ..bench.trial import method_cost_source
     from ..robot import load_robot
     from ..sim.world import World
 
@@ -168,8 +168,7 @@ def cmd_hike(args):
             if isinstance(model, NoModel):
                 log.error("hike: no model for %s seed %d (%s): not hiked", method, seed, model.reason)
                 continue
-            source = CostSource(method) if method == "geometric" else \
-                CostSource(method, model_path=model, threads=1, novelty=novelty_params(robot))
+            source = method_cost_source(method, robot, model_path=model, order=order)
             bar = progress_bar(int(total), f"hike {method} seed {seed}")
             if bar is not None:
                 bar.unit = "m"
