@@ -388,6 +388,8 @@ def test_cluster_rank_utility_export_and_cpp_load(data, tmp_path):
     np.testing.assert_allclose(by_costs["sterling-novelty"],
                                np.where(s > 1, novelty_params(spot).novel_cost, by_costs["sterling"]), atol=1e-6)
     np.testing.assert_array_equal(by_costs["sterling-runtime"], flipped.costs(chw2, None, None, None, None))
+    with pytest.raises(ValueError, match="supervised: no exported model"):
+        method_cost_source("supervised", spot)
     # A file that is not a model is refused with its name.
     (tmp_path / "junk.pt").write_bytes(b"not a model")
     p = subprocess.run(["rosrun", "sterling", "model_check", str(tmp_path / "junk.pt")], capture_output=True, text=True)

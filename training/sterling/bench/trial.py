@@ -181,6 +181,8 @@ def method_cost_source(method, robot, model_path=None, order=None, gt_costs=None
         return CostSource(method, gt_costs=gt_costs)
     if method == "geometric":
         return CostSource(method)
+    if model_path is None:
+        raise ValueError(f"{method}: no exported model to drive with")
     novelty = novelty_params(robot)  # the robot YAML's costmap.novelty / novel_cost, as the nodelet reads them
     if method == "sterling-novelty":
         novelty = core.NoveltyParams(True, novelty.novel_cost)
