@@ -4,7 +4,10 @@
 world: trail_km
 robot: spot
 seeds: [0]
-methods: [geometric, supervised, sterling]
+# sterling-novelty (STERLING's exports with ~costmap/novelty on) added 2026-12-18 by the rule written
+# before its hikes (docs/hike/novelty_heldout_plan.md): at simulator seeds 3-5 it needed 4
+# interventions in 10.2 km against sterling's 10 (README "The long trail").
+methods: [geometric, supervised, sterling, sterling-novelty]
 epochs: 20                # encoder epochs (as config/benchmark.yaml)
 cost_epochs: 20           # supervised / RCA-like epochs
 sim_seed: 0               # simulator seed of the hike (sensor noise, odometry drift, lighting)

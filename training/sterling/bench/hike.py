@@ -117,7 +117,7 @@ class HikeConfig:
     world: str = "trail_km"
     robot: str = "spot"
     seeds: list = dataclasses.field(default_factory=lambda: [0])
-    methods: list = dataclasses.field(default_factory=lambda: ["geometric", "supervised", "sterling"])
+    methods: list = dataclasses.field(default_factory=lambda: ["geometric", "supervised", "sterling", "sterling-novelty"])
     epochs: int = 20
     cost_epochs: int = 20
     sim_seed: int = 0
