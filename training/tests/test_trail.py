@@ -156,6 +156,11 @@ def test_hike_command_writes_its_report_and_names_bad_config_keys(tmp_path):
     p = subprocess.run(["/usr/bin/python3", "-m", "sterling", "hike", "--config", str(cfg), "--work", str(tmp_path / "w"),
                         "--out", str(tmp_path / "out3"), "--methods", "geometric,sterling-runtime"], capture_output=True, text=True)
     assert p.returncode != 0 and "sterling-runtime" in p.stderr and not (tmp_path / "out3").exists()
+    # sterling-novelty drives sterling's exports: refused before any preparation unless sterling comes first.
+    for methods in ("sterling-novelty", "sterling-novelty,sterling"):
+        p = subprocess.run(["/usr/bin/python3", "-m", "sterling", "hike", "--config", str(cfg), "--work", str(tmp_path / "w"),
+                            "--out", str(tmp_path / "out4"), "--methods", methods], capture_output=True, text=True)
+        assert p.returncode == 2 and "list sterling before it" in p.stderr and not (tmp_path / "out4").exists(), p.stderr
 
 
 def test_hike_leaves_out_a_method_whose_model_was_refused_and_names_it(tmp_path, monkeypatch):

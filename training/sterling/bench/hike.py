@@ -108,6 +108,9 @@ def check_hike_methods(methods):
         return f"unknown or unsupported method {bad[0]!r} for the hike (known: {', '.join(HIKE_METHODS)})"
     if len(set(methods)) != len(methods):
         return f"a method is listed twice: {methods}"
+    if "sterling-novelty" in methods and ("sterling" not in methods or
+                                          methods.index("sterling") > methods.index("sterling-novelty")):
+        return "sterling-novelty drives the sterling method's exports: list sterling before it"
     return None
 
 
