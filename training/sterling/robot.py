@@ -115,6 +115,21 @@ class RobotConfig:
                                     patch_m=self.patch["m"], min_valid_fraction=self.patch["min_valid_fraction"])
 
 
+def _check_costmap_section(s):
+    """The robot YAML's `costmap` section (read by the costmap nodelet, whose ranges these are), checked
+    when the robot is loaded: a malformed key fails every command that loads the robot, naming the
+    file, even one that never builds a costmap (geometric-only), as the nodelet would refuse it."""
+    s.number("threads", 2, lo=0, hi=64, integer=True)
+    s.number("min_valid_fraction", 0.5, lo=0.0, hi=1.0)
+    s.number("stride_px", 0, lo=0, hi=1024, integer=True)
+    novelty = core.NoveltyParams()
+    s.boolean("novelty", novelty.enabled)
+    s.number("novel_cost", novelty.novel_cost, lo=0.0, hi=1.0)
+    s.string("frame", "base_link", choices={"base_link", "odom"})
+    s.string("preference_order", "")  # checked against the model's clusters when the nodelet loads it
+    s.reject_unknown()
+
+
 def _sim_section(s):
     """The robot YAML's `sim` section (the simulator's motion, odometry, IMU, lighting and laser
     models), every key checked and defaulted, as the plain dict the simulator reads."""
@@ -211,8 +226,8 @@ def load_robot(name_or_path):
     if "imu" not in streams:  # every robot has one; the simulator's IPT model starts from it
         raise streams_sec.error("imu", "missing (required)")
     sim = _sim_section(d.section("sim", {}))
-    d.raw("planner", {})  # runtime-only sections (read by the nodelets)
-    d.raw("costmap", {})
+    d.raw("planner", {})  # runtime-only (read by the planner nodelet; navigator_params checks every field)
+    _check_costmap_section(d.section("costmap", {}))
     d.reject_unknown()
     cfg = RobotConfig(path=path, camera=cam, bev=bev, patch=patch, viewpoints=vp, ipt_window=window,
                       ipt_params=window_params,

@@ -399,6 +399,29 @@ def test_a_robot_sim_section_is_checked_key_by_key(tmp_path, sim, match):
     assert str(err.value).startswith(str(path))
 
 
+@pytest.mark.parametrize("costmap, match", [
+    ("[1]", "costmap: expected a mapping"),
+    ("{novelty: 'yes'}", "costmap.novelty: expected true or false"),
+    ("{novel_cost: 1.5}", "costmap.novel_cost: must be <= 1.0"),
+    ("{min_valid_fraction: -0.1}", "costmap.min_valid_fraction: must be >= 0.0"),
+    ("{stride_px: 8.5}", "costmap.stride_px: expected an integer"),
+    ("{threads: 65}", "costmap.threads: must be <= 64"),
+    ("{frame: map}", "costmap.frame: must be one of"),
+    ("{preference_order: 2}", "costmap.preference_order: expected a string"),
+    ("{novel_costs: 1.0}", "costmap.novel_costs: unknown key"),
+])
+def test_a_robot_costmap_section_is_checked_when_the_robot_loads(tmp_path, costmap, match):
+    """The costmap nodelet's keys are checked by load_robot, so a malformed one fails every command
+    that loads the robot (the geometric-only benchmark, which builds no costmap, too), naming the file."""
+    spot = yaml.safe_load(open(load_robot("spot").path))
+    spot["costmap"] = yaml.safe_load(costmap)
+    path = tmp_path / "robot.yaml"
+    path.write_text(yaml.safe_dump(spot))
+    with pytest.raises(ConfigError, match=match) as err:
+        load_robot(str(path))
+    assert str(err.value).startswith(str(path))
+
+
 def test_a_robot_without_an_imu_stream_is_refused(tmp_path):
     spot = yaml.safe_load(open(load_robot("spot").path))
     del spot["ipt"]["streams"]["imu"]
