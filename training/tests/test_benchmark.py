@@ -2,6 +2,7 @@
 end-to-end trial of STERLING trained on the demo's data is test_end_to_end.py)."""
 import csv
 import os
+import re
 import subprocess
 
 import numpy as np
@@ -144,6 +145,36 @@ def test_benchmark_config_names_file_and_key(tmp_path):
     with pytest.raises(ConfigError, match="envs"):
         BenchmarkConfig.load(str(bad))
     assert [e.name for e in BenchmarkConfig.load().envs] == ["1", "2", "3", "4", "5", "6 (a)", "6 (b)"]
+
+
+@pytest.mark.parametrize("methods, problem", [
+    ("[geometric, sterling-tiers, sterling]", "sterling-tiers is built from the sterling method's run and exports: list sterling before it"),
+    ("[sterling-runtime]", "sterling-runtime is built from the sterling method's run and exports: list sterling before it"),
+    ("[sterling, sterling-novelty, sterling-novelty]", "a method is listed twice"),
+    ("geometric", "expected a list of method names"),
+])
+def test_benchmark_refuses_an_ablation_before_what_it_is_built_from_when_the_methods_are_read(tmp_path, monkeypatch, methods, problem):
+    """The benchmark config, its --methods and prepare_models itself refuse a method list whose ablation
+    comes before (or without) the sterling method it is built from, before anything is trained: found
+    in the preparation, it would stop the run after every seed before it had trained."""
+    import sterling.bench.prepare as prepare
+
+    bad = tmp_path / "b.yaml"
+    bad.write_text(f"envs: [{{world: env1}}]\nmethods: {methods}\n")
+    with pytest.raises(ConfigError, match=re.escape(f"b.yaml: methods: {problem}")):
+        BenchmarkConfig.load(str(bad))
+    if not methods.startswith("["):
+        return
+    listed = [m.strip() for m in methods.strip("[]").split(",")]
+    p = subprocess.run(["/usr/bin/python3", "-m", "sterling", "benchmark", "--work", str(tmp_path / "w"), "--out",
+                        str(tmp_path / "out"), "--methods", ",".join(listed), "--train", "none"], capture_output=True, text=True)
+    assert p.returncode == 2 and f"--methods: {problem}" in p.stderr and not (tmp_path / "w").exists(), p.stderr
+    calls = []
+    monkeypatch.setattr(prepare, "_run_step", _fake_steps(calls))
+    with pytest.raises(ValueError, match=re.escape(problem)):
+        prepare.prepare_models(BenchmarkConfig(seeds=[0, 1], methods=listed), ["train"], [], str(tmp_path / "w"),
+                               {"r0": "cement_sidewalk>grass"})
+    assert calls == [] and not (tmp_path / "w").exists()
 
 
 @pytest.mark.parametrize("seeds", ["[1, 1]", "[]", "[true]", "[-1]", "0"])

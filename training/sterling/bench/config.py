@@ -15,6 +15,24 @@ METHODS_OTHER_DOMAIN = ["ganav"]
 # ~set_preference_order) to each environment's ranking; and STERLING's models with novelty scoring on
 # (~costmap/novelty true: squares unlike every training feature cost ~costmap/novel_cost).
 ABLATIONS = ["sterling-tiers", "sterling-runtime", "sterling-novelty"]
+# Each ablation is built from (or drives) the sterling method's run, clusters, utility or exports.
+NEEDS = {a: "sterling" for a in ABLATIONS}
+
+
+def method_list_problem(methods, known):
+    """None, or what is wrong with a list of methods: one not in `known`, one listed twice, or an
+    ablation listed without the method it is built from before it (NEEDS). Checked when the methods
+    are read (config or --methods), before anything is prepared."""
+    bad = [m for m in methods if m not in known]
+    if bad:
+        return f"unknown method {bad[0]!r} (known: {', '.join(known)})"
+    if len(set(methods)) != len(methods):
+        return f"a method is listed twice: {', '.join(methods)}"
+    for i, m in enumerate(methods):
+        need = NEEDS.get(m)
+        if need and need not in methods[:i]:
+            return f"{m} is built from the {need} method's run and exports: list {need} before it"
+    return None
 
 
 
@@ -66,10 +84,11 @@ class BenchmarkConfig:
                 time_per_metre=d.number("time_per_metre", 4.0, lo=0.5), time_extra=d.number("time_extra", 30.0, lo=0.0),
                 epochs=d.number("epochs", 20, lo=1, integer=True), cost_epochs=d.number("cost_epochs", 20, lo=1, integer=True))
         methods = d.raw("methods", list(METHODS))
-        known = METHODS + METHODS_OTHER_DOMAIN + ABLATIONS
-        bad = [m for m in methods if m not in known]
-        if bad:
-            raise d.error("methods", f"unknown method {bad[0]!r} (known: {', '.join(known)})")
+        if not isinstance(methods, list) or not all(isinstance(m, str) for m in methods):
+            raise d.error("methods", f"expected a list of method names, got {methods!r}")
+        problem = method_list_problem(methods, METHODS + METHODS_OTHER_DOMAIN + ABLATIONS)
+        if problem:
+            raise d.error("methods", problem)
         c.methods = list(methods)
         envs = d.raw("envs", None)
         if not isinstance(envs, list) or not envs:

@@ -10,6 +10,7 @@ import dataclasses
 import numpy as np
 
 from ..sim.trail import TrailOperator
+from .config import method_list_problem
 from .trial import Lockstep
 
 
@@ -102,16 +103,8 @@ HIKE_METHODS = ["geometric", "rca", "ser", "supervised", "sterling", "sterling-t
 
 
 def check_hike_methods(methods):
-    """None, or what is wrong with a list of hike methods."""
-    bad = [m for m in methods if m not in HIKE_METHODS]
-    if bad:
-        return f"unknown or unsupported method {bad[0]!r} for the hike (known: {', '.join(HIKE_METHODS)})"
-    if len(set(methods)) != len(methods):
-        return f"a method is listed twice: {methods}"
-    if "sterling-novelty" in methods and ("sterling" not in methods or
-                                          methods.index("sterling") > methods.index("sterling-novelty")):
-        return "sterling-novelty drives the sterling method's exports: list sterling before it"
-    return None
+    """None, or what is wrong with a list of hike methods (as the benchmark's, among HIKE_METHODS)."""
+    return method_list_problem(methods, HIKE_METHODS)
 
 
 @dataclasses.dataclass

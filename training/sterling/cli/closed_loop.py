@@ -50,7 +50,7 @@ def select_envs(cfg, text, command):
 
 
 def cmd_benchmark(args):
-    from ..bench.config import ABLATIONS, METHODS, METHODS_OTHER_DOMAIN, BenchmarkConfig
+    from ..bench.config import ABLATIONS, METHODS, METHODS_OTHER_DOMAIN, BenchmarkConfig, method_list_problem
     from ..bench.prepare import missing_models, prepare_models, rankings_of
     from ..bench.run import run_benchmark
 
@@ -60,10 +60,9 @@ def cmd_benchmark(args):
         return 2
     if args.methods:
         cfg.methods = [m.strip() for m in args.methods.split(",")]
-        known = METHODS + METHODS_OTHER_DOMAIN + ABLATIONS
-        bad = [m for m in cfg.methods if m not in known]
-        if bad:
-            log.error("benchmark: unknown method %r (known: %s)", bad[0], ", ".join(known))
+        problem = method_list_problem(cfg.methods, METHODS + METHODS_OTHER_DOMAIN + ABLATIONS)
+        if problem:
+            log.error("benchmark: --methods: %s", problem)
             return 2
     for key in ("trials", "epochs"):
         if getattr(args, key) is not None:
