@@ -377,44 +377,32 @@ def test_a_folder_named_like_a_world_in_the_working_directory_does_not_hide_it(t
     assert load_robot("spot").path == os.path.join(CONFIG_DIR, "spot.yaml")
 
 
-@pytest.mark.parametrize("sim, match", [
-    ("[1, 2]", "sim: expected a mapping"),
-    ("{max_speed: fast}", "sim.max_speed: expected a number"),
-    ("{max_speed: -1}", "sim.max_speed: must be >= 0.05"),
-    ("{max_speed: .nan}", "sim.max_speed: must be finite"),
-    ("{max_sped: 1.0}", "sim.max_sped: unknown key"),
-    ("{odom_noise: 0.02}", "sim.odom_noise: expected a list of numbers"),
-    ("{gait_frequency: [1, 2, 3]}", "sim.gait_frequency: expected 2 numbers"),
-    ("{lighting: [1]}", "sim.lighting: expected a mapping"),
-    ("{scan: {rate: 0}}", "sim.scan.rate: must be >= 0.5"),
-    ("{scan: {beams: 1}}", "sim.scan.beams: must be >= 2"),
+@pytest.mark.parametrize("section, value, match", [
+    ("sim", "[1, 2]", "sim: expected a mapping"),
+    ("sim", "{max_speed: fast}", "sim.max_speed: expected a number"),
+    ("sim", "{max_speed: -1}", "sim.max_speed: must be >= 0.05"),
+    ("sim", "{max_speed: .nan}", "sim.max_speed: must be finite"),
+    ("sim", "{max_sped: 1.0}", "sim.max_sped: unknown key"),
+    ("sim", "{odom_noise: 0.02}", "sim.odom_noise: expected a list of numbers"),
+    ("sim", "{gait_frequency: [1, 2, 3]}", "sim.gait_frequency: expected 2 numbers"),
+    ("sim", "{lighting: [1]}", "sim.lighting: expected a mapping"),
+    ("sim", "{scan: {rate: 0}}", "sim.scan.rate: must be >= 0.5"),
+    ("sim", "{scan: {beams: 1}}", "sim.scan.beams: must be >= 2"),
+    # The costmap nodelet's keys, checked when the robot loads: a malformed one fails every command
+    # that loads the robot (the geometric-only benchmark, which builds no costmap, too).
+    ("costmap", "[1]", "costmap: expected a mapping"),
+    ("costmap", "{novelty: 'yes'}", "costmap.novelty: expected true or false"),
+    ("costmap", "{novel_cost: 1.5}", "costmap.novel_cost: must be <= 1.0"),
+    ("costmap", "{min_valid_fraction: -0.1}", "costmap.min_valid_fraction: must be >= 0.0"),
+    ("costmap", "{stride_px: 8.5}", "costmap.stride_px: expected an integer"),
+    ("costmap", "{threads: 65}", "costmap.threads: must be <= 64"),
+    ("costmap", "{frame: map}", "costmap.frame: must be one of"),
+    ("costmap", "{preference_order: 2}", "costmap.preference_order: expected a string"),
+    ("costmap", "{novel_costs: 1.0}", "costmap.novel_costs: unknown key"),
 ])
-def test_a_robot_sim_section_is_checked_key_by_key(tmp_path, sim, match):
+def test_a_robot_section_is_checked_key_by_key_naming_the_file(tmp_path, section, value, match):
     spot = yaml.safe_load(open(load_robot("spot").path))
-    spot["sim"] = yaml.safe_load(sim)
-    path = tmp_path / "robot.yaml"
-    path.write_text(yaml.safe_dump(spot))
-    with pytest.raises(ConfigError, match=match) as err:
-        load_robot(str(path))
-    assert str(err.value).startswith(str(path))
-
-
-@pytest.mark.parametrize("costmap, match", [
-    ("[1]", "costmap: expected a mapping"),
-    ("{novelty: 'yes'}", "costmap.novelty: expected true or false"),
-    ("{novel_cost: 1.5}", "costmap.novel_cost: must be <= 1.0"),
-    ("{min_valid_fraction: -0.1}", "costmap.min_valid_fraction: must be >= 0.0"),
-    ("{stride_px: 8.5}", "costmap.stride_px: expected an integer"),
-    ("{threads: 65}", "costmap.threads: must be <= 64"),
-    ("{frame: map}", "costmap.frame: must be one of"),
-    ("{preference_order: 2}", "costmap.preference_order: expected a string"),
-    ("{novel_costs: 1.0}", "costmap.novel_costs: unknown key"),
-])
-def test_a_robot_costmap_section_is_checked_when_the_robot_loads(tmp_path, costmap, match):
-    """The costmap nodelet's keys are checked by load_robot, so a malformed one fails every command
-    that loads the robot (the geometric-only benchmark, which builds no costmap, too), naming the file."""
-    spot = yaml.safe_load(open(load_robot("spot").path))
-    spot["costmap"] = yaml.safe_load(costmap)
+    spot[section] = yaml.safe_load(value)
     path = tmp_path / "robot.yaml"
     path.write_text(yaml.safe_dump(spot))
     with pytest.raises(ConfigError, match=match) as err:
