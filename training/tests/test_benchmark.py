@@ -152,18 +152,25 @@ def test_benchmark_config_names_file_and_key(tmp_path):
     ("[sterling-runtime]", "sterling-runtime is built from the sterling method's run and exports: list sterling before it"),
     ("[sterling, sterling-novelty, sterling-novelty]", "a method is listed twice"),
     ("geometric", "expected a list of method names"),
+    ("[{geometric: 1}]", "expected a list of method names"),
 ])
 def test_benchmark_refuses_an_ablation_before_what_it_is_built_from_when_the_methods_are_read(tmp_path, monkeypatch, methods, problem):
     """The benchmark config, its --methods and prepare_models itself refuse a method list whose ablation
     comes before (or without) the sterling method it is built from, before anything is trained: found
     in the preparation, it would stop the run after every seed before it had trained."""
     import sterling.bench.prepare as prepare
+    from sterling.bench.hike import HikeConfig
 
     bad = tmp_path / "b.yaml"
     bad.write_text(f"envs: [{{world: env1}}]\nmethods: {methods}\n")
     with pytest.raises(ConfigError, match=re.escape(f"b.yaml: methods: {problem}")):
         BenchmarkConfig.load(str(bad))
-    if not methods.startswith("["):
+    hike = tmp_path / "h.yaml"  # the hike's config, by the same check
+    hike.write_text(f"world: test_trail\nmethods: {methods}\n")
+    hike_problem = problem if "sterling-runtime" not in methods else "unknown method 'sterling-runtime'"
+    with pytest.raises(ConfigError, match=re.escape(f"h.yaml: methods: {hike_problem}")):
+        HikeConfig.load(str(hike))
+    if "expected a list" in problem:
         return
     listed = [m.strip() for m in methods.strip("[]").split(",")]
     p = subprocess.run(["/usr/bin/python3", "-m", "sterling", "benchmark", "--work", str(tmp_path / "w"), "--out",

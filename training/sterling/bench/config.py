@@ -23,6 +23,8 @@ def method_list_problem(methods, known):
     """None, or what is wrong with a list of methods: one not in `known`, one listed twice, or an
     ablation listed without the method it is built from before it (NEEDS). Checked when the methods
     are read (config or --methods), before anything is prepared."""
+    if not isinstance(methods, list) or not all(isinstance(m, str) for m in methods):
+        return f"expected a list of method names, got {methods!r}"
     bad = [m for m in methods if m not in known]
     if bad:
         return f"unknown method {bad[0]!r} (known: {', '.join(known)})"
@@ -84,8 +86,6 @@ class BenchmarkConfig:
                 time_per_metre=d.number("time_per_metre", 4.0, lo=0.5), time_extra=d.number("time_extra", 30.0, lo=0.0),
                 epochs=d.number("epochs", 20, lo=1, integer=True), cost_epochs=d.number("cost_epochs", 20, lo=1, integer=True))
         methods = d.raw("methods", list(METHODS))
-        if not isinstance(methods, list) or not all(isinstance(m, str) for m in methods):
-            raise d.error("methods", f"expected a list of method names, got {methods!r}")
         problem = method_list_problem(methods, METHODS + METHODS_OTHER_DOMAIN + ABLATIONS)
         if problem:
             raise d.error("methods", problem)

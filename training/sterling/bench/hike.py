@@ -128,7 +128,7 @@ class HikeConfig:
         d = Section(load_yaml(path), path)
         seeds = seed_list(d, [0])
         methods = d.raw("methods", cls().methods)
-        if not isinstance(methods, list) or not methods:
+        if methods == []:
             raise d.error("methods", f"a non-empty list of methods is required (of: {', '.join(HIKE_METHODS)})")
         bad = check_hike_methods(methods)
         if bad:
