@@ -95,6 +95,7 @@ class RobotConfig:
     odom_topic: str
     odom_rate: float
     sim: dict
+    costmap: dict  # the costmap nodelet's section, checked and defaulted (_costmap_section)
 
     @property
     def legged(self):
@@ -115,19 +116,22 @@ class RobotConfig:
                                     patch_m=self.patch["m"], min_valid_fraction=self.patch["min_valid_fraction"])
 
 
-def _check_costmap_section(s):
-    """The robot YAML's `costmap` section (read by the costmap nodelet, whose ranges these are), checked
-    when the robot is loaded: a malformed key fails every command that loads the robot, naming the
-    file, even one that never builds a costmap (geometric-only), as the nodelet would refuse it."""
-    s.number("threads", 2, lo=0, hi=64, integer=True)
-    s.number("min_valid_fraction", 0.5, lo=0.0, hi=1.0)
-    s.number("stride_px", 0, lo=0, hi=1024, integer=True)
+def _costmap_section(s):
+    """The robot YAML's `costmap` section (read by the costmap nodelet, whose ranges these are), every
+    key checked and defaulted when the robot is loaded, as the plain dict the benchmark reads: a
+    malformed key fails every command that loads the robot, naming the file, even one that never
+    builds a costmap (geometric-only), as the nodelet would refuse it."""
     novelty = core.NoveltyParams()
-    s.boolean("novelty", novelty.enabled)
-    s.number("novel_cost", novelty.novel_cost, lo=0.0, hi=1.0)
-    s.string("frame", "base_link", choices={"base_link", "odom"})
-    s.string("preference_order", "")  # checked against the model's clusters when the nodelet loads it
+    out = dict(threads=s.number("threads", 2, lo=0, hi=64, integer=True),
+               min_valid_fraction=s.number("min_valid_fraction", 0.5, lo=0.0, hi=1.0),
+               stride_px=s.number("stride_px", 0, lo=0, hi=1024, integer=True),
+               novelty=s.boolean("novelty", novelty.enabled),
+               novel_cost=s.number("novel_cost", novelty.novel_cost, lo=0.0, hi=1.0),
+               frame=s.string("frame", "base_link", choices={"base_link", "odom"}),
+               # checked against the model's clusters when the nodelet loads it
+               preference_order=s.string("preference_order", ""))
     s.reject_unknown()
+    return out
 
 
 def _sim_section(s):
@@ -227,11 +231,11 @@ def load_robot(name_or_path):
         raise streams_sec.error("imu", "missing (required)")
     sim = _sim_section(d.section("sim", {}))
     d.raw("planner", {})  # runtime-only (read by the planner nodelet; navigator_params checks every field)
-    _check_costmap_section(d.section("costmap", {}))
+    costmap = _costmap_section(d.section("costmap", {}))
     d.reject_unknown()
     cfg = RobotConfig(path=path, camera=cam, bev=bev, patch=patch, viewpoints=vp, ipt_window=window,
                       ipt_params=window_params,
-                      streams=streams, odom_topic=odom_topic, odom_rate=odom_rate, sim=sim, **robot)
+                      streams=streams, odom_topic=odom_topic, odom_rate=odom_rate, sim=sim, costmap=costmap, **robot)
     try:  # the core validates what it will be given: fail here, naming the file
         cfg.bev_spec()
         cfg.spectral_window()

@@ -32,27 +32,16 @@ def navigator_params(robot, use_terrain=None, overrides=None):
         raise ConfigError(robot.path, "planner", str(e)) from None
 
 
-def _costmap_section(robot):
-    return load_yaml(robot.path).get("costmap", {}) or {}
+def min_valid_fraction(robot):
+    """The costmap nodelet's ~costmap/min_valid_fraction from the robot YAML (checked by load_robot)."""
+    return robot.costmap["min_valid_fraction"]
 
 
-def min_valid_fraction(robot, section=None):
-    """The costmap nodelet's ~costmap/min_valid_fraction from the robot YAML (or its `costmap` section)."""
-    return float((_costmap_section(robot) if section is None else section).get("min_valid_fraction", 0.5))
-
-
-def novelty_params(robot, section=None):
-    """The costmap nodelet's ~costmap/novelty and ~costmap/novel_cost from the robot YAML, as core.NoveltyParams
-    (defaults from the core)."""
-    section = _costmap_section(robot) if section is None else section
-    d = core.NoveltyParams()
-    enabled, cost = section.get("novelty", d.enabled), section.get("novel_cost", d.novel_cost)
-    if not isinstance(enabled, bool):
-        raise ConfigError(robot.path, "costmap.novelty", f"expected true or false, got {enabled!r}")
-    if isinstance(cost, bool) or not isinstance(cost, (int, float)):
-        raise ConfigError(robot.path, "costmap.novel_cost", f"expected a cost in [0, 1], got {cost!r}")
+def novelty_params(robot):
+    """The costmap nodelet's ~costmap/novelty and ~costmap/novel_cost from the robot YAML (checked by
+    load_robot, defaults from the core), as core.NoveltyParams."""
     try:
-        return core.NoveltyParams(enabled, float(cost))
+        return core.NoveltyParams(robot.costmap["novelty"], robot.costmap["novel_cost"])
     except ValueError as e:
         raise ConfigError(robot.path, "costmap.novel_cost", str(e)) from None
 
@@ -61,10 +50,7 @@ def costmap_tiler(robot, source):
     """The core.CostmapTiler the costmap nodelet would use for this robot YAML (`costmap:
     min_valid_fraction, stride_px`) and cost source: a stride below the patch size needs the model's
     dense mode, decided by the same core function as the nodelet (tiling, with a warning, otherwise)."""
-    section = _costmap_section(robot)
-    requested = section.get("stride_px", 0)
-    if isinstance(requested, bool) or not isinstance(requested, int):
-        raise ConfigError(robot.path, "costmap.stride_px", f"expected an integer number of px, got {requested!r}")
+    requested = robot.costmap["stride_px"]
     if source.model is not None:
         patch_px, model_stride = source.meta["patch_px"], int(source.meta.get("dense_stride_px", 0))
     else:  # ground truth costs any square: its cells are cut as overlapping tiles
@@ -77,7 +63,7 @@ def costmap_tiler(robot, source):
         import logging
 
         logging.getLogger("sterling.bench").warning("%s: costmap.stride_px %d: %s; tiling", robot.path, requested, why)
-    return core.CostmapTiler(robot.bev_spec(), patch_px, min_valid_fraction(robot, section), stride)
+    return core.CostmapTiler(robot.bev_spec(), patch_px, min_valid_fraction(robot), stride)
 
 
 
