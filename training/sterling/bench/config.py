@@ -15,6 +15,7 @@ METHODS_OTHER_DOMAIN = ["ganav"]
 # ~set_preference_order) to each environment's ranking; and STERLING's models with novelty scoring on
 # (~costmap/novelty true: squares unlike every training feature cost ~costmap/novel_cost).
 ABLATIONS = ["sterling-tiers", "sterling-runtime", "sterling-novelty"]
+BENCHMARK_METHODS = METHODS + METHODS_OTHER_DOMAIN + ABLATIONS  # every method the benchmark can prepare and drive
 # Each ablation is built from (or drives) the sterling method's run, clusters, utility or exports.
 NEEDS = {a: "sterling" for a in ABLATIONS}
 
@@ -86,7 +87,7 @@ class BenchmarkConfig:
                 time_per_metre=d.number("time_per_metre", 4.0, lo=0.5), time_extra=d.number("time_extra", 30.0, lo=0.0),
                 epochs=d.number("epochs", 20, lo=1, integer=True), cost_epochs=d.number("cost_epochs", 20, lo=1, integer=True))
         methods = d.raw("methods", list(METHODS))
-        problem = method_list_problem(methods, METHODS + METHODS_OTHER_DOMAIN + ABLATIONS)
+        problem = method_list_problem(methods, BENCHMARK_METHODS)
         if problem:
             raise d.error("methods", problem)
         c.methods = list(methods)

@@ -11,7 +11,7 @@ from ..io import StepFailed
 from ..pipeline import export_tiers
 from ..sim.world import World
 from ..utility import TierSeparationError
-from .config import ABLATIONS, METHODS, METHODS_OTHER_DOMAIN, method_list_problem, ranking_of, terrain_order
+from .config import BENCHMARK_METHODS, method_list_problem, ranking_of, terrain_order
 
 log = logging.getLogger("sterling.benchmark")
 
@@ -57,7 +57,7 @@ def prepare_models(cfg, train_paths, val_paths, work, rankings, reuse=None, othe
     (in work/seed<k>); returns {(method, ranking_text, seed): model path, or NoModel when a step refused
     it}. Reuses what is already there (the steps are the CLI's); `reuse` {method: run folder} applies
     to the first seed. A step that fails otherwise raises io.StepFailed; a method listed without what it needs, ValueError."""
-    problem = method_list_problem(cfg.methods, METHODS + METHODS_OTHER_DOMAIN + ABLATIONS)
+    problem = method_list_problem(cfg.methods, BENCHMARK_METHODS)
     if problem:  # before any training: an ablation found missing later would waste the seeds before it
         raise ValueError(f"benchmark: {problem}")
     models = {}

@@ -50,7 +50,7 @@ def select_envs(cfg, text, command):
 
 
 def cmd_benchmark(args):
-    from ..bench.config import ABLATIONS, METHODS, METHODS_OTHER_DOMAIN, BenchmarkConfig, method_list_problem
+    from ..bench.config import BENCHMARK_METHODS, BenchmarkConfig, method_list_problem
     from ..bench.prepare import missing_models, prepare_models, rankings_of
     from ..bench.run import run_benchmark
 
@@ -60,7 +60,7 @@ def cmd_benchmark(args):
         return 2
     if args.methods:
         cfg.methods = [m.strip() for m in args.methods.split(",")]
-        problem = method_list_problem(cfg.methods, METHODS + METHODS_OTHER_DOMAIN + ABLATIONS)
+        problem = method_list_problem(cfg.methods, BENCHMARK_METHODS)
         if problem:
             log.error("benchmark: --methods: %s", problem)
             return 2
