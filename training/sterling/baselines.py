@@ -52,8 +52,11 @@ log = logging.getLogger("sterling.baselines")
 
 
 def terrain_tiers(order):
-    """'a=b>c>d' -> {a: 0, b: 0, c: 1, d: 2}, number of tiers."""
-    tiers = [[t.strip() for t in tier.split("=")] for tier in order.split(">")]
+    """'a=b>c>d' -> {a: 0, b: 0, c: 1, d: 2}, number of tiers; a malformed order ('a>>b', a terrain
+    twice) is a RankError (a ValueError), as `rank` refuses it."""
+    from .rank import parse_terrain_order
+
+    tiers = parse_terrain_order(order, "--order-terrains")
     return {t: i for i, tier in enumerate(tiers) for t in tier}, len(tiers)
 
 

@@ -1,14 +1,17 @@
 """`cluster`: k-means on STERLING features of the training patches, k = 2..k_max by silhouette, and
 a PNG grid of example patches per cluster for the operator to rank (the paper's Sec. 3.3)."""
 import logging
+import math
 import os
+import shutil
+import tempfile
 
 import cv2
 import numpy as np
 import yaml
 
 from .data.dataset import Dataset
-from .io import atomic_path, atomic_write_text
+from .io import InputError, atomic_path, atomic_write_text, publish_permissions
 from .train import encode, load_model
 
 log = logging.getLogger("sterling.cluster")
@@ -16,12 +19,64 @@ log = logging.getLogger("sterling.cluster")
 
 def run_cluster(model_path, data_paths, out_dir, *, k_max, n_init, examples, seed, max_samples=20000):
     """The `cluster` step (settings and defaults: sterling.pipeline.ClusterConfig); returns clusters.yaml's dict."""
+    model, info = load_model(model_path)
+    data = Dataset.load(data_paths)
+    _check_cluster_out(out_dir)
+    if len(data) < 3:
+        raise InputError(data_paths[0] if len(data_paths) == 1 else ", ".join(data_paths),
+                         f"{len(data)} sample{'s' if len(data) != 1 else ''}: k-means needs at least 3 "
+                         "(two clusters and a silhouette)")
+    # Everything is written into a temporary folder beside --out and moved in when complete
+    # (clusters.yaml last): an interrupted or failed run leaves no cluster images without their
+    # clusters.yaml, and nothing of an earlier run is mixed in.
+    parent = os.path.dirname(os.path.abspath(out_dir))
+    os.makedirs(parent, exist_ok=True)
+    try:
+        tmp = tempfile.mkdtemp(prefix="." + os.path.basename(os.path.abspath(out_dir)) + ".", suffix=".part", dir=parent)
+    except OSError as exc:
+        raise InputError(parent, f"cannot write there ({exc.strerror or exc})") from None
+    try:
+        result = _cluster_into(tmp, model_path, data_paths, data, model, k_max=k_max, n_init=n_init,
+                               examples=examples, seed=seed, max_samples=max_samples)
+        _move_in(tmp, out_dir)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    log.info("chose k=%d (silhouette %.3f); grids in %s", result["k"], result["silhouette"], out_dir)
+    return result
+
+
+def _check_cluster_out(out_dir):
+    """InputError when --out is a file, or holds the result of an earlier `cluster` (its clusters.yaml):
+    its cluster ids, and the rankings made of them beside it, would not be those of a new clustering."""
+    if os.path.exists(out_dir) and not os.path.isdir(out_dir):
+        raise InputError(out_dir, "is a file; --out is the folder to write the clusters into")
+    if os.path.isfile(os.path.join(out_dir, "clusters.yaml")):
+        raise InputError(out_dir, "holds the clusters of an earlier run (clusters.yaml; rankings of them may be beside "
+                                  "it): a new clustering numbers its clusters anew, so give another --out or remove it")
+
+
+def _move_in(tmp, out_dir):
+    """The finished files of `tmp` into `out_dir`: a rename of the folder when --out does not exist,
+    else file by file with clusters.yaml last (the result is complete once it is there), after
+    removing cluster images left by an interrupted earlier run."""
+    publish_permissions(tmp, directory=True)
+    for name in os.listdir(tmp):
+        publish_permissions(os.path.join(tmp, name))
+    if not os.path.exists(out_dir):
+        os.rename(tmp, out_dir)
+        return
+    for name in os.listdir(out_dir):
+        if name == "clusters.png" or name == "tsne.png" or (name.startswith("cluster_") and name.endswith(".png")):
+            os.unlink(os.path.join(out_dir, name))
+    names = sorted(os.listdir(tmp), key=lambda n: n == "clusters.yaml")
+    for name in names:
+        os.replace(os.path.join(tmp, name), os.path.join(out_dir, name))
+
+
+def _cluster_into(out_dir, model_path, data_paths, data, model, *, k_max, n_init, examples, seed, max_samples):
     from sklearn.cluster import KMeans
     from sklearn.metrics import silhouette_score
 
-    model, info = load_model(model_path)
-    data = Dataset.load(data_paths)
-    os.makedirs(out_dir, exist_ok=True)  # after the inputs are known good: a refused run leaves nothing
     rng = np.random.default_rng(seed)
     idx = np.sort(rng.permutation(len(data))[:max_samples])
     patches = data.best_patch(idx)
@@ -68,7 +123,6 @@ def run_cluster(model_path, data_paths, out_dir, *, k_max, n_init, examples, see
               "silhouette": score, "silhouette_by_k": {int(a): b for a, b in scores.items()},
               "centers": km.cluster_centers_.astype(float).tolist(), "clusters": clusters, "seed": seed}
     atomic_write_text(os.path.join(out_dir, "clusters.yaml"), yaml.safe_dump(result, sort_keys=False))
-    log.info("chose k=%d (silhouette %.3f); grids in %s", k, score, out_dir)
     return result
 
 
@@ -139,16 +193,30 @@ def write_png(path, rgb):
 
 
 def load_clusters(path):
-    from .config import ConfigError
+    from .config import ConfigError, load_yaml
 
     if os.path.isdir(path):
         path = os.path.join(path, "clusters.yaml")
     if not os.path.isfile(path):
         raise ConfigError(path, None, "file not found (run `python3 -m sterling cluster` first)")
-    with open(path) as f:
-        c = yaml.safe_load(f)
+    c = load_yaml(path)  # bad YAML, not UTF-8, not a mapping: ConfigError naming the file
     for key in ("k", "centers", "clusters"):
         if key not in c:
             raise ConfigError(path, key, "missing: not a clusters file")
+    k = c["k"]
+    if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+        raise ConfigError(path, "k", f"expected a positive integer (the number of clusters), got {k!r}")
+    centers = c["centers"]
+    if (not isinstance(centers, list) or len(centers) != k or not all(
+            isinstance(row, list) and row and all(isinstance(x, (int, float)) and not isinstance(x, bool)
+                                                  and math.isfinite(x) for x in row) for row in centers)
+            or len({len(row) for row in centers}) != 1):
+        raise ConfigError(path, "centers", f"expected {k} rows of finite numbers of one length (one per cluster)")
+    clusters = c["clusters"]
+    if not isinstance(clusters, list) or not all(isinstance(e, dict) for e in clusters):
+        raise ConfigError(path, "clusters", "expected a list of mappings, one per cluster")
+    ids = [e.get("id") for e in clusters]
+    if sorted(i for i in ids if isinstance(i, int) and not isinstance(i, bool)) != list(range(k)) or len(ids) != k:
+        raise ConfigError(path, "clusters", f"expected one entry per cluster with ids 0..{k - 1}, got ids {ids!r}")
     c["path"] = path
     return c

@@ -138,6 +138,11 @@ def load_section(config, name, build, overrides):
         raise ConfigError(path, name, str(exc)) from None
 
 
+# Seeds are drawn into numpy's and torch's generators (torch.manual_seed takes at most 64 bits, and
+# the training derives per-epoch seeds from it by multiplication): 32 bits, as numpy's legacy seeds.
+SEED_MAX = 2**32 - 1
+
+
 def dataclass_from_dict(cls, d, what):
     """cls(**d), refusing keys that are not fields (typos), e.g. what = "train" -> "unknown train option(s)",
     and values of the wrong type (typed_values)."""
@@ -178,6 +183,8 @@ def typed_values(cls, d, what):
                 value = int(value)
             if isinstance(value, bool) or not isinstance(value, int):
                 raise ValueError(f"{name} must be an integer, got {value!r}")
+            if (key == "seed" or key.endswith("_seed")) and not 0 <= value <= SEED_MAX:
+                raise ValueError(f"{name} must be a seed in [0, {SEED_MAX}], got {value!r}")
         elif kind is float:
             if isinstance(value, str):
                 try:
@@ -228,11 +235,11 @@ class Section:
         v = self.raw(name, default)
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             raise self.error(name, f"expected a number, got {v!r}")
+        if v != v or v in (float("inf"), float("-inf")):  # before int(): int(inf) raises, int(nan) too
+            raise self.error(name, f"must be finite, got {v!r}")
         if integer and int(v) != v:
             raise self.error(name, f"expected an integer, got {v!r}")
         v = int(v) if integer else float(v)
-        if v != v or v in (float("inf"), float("-inf")):
-            raise self.error(name, f"must be finite, got {v!r}")
         if lo is not None and v < lo:
             raise self.error(name, f"must be >= {lo}, got {v}")
         if hi is not None and v > hi:

@@ -25,9 +25,12 @@ def atomic_path(path):
     """
     check_output_file(path)
     folder = os.path.dirname(os.path.abspath(path)) or "."
-    os.makedirs(folder, exist_ok=True)
     base = os.path.basename(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{base}.", suffix=".part", dir=folder)
+    try:
+        os.makedirs(folder, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{base}.", suffix=".part", dir=folder)
+    except OSError as exc:  # named by the output, not by the temporary file it never became
+        raise InputError(path, f"cannot be written ({exc.strerror or exc})") from None
     os.close(fd)
     try:
         yield tmp
@@ -44,6 +47,15 @@ def check_output_file(path, option="--out"):
     after the work, naming its temporary file). Commands call it before they start."""
     if os.path.isdir(path):
         raise InputError(path, f"is a folder; {option} is the file to write")
+    # The nearest folder that exists must be writable (the output, or the folders up to it, are
+    # created there): found before the work, not after it.
+    folder = os.path.dirname(os.path.abspath(path))
+    while not os.path.exists(folder) and os.path.dirname(folder) != folder:
+        folder = os.path.dirname(folder)
+    if not os.path.isdir(folder):
+        raise InputError(path, f"cannot be written: {folder} is not a folder")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise InputError(path, f"cannot be written: {folder} is not writable (permission denied)")
 
 
 def atomic_write_bytes(path, data):

@@ -201,6 +201,8 @@ def export(model_path, utility_path, data_paths, out, novelty_data=None):
     model, info = load_model(model_path)
     head, udata = check_utility(utility_path, model, model_path)
     data = Dataset.load(data_paths)
+    if novelty_data:
+        Dataset.load(novelty_data)  # a corrupt held-out shard is refused, naming it, before the work
     if data.patch_px != info["patch_px"]:
         raise InputError(model_path, f"trained on {info['patch_px']} px patches, but the --data shards have "
                                      f"{data.patch_px} px patches ({data.shards[0].path})")
@@ -221,6 +223,8 @@ def export(model_path, utility_path, data_paths, out, novelty_data=None):
                         "outside the bank")
         try:
             bank, novelty = novelty_of(model, data_paths, novelty_data or data_paths)
+        except InputError:  # a file's fault, not too little data
+            raise
         except ValueError as e:  # too little data: the export stands, without novelty scoring
             log.warning("export: %s; the model scores no novelty", e)
     meta = ExportMetadata.of_run(info, info["config"]["method"], udata["order"],
@@ -261,9 +265,11 @@ def train_cost(data_paths, out, method, order, cfg, val_paths=None):
     """`train-cost`: a cost-model baseline (`supervised` on ground-truth labels with costs linear in
     the terrain ranking `order`, or `rca` from IMU roughness) trained end to end with `cfg`
     (train.TrainConfig) and exported; returns the export's largest difference to the eager model."""
-    from .baselines import fit_cost_baseline
+    from .baselines import fit_cost_baseline, terrain_tiers
     from .export import export_model
 
+    if method in ("supervised", "ganav"):
+        terrain_tiers(order)  # a malformed --order-terrains is refused before the data is read
     # GA-Nav-like is the fully-supervised model trained on another domain's labels (README): the same fit.
     fit = fit_cost_baseline(data_paths, "supervised" if method == "ganav" else method, order, cfg, val_paths=val_paths)
     meta = ExportMetadata(patch_px=fit.data.patch_px, patch_m=fit.data.patch_m, method=method, objective="",

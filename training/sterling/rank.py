@@ -98,16 +98,19 @@ def save_preferences(path, clusters, tiers, source):
 
 
 def load_preferences(path, k=None):
-    from .config import ConfigError
+    from .config import ConfigError, load_yaml
 
     if not os.path.isfile(path):
         raise ConfigError(path, None, "file not found (run `python3 -m sterling rank` first)")
-    with open(path) as f:
-        data = yaml.safe_load(f)
-    if not isinstance(data, dict) or "order" not in data:
+    data = load_yaml(path)  # bad YAML, not UTF-8, not a mapping: ConfigError naming the file
+    if "order" not in data:
         raise ConfigError(path, "order", "missing: not a preferences file")
+    if k is None:
+        k = data.get("k")
+        if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+            raise ConfigError(path, "k", f"expected a positive integer (the number of clusters), got {k!r}")
     try:
-        data["tiers"] = parse_order(data["order"], data["k"] if k is None else k)
+        data["tiers"] = parse_order(data["order"], k)
     except RankError as exc:
         raise ConfigError(path, "order", str(exc)) from None
     return data

@@ -19,7 +19,7 @@ from .augment import augment, photometric
 from .config import dataclass_from_dict
 from .data.dataset import Dataset, normalise_ipt
 from .distributed import Ranks
-from .io import InputError, atomic_path, atomic_write_text, read_torch
+from .io import InputError, atomic_path, atomic_write_text, check_output_file, read_torch
 from .losses import sterling_loss
 from .models import Decoder, IptEncoder, Projector, VisualEncoder, conv_mflops, count_parameters
 from .ser import ser_ipt_embedding, ser_pseudo_labels, soft_triplet_loss
@@ -138,10 +138,27 @@ def train(dataset_paths, run_dir, cfg: TrainConfig, resume=False, val_paths=None
         ranks.stop()
 
 
+def check_run_folder(run_dir, resume):
+    """InputError, before any work, when --out cannot hold this run: a file, or a folder holding an
+    earlier run that this one would replace (its model.pt or checkpoint.pt; a fresh run there would
+    sit beside them until it overwrote them, and an interrupted one would have destroyed them)."""
+    if os.path.exists(run_dir) and not os.path.isdir(run_dir):
+        raise InputError(run_dir, "is a file; --out is the run folder to write")
+    earlier = [f for f in ("model.pt", "checkpoint.pt") if os.path.exists(os.path.join(run_dir, f))]
+    if not resume and earlier:
+        raise InputError(run_dir, f"holds an earlier run ({', '.join(earlier)}): --resume continues it from its "
+                                  "checkpoint; for a new run give another --out, or remove that folder first")
+    if resume and earlier == ["model.pt"]:
+        raise InputError(run_dir, "holds a finished run's model.pt and no checkpoint.pt to resume from; "
+                                  "for a new run give another --out, or remove that folder first")
+    check_output_file(os.path.join(run_dir, "config.yaml"))  # the folder (or the nearest parent) is writable
+
+
 def _train(dataset_paths, run_dir, cfg, resume, val_paths, progress, ranks, device):
     if cfg.threads > 0 or device.type == "cpu":  # Debian's torch starts with 1 thread
         set_torch_threads(cfg.threads, ranks.world)
     torch.use_deterministic_algorithms(True, warn_only=True)
+    check_run_folder(run_dir, resume)
     data = Dataset.load(ranks.share(dataset_paths))
     val = Dataset.load(val_paths) if val_paths and ranks.main else None
     if ranks.main:
@@ -185,16 +202,6 @@ def _train(dataset_paths, run_dir, cfg, resume, val_paths, progress, ranks, devi
             raise InputError(ckpt_path, f"does not fit this run's model (other data?): {exc}") from None
         start_epoch, history = ck["epoch"], ck["history"]
         log.info("resumed %s after epoch %d", ckpt_path, start_epoch)
-    elif ranks.main:
-        # A fresh run in a used folder: the earlier run's model and checkpoint would otherwise sit
-        # beside this run's config.yaml until they are overwritten, and a reader (benchmark
-        # --reuse-run, a later --resume) take them for this run's.
-        earlier = [f for f in ("model.pt", "checkpoint.pt") if os.path.exists(os.path.join(run_dir, f))]
-        if earlier:
-            log.warning("%s: %s of an earlier run removed; this run starts from epoch 0%s", run_dir,
-                        " and ".join(earlier), "" if resume else " (--resume continues a run instead)")
-            for f in earlier:
-                os.remove(os.path.join(run_dir, f))
     if ranks.main:
         atomic_write_text(os.path.join(run_dir, "config.yaml"), yaml.safe_dump(
             {"train": dataclasses.asdict(cfg), "data": [os.path.abspath(p) for p in dataset_paths],
@@ -244,6 +251,9 @@ def _train(dataset_paths, run_dir, cfg, resume, val_paths, progress, ranks, devi
                 lab = torch.cat([pseudo[idx], pseudo[idx]]).to(device)
                 loss = soft_triplet_loss(z, lab, gen)
                 parts = {}
+            if not torch.isfinite(loss):  # diverged: a NaN model written as if trained would mislead every later step
+                raise ValueError(f"train: the loss is {float(loss)} at epoch {epoch + 1}, step {s + 1} (diverged; "
+                                 f"try a lower --lr than {cfg.lr}); nothing written to {os.path.join(run_dir, 'model.pt')}")
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             optimizer.step()

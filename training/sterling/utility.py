@@ -351,7 +351,7 @@ def run_fit_utility(model_path, clusters_path, prefs_path, data_paths, out_path,
     with atomic_path(out_path) as tmp:
         torch.save({"format": FILE_FORMAT, "head_type": head,
                     "head_args": {"hidden": h.net[0].out_features, "n_knots": int(h.calibration.knots_x.numel())},
-                    "head": h.state_dict(), "model": os.path.abspath(model_path), "clusters": clusters["path"],
+                    "head": h.state_dict(), "model": os.path.abspath(model_path), "clusters": os.path.abspath(clusters["path"]),
                     "preferences": os.path.abspath(prefs_path), "order": prefs["order"], "tiers": tiers,
                     "tiers_majority_terrain": prefs.get("tiers_majority_terrain"), "report": report,
                     "config": {"head": head, "epochs": epochs, "lr": lr, "margin": margin,

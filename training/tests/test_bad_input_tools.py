@@ -446,6 +446,13 @@ def _shard_cases(root):
          arrays={"patch_offsets": np.arange(0, 4 * n + 1, 4, dtype=np.int64)})
     case("psd wrong shape", "psd_imu.npy: shape (6, 4, 3), expected (6, 5, 3)",
          arrays={"psd_imu": np.zeros((n, 4, 3), np.float32)})
+    nan_psd = np.random.default_rng(1).uniform(0, 1, (n, *IMU)).astype(np.float32)
+    nan_psd[2, 1, 0] = np.nan
+    nan_psd[4, 0, 2] = np.inf
+    case("psd not finite", "psd_imu.npy: 2 samples with NaN or infinite values (the first: sample 2)",
+         arrays={"psd_imu": nan_psd})
+    case("speed not finite", "speed.npy: 1 NaN or infinite values",
+         arrays={"speed": np.array([1, 1, np.nan, 1, 1, 1], np.float32)})
     cases["not a shard"] = (str(root / "empty.shard"), "not a dataset shard (no meta.json)")
     os.makedirs(cases["not a shard"][0])
     return good, cases
@@ -498,7 +505,8 @@ def test_commands_that_read_shards_print_the_shard_error_as_one_line(files, shar
     m, u = files["model"], files["utility"]
     cl = tmp_path / "cl"
     cl.mkdir()
-    (cl / "clusters.yaml").write_text(yaml.safe_dump({"k": 2, "centers": [[0.0] * 64] * 2, "clusters": []}))
+    (cl / "clusters.yaml").write_text(yaml.safe_dump({"k": 2, "centers": [[0.0] * 64] * 2,
+                                                      "clusters": [{"id": 0}, {"id": 1}]}))
     (cl / "preferences.yaml").write_text(yaml.safe_dump({"k": 2, "order": "0>1"}))
     out = str(tmp_path / "out")
     args = {
@@ -713,3 +721,188 @@ def test_an_ignored_sighup_stays_ignored_under_nohup_and_handlers_are_restored()
     finally:
         for s, h in before.items():
             signal.signal(s, h)
+
+
+# --- 7. the files between the steps, seeds and outputs (session 25's review) ----------------------------
+
+def _clusters_file(folder, text):
+    folder.mkdir(exist_ok=True)
+    (folder / "clusters.yaml").write_text(text)
+    return folder
+
+
+@pytest.mark.parametrize("text,problem", [
+    ("k: 2\ncenters: [[0, 0]\n", "invalid YAML at line"),
+    ("", "expected a mapping, got NoneType"),
+    ("k: two\ncenters: [[0.0]]\nclusters: [{id: 0}]\n", "k: expected a positive integer"),
+    ("k: 2\ncenters: [[0.0], [.nan]]\nclusters: [{id: 0}, {id: 1}]\n", "centers: expected 2 rows of finite numbers"),
+    ("k: 2\ncenters: [[0.0], [1.0]]\nclusters: [{id: 0}, {id: 0}]\n", "clusters: expected one entry per cluster with ids 0..1"),
+], ids=["bad yaml", "empty", "k not a number", "nan centre", "ids twice"])
+def test_a_damaged_clusters_file_is_one_line_naming_it(cli, tmp_path, text, problem):
+    folder = _clusters_file(tmp_path / "cl", text)
+    rc, text_out = cli("rank", "--clusters", str(folder), "--order", "0>1")
+    line = one_error_line(text_out)
+    assert rc == 2 and str(folder / "clusters.yaml") in line and problem in line, line
+    assert not (folder / "preferences.yaml").exists()
+
+
+@pytest.mark.parametrize("text,problem", [('order: "0>1\n', "invalid YAML"), ("- 0\n- 1\n", "expected a mapping"),
+                                          ("order: 0>1\nk: many\n", "k: expected a positive integer")])
+def test_a_damaged_preferences_file_is_one_line_naming_it(tmp_path, text, problem):
+    from sterling.config import ConfigError
+    from sterling.rank import load_preferences
+
+    (tmp_path / "p.yaml").write_text(text)
+    with pytest.raises(ConfigError) as exc:
+        load_preferences(str(tmp_path / "p.yaml"))
+    assert str(exc.value).startswith(str(tmp_path / "p.yaml")) and problem in str(exc.value), exc.value
+
+
+@pytest.mark.parametrize("args,problem", [
+    (["train", "X", "--out", "O", "--seed", str(2**64)], "argument --seed: must be an integer in [0, 4294967295]"),
+    (["fit-utility", "--model", "m", "--clusters", "c", "--preferences", "p", "--data", "X", "--out", "o",
+      "--seed", "-1"], "argument --seed: must be an integer in [0, 4294967295]"),
+    (["rank", "--clusters", "c", "--port", "70000"], "argument --port: must be an integer in [0, 65535]"),
+])
+def test_seeds_and_ports_out_of_range_are_refused_by_the_option(cli, args, problem):
+    rc, text = cli(*args)
+    assert rc == 2 and problem in text, text
+
+
+def test_seed_lists_and_config_seeds_out_of_range_are_refused(cli, tmp_path):
+    from sterling.cli.common import parse_seeds
+    from sterling.config import SEED_MAX
+    from sterling.train import TrainConfig
+
+    assert parse_seeds("2,0,1") == [0, 1, 2] and parse_seeds(f"0,{SEED_MAX}") == [0, SEED_MAX]
+    assert parse_seeds(f"0,{SEED_MAX + 1}") is None and parse_seeds("-1") is None
+    with pytest.raises(ValueError, match=r"train.seed must be a seed in \[0, 4294967295\], got 18446744073709551616"):
+        TrainConfig.from_dict({"seed": 2**64})
+    rc, text = cli("hike", "--train", "X", "--work", str(tmp_path / "w"), "--out", str(tmp_path / "o"),
+                   "--seeds", f"0,{2**70}")
+    assert rc == 2 and "--seeds must be comma-separated integers in [0, 2**32 - 1]" in text, text
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("value", [".inf", ".nan", "-.inf"])
+def test_an_integer_config_key_that_is_not_finite_is_named_with_its_file(tmp_path, value):
+    from sterling.bench.hike import HikeConfig
+    from sterling.config import ConfigError
+
+    here = os.path.dirname(TRAINING)
+    text = open(os.path.join(here, "config", "hike.yaml")).read()
+    assert "\nepochs: 20" in text
+    path = tmp_path / "hike.yaml"
+    path.write_text(text.replace("\nepochs: 20", f"\nepochs: {value}"))
+    with pytest.raises(ConfigError) as exc:
+        HikeConfig.load(str(path))
+    assert str(exc.value).startswith(f"{path}: epochs: must be finite"), exc.value
+
+
+def test_an_output_below_a_file_is_refused_before_the_work_naming_the_output(files, cli, tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("x")
+    out = blocker / "sub" / "model.pt"
+    rc, text = cli("train-cost", files["shard"], "--method", "rca", "--out", str(out), "--epochs", "1")
+    line = one_error_line(text)
+    assert rc == 2 and f"{out}: cannot be written: {blocker} is not a folder" in line, line
+    assert ".part" not in line
+    from sterling.io import InputError, atomic_write_text
+
+    with pytest.raises(InputError, match=f"^{out}: cannot be written"):
+        atomic_write_text(str(out), "x")
+
+
+def test_train_refuses_a_folder_that_holds_an_earlier_run_and_keeps_it(files, cli, tmp_path):
+    run = tmp_path / "run"
+    run.mkdir()
+    earlier = open(files["model"], "rb").read()
+    (run / "model.pt").write_bytes(earlier)
+    (run / "losses.csv").write_text("epoch,loss\n1,2.0\n")
+    rc, text = cli("train", files["shard"], "--out", str(run), "--epochs", "1", "--batch-size", "4")
+    line = one_error_line(text)
+    assert rc == 2 and f"{run}: holds an earlier run (model.pt): --resume continues it" in line, line
+    assert sorted(os.listdir(run)) == ["losses.csv", "model.pt"] and (run / "model.pt").read_bytes() == earlier
+    rc, text = cli("train", files["shard"], "--out", str(run), "--epochs", "1", "--batch-size", "4", "--resume")
+    assert rc == 2 and "holds a finished run's model.pt and no checkpoint.pt to resume from" in one_error_line(text)
+    assert (run / "model.pt").read_bytes() == earlier
+
+
+def test_train_stops_on_a_non_finite_loss_and_writes_no_model(files, cli, tmp_path, monkeypatch):
+    import sterling.train
+
+    def diverged(*args, **kwargs):
+        z = args[0]
+        return z.sum() * float("nan"), {}
+
+    monkeypatch.setattr(sterling.train, "sterling_loss", diverged)
+    out = tmp_path / "run"
+    rc, text = cli("train", files["shard"], "--out", str(out), "--epochs", "2", "--batch-size", "4")
+    line = one_error_line(text)
+    assert rc == 2 and "the loss is nan at epoch 1, step 1 (diverged" in line, line
+    assert not (out / "model.pt").exists() and not (out / "checkpoint.pt").exists()
+
+
+def test_cluster_refuses_an_earlier_result_and_too_few_samples_and_leaves_nothing_when_it_fails(
+        files, cli, tmp_path, monkeypatch):
+    import sterling.cluster
+
+    done = _clusters_file(tmp_path / "done", "k: 2\n")
+    rc, text = cli("cluster", "--model", files["model"], "--data", files["shard"], "--out", str(done))
+    line = one_error_line(text)
+    assert rc == 2 and f"{done}: holds the clusters of an earlier run" in line, line
+    tiny = write_shard(str(tmp_path / "tiny.shard"), n=2)
+    rc, text = cli("cluster", "--model", files["model"], "--data", tiny, "--out", str(tmp_path / "t"))
+    line = one_error_line(text)
+    assert rc == 2 and "2 samples: k-means needs at least 3" in line and tiny in line, line
+    assert not (tmp_path / "t").exists()
+
+    # Interrupted while writing its pictures: nothing at --out, no temporary folder beside it.
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sterling.cluster, "write_cluster_tsne", interrupted)
+    out = tmp_path / "c"
+    rc, _ = cli("cluster", "--model", files["model"], "--data", files["shard"], "--out", str(out), "--k-max", "3")
+    assert rc == 130 and sorted(os.listdir(tmp_path)) == ["done", "tiny.shard"]
+    # Into an existing folder left by an interrupted run: its stale pictures are replaced.
+    monkeypatch.undo()
+    out.mkdir()
+    (out / "cluster_7.png").write_bytes(b"stale")
+    (out / "notes.txt").write_text("mine")
+    rc, text = cli("cluster", "--model", files["model"], "--data", files["shard"], "--out", str(out), "--k-max", "3")
+    assert rc == 0, text
+    names = set(os.listdir(out))
+    k = yaml.safe_load((out / "clusters.yaml").read_text())["k"]
+    assert names == {"clusters.yaml", "clusters.png", "tsne.png", "notes.txt", *{f"cluster_{c}.png" for c in range(k)}}
+
+
+def test_train_cost_refuses_a_malformed_terrain_order_before_reading_the_data(cli, tmp_path):
+    out = tmp_path / "c.pt"
+    for order, problem in (("grass>>bush", "malformed"), ("bush>grass>bush", "appears twice")):
+        rc, text = cli("train-cost", str(tmp_path / "no_such.shard"), "--method", "supervised",
+                       "--order-terrains", order, "--out", str(out), "--epochs", "1")
+        line = one_error_line(text)
+        assert rc == 2 and f"--order-terrains {order!r}" in line and problem in line, line
+    assert not out.exists()
+
+
+def test_export_refuses_a_damaged_novelty_shard_instead_of_exporting_without_novelty(files, shards, cli, tmp_path):
+    good, cases = shards
+    bad, fault = cases["truncated patches"]
+    out = tmp_path / "m.pt"
+    rc, text = cli("export", "--model", files["model"], "--utility", files["utility"], "--data", good,
+                   "--novelty-data", bad, "--out", str(out))
+    line = one_error_line(text)
+    assert rc == 2 and f"{bad}: {fault}" in line, line
+    assert not out.exists()
+
+
+def test_a_damaged_exported_model_in_the_benchmark_is_named(files, tmp_path):
+    from sterling.bench.trial import CostSource
+    from sterling.io import InputError
+
+    path = tmp_path / "sterling_r0.pt"
+    path.write_bytes(b"PK\x03\x04" + b"\0" * 100)
+    with pytest.raises(InputError, match=f"^{path}: not an exported TorchScript cost model"):
+        CostSource("sterling", str(path))

@@ -123,8 +123,11 @@ def _prepare_seed(cfg, train_paths, val_paths, work, rankings, seed, other_train
         if method in ("sterling", "ser"):
             run_dir = reuse.get(method) or os.path.join(work, "runs", method)
             model_pt = os.path.join(run_dir, "model.pt")
+            # An interrupted preparation left its checkpoint: continue it (train refuses a fresh run
+            # over an earlier one).
+            resume = ["--resume"] if os.path.exists(os.path.join(run_dir, "checkpoint.pt")) else []
             run(["train", *data, *(["--val", *val_paths] if val_paths else []), "--out", run_dir, "--method", method,
-                 "--epochs", str(cfg.epochs), "--seed", str(seed)], model_pt)
+                 "--epochs", str(cfg.epochs), "--seed", str(seed), *resume], model_pt)
             cl = os.path.join(work, "clusters", method)
             run(["cluster", "--model", model_pt, "--data", *data, "--out", cl], os.path.join(cl, "clusters.yaml"))
             for rid, order in rankings.items():

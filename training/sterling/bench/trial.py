@@ -79,11 +79,11 @@ class CostSource:
         if model_path is not None:
             import torch
 
-            from ..export import load_exported
+            from ..export import check_exported
             from ..threads import set_torch_threads
 
             set_torch_threads(threads)
-            self.model, self.meta = load_exported(model_path)
+            self.model, self.meta = check_exported(model_path)  # a damaged file: InputError naming it
             self.torch = torch
         clusters = (self.meta or {}).get("clusters") if self.model is not None else None
         self.centers = np.asarray(clusters["centers"], np.float32) if clusters else None

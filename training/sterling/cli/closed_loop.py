@@ -5,7 +5,7 @@ import math
 import os
 import time
 
-from .common import CountProgress, count, method_run, parse_seeds, positive, progress_bar
+from .common import CountProgress, count, method_run, parse_seeds, positive, progress_bar, seed_arg
 
 log = logging.getLogger("sterling")
 
@@ -27,7 +27,7 @@ def add_benchmark(sub):
                                      "(with --other-train); ablations: sterling-tiers, sterling-runtime, "
                                      "sterling-novelty (need sterling's run, listed first)")
     b.add_argument("--trials", type=count(1, 1000), help="trials per environment, method and seed, in [1, 1000] (default: the config's trials)")
-    b.add_argument("--seed", type=count(0), help="one seed (training and trial starts) instead of the config's seeds")
+    b.add_argument("--seed", type=seed_arg, help="one seed (training and trial starts) instead of the config's seeds")
     b.add_argument("--seeds", help="comma-separated seeds, e.g. 0,1,2 (each trains the learned methods again)")
     b.add_argument("--epochs", type=count(1), help="encoder training epochs (STERLING, SE-R-like)")
     b.add_argument("--cost-epochs", dest="cost_epochs", type=count(1), help="supervised / RCA-like epochs, >= 1 (default: the config's cost_epochs)")
@@ -72,7 +72,7 @@ def cmd_benchmark(args):
     if args.seeds:
         cfg.seeds = parse_seeds(args.seeds)
         if cfg.seeds is None:
-            log.error("benchmark: --seeds must be comma-separated integers >= 0, got %r", args.seeds)
+            log.error("benchmark: --seeds must be comma-separated integers in [0, 2**32 - 1], got %r", args.seeds)
             return 2
     if args.cost_epochs is not None:
         cfg.cost_epochs = args.cost_epochs
@@ -114,7 +114,7 @@ def add_hike(sub):
     h.add_argument("--methods", help="comma-separated subset (default: the config's)")
     h.add_argument("--seeds", help="comma-separated training seeds (default: the config's)")
     h.add_argument("--length", type=positive, help="m of trail to drive from the start (default: all)")
-    h.add_argument("--sim-seed", dest="sim_seed", type=count(0),
+    h.add_argument("--sim-seed", dest="sim_seed", type=seed_arg,
                    help="simulator seed of the hike: sensor noise, odometry drift, lighting (default: the config's sim_seed)")
     h.add_argument("--reuse-run", dest="reuse_run", action="append", metavar="METHOD=RUN_DIR", type=method_run,
                    help="use an existing training run instead of training again")
@@ -139,7 +139,7 @@ def cmd_hike(args):
     if args.seeds:
         cfg.seeds = parse_seeds(args.seeds)
         if cfg.seeds is None:
-            log.error("hike: --seeds must be comma-separated integers >= 0, got %r", args.seeds)
+            log.error("hike: --seeds must be comma-separated integers in [0, 2**32 - 1], got %r", args.seeds)
             return 2
     if args.sim_seed is not None:
         cfg.sim_seed = args.sim_seed
@@ -213,7 +213,7 @@ def add_calibrate(sub):
     cb.add_argument("--worlds", help="comma-separated calibration worlds (default calib_a,calib_b,calib_c)")
     cb.add_argument("--weights", help="comma-separated terrain weights (default 12.5 ... 1600, doubling)")
     cb.add_argument("--trials", type=count(1), default=3, help="trials per world and weight (default 3)")
-    cb.add_argument("--seed", type=count(0), default=0, help="trial starts and simulator seeds")
+    cb.add_argument("--seed", type=seed_arg, default=0, help="trial starts and simulator seeds")
     cb.add_argument("--workers", type=count(1), help="parallel trial processes (default: up to 2)")
     cb.set_defaults(func=cmd_calibrate)
 
@@ -271,7 +271,7 @@ def cmd_check_worlds(args):
         cfg.trials = args.trials
     seeds = parse_seeds(args.seeds) if args.seeds else CHECK_SEEDS
     if seeds is None:
-        log.error("check-worlds: --seeds must be comma-separated integers >= 0, got %r", args.seeds)
+        log.error("check-worlds: --seeds must be comma-separated integers in [0, 2**32 - 1], got %r", args.seeds)
         return 2
     with CountProgress(len(cfg.envs) * cfg.trials * len(seeds), "check-worlds") as progress:
         faults = check_worlds(cfg, args.out, seeds=seeds, workers=args.workers, progress=progress)
@@ -293,7 +293,7 @@ def add_drive(sub):
     dr.add_argument("--robot", default="spot", help="spot or jackal (config/ROBOT.yaml; default spot)")
     dr.add_argument("--speed", type=positive, default=1.0, help="simulated seconds per wall second (default 1)")
     dr.add_argument("--timeout", type=positive, default=120.0, help="s of simulated time before giving up")
-    dr.add_argument("--seed", type=count(0), default=0, help="simulator seed, >= 0 (default 0)")
+    dr.add_argument("--seed", type=seed_arg, default=0, help="simulator seed, in [0, 2**32 - 1] (default 0)")
     dr.add_argument("--preference-order", metavar="ORDER",
                     help="before the goal, set the costmap's preference order at runtime (~set_preference_order, no "
                          "retraining): terrain names or cluster ids ('a=b>c'), or 'env' for the --variant's ranking")

@@ -49,12 +49,22 @@ def parse_pose(text):
 
 
 def parse_seeds(text):
-    """'0,2,1' -> [0, 1, 2] (distinct, sorted), or None when it is not comma-separated integers >= 0."""
+    """'0,2,1' -> [0, 1, 2] (distinct, sorted), or None when it is not comma-separated integers in
+    [0, SEED_MAX]."""
+    from ..config import SEED_MAX
+
     try:
         seeds = sorted({int(k) for k in text.split(",")})
     except ValueError:
         return None
-    return seeds if seeds[0] >= 0 else None
+    return seeds if 0 <= seeds[0] and seeds[-1] <= SEED_MAX else None
+
+
+def seed_arg(text):
+    """argparse type: a seed, an integer in [0, SEED_MAX]."""
+    from ..config import SEED_MAX
+
+    return count(0, SEED_MAX)(text)
 
 
 def positive(text):

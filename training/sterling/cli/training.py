@@ -6,10 +6,10 @@ import logging
 import os
 
 from .. import pipeline
-from ..config import training_section
+from ..config import SEED_MAX, training_section
 from ..io import check_output_file
 from ..pipeline import ClusterConfig, UtilityConfig
-from .common import count, from_config, positive
+from .common import count, from_config, positive, seed_arg
 
 log = logging.getLogger("sterling")
 
@@ -31,7 +31,7 @@ def add_train(sub):
     t.add_argument("--batch-size", dest="batch_size", type=count(4),
                    help="samples per step (global under torchrun), >= 4 (default train.batch_size: 128)")
     t.add_argument("--lr", type=positive, help="learning rate, > 0 (default train.lr: 3e-4)")
-    t.add_argument("--seed", type=count(0), help="random seed, >= 0 (default train.seed: 0)")
+    t.add_argument("--seed", type=seed_arg, help="random seed, in [0, 2**32 - 1] (default train.seed: 0)")
     t.add_argument("--device", choices=["auto", "cpu", "cuda"],
                    help="auto: CUDA when present, else CPU (default train.device: auto)")
     t.add_argument("--threads", type=count(0), help="torch intra-op threads, 0 = all cores or OMP_NUM_THREADS (default train.threads: 0)")
@@ -68,7 +68,7 @@ def add_evaluate(sub):
     ev.add_argument("--methods", help="comma-separated subset of sterling,vi,mm,rae,ser,random")
     ev.add_argument("--epochs", type=count(0), help="training epochs of each method, >= 0 (default train.epochs: 50)")
     ev.add_argument("--batch-size", dest="batch_size", type=count(4), help="samples per step, >= 4 (default train.batch_size: 128)")
-    ev.add_argument("--seed", type=count(0), default=0, help="training and clustering seed of a single run (default 0)")
+    ev.add_argument("--seed", type=seed_arg, default=0, help="training and clustering seed of a single run (default 0)")
     ev.add_argument("--seeds", help="comma-separated seeds, e.g. 0,1,2: one run per seed in OUT/seed<N> and a "
                                     "summary (mean +- sd, range, ranks) in OUT/evaluate.md")
     ev.add_argument("--no-tsne", action="store_true", help="skip the t-SNE picture (the slowest part of the report)")
@@ -91,8 +91,8 @@ def cmd_evaluate(args):
             seeds = [int(x) for x in args.seeds.split(",")]
         except ValueError:
             raise SystemExit(f"evaluate: --seeds expects comma-separated integers, got {args.seeds!r}")
-        if any(x < 0 for x in seeds) or len(set(seeds)) != len(seeds):
-            raise SystemExit(f"evaluate: --seeds expects distinct seeds >= 0, got {args.seeds!r}")
+        if any(not 0 <= x <= SEED_MAX for x in seeds) or len(set(seeds)) != len(seeds):
+            raise SystemExit(f"evaluate: --seeds expects distinct seeds in [0, 2**32 - 1], got {args.seeds!r}")
         rows = evaluate_seeds(args.train, args.val, args.out, methods, sec, seeds, tsne=not args.no_tsne)
     else:
         rows = evaluate(args.train, args.val, args.out, methods, sec, seed=args.seed, tsne=not args.no_tsne)
@@ -138,7 +138,7 @@ def add_rank(sub):
     how.add_argument("--order", help='e.g. "2>0=3>1": 2 preferred over 0 and 3 (tied), over 1')
     how.add_argument("--order-terrains", dest="order_terrains",
                      help='simulated operator: rank clusters by their true majority terrain, e.g. "cement_sidewalk>grass>bush"')
-    r.add_argument("--port", type=int, default=0, help="web page port on 127.0.0.1 (0 = any free port)")
+    r.add_argument("--port", type=count(0, 65535), default=0, help="web page port on 127.0.0.1, in [0, 65535] (0 = any free port)")
     r.add_argument("--out", help="preferences YAML (default: next to clusters.yaml)")
     r.set_defaults(func=cmd_rank)
 
@@ -188,7 +188,7 @@ def add_fit_utility(sub):
                         "targets' spacing, 0.5/(n-1) for n tiers: 0.1 for 6; 0 disables the check)")
     u.add_argument("--holdout", type=float, help="without --val: fraction of each training shard (its last "
                                                  "samples in time) held out (default 0.2)")
-    u.add_argument("--seed", type=count(0), help="default 0")
+    u.add_argument("--seed", type=seed_arg, help="default 0")
     u.set_defaults(func=cmd_fit_utility)
 
 
@@ -243,7 +243,7 @@ def add_train_cost(sub):
     tc.add_argument("--val", nargs="+", help="validation shards: keep the epoch of lowest held-out MSE and report "
                                             "held-out costs per preference tier")
     tc.add_argument("--epochs", type=count(1), help="training epochs, >= 1 (default train.epochs: 50)")
-    tc.add_argument("--seed", type=count(0), help="random seed, >= 0 (default train.seed: 0)")
+    tc.add_argument("--seed", type=seed_arg, help="random seed, in [0, 2**32 - 1] (default train.seed: 0)")
     tc.add_argument("--config", help="training YAML (default config/training.yaml), section train")
     tc.set_defaults(func=cmd_train_cost)
 

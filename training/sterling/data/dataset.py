@@ -103,6 +103,14 @@ class Shard:
                 raise bad(f"psd_{s}", f"shape {x.shape}, expected {want or f'({n}, bins, channels)'}")
             if not np.issubdtype(x.dtype, np.floating):
                 raise bad(f"psd_{s}", f"dtype {x.dtype}, expected floats")
+            # A NaN spectrum would train to a NaN loss and a NaN model without a word (the shards
+            # are small next to the patches: checked whole).
+            finite = np.isfinite(x).reshape(len(x), -1).all(axis=1)
+            if not finite.all():
+                raise bad(f"psd_{s}", f"{int((~finite).sum())} samples with NaN or infinite values "
+                                      f"(the first: sample {int(np.argmin(finite))})")
+        if "speed" in a and np.issubdtype(a["speed"].dtype, np.floating) and not np.isfinite(a["speed"]).all():
+            raise bad("speed", f"{int((~np.isfinite(a['speed'])).sum())} NaN or infinite values")
 
     def __len__(self):
         return int(self.meta["samples"])
