@@ -333,13 +333,9 @@ def write_curves(run_dir, history):
 
 
 def _bar(total, desc):
-    try:
-        from tqdm import tqdm
-    except ImportError:
-        return None
-    import sys
+    from .progress import progress_bar
 
-    return tqdm(total=total, desc=desc, leave=False, dynamic_ncols=True, file=sys.stderr, disable=None)
+    return progress_bar(total, desc, unit="step", leave=False)
 
 
 MODEL_KEYS = ("config", "model", "patch_px", "patch_m", "streams", "ipt_dims", "ipt_stats")

@@ -906,3 +906,24 @@ def test_a_damaged_exported_model_in_the_benchmark_is_named(files, tmp_path):
     path.write_bytes(b"PK\x03\x04" + b"\0" * 100)
     with pytest.raises(InputError, match=f"^{path}: not an exported TorchScript cost model"):
         CostSource("sterling", str(path))
+
+
+def test_long_jobs_report_progress_in_the_log_when_stderr_is_not_a_terminal(caplog, monkeypatch):
+    """Under nohup or CI tqdm draws nothing: a 10-minute hike was silent between its first and last line."""
+    import sterling.progress
+    from sterling.progress import LogProgress, progress_bar
+
+    bar = progress_bar(1146, "hike sterling seed 0", unit="m")  # pytest's stderr is not a terminal
+    assert isinstance(bar, LogProgress)
+    clock = [100.0]
+    monkeypatch.setattr(sterling.progress.time, "monotonic", lambda: clock[0])
+    bar = LogProgress(1146, "hike sterling seed 0", unit="m", period=60.0)
+    with caplog.at_level(logging.INFO, logger="sterling.progress"):
+        for _ in range(5):  # 5 updates in 50 s: nothing yet
+            clock[0] += 10.0
+            bar.update(100)
+        assert not caplog.records
+        clock[0] += 15.0
+        bar.set_postfix(loss="0.5")
+        bar.update(73)
+    assert [r.getMessage() for r in caplog.records] == ["hike sterling seed 0: 573/1146 m (50 %) after 65 s; loss 0.5"]

@@ -2,16 +2,12 @@
 applied over it, the bags of a list of files and folders."""
 import argparse
 import os
-import sys
 
 
 def progress_bar(total, desc):
-    try:
-        from tqdm import tqdm
-    except ImportError:  # pragma: no cover - python3-tqdm is installed by setup.sh
-        return None
-    return tqdm(total=total, desc=desc, unit="s", dynamic_ncols=True, leave=True, file=sys.stderr,
-                disable=None)
+    from ..progress import progress_bar as bar
+
+    return bar(total, desc, unit="s")
 
 
 class CountProgress:

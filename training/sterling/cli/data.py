@@ -3,7 +3,6 @@
 import contextlib
 import logging
 import os
-import sys
 import time
 
 from ..jobs import default_workers, map_jobs
@@ -192,12 +191,11 @@ def cmd_extract(args):
         return 1
 
     def progress_factory(i, bag):
-        try:
-            from tqdm import tqdm
-        except ImportError:
+        from ..progress import progress_bar as bar_of
+
+        bar = bar_of(100, f"[{i + 1}/{len(bags)}] {os.path.basename(bag)}", unit="%", leave=False)
+        if bar is None:
             return None
-        bar = tqdm(total=100, desc=f"[{i + 1}/{len(bags)}] {os.path.basename(bag)}", unit="%", file=sys.stderr,
-                   leave=False, disable=None)
 
         class P:
             def __call__(self, done, total):
