@@ -927,3 +927,14 @@ def test_long_jobs_report_progress_in_the_log_when_stderr_is_not_a_terminal(capl
         bar.set_postfix(loss="0.5")
         bar.update(73)
     assert [r.getMessage() for r in caplog.records] == ["hike sterling seed 0: 573/1146 m (50 %) after 65 s; loss 0.5"]
+
+
+@pytest.mark.parametrize("args,problem", [
+    (["evaluate", "--train", "X", "--val", "X", "--out", "O", "--seeds", "0,0"], "evaluate: --seeds expects distinct seeds"),
+    (["evaluate", "--train", "X", "--val", "X", "--out", "O", "--methods", "sterling,sterling"],
+     "evaluate: --methods lists a method twice"),
+    (["simulate", "--world", "test_small", "--out", "O"], "simulate: --minutes is required"),
+])
+def test_option_mistakes_found_by_the_command_exit_2_like_the_others(cli, args, problem):
+    rc, text = cli(*args)
+    assert rc == 2 and problem in one_error_line(text), text

@@ -53,7 +53,7 @@ def cmd_simulate(args):
         for name in terrains:
             regions = world.regions_of(name)
             if not regions:
-                raise SystemExit(f"simulate: world {world.path} has no region of terrain {name!r}")
+                raise ValueError(f"world {world.path} has no region of terrain {name!r}")
             region = max(regions, key=lambda r: r.area)
             for k in range(args.trajectories):
                 split = "train" if k < args.trajectories // 2 else "val"
@@ -64,17 +64,17 @@ def cmd_simulate(args):
                 jobs.append(dict(out=out, seed=seed, minutes=minutes, terrain=name, region=region, start=None))
     else:
         if args.minutes is None:
-            raise SystemExit("simulate: --minutes is required (or use --recipe paper)")
+            raise ValueError("--minutes is required (or use --recipe paper)")
         if args.split:
-            raise SystemExit("simulate: --split needs --recipe paper (one bag has no splits)")
+            raise ValueError("--split needs --recipe paper (one bag has no splits)")
         region = None
         if args.terrain:
             regions = world.regions_of(args.terrain)
             if not regions:
-                raise SystemExit(f"simulate: world {world.path} has no region of terrain {args.terrain!r}")
+                raise ValueError(f"world {world.path} has no region of terrain {args.terrain!r}")
             region = max(regions, key=lambda r: r.area)
         if args.start is not None and not world.is_free(*args.start[:2]):
-            raise SystemExit(f"simulate: --start {args.start[0]:g},{args.start[1]:g} is outside {world.path}'s "
+            raise ValueError(f"--start {args.start[0]:g},{args.start[1]:g} is outside {world.path}'s "
                              "extent or inside an obstacle")
         jobs.append(dict(out=args.out, seed=args.seed, minutes=args.minutes, terrain=args.terrain, region=region,
                          start=args.start))
@@ -260,5 +260,5 @@ def random_start(world, region, rng):
             if region.contains(x, y, margin=margin) and world.is_free(x, y, margin=margin):
                 return (float(x), float(y), float(rng.uniform(-math.pi, math.pi)))
     where = "" if world.inside(*lo) and world.inside(*hi) else " (it is not inside the world's extent)"
-    raise SystemExit(f"simulate: region {region.name!r} of {world.path} has no free start pose 0.2 m from its "
+    raise ValueError(f"region {region.name!r} of {world.path} has no free start pose 0.2 m from its "
                      f"edges and from obstacles{where}")

@@ -85,14 +85,14 @@ def cmd_evaluate(args):
         sec["batch_size"] = args.batch_size
     methods = [m.strip() for m in args.methods.split(",")] if args.methods else list(METHODS)
     if len(set(methods)) != len(methods):  # rows, ranks and run folders are keyed by the method's name
-        raise SystemExit(f"evaluate: --methods lists a method twice: {args.methods!r}")
+        raise ValueError(f"--methods lists a method twice: {args.methods!r}")
     if args.seeds:
         try:
             seeds = [int(x) for x in args.seeds.split(",")]
         except ValueError:
-            raise SystemExit(f"evaluate: --seeds expects comma-separated integers, got {args.seeds!r}")
+            raise ValueError(f"--seeds expects comma-separated integers, got {args.seeds!r}")
         if any(not 0 <= x <= SEED_MAX for x in seeds) or len(set(seeds)) != len(seeds):
-            raise SystemExit(f"evaluate: --seeds expects distinct seeds in [0, 2**32 - 1], got {args.seeds!r}")
+            raise ValueError(f"--seeds expects distinct seeds in [0, 2**32 - 1], got {args.seeds!r}")
         rows = evaluate_seeds(args.train, args.val, args.out, methods, sec, seeds, tsne=not args.no_tsne)
     else:
         rows = evaluate(args.train, args.val, args.out, methods, sec, seed=args.seed, tsne=not args.no_tsne)
