@@ -45,7 +45,8 @@ void ArcPlannerParams::validate() const {
   if (terrain_samples < 1 || terrain_samples > 1000) fail("terrain_samples", "in [1, 1000]");
   if (!(terrain_spacing > 0.0 && terrain_spacing <= 5.0)) fail("terrain_spacing", "in (0, 5] m");
   if (!(footprint_step >= 0.0 && footprint_step <= 10.0)) fail("footprint_step", "in [0, 10] m (0: centre only)");
-  if (!(unseen_cost >= 0.0 && std::isfinite(unseen_cost))) fail("unseen_cost", ">= 0 and finite");
+  // Bounded like the weights: 1e307 made every arc that saw past the costmap cost inf (none chosen).
+  if (!(unseen_cost >= 0.0 && unseen_cost <= 100.0)) fail("unseen_cost", "in [0, 100] (terrain costs are in [0, 1])");
   if (!(max_speed >= 0.01 && max_speed <= 10.0)) fail("max_speed", "in [0.01, 10] m/s");
   if (!(max_accel >= 0.01 && max_accel <= 50.0) || !(max_decel >= 0.01 && max_decel <= 50.0))
     fail("max_accel/max_decel", "in [0.01, 50] m/s^2");

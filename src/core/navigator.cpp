@@ -23,6 +23,9 @@ std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0, do
 
 constexpr double kNever = -std::numeric_limits<double>::infinity();
 constexpr double kMaxPlausibleSpeed = 50.0;  // m/s; a legged or wheeled robot reporting more is broken
+// m from the odom origin; beyond UTM northings (1e7 m). A goal at 1e16 m left the arcs' costs equal to
+// double precision and the planner took the hardest right turn (found by review).
+constexpr double kMaxGoalDistance = 1e8;
 
 }  // namespace
 
@@ -132,6 +135,9 @@ InputReport Navigator::judgeStamp(const char* what, double stamp, double newest,
 
 InputReport Navigator::setGoal(const Eigen::Vector2d& goal) {
   if (!goal.allFinite()) return refuse(InputResult::kInvalid, "goal: non-finite position");
+  if (goal.cwiseAbs().maxCoeff() > kMaxGoalDistance)
+    return refuse(InputResult::kInvalid, format("goal: position (%.3g, %.3g) m is not plausible (|x|, |y| <= %.0e m "
+                                                "in odom)", goal.x(), goal.y(), kMaxGoalDistance));
   goal_ = goal;
   have_goal_ = true;
   return {};

@@ -3,6 +3,7 @@
 #include <opencv2/core.hpp>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -54,6 +55,7 @@ const char* toString(WindowStatus status) {
     case WindowStatus::kNotEnoughHistory: return "not_enough_history";
     case WindowStatus::kStale: return "stale";
     case WindowStatus::kGap: return "gap";
+    case WindowStatus::kNotFinite: return "not_finite";
   }
   return "unknown";
 }
@@ -161,7 +163,7 @@ SpectralWindow::PushResult SpectralWindow::push(int stream, double stamp, const 
     return PushResult::kRejected;
   }
   for (std::size_t i = 0; i < count; ++i)
-    if (!std::isfinite(values[i])) {
+    if (!std::isfinite(values[i]) || std::abs(values[i]) > kMaxAbsValue) {
       ++b.dropped;
       return PushResult::kRejected;
     }
@@ -266,6 +268,17 @@ StreamWindow SpectralWindow::window(int stream, double t) const {
   if (bins < out.spectrum.freqs.size()) {
     out.spectrum.freqs.conservativeResize(bins);
     out.spectrum.psd.conservativeResize(bins, Eigen::NoChange);
+  }
+  // Defensive: with samples bounded by kMaxAbsValue the PSD stays far below float32's range, but a
+  // window that is published as good must be finite as the message carries it.
+  if (!(out.spectrum.psd.array().abs() <= static_cast<double>(std::numeric_limits<float>::max())).all()) {
+    out.status = WindowStatus::kNotFinite;
+    why << "stream '" << s.name << "': the spectrum is not finite in float32 (samples in ["
+        << out.samples.minCoeff() << ", " << out.samples.maxCoeff() << "])";
+    out.message = why.str();
+    out.samples.resize(0, 0);
+    out.spectrum = Spectrum{};
+    return out;
   }
   out.status = WindowStatus::kOk;
   return out;

@@ -120,6 +120,17 @@ TorchCostModel::TorchCostModel(const std::string& path, int threads, bool tune_a
     fail(path, "metadata format_version " + std::to_string(info_.format_version) + " (this build reads 1)");
   if (info_.patch_px < 8 || info_.patch_px > 512) fail(path, "patch_px " + std::to_string(info_.patch_px) + " out of [8, 512]");
   if (!(info_.patch_m > 0.0)) fail(path, "patch_m must be > 0");
+  // The resolution is checked against every BEV: an inf (patch_m 5e-324) passed any BEV, a negative
+  // one refused all of them after a reload that reported success.
+  {
+    const double implied = info_.patch_px / info_.patch_m;
+    if (!(std::isfinite(info_.px_per_m) && info_.px_per_m > 0.0 && info_.px_per_m <= 10000.0))
+      fail(path, "px_per_m " + std::to_string(info_.px_per_m) + " out of (0, 10000] px/m (patch_px " +
+                     std::to_string(info_.patch_px) + ", patch_m " + std::to_string(info_.patch_m) + ")");
+    if (std::abs(info_.px_per_m - implied) > 1e-3 * implied)
+      fail(path, "px_per_m " + std::to_string(info_.px_per_m) + " disagrees with patch_px / patch_m = " +
+                     std::to_string(implied) + " px/m");
+  }
   if (info_.embedding_dim < 1 || info_.embedding_dim > 65536)  // 2 * INT_MAX overflowed the check below
     fail(path, "embedding_dim " + std::to_string(info_.embedding_dim) + " out of [1, 65536]");
   if (!impl_->module.find_method("embed")) fail(path, "the model has no `embed` method");

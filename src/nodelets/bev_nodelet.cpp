@@ -215,13 +215,24 @@ class BevNodelet : public nodelet::Nodelet {
                              img.rows, width, height);
       return "image size differs from camera_info";
     }
+    if (in_header.frame_id.empty()) {  // tf2 would say "invalid argument"; say what is wrong with the image
+      NODELET_ERROR_THROTTLE(5.0, "%s: image has an empty header.frame_id: the camera cannot be placed", topic.c_str());
+      return "empty frame_id";
+    }
     geometry_msgs::TransformStamped tf;
     try {
       tf = tf_buffer_->lookupTransform(base_frame_, in_header.frame_id, in_header.stamp);  // no wait: never block
     } catch (const tf2::TransformException& e) {
-      if (!have_tf_)
+      // Waiting at start-up is normal (the robot's tf comes up after the camera); still waiting
+      // after kTfWaitWarn s is a wrong frame or a missing publisher, and an error.
+      const ros::Time now = ros::Time::now();
+      if (!have_tf_ && waiting_since_.isZero()) waiting_since_ = now;
+      if (!have_tf_ && (now - waiting_since_).toSec() < kTfWaitWarn)
         NODELET_INFO_THROTTLE(5.0, "%s: waiting for transform %s <- %s", topic.c_str(), base_frame_.c_str(),
                               in_header.frame_id.c_str());
+      else if (!have_tf_)
+        NODELET_ERROR_THROTTLE(5.0, "%s: still no transform %s <- %s after %.0f s: %s", topic.c_str(),
+                               base_frame_.c_str(), in_header.frame_id.c_str(), (now - waiting_since_).toSec(), e.what());
       else
         NODELET_ERROR_THROTTLE(5.0, "%s: no transform %s <- %s at %.3f: %s", topic.c_str(), base_frame_.c_str(),
                                in_header.frame_id.c_str(), in_header.stamp.toSec(), e.what());
@@ -292,6 +303,8 @@ class BevNodelet : public nodelet::Nodelet {
   ros::Publisher pub_bev_, pub_image_;
   bool have_info_ = false;              // under info_mutex_
   std::atomic<bool> have_tf_{false};  // read by the diagnostics timer
+  ros::Time waiting_since_;           // first image without its transform, before any was found
+  static constexpr double kTfWaitWarn = 10.0;  // s of waiting for the first transform before it is an error
   Eigen::Matrix3d K_;
   int width_ = 0, height_ = 0;
   std::unique_ptr<core::BevProjector> projector_;

@@ -134,8 +134,9 @@ class IptNodelet : public nodelet::Nodelet {
                    topic.c_str(), now);
     if (r == core::SpectralWindow::PushResult::kRejected) {
       if (throttle_.ready(topic + "rejected"))
-        NODELET_ERROR("%s: sample with non-finite values or %zu channels rejected", topic.c_str(), v.size());
-      return "non-finite values or wrong channel count";
+        NODELET_ERROR("%s: sample rejected: a value is not finite or beyond +-%g (a driver's 'unknown'?), or it has "
+                      "%zu channels", topic.c_str(), core::SpectralWindow::kMaxAbsValue, v.size());
+      return "non-finite or implausible values, or wrong channel count";
     }
     if (r == core::SpectralWindow::PushResult::kFuture) {
       if (throttle_.ready(topic + "future"))

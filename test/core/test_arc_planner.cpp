@@ -438,6 +438,24 @@ TEST(ArcPlanner, RejectsBadParameters) {
   EXPECT_THROW(ArcPlanner{p}, std::invalid_argument);
 }
 
+TEST(ArcPlanner, AHugeUnseenCostIsRefusedAndTheLargestAcceptedStillChoosesAnArc) {
+  // Found by review: unseen_cost 1e307 passed ("finite") and made every arc that saw past the
+  // costmap cost inf: with 31 free arcs none was chosen and the robot braked.
+  ArcPlannerParams p = params();
+  p.unseen_cost = 1e307;
+  EXPECT_THROW(ArcPlanner{p}, std::invalid_argument);
+  p.unseen_cost = 100.0;
+  p.terrain_weight = 100000.0;  // both at their bounds, and every footprint point unseen
+  const TerrainQuery unseen = [](double, double) { return std::numeric_limits<double>::quiet_NaN(); };
+  for (double alpha : {0.0, 0.5, 1.0}) {
+    p.alpha = alpha;
+    const PlanResult r = ArcPlanner(p).plan(Eigen::Vector2d(3, 0), {}, unseen, 0.5);
+    ASSERT_GE(r.best, 0) << "alpha " << alpha;
+    EXPECT_TRUE(std::isfinite(r.arcs[static_cast<std::size_t>(r.best)].j)) << "alpha " << alpha;
+    EXPECT_GT(r.speed, 0.0);
+  }
+}
+
 TEST(ArcPlanner, AnUnknownSpeedWithNoFreeArcStillBrakesWithinTheLimits) {
   // Found by fuzzing: a NaN measured speed went through the braking clamp as NaN (+inf as max_speed).
   ArcPlannerParams p = params();

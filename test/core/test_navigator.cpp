@@ -103,6 +103,19 @@ TEST(Navigator, CommandsAreClampedAndImplausibleSpeedsRefused) {
   EXPECT_EQ(nav.odometry(1.01, Pose2D{}, std::numeric_limits<double>::quiet_NaN(), 1.01).result, InputResult::kInvalid);
 }
 
+TEST(Navigator, ImplausiblyFarGoalsAreRefusedAndTheEarlierGoalKept) {
+  // A goal at 1e16 m left every arc's cost equal to double precision: the planner took arc 0.
+  Navigator nav(geometric());
+  ASSERT_TRUE(nav.setGoal(Eigen::Vector2d(2.0, 3.0)).accepted());
+  for (const Eigen::Vector2d& far : {Eigen::Vector2d(1e16, 0.0), Eigen::Vector2d(0.0, -2e8)}) {
+    const InputReport r = nav.setGoal(far);
+    EXPECT_EQ(r.result, InputResult::kInvalid);
+    EXPECT_NE(r.message.find("is not plausible"), std::string::npos) << r.message;
+  }
+  EXPECT_TRUE(nav.setGoal(Eigen::Vector2d(4.4e6, 9.9e6)).accepted());  // a UTM-sized odom frame is fine
+  EXPECT_TRUE(nav.hasGoal());
+}
+
 TEST(Navigator, ZeroAndNonUnitQuaternionsAreRefused) {
   Navigator nav(geometric());
   EXPECT_EQ(nav.odometry(1.0, 0, 0, 0, 0, 0, 0, 0.0, 1.0).result, InputResult::kInvalid);

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "sterling/core/spectral_window.hpp"
@@ -111,6 +112,29 @@ TEST(SpectralWindow, BinsAndWindowLengthPerStream) {
   ASSERT_EQ(windows.size(), 2u);
   EXPECT_EQ(windows[0].status, WindowStatus::kNoData);
   EXPECT_EQ(windows[1].status, WindowStatus::kOk);
+}
+
+TEST(SpectralWindow, ImplausibleMagnitudesAreRejectedSoThePublishedSpectrumStaysFinite) {
+  // A driver's "unknown" (+-DBL_MAX) or 1e20 would square past float32 in the published PSD.
+  SpectralWindow w = makeWindow();
+  const double huge[3] = {1.0, std::numeric_limits<double>::max(), 2.0};
+  const double big[3] = {1e20, 0.0, 0.0};
+  EXPECT_EQ(w.push(0, 1.0, huge, 3), SpectralWindow::PushResult::kRejected);
+  EXPECT_EQ(w.push(0, 1.0, big, 3), SpectralWindow::PushResult::kRejected);
+  EXPECT_EQ(w.bufferedSamples(0), 0u);
+  // The largest accepted values, alternating: the window is good and its PSD fits a float32.
+  const int n = w.windowLength(0);
+  const double rate = w.streams()[0].rate;
+  for (int i = 0; i < n + 5; ++i) {
+    const double v = (i % 2 ? 1.0 : -1.0) * SpectralWindow::kMaxAbsValue;
+    const double x[3] = {v, -v, v};
+    ASSERT_EQ(w.push(0, i / rate, x, 3), SpectralWindow::PushResult::kAccepted);
+  }
+  const StreamWindow win = w.window(0, (n + 4) / rate);
+  ASSERT_EQ(win.status, WindowStatus::kOk) << win.message;
+  EXPECT_TRUE(win.spectrum.psd.allFinite());
+  EXPECT_LE(win.spectrum.psd.maxCoeff(), static_cast<double>(std::numeric_limits<float>::max()));
+  EXPECT_STREQ(toString(WindowStatus::kNotFinite), "not_finite");
 }
 
 TEST(SpectralWindow, BadSamplesAreRejectedNotStored) {

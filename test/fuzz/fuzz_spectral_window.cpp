@@ -28,8 +28,9 @@ void checkWindow(const core::SpectralWindow& sw, int s, double t, const core::St
   FUZZ_CHECK(w.spectrum.freqs.size() == b && w.spectrum.psd.rows() == b && w.spectrum.psd.cols() == c,
              "spectrum %ld bins (psd %ld x %ld), expected %d x %d", static_cast<long>(w.spectrum.freqs.size()),
              static_cast<long>(w.spectrum.psd.rows()), static_cast<long>(w.spectrum.psd.cols()), b, c);
-  // Finite samples can still square to inf (1e200 m/s^2 is accepted): judge the PSD of sane ones.
-  if (w.samples.cwiseAbs().maxCoeff() > 1e100) return;
+  // Values beyond kMaxAbsValue are rejected at push, so a kOk PSD is finite even in float32.
+  FUZZ_CHECK(w.samples.cwiseAbs().maxCoeff() <= core::SpectralWindow::kMaxAbsValue, "a sample beyond kMaxAbsValue kept");
+  FUZZ_CHECK(w.spectrum.psd.cwiseAbs().maxCoeff() <= 3.4e38, "PSD beyond float32: max %g", w.spectrum.psd.maxCoeff());
   FUZZ_CHECK(w.spectrum.psd.allFinite() && (w.spectrum.psd.array() >= 0.0).all(),
              "PSD not finite or negative: min %g max %g, samples in [%g, %g], %ld x %ld", w.spectrum.psd.minCoeff(),
              w.spectrum.psd.maxCoeff(), w.samples.minCoeff(), w.samples.maxCoeff(), static_cast<long>(w.samples.rows()),

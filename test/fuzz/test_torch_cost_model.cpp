@@ -156,6 +156,15 @@ TEST(TorchCostModel, MetadataNumbersOutOfIntRangeAreRefusedNotCast) {
       "embedding_dim 2147483647 out of [1, 65536]");
   expectRefused(withMetadata("dimneg.pt", R"({"format_version": 1, "patch_px": 16, "patch_m": 0.5, "embedding_dim": -6})"),
                 "embedding_dim -6");
+  // px_per_m is checked against every BEV: inf (patch_m 5e-324) fitted any, a negative one none.
+  expectRefused(withMetadata("ppm_inf.pt", R"({"format_version": 1, "patch_px": 16, "patch_m": 5e-324, "embedding_dim": 6})"),
+                "px_per_m inf out of (0, 10000] px/m");
+  expectRefused(
+      withMetadata("ppm_neg.pt", R"({"format_version": 1, "patch_px": 16, "patch_m": 0.5, "px_per_m": -128, "embedding_dim": 6})"),
+      "px_per_m -128.000000 out of (0, 10000] px/m");
+  expectRefused(
+      withMetadata("ppm_off.pt", R"({"format_version": 1, "patch_px": 16, "patch_m": 0.5, "px_per_m": 64, "embedding_dim": 6})"),
+      "px_per_m 64.000000 disagrees with patch_px / patch_m = 32.000000 px/m");
   // 16.0 is an integer written as a float: accepted.
   const std::string ok = withMetadata("float16.pt", R"({"format_version": 1, "patch_px": 16.0, "patch_m": 0.5, "embedding_dim": 6})");
   EXPECT_EQ(TorchCostModel(ok, 1).info().patch_px, 16);

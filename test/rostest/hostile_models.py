@@ -100,7 +100,7 @@ def build_all(directory):
     torch.manual_seed(0)
     paths = {k: os.path.join(directory, k + ".pt") for k in (
         "good", "over", "nan", "probe_out", "wrong_shape", "no_embed", "no_metadata", "format_2", "bad_json",
-        "wrong_resolution", "corrupt", "truncated", "missing")}
+        "wrong_resolution", "bad_px_per_m", "corrupt", "truncated", "missing")}
     good = Good()
     _save(good, paths["good"], _meta())
     over, nan, shape = Over(), Nan(), WrongShape()
@@ -116,6 +116,7 @@ def build_all(directory):
     _save(good, paths["bad_json"], "{ not json")
     # The authors' 150 px/m (patch 0.4267 m): loads, but the 128 px/m BEVs do not fit it.
     _save(good, paths["wrong_resolution"], _meta(patch_m=0.4267, px_per_m=PATCH_PX / 0.4267))
+    _save(good, paths["bad_px_per_m"], _meta(px_per_m=-128.0))
     with open(paths["corrupt"], "wb") as f:
         f.write(os.urandom(4096))
     with open(paths["good"], "rb") as f:

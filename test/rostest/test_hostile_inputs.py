@@ -341,6 +341,20 @@ def c_camera_unknown_frame(self):
     self.pub(CAM, self.compressed(self.jpeg, frame="no_such_camera"))
 
 
+@hostile(CAM, (CAM, "empty header.frame_id"), "bev.process.frame")
+def c_camera_empty_frame(self):
+    """A valid JPEG with an empty frame_id (tf2 would only say "invalid argument")."""
+    self.pub(CAM, self.compressed(self.jpeg, frame=""))
+
+
+@hostile(IMU, (IMU, "beyond +-1e+09"), "ipt./imu/data.rejected")
+def c_imu_dbl_max(self):
+    """IMU samples whose angular velocity is +-DBL_MAX (a driver's "unknown"): their squares overflowed the
+    float32 PSD, published as a complete window of NaN and inf."""
+    for k in range(4):
+        self.pub(IMU, self.imu_msg(self.S.t, wx=(1.0 if k % 2 else -1.0) * sys.float_info.max))
+
+
 @hostile(ODOM, ("/odom", "quaternion has norm 2"), "planner./odom.invalid")
 def c_odom_nonunit_quaternion(self):
     """Odometry with a quaternion of norm 2."""
@@ -430,6 +444,12 @@ def c_reload_wrong_output_shape(self):
 def c_reload_no_embed(self):
     """A model without embed() (wrong contract)."""
     self.reload_refused("no_embed", "no `embed` method")
+
+
+@hostile(RELOAD, ("model:bad_px_per_m", "px_per_m -128"))
+def c_reload_bad_px_per_m(self):
+    """metadata.json px_per_m -128: loaded and reported success, then refused every BEV."""
+    self.reload_refused("bad_px_per_m", "px_per_m -128")
 
 
 @hostile(RELOAD, ("model:bad_json", "bad metadata.json"))

@@ -47,6 +47,7 @@ enum class WindowStatus {
   kNotEnoughHistory,  ///< the stream started less than one window before the query
   kStale,             ///< the newest sample is older than max_latency
   kGap,               ///< samples are missing inside the window
+  kNotFinite,         ///< the spectrum overflows (float32, as published): never expected for accepted samples
 };
 const char* toString(WindowStatus status);
 
@@ -76,8 +77,12 @@ class SpectralWindow {
   /// Index of a stream by name; -1 when unknown.
   int streamIndex(const std::string& name) const;
 
-  /// Adds one sample. Non-finite stamps or values and a wrong channel count are rejected (never
-  /// stored); an unknown stream index throws std::out_of_range.
+  /// Values beyond this magnitude are no sensor's (IMU, joint, foot-force units are far below):
+  /// drivers use +-DBL_MAX for "unknown", and their squares overflow the published float32 PSD.
+  static constexpr double kMaxAbsValue = 1e9;
+
+  /// Adds one sample. Non-finite stamps, non-finite values or values beyond +-kMaxAbsValue and a
+  /// wrong channel count are rejected (never stored); an unknown stream index throws std::out_of_range.
   PushResult push(int stream, double stamp, const double* values, std::size_t count);
   /// Same, judged against the clock `now` (s): a sample stamped more than max_future after it is
   /// refused (kFuture) so one bad stamp cannot starve the stream; when any buffered sample is that
