@@ -39,12 +39,17 @@ sterling extract "$out/bags/train" --out "$out/data/train"
 sterling extract "$out/bags/val" --out "$out/data/val"
 
 step "train STERLING (VICReg: viewpoint invariance + multi-modal correlation), $epochs epochs"
-if [ ! -f "$out/run/model.pt" ]; then
-  sterling train "$out/data/train" --val "$out/data/val" --out "$out/run" --epochs "$epochs" --seed 0
+if [ ! -f "$out/run/model.pt" ]; then  # --resume: an interrupted earlier demo continues from its checkpoint
+  sterling train "$out/data/train" --val "$out/data/val" --out "$out/run" --epochs "$epochs" --seed 0 --resume
 fi
 
 step "cluster the features (k by silhouette)"
-sterling cluster --model "$out/run/model.pt" --data "$out/data/train" --out "$out/clusters"
+# cluster refuses a folder holding an earlier result (it would number the clusters anew): the demo
+# keeps its clusters while they are of the model it has, and clusters again after a new training.
+[ "$out/run/model.pt" -nt "$out/clusters/clusters.yaml" ] && rm -rf "$out/clusters"
+if [ ! -f "$out/clusters/clusters.yaml" ]; then
+  sterling cluster --model "$out/run/model.pt" --data "$out/data/train" --out "$out/clusters"
+fi
 
 step "rank the clusters: preset operator ranking $ranking"
 sterling rank --clusters "$out/clusters" --order-terrains "$ranking"
