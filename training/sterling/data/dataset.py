@@ -105,7 +105,7 @@ class Shard:
                 raise bad(f"psd_{s}", f"dtype {x.dtype}, expected floats")
             # A NaN spectrum would train to a NaN loss and a NaN model without a word (the shards
             # are small next to the patches: checked whole).
-            finite = np.isfinite(x).reshape(len(x), -1).all(axis=1)
+            finite = np.isfinite(x).all(axis=(1, 2))  # x is (n, bins, channels), n may be 0
             if not finite.all():
                 raise bad(f"psd_{s}", f"{int((~finite).sum())} samples with NaN or infinite values "
                                       f"(the first: sample {int(np.argmin(finite))})")
