@@ -129,7 +129,7 @@ class IptNodelet : public nodelet::Nodelet {
     const double now = ros::Time::now().toSec();
     const auto r = window_->push(i, stamp.toSec(), v.data(), v.size(), now);
     const std::string& topic = topics_[stream];
-    if (window_->lastPushClearedBuffers())
+    if (window_->lastPushClearedBuffers() && throttle_.ready("time jumped back"))  // a /clock that keeps jumping: no flood
       NODELET_WARN("IptNodelet: %s: the clock (%.3f) is behind buffered samples: time jumped back, buffers cleared",
                    topic.c_str(), now);
     if (r == core::SpectralWindow::PushResult::kRejected) {

@@ -120,9 +120,11 @@ class PlannerNodelet : public nodelet::Nodelet {
 
   void report(const std::string& topic, const core::InputReport& r) {
     if (!r.accepted()) diag_->rejected(topic, core::toString(r.result));
-    if (r.result == core::InputResult::kTimeJump)
-      NODELET_WARN("PlannerNodelet: %s: time jumped back; odometry, costmaps and obstacles cleared", topic.c_str());
-    else if (!r.accepted() && throttle_.ready(topic + core::toString(r.result)))
+    if (r.result == core::InputResult::kTimeJump) {
+      // Throttled too: a /clock that keeps jumping back would otherwise flood /rosout.
+      if (throttle_.ready("time jumped back"))
+        NODELET_WARN("PlannerNodelet: %s: time jumped back; odometry, costmaps and obstacles cleared", topic.c_str());
+    } else if (!r.accepted() && throttle_.ready(topic + core::toString(r.result)))
       NODELET_ERROR("%s: %s (%s)", topic.c_str(), r.message.c_str(), core::toString(r.result));
   }
 
