@@ -104,24 +104,23 @@ NOVELTY_K = 5            # the k-th nearest bank feature (k / bank size ~ 0.1 %,
 NOVELTY_BANK = 4096      # training features the exported model carries (1 MB)
 
 
-def novelty_of(model, train_paths, held_out_paths, quantile=NOVELTY_QUANTILE, k=NOVELTY_K, bank_size=NOVELTY_BANK,
+def novelty_of(model, train, held_out, calibration_paths, quantile=NOVELTY_QUANTILE, k=NOVELTY_K, bank_size=NOVELTY_BANK,
                max_held_out=20000, seed=0):
     """(bank [bank_size, D] of training features, the export metadata's `novelty`): `bank_size` training
-    patches of `train_paths` drawn with `seed` (one random viewpoint each), and the threshold as the `quantile` of the k-th
-    neighbour distances in that bank of up to `max_held_out` patches of `held_out_paths`
-    (core.calibrate_novelty_threshold, the nodelet's code). Held-out shards that are the training
-    shards give a bank-excluded but not held-out calibration: tighter, more false novelty."""
+    patches of the Dataset `train` drawn with `seed` (one random viewpoint each), and the threshold as the `quantile` of the k-th
+    neighbour distances in that bank of up to `max_held_out` patches of the Dataset `held_out`
+    (core.calibrate_novelty_threshold, the nodelet's code). Without held-out data (None), the training
+    patches the bank does not hold: a bank-excluded but not held-out calibration, tighter, more false novelty.
+    `calibration_paths`: the shards the calibration patches came from, as given (the metadata's `data`)."""
     import numpy as np
 
     import sterling._core as core
 
-    from .data.dataset import Dataset
     from .train import encode
 
-    train = Dataset.load(train_paths)
     rng = np.random.default_rng(seed)
     order = rng.permutation(len(train))
-    same = [os.path.abspath(p) for p in held_out_paths] == [os.path.abspath(p) for p in train_paths]
+    same = held_out is None
     n_bank = min(bank_size, len(train) // 2 if same else len(train))  # small data: half bank, half calibration
     # One viewpoint per sample drawn at random, not the best one: the costmap sees terrain from every
     # distance of its view.
@@ -129,8 +128,7 @@ def novelty_of(model, train_paths, held_out_paths, quantile=NOVELTY_QUANTILE, k=
     if same:  # the training patches the bank does not hold
         held = encode(model, train.random_patch(np.sort(order[n_bank:n_bank + max_held_out]), rng))
     else:
-        data = Dataset.load(held_out_paths)
-        held = encode(model, data.random_patch(np.sort(rng.permutation(len(data))[:max_held_out]), rng))
+        held = encode(model, held_out.random_patch(np.sort(rng.permutation(len(held_out))[:max_held_out]), rng))
     if len(held) < 50 or len(bank) <= k:
         raise ValueError(f"novelty: {len(bank)} bank and {len(held)} held-out patches are too few to calibrate")
     th = core.calibrate_novelty_threshold(bank, k, held, quantile)
@@ -138,7 +136,7 @@ def novelty_of(model, train_paths, held_out_paths, quantile=NOVELTY_QUANTILE, k=
              k, th, quantile, len(held), "training (not in the bank)" if same else "held-out")
     return bank, {"k": k, "threshold": float(th), "quantile": quantile, "bank_size": int(len(bank)),
                   "calibration_patches": int(len(held)), "held_out": not same,
-                  "data": [os.path.abspath(p) for p in (held_out_paths)],
+                  "data": [os.path.abspath(p) for p in calibration_paths],
                   "score": "distance to the k-th nearest bank feature over the threshold (> 1: novel)"}
 
 
@@ -201,8 +199,11 @@ def export(model_path, utility_path, data_paths, out, novelty_data=None):
     model, info = load_model(model_path)
     head, udata = check_utility(utility_path, model, model_path)
     data = Dataset.load(data_paths)
-    if novelty_data:
-        Dataset.load(novelty_data)  # a corrupt held-out shard is refused, naming it, before the work
+    # Held-out shards are loaded (and so checked, a corrupt one refused by name) before the work;
+    # the training shards given again are no held-out data.
+    held_out = None
+    if novelty_data and [os.path.abspath(p) for p in novelty_data] != [os.path.abspath(p) for p in data_paths]:
+        held_out = Dataset.load(novelty_data)
     if data.patch_px != info["patch_px"]:
         raise InputError(model_path, f"trained on {info['patch_px']} px patches, but the --data shards have "
                                      f"{data.patch_px} px patches ({data.shards[0].path})")
@@ -222,9 +223,7 @@ def export(model_path, utility_path, data_paths, out, novelty_data=None):
             log.warning("export: no --novelty-data (held-out shards): novelty is calibrated on --data patches "
                         "outside the bank")
         try:
-            bank, novelty = novelty_of(model, data_paths, novelty_data or data_paths)
-        except InputError:  # a file's fault, not too little data
-            raise
+            bank, novelty = novelty_of(model, data, held_out, data_paths if held_out is None else novelty_data)
         except ValueError as e:  # too little data: the export stands, without novelty scoring
             log.warning("export: %s; the model scores no novelty", e)
     meta = ExportMetadata.of_run(info, info["config"]["method"], udata["order"],
