@@ -4,14 +4,13 @@ import logging
 import math
 import os
 import shutil
-import tempfile
 
 import cv2
 import numpy as np
 import yaml
 
 from .data.dataset import Dataset
-from .io import InputError, atomic_path, atomic_write_text, publish_permissions
+from .io import InputError, atomic_path, atomic_write_text, folder_beside, publish_folder
 from .train import encode, load_model
 
 log = logging.getLogger("sterling.cluster")
@@ -29,12 +28,10 @@ def run_cluster(model_path, data_paths, out_dir, *, k_max, n_init, examples, see
     # Everything is written into a temporary folder beside --out and moved in when complete
     # (clusters.yaml last): an interrupted or failed run leaves no cluster images without their
     # clusters.yaml, and nothing of an earlier run is mixed in.
-    parent = os.path.dirname(os.path.abspath(out_dir))
-    os.makedirs(parent, exist_ok=True)
     try:
-        tmp = tempfile.mkdtemp(prefix="." + os.path.basename(os.path.abspath(out_dir)) + ".", suffix=".part", dir=parent)
+        tmp = folder_beside(out_dir)
     except OSError as exc:
-        raise InputError(parent, f"cannot write there ({exc.strerror or exc})") from None
+        raise InputError(os.path.dirname(os.path.abspath(out_dir)), f"cannot write there ({exc.strerror or exc})") from None
     try:
         result = _cluster_into(tmp, model_path, data_paths, data, model, k_max=k_max, n_init=n_init,
                                examples=examples, seed=seed, max_samples=max_samples)
@@ -59,9 +56,7 @@ def _move_in(tmp, out_dir):
     """The finished files of `tmp` into `out_dir`: a rename of the folder when --out does not exist,
     else file by file with clusters.yaml last (the result is complete once it is there), after
     removing cluster images left by an interrupted earlier run."""
-    publish_permissions(tmp, directory=True)
-    for name in os.listdir(tmp):
-        publish_permissions(os.path.join(tmp, name))
+    publish_folder(tmp)
     if not os.path.exists(out_dir):
         os.rename(tmp, out_dir)
         return

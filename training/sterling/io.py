@@ -16,6 +16,20 @@ def publish_permissions(path, directory=False):
     os.chmod(path, (0o777 if directory else 0o666) & ~_umask())
 
 
+def folder_beside(path, suffix=".part"):
+    """A new private folder next to `path` (on its filesystem, so it can be renamed into place)."""
+    parent = os.path.dirname(os.path.abspath(path))
+    os.makedirs(parent, exist_ok=True)
+    return tempfile.mkdtemp(prefix="." + os.path.basename(os.path.abspath(path)) + ".", suffix=suffix, dir=parent)
+
+
+def publish_folder(folder):
+    """publish_permissions for a folder written privately and the files in it."""
+    publish_permissions(folder, directory=True)
+    for name in os.listdir(folder):
+        publish_permissions(os.path.join(folder, name))
+
+
 @contextlib.contextmanager
 def atomic_path(path):
     """Yields a temporary path in the target's folder; renames it to `path` only on success.

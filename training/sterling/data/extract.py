@@ -17,7 +17,6 @@ import logging
 import math
 import os
 import shutil
-import tempfile
 import time
 
 import cv2
@@ -26,7 +25,7 @@ import numpy as np
 import sterling._core as core
 
 from ..config import dataclass_from_dict
-from ..io import publish_permissions
+from ..io import folder_beside, publish_folder
 from ..jobs import map_jobs
 from ..robot import FEET, LEG_JOINTS
 
@@ -332,22 +331,18 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
 
 def write_shard(path, meta, arrays):
     """Writes a shard folder atomically (temporary folder, then rename)."""
-    parent = os.path.dirname(os.path.abspath(path))
-    os.makedirs(parent, exist_ok=True)
-    tmp = tempfile.mkdtemp(prefix="." + os.path.basename(path) + ".", suffix=".part", dir=parent)
+    tmp = folder_beside(path)
     old = None  # where the shard this one replaces was moved aside, while it is there
     try:
         for k, a in arrays.items():
             np.save(os.path.join(tmp, k + ".npy"), np.ascontiguousarray(a))
         with open(os.path.join(tmp, "meta.json"), "w") as f:
             json.dump(meta, f, indent=1)
-        publish_permissions(tmp, directory=True)
-        for name in os.listdir(tmp):
-            publish_permissions(os.path.join(tmp, name))
+        publish_folder(tmp)
         if os.path.exists(path):
             # The old shard is moved aside before the new one takes its name and deleted after, so
             # that an interruption leaves the old or the new shard at `path`, never neither.
-            aside = tempfile.mkdtemp(prefix="." + os.path.basename(path) + ".", suffix=".old", dir=parent)
+            aside = folder_beside(path, ".old")
             os.rmdir(aside)
             old = aside
             os.rename(path, old)
