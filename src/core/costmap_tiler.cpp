@@ -38,6 +38,14 @@ void TilerParams::validate() const {
 TilerParams tilerParamsFor(const TilerParams& requested, int model_dense_stride_px, std::string& why) {
   TilerParams p = requested;
   why.clear();
+  // The stride is the operator's (~costmap/stride_px), the patch the model's: a stride that does not
+  // divide this model's patch is refused like a dense mode the model lacks, not thrown on each frame.
+  if (p.stride_px < 0 || p.stride_px > p.patch_px || (p.stride_px > 0 && p.patch_px % p.stride_px != 0)) {
+    why = "stride_px " + std::to_string(p.stride_px) + " does not divide the model's patch of " +
+          std::to_string(p.patch_px) + " px";
+    p.stride_px = 0;
+    return p;
+  }
   if (!p.dense()) return p;
   if (model_dense_stride_px <= 0)
     why = "the model has no dense mode (exported before it existed: export it again)";

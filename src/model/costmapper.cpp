@@ -5,8 +5,9 @@ namespace model {
 
 core::TilerParams Costmapper::resolve(const TorchCostModel& model, core::TilerParams requested, std::string& why) {
   requested.patch_px = model.info().patch_px;
-  requested.validate();  // a stride that does not divide the patch is refused here, with its value
-  return core::tilerParamsFor(requested, model.info().dense_stride_px, why);
+  const core::TilerParams p = core::tilerParamsFor(requested, model.info().dense_stride_px, why);
+  p.validate();
+  return p;
 }
 
 Costmapper::Costmapper(const TorchCostModel& model, const core::BevSpec& bev, core::TilerParams requested,

@@ -51,7 +51,7 @@ class CostmapNodelet : public nodelet::Nodelet {
       frame_ = ros_glue::checkedFrame(pnh_, "costmap/frame", ros_glue::paramString(pnh_, "costmap/frame", "base_link"));
       if (frame_.empty()) frame_ = "base_link";
       order_ = ros_glue::paramString(pnh_, "costmap/preference_order", "");
-      loadModel();  // before the diagnostics, whose timer would wait on model_mutex_ during the load
+      loadModel(model_path_);  // before the diagnostics, whose timer would wait on model_mutex_ during the load
       diag_ = std::make_unique<ros_glue::NodeletDiagnostics>(
           nh_, pnh_, "sterling costmap (" + getName() + ")",
           [this](diagnostic_updater::DiagnosticStatusWrapper& s) { modelDiagnostics(s); });
@@ -75,6 +75,7 @@ class CostmapNodelet : public nodelet::Nodelet {
     std::lock_guard<std::mutex> lock(model_mutex_);
     s.add("model", model_path_.empty() ? "(none)" : model_path_);
     s.add("model loaded", model_ ? "yes" : "no");
+    if (!reload_error_.empty()) s.add("last reload refused", reload_error_);
     if (model_) {
       s.add("model method", model_->info().method);
       s.add("model preference order", model_->info().preference_order);
@@ -98,6 +99,8 @@ class CostmapNodelet : public nodelet::Nodelet {
     s.add("last inference (ms)", last_ms_);
     if (!model_)
       s.mergeSummary(diagnostic_msgs::DiagnosticStatus::ERROR, model_error_);
+    else if (!reload_error_.empty())
+      s.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "~reload_model refused: the earlier model in use");
     else if (invalid_frames_ > 0)
       s.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "model returned invalid costs (cells unseen)");
     else if (!order_error_.empty())
@@ -108,27 +111,48 @@ class CostmapNodelet : public nodelet::Nodelet {
       s.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "model scores no novelty: unseen terrain costs as its nearest cluster");
   }
 
-  // Loads and contract-checks the model; on failure keeps none (and says so on every frame).
-  bool loadModel() {
-    std::lock_guard<std::mutex> lock(model_mutex_);
-    costmapper_.reset();  // holds a reference to the model
-    model_.reset();
-    if (model_path_.empty()) {
-      model_error_ = "no model: set the ~model parameter to an exported TorchScript file";
+  // Loads and contract-checks the model at `path`. At start a failure leaves no model (nothing is
+  // published, an error on every frame). A failed ~reload_model keeps the model in use: a mistyped
+  // path or a half-copied file must not take the robot's costmap away (the planner would stop on a
+  // stale costmap in the middle of a mission); the response and the diagnostics say what was refused.
+  bool loadModel(const std::string& path) {
+    std::unique_ptr<model::TorchCostModel> loaded;
+    std::string error;
+    if (path.empty()) {
+      error = "no model: set the ~model parameter to an exported TorchScript file";
     } else {
-      try {
-        model_ = std::make_unique<model::TorchCostModel>(model_path_, threads_);
-        model_error_.clear();
-        NODELET_INFO("CostmapNodelet: model %s (%s, %d px patches of %.3f m, %.1f px/m, order %s), %d threads",
-                     model_path_.c_str(), model_->info().method.c_str(), model_->info().patch_px,
-                     model_->info().patch_m, model_->info().px_per_m, model_->info().preference_order.c_str(), threads_);
-        return true;
+      try {  // outside model_mutex_: the model in use goes on costing frames while this one loads
+        loaded = std::make_unique<model::TorchCostModel>(path, threads_);
       } catch (const std::exception& e) {
-        model_error_ = e.what();
+        error = e.what();
       }
     }
-    NODELET_ERROR("CostmapNodelet: %s; publishing nothing until ~reload_model succeeds", model_error_.c_str());
-    return false;
+    std::lock_guard<std::mutex> lock(model_mutex_);
+    if (!loaded) {
+      if (model_) {
+        reload_error_ = error;
+        NODELET_ERROR("CostmapNodelet: ~reload_model refused: %s; the model in use stays: %s", error.c_str(),
+                      model_path_.c_str());
+      } else {
+        model_error_ = error;
+        NODELET_ERROR("CostmapNodelet: %s; publishing nothing until ~reload_model succeeds", error.c_str());
+      }
+      return false;
+    }
+    costmapper_.reset();  // holds a reference to the model it replaces
+    model_ = std::move(loaded);
+    model_path_ = path;
+    model_error_.clear();
+    reload_error_.clear();
+    const auto& info = model_->info();
+    // The stride's fit to this model is known now, not at the first frame: said once, here.
+    model::Costmapper::resolve(*model_, core::TilerParams{info.patch_px, min_valid_, stride_px_}, stride_why_);
+    if (!stride_why_.empty())
+      NODELET_ERROR("CostmapNodelet: ~costmap/stride_px %d with model %s: %s; tiling at %d px instead", stride_px_,
+                    path.c_str(), stride_why_.c_str(), info.patch_px);
+    NODELET_INFO("CostmapNodelet: model %s (%s, %d px patches of %.3f m, %.1f px/m, order %s), %d threads", path.c_str(),
+                 info.method.c_str(), info.patch_px, info.patch_m, info.px_per_m, info.preference_order.c_str(), threads_);
+    return true;
   }
 
   // The runtime preference order onto the costmapper (under model_mutex_); a refusal keeps the
@@ -184,15 +208,25 @@ class CostmapNodelet : public nodelet::Nodelet {
   bool reloadCb(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
     res.success = false;
     ros_glue::guarded("CostmapNodelet", pnh_.resolveName("reload_model"), [&] {
+      std::string path;
       try {
-        model_path_ = ros_glue::paramString(pnh_, "model", model_path_);  // a number is refused, not ignored
+        path = ros_glue::paramString(pnh_, "model", model_path_);  // a number is refused, not ignored
       } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(model_mutex_);
+        reload_error_ = e.what();
         res.message = e.what();
-        NODELET_ERROR("CostmapNodelet: reload refused, the model in use stays: %s", e.what());
+        NODELET_ERROR("CostmapNodelet: ~reload_model refused: %s; the model in use stays: %s", e.what(),
+                      model_path_.empty() ? "(none)" : model_path_.c_str());
         return;
       }
-      res.success = loadModel();
-      res.message = res.success ? "loaded " + model_path_ : model_error_;
+      res.success = loadModel(path);
+      std::lock_guard<std::mutex> lock(model_mutex_);
+      if (res.success)
+        res.message = "loaded " + path;
+      else if (model_)
+        res.message = reload_error_ + "; the model in use stays: " + model_path_;
+      else
+        res.message = model_error_;
     });
     if (!res.success && res.message.empty()) res.message = "reload failed (see the log)";
     return true;
@@ -247,13 +281,10 @@ class CostmapNodelet : public nodelet::Nodelet {
         costmapper_.reset();
         costmapper_ = std::make_unique<model::Costmapper>(*model_, spec, core::TilerParams{info.patch_px, min_valid_, stride_px_},
                                                           novelty_);
-        stride_why_ = costmapper_->strideRefusal();
+        stride_why_ = costmapper_->strideRefusal();  // as loadModel() said
         novelty_why_ = costmapper_->noveltyRefusal();
         // Throttled: BEVs of alternating geometry (two publishers) rebuild the tiler on every frame.
         if (!novelty_why_.empty()) NODELET_WARN_THROTTLE(5.0, "CostmapNodelet: ~costmap/novelty: %s", novelty_why_.c_str());
-        if (!stride_why_.empty())
-          NODELET_ERROR_THROTTLE(5.0, "CostmapNodelet: ~costmap/stride_px %d with model %s: %s; tiling at %d px instead",
-                                 stride_px_, model_path_.c_str(), stride_why_.c_str(), info.patch_px);
         applyOrder();
       } catch (const std::exception& ex) {
         NODELET_ERROR_THROTTLE(5.0, "%s: %s", topic.c_str(), ex.what());
@@ -356,7 +387,8 @@ class CostmapNodelet : public nodelet::Nodelet {
   }
 
   ros::NodeHandle nh_, pnh_;
-  std::string model_path_, frame_, model_error_;
+  std::string model_path_, frame_, model_error_;  // the model in use, and why there is none
+  std::string reload_error_;  // why the last ~reload_model was refused while a model stayed in use ("" after a load)
   int threads_ = 2;
   std::uint64_t frames_ = 0, invalid_frames_ = 0, invalid_cells_ = 0;
   double last_ms_ = 0.0;

@@ -184,8 +184,8 @@ void sterling::python::bindCostmap(py::module_& m) {
         TilerParams want;
         want.patch_px = patch_px;
         want.stride_px = requested_stride_px;
-        want.validate();
-        const TilerParams p = tilerParamsFor(want, model_dense_stride_px, why);
+        const TilerParams p = tilerParamsFor(want, model_dense_stride_px, why);  // a stride not dividing the patch: why
+        p.validate();
         return py::make_tuple(p.stride_px, why);
       },
       py::arg("requested_stride_px"), py::arg("patch_px"), py::arg("model_dense_stride_px"),

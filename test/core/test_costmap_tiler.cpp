@@ -212,3 +212,22 @@ TEST(CostmapTiler, DenseModeOnlyWhereTheModelCanGiveIt) {
   EXPECT_EQ(tilerParamsFor(TilerParams{64, 0.7, 0}, 0, why).min_valid_fraction, 0.7);  // tiling needs nothing
   EXPECT_TRUE(why.empty());
 }
+
+// ~costmap/stride_px is set before the model is known: one that does not divide this model's patch
+// is refused with its value and the patch (the costmap tiles), not thrown on every frame.
+TEST(CostmapTiler, StrideThatDoesNotDivideTheModelsPatchFallsBackToTiling) {
+  std::string why;
+  TilerParams want;
+  want.stride_px = 24;
+  want.patch_px = 64;
+  const TilerParams p = tilerParamsFor(want, 16, why);
+  EXPECT_EQ(p.stride(), 64);
+  EXPECT_NO_THROW(p.validate());
+  EXPECT_NE(why.find("stride_px 24 does not divide the model's patch of 64 px"), std::string::npos) << why;
+  want.stride_px = 128;  // larger than the patch
+  EXPECT_EQ(tilerParamsFor(want, 16, why).stride(), 64);
+  EXPECT_NE(why.find("stride_px 128"), std::string::npos) << why;
+  want.stride_px = 32;  // divides it and is a multiple of the dense stride: used
+  EXPECT_EQ(tilerParamsFor(want, 16, why).stride(), 32);
+  EXPECT_TRUE(why.empty()) << why;
+}

@@ -139,7 +139,7 @@ def c_scan_unknown_frame(self):
 
 @hostile(RELOAD, ("model:missing", "cannot load the TorchScript model"))
 def c_reload_missing_file(self):
-    """~reload_model with ~model naming a file that does not exist: error, no model, nothing published."""
+    """~reload_model with ~model naming a file that does not exist: refused, the model in use goes on publishing."""
     self.reload_refused("missing", "cannot load the TorchScript model")
 
 
@@ -1167,10 +1167,11 @@ class TestHostileInputs(unittest.TestCase):
             self.assertFalse(r.success, f"{name}: reload succeeded: {r.message}")
             self.assertIn(path, r.message)
             self.assertIn(why, r.message)
+            self.assertIn("the model in use stays: " + self.models["good"], r.message)
+            # The model in use goes on costing frames: a refused reload never takes the costmap away.
             t = self.S.t
-            self.wait_sim(0.6)
-            late = self.grids_since_stamp(t + 0.05)
-            self.assertFalse(late, f"{len(late)} costmaps published after the model was refused (none documented)")
+            self.assertTrue(self.wait_until(lambda: len(self.grids_since_stamp(t + 0.05)) >= 3, 20.0),
+                            f"{name}: no costmap after the refused reload (the model in use must stay)")
         finally:
             self.restore_model()
 
@@ -1396,8 +1397,10 @@ class TestHostileInputs(unittest.TestCase):
                 problems.append(f"{k}: never OK")
         if not any(v.key == "model loaded" and v.value == "yes" for st in seen["sterling costmap"] for v in st.values):
             problems.append("costmap: never reported 'model loaded: yes'")
-        if not any(v.key == "model loaded" and v.value == "no" for st in seen["sterling costmap"] for v in st.values):
-            problems.append("costmap: never reported 'model loaded: no' (the test starts it without a model)")
+        # A refused ~reload_model keeps the model in use, and says so (WARN, with the reason).
+        if not any(st.level == 1 and any(v.key == "last reload refused" for v in st.values) and
+                   any(v.key == "model loaded" and v.value == "yes" for v in st.values) for st in seen["sterling costmap"]):
+            problems.append("costmap: never reported a refused reload (WARN, 'last reload refused', model loaded: yes)")
         self.assertFalse(problems, "\n".join(problems))
 
 

@@ -310,10 +310,14 @@ def test_costmap_stride_from_the_robot_yaml_as_the_nodelet_decides(tmp_path, cap
     tiler = costmap_tiler(robot, source)
     assert not tiler.dense and tiler.cell_m == 0.5
     assert "no dense mode" in caplog.text
+    # A stride that does not divide the model's 64 px patch: tiling and a warning naming both, as the
+    # costmap nodelet decides when it loads the model (it threw on every frame before 2026-12-24).
     cfg["costmap"]["stride_px"] = 24
     (tmp_path / "bad.yaml").write_text(yaml.safe_dump(cfg))
-    with pytest.raises(ConfigError, match="stride_px"):
-        costmap_tiler(load_robot(str(tmp_path / "bad.yaml")), source)
+    caplog.clear()
+    tiler = costmap_tiler(load_robot(str(tmp_path / "bad.yaml")), source)
+    assert not tiler.dense and tiler.cell_m == 0.5
+    assert "stride_px 24 does not divide the model's patch of 64 px" in caplog.text
 
 
 def _fake_steps(calls, fail_with=None):

@@ -26,11 +26,11 @@ struct CostmapFrame {
 
 class Costmapper {
  public:
-  /// `requested.patch_px` is replaced by the model's; a dense stride the model cannot give falls
-  /// back to tiling (strideRefusal() says why). Novel terrain is scored when `novelty.enabled` and the
+  /// `requested.patch_px` is replaced by the model's; a stride that does not divide the model's patch,
+  /// or a dense stride the model cannot give, falls back to tiling (strideRefusal() says why). Novel terrain is scored when `novelty.enabled` and the
   /// model carries a novelty bank (noveltyRefusal() says why not otherwise).
-  /// @throws std::invalid_argument for a BEV that does not split into the model's patches, a stride
-  /// that does not divide them, or a novel cost outside [0, 1].
+  /// @throws std::invalid_argument for a BEV that does not split into the model's patches or a novel
+  /// cost outside [0, 1].
   Costmapper(const TorchCostModel& model, const core::BevSpec& bev, core::TilerParams requested,
              core::NoveltyParams novelty = {});
 
@@ -58,9 +58,11 @@ class Costmapper {
   /// @throws std::invalid_argument on a size or type mismatch, std::runtime_error if the model fails.
   CostmapFrame compute(const cv::Mat& bev, const cv::Mat& valid, bool bgr) const;
 
- private:
+  /// The tiler parameters a Costmapper of `model` uses for `requested`, and in `why` why the requested
+  /// stride is not used ("" when it is): known when the model is loaded, before any BEV.
   static core::TilerParams resolve(const TorchCostModel& model, core::TilerParams requested, std::string& why);
 
+ private:
   const TorchCostModel& model_;
   core::BevSpec bev_;
   std::string why_;
