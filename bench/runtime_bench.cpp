@@ -1,6 +1,7 @@
 // Runtime latency of the pipeline's steps on this CPU, measured on rendered frames of a world:
 // BEV warp, costmap (model::Costmapper, the costmap nodelet's step: tiling + one batched TorchScript
-// forward, or the dense forward), planner (31 arcs with terrain and laser points), and their sum
+// forward, or the dense forward), planner (31 arcs with terrain and laser points; again with a
+// 20000-point cloud, as a 3D lidar projected to 2D gives, beside it), and their sum
 // (camera to cmd_vel, without ROS transport: the nodelets share pointers). Prints medians and rates
 // against the targets (costmap >= 15 Hz, planner >= 40 Hz).
 //
@@ -91,7 +92,12 @@ int main(int argc, char** argv) {
     const double a = -2.35 + i * 4.7 / 270;
     scan.emplace_back(4.0, 4.0 * std::tan(std::clamp(a, -1.2, 1.2)));
   }
-  std::vector<double> t_bev, t_cost, t_plan, t_total, cells;
+  // A 3D lidar's cloud projected to 2D (the planner's max_scan_points, 20000): the walls of a 2.4 m
+  // corridor, 8 m long, 3 cm thick. Every point within reach of the arcs; deterministic.
+  std::vector<Eigen::Vector2d> cloud;
+  for (int i = 0; i < 20000; ++i)
+    cloud.emplace_back(8.0 * ((i * 7919) % 20000) / 20000.0, (i % 2 ? 1.2 : -1.2) + 0.03 * (((i * 104729) % 1000) / 1000.0 - 0.5));
+  std::vector<double> t_bev, t_cost, t_plan, t_cloud, t_total, cells;
   for (int k = 0; k < n; ++k) {
     const cv::Mat frame(480, 640, CV_8UC3, data.data() + static_cast<std::size_t>(k) * 480 * 640 * 3);
     const auto t0 = Clock::now();
@@ -103,11 +109,15 @@ int main(int argc, char** argv) {
     const auto plan = planner.plan(Eigen::Vector2d(8.0, 1.0), scan, [&](double x, double y) { return costmap.at(x, y); }, 0.8);
     const auto t3 = Clock::now();
     if (plan.arcs.empty()) return 1;
+    const auto dense = planner.plan(Eigen::Vector2d(8.0, 0.5), cloud, [&](double x, double y) { return costmap.at(x, y); }, 0.8);
+    const auto t4 = Clock::now();
+    if (dense.best < 0) return 1;  // the corridor is open ahead
     auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
     if (k == 0) continue;  // warm-up
     t_bev.push_back(ms(t0, t1));
     t_cost.push_back(ms(t1, t2));
     t_plan.push_back(ms(t2, t3));
+    t_cloud.push_back(ms(t3, t4));
     t_total.push_back(ms(t0, t3));
     cells.push_back(frame_costs.evaluated);
   }
@@ -122,6 +132,8 @@ int main(int argc, char** argv) {
   std::printf("  BEV warp          %7.2f ms\n", b);
   std::printf("  costmap           %7.2f ms  %6.1f Hz   target 15 Hz: %.2fx\n", c, 1000.0 / c, 1000.0 / c / 15.0);
   std::printf("  planner           %7.2f ms  %6.1f Hz   target 40 Hz: %.2fx\n", pl, 1000.0 / pl, 1000.0 / pl / 40.0);
+  const double cl = median(t_cloud);
+  std::printf("  planner, 20000-point cloud %7.2f ms  %6.1f Hz   target 40 Hz: %.2fx\n", cl, 1000.0 / cl, 1000.0 / cl / 40.0);
   std::printf("  camera -> cmd_vel %7.2f ms  %6.1f Hz\n", tot, 1000.0 / tot);
   std::printf("costmap_ms %.4f\n", c);
   return 0;

@@ -23,6 +23,7 @@ add_library(sterling_core SHARED
   spectral_window.cpp
   costmap_tiler.cpp
   arc_planner.cpp
+  obstacle_grid.cpp
   terrain_history.cpp
   navigator.cpp
   image_check.cpp

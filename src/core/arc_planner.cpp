@@ -101,8 +101,28 @@ double ArcPlanner::stoppingDistance(double speed) const {
   return speed > 0.0 ? speed * speed / (2.0 * params_.max_decel) : 0.0;
 }
 
+double ArcPlanner::obstacleReach() const {
+  const ArcPlannerParams& p = params_;
+  return p.max_free_path_length + std::hypot(0.5 * p.robot_length + p.obstacle_margin, 0.5 * p.robot_width + p.obstacle_margin) +
+         p.max_clearance;
+}
+
+ObstacleGrid ArcPlanner::obstacleGrid(const std::vector<Eigen::Vector2d>& obstacles) const {
+  // Cells of about the area per point (a few points each), between 10 cm (a fifth of the Spot's
+  // width: a 20000-point cloud) and 50 cm (a 2D laser's few hundred beams, where finer cells cost
+  // more to visit than the points they skip), and never more than 256 x 256 of them.
+  const double reach = obstacleReach();
+  const double area_per_point = M_PI * reach * reach / static_cast<double>(std::max<std::size_t>(1, obstacles.size()));
+  const double cell = std::clamp(std::sqrt(area_per_point), 0.1, 0.5);
+  return ObstacleGrid(obstacles, reach, std::max(cell, 2.0 * reach / 256.0));
+}
+
 Arc ArcPlanner::evaluateGeometry(double k, const Eigen::Vector2d& goal, const std::vector<Eigen::Vector2d>& obstacles,
                                  double v) const {
+  return evaluateGeometry(k, goal, obstacleGrid(obstacles), v);
+}
+
+Arc ArcPlanner::evaluateGeometry(double k, const Eigen::Vector2d& goal, const ObstacleGrid& near, double v) const {
   const ArcPlannerParams& p = params_;
   Arc a;
   a.curvature = k;
@@ -128,26 +148,19 @@ Arc ArcPlanner::evaluateGeometry(double k, const Eigen::Vector2d& goal, const st
   const double raw_half_l = 0.5 * p.robot_length, raw_half_w = 0.5 * p.robot_width;
   a.free_length = a.length;
   double clearance = p.max_clearance;
-  // Only points that can matter: within reach of the arc.
-  const double reach = a.length + std::hypot(half_l, half_w) + p.max_clearance;
-  std::vector<Eigen::Vector2d> near;
-  near.reserve(obstacles.size());
-  for (const auto& o : obstacles)
-    if (std::isfinite(o.x()) && std::isfinite(o.y()) && o.squaredNorm() <= reach * reach) near.push_back(o);
+  // Only the points that can be inside the inflated footprint at each state (the grid holds those
+  // within obstacleReach(), which covers every arc's states and clearance).
   const int steps = std::max(1, static_cast<int>(std::ceil(a.length / p.collision_step)));
+  const double touching = 0.0;
   for (int i = 0; i <= steps && !near.empty(); ++i) {
     const double s = a.length * i / steps;
     const Pose2D q = a.poseAt(s);
     const double c = std::cos(q.theta), sn = std::sin(q.theta);
-    bool hit = false;
-    for (const auto& o : near) {
+    const bool hit = near.visitNear(q, half_l, half_w, touching, [&](const Eigen::Vector2d& o) {
       const double dx = o.x() - q.x, dy = o.y() - q.y;
       const Eigen::Vector2d local(c * dx + sn * dy, -sn * dx + c * dy);
-      if (std::abs(local.x()) <= half_l && std::abs(local.y()) <= half_w) {
-        hit = true;
-        break;
-      }
-    }
+      return std::abs(local.x()) <= half_l && std::abs(local.y()) <= half_w;
+    });
     if (hit) {
       a.free_length = std::max(0.0, s - p.collision_step);
       break;
@@ -159,10 +172,12 @@ Arc ArcPlanner::evaluateGeometry(double k, const Eigen::Vector2d& goal, const st
   for (int i = 0; i <= csteps && !near.empty(); ++i) {
     const Pose2D q = a.poseAt(clear_len * i / csteps);
     const double c = std::cos(q.theta), sn = std::sin(q.theta);
-    for (const auto& o : near) {
+    // Points farther than the clearance found so far cannot lower it: the grid skips their cells.
+    near.visitNear(q, raw_half_l, raw_half_w, clearance, [&](const Eigen::Vector2d& o) {
       const double dx = o.x() - q.x, dy = o.y() - q.y;
       clearance = std::min(clearance, boxDistance({c * dx + sn * dy, -sn * dx + c * dy}, raw_half_l, raw_half_w));
-    }
+      return false;
+    });
   }
   a.clearance = clearance;
   const Pose2D end = a.poseAt(a.free_length);
@@ -229,9 +244,10 @@ PlanResult ArcPlanner::plan(const Eigen::Vector2d& goal, const std::vector<Eigen
   PlanResult out;
   out.arcs.reserve(static_cast<std::size_t>(p.num_arcs));
   double best = std::numeric_limits<double>::infinity();
+  const ObstacleGrid grid = obstacleGrid(obstacles);  // once for all arcs
   for (int i = 0; i < p.num_arcs; ++i) {
     const double k = p.num_arcs == 1 ? 0.0 : -p.max_curvature + 2.0 * p.max_curvature * i / (p.num_arcs - 1);
-    Arc a = evaluateGeometry(k, goal, obstacles, v);
+    Arc a = evaluateGeometry(k, goal, grid, v);
     // graph_navigation's LinearEvaluator: the distance term is the length of the path to the goal
     // through this arc (the free path, then straight from its end), so with its default weights
     // (1, -1) the free-path term offsets the arc's own length. Scoring the end's distance alone

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <vector>
 
 #include "sterling/core/arc_planner.hpp"
@@ -481,4 +482,84 @@ TEST(ArcPlanner, FootprintGridIsBounded) {
   EXPECT_EQ(ArcPlanner(p).footprintPoints().size(), 101u * 47u);
   p.footprint_step = 0.0;  // centre point only
   EXPECT_EQ(ArcPlanner(p).footprintPoints().size(), 1u);
+}
+
+namespace {
+
+// The free path and clearance of one arc with every point tested at every state: the planner's
+// definition, without the ObstacleGrid that makes it fast (the two must agree to the last bit).
+void bruteForceGeometry(const ArcPlannerParams& p, const Arc& empty, const std::vector<Eigen::Vector2d>& obstacles,
+                        double& free_length, double& clearance) {
+  const double half_l = 0.5 * p.robot_length + p.obstacle_margin, half_w = 0.5 * p.robot_width + p.obstacle_margin;
+  const double raw_l = 0.5 * p.robot_length, raw_w = 0.5 * p.robot_width;
+  free_length = empty.length;
+  const int steps = std::max(1, static_cast<int>(std::ceil(empty.length / p.collision_step)));
+  for (int i = 0; i <= steps; ++i) {
+    const double s = empty.length * i / steps;
+    const Pose2D q = empty.poseAt(s);
+    const double c = std::cos(q.theta), sn = std::sin(q.theta);
+    bool hit = false;
+    for (const auto& o : obstacles) {
+      const double dx = o.x() - q.x, dy = o.y() - q.y;
+      hit = hit || (std::abs(c * dx + sn * dy) <= half_l && std::abs(-sn * dx + c * dy) <= half_w);
+    }
+    if (hit) {
+      free_length = std::max(0.0, s - p.collision_step);
+      break;
+    }
+  }
+  clearance = p.max_clearance;
+  const double clear_len = p.clearance_fraction * free_length;
+  const int csteps = std::max(1, static_cast<int>(std::ceil(clear_len / (5.0 * p.collision_step))));
+  for (int i = 0; i <= csteps; ++i) {
+    const Pose2D q = empty.poseAt(clear_len * i / csteps);
+    const double c = std::cos(q.theta), sn = std::sin(q.theta);
+    for (const auto& o : obstacles) {
+      const double dx = o.x() - q.x, dy = o.y() - q.y;
+      const double lx = c * dx + sn * dy, ly = -sn * dx + c * dy;
+      clearance = std::min(clearance, std::hypot(std::max(std::abs(lx) - raw_l, 0.0), std::max(std::abs(ly) - raw_w, 0.0)));
+    }
+  }
+}
+
+}  // namespace
+
+// plan() buckets the scan (ObstacleGrid) so a 20000-point cloud fits the control period; every arc's
+// free path, clearance and cost must be what testing every point at every state gives.
+TEST(ArcPlanner, BucketedObstaclesGiveTheArcsOfTheFullScan) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0), n(-0.03, 0.03);
+  std::vector<std::vector<Eigen::Vector2d>> scenes(4);
+  for (int i = 0; i < 4000; ++i) scenes[0].emplace_back(8.0 * u(rng), (i % 2 ? 1.0 : -1.0) + n(rng));  // corridor
+  for (int i = 0; i < 3000; ++i) {  // scattered, some on the robot's path
+    const double r = 0.5 + 7.0 * std::sqrt(u(rng)), a = 2.0 * M_PI * u(rng);
+    scenes[1].emplace_back(r * std::cos(a), r * std::sin(a));
+  }
+  for (int i = 0; i < 2000; ++i) {  // a ring 3 m away with a gap ahead
+    const double a = -2.5 + 5.0 * u(rng);
+    if (std::abs(a) > 0.25) scenes[2].emplace_back((3.0 + n(rng)) * std::cos(a), (3.0 + n(rng)) * std::sin(a));
+  }
+  scenes[3] = {{0.9, 0.05}, {2.0, -0.4}, {40.0, 0.0}, {1.0, std::numeric_limits<double>::quiet_NaN()}};  // sparse
+  for (const double speed : {0.0, 0.9}) {
+    ArcPlannerParams p;  // the product's defaults (Spot footprint, 2 cm collision steps)
+    const ArcPlanner planner(p);
+    for (std::size_t sc = 0; sc < scenes.size(); ++sc) {
+      const Eigen::Vector2d goal(6.0, 1.0);
+      const PlanResult r = planner.plan(goal, scenes[sc], {}, speed);
+      ASSERT_EQ(r.arcs.size(), static_cast<std::size_t>(p.num_arcs));
+      std::vector<Eigen::Vector2d> finite;
+      for (const auto& o : scenes[sc])
+        if (o.allFinite()) finite.push_back(o);
+      int blocked = 0;
+      for (const Arc& a : r.arcs) {
+        const Arc empty = planner.evaluateGeometry(a.curvature, goal, std::vector<Eigen::Vector2d>{}, speed);
+        double free_length = 0.0, clearance = 0.0;
+        bruteForceGeometry(p, empty, finite, free_length, clearance);
+        EXPECT_EQ(a.free_length, free_length) << "scene " << sc << " curvature " << a.curvature;
+        EXPECT_EQ(a.clearance, clearance) << "scene " << sc << " curvature " << a.curvature;
+        blocked += a.free_length < a.length;
+      }
+      if (sc < 3) EXPECT_GT(blocked, 0) << "scene " << sc << " must cut some arcs short to test anything";
+    }
+  }
 }

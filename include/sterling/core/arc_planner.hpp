@@ -7,6 +7,7 @@
 #include <functional>
 #include <vector>
 
+#include "sterling/core/obstacle_grid.hpp"
 #include "sterling/core/se2.hpp"
 
 namespace sterling {
@@ -83,6 +84,13 @@ class ArcPlanner {
   /// Geometry of one arc (lengths, clearance, goal distance), without the objective.
   Arc evaluateGeometry(double curvature, const Eigen::Vector2d& goal, const std::vector<Eigen::Vector2d>& obstacles,
                        double current_speed) const;
+  /// As above, among the points of `obstacles` built by obstacleGrid() (plan() builds it once).
+  Arc evaluateGeometry(double curvature, const Eigen::Vector2d& goal, const ObstacleGrid& obstacles,
+                       double current_speed) const;
+  /// The obstacle points that can matter to some arc (within obstacleReach() m), bucketed.
+  ObstacleGrid obstacleGrid(const std::vector<Eigen::Vector2d>& obstacles) const;
+  /// m: the longest arc, plus the inflated footprint's half diagonal, plus max_clearance.
+  double obstacleReach() const;
   /// J_terrain = sum_i gamma^i C(s_i) / (N + 1) (the paper's Eq. 2) over N + 1 states spaced
   /// `terrain_spacing` m along the arc's free path; C(s_i) is the mean cost over the robot's
   /// footprint at state s_i (a grid of points `footprint_step` apart covering the box). States
