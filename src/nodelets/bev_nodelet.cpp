@@ -103,7 +103,7 @@ class BevNodelet : public nodelet::Nodelet {
     const Eigen::Matrix3d K = ros_glue::cameraMatrix(*msg);
     if (!K.allFinite() || !(K(0, 0) > 0.0) || !(K(1, 1) > 0.0) || msg->width == 0 || msg->height == 0 ||
         static_cast<double>(msg->width) * msg->height > max_image_pixels_) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: camera_info with unusable intrinsics (fx %.3g, fy %.3g, %u x %u px) ignored",
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: camera_info with unusable intrinsics (fx %.3g, fy %.3g, %u x %u px) ignored",
                              sub_info_.getTopic().c_str(), K(0, 0), K(1, 1), msg->width, msg->height);
       return "camera_info with unusable intrinsics";
     }
@@ -127,19 +127,19 @@ class BevNodelet : public nodelet::Nodelet {
     core::CompressedImageInfo head;
     std::string why;
     if (!core::inspectCompressedImage(msg->data.data(), msg->data.size(), head, why)) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: compressed image refused (format '%s', %zu bytes): %s", topic.c_str(),
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: compressed image refused (format '%s', %zu bytes): %s", topic.c_str(),
                              msg->format.c_str(), msg->data.size(), why.c_str());
       return "compressed image refused";
     }
     if (static_cast<double>(head.width) * head.height > max_image_pixels_) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: %s of %d x %d px is larger than ~max_image_pixels %.0f; not decoded",
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: %s of %d x %d px is larger than ~max_image_pixels %.0f; not decoded",
                              topic.c_str(), head.format.c_str(), head.width, head.height, max_image_pixels_);
       return "compressed image larger than ~max_image_pixels";
     }
     {
       std::lock_guard<std::mutex> lock(info_mutex_);
       if (have_info_ && (head.width != width_ || head.height != height_)) {
-        NODELET_ERROR_THROTTLE(5.0, "%s: image is %d x %d px but camera_info says %d x %d px; not decoded",
+        STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: image is %d x %d px but camera_info says %d x %d px; not decoded",
                                topic.c_str(), head.width, head.height, width_, height_);
         return "image size differs from camera_info";
       }
@@ -151,7 +151,7 @@ class BevNodelet : public nodelet::Nodelet {
       img.release();
     }
     if (img.empty()) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: cannot decode the compressed image (format '%s', %zu bytes)", topic.c_str(),
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: cannot decode the compressed image (format '%s', %zu bytes)", topic.c_str(),
                              msg->format.c_str(), msg->data.size());
       return "cannot decode the compressed image";
     }
@@ -167,21 +167,21 @@ class BevNodelet : public nodelet::Nodelet {
     static const std::set<std::string> kAccepted{enc::BGR8, enc::RGB8, enc::MONO8, enc::BGRA8, enc::RGBA8};
     const std::string topic = sub_image_.getTopic();
     if (!kAccepted.count(msg->encoding)) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: unsupported image encoding '%s' (accepted: bgr8, rgb8, mono8, bgra8, rgba8)",
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: unsupported image encoding '%s' (accepted: bgr8, rgb8, mono8, bgra8, rgba8)",
                              topic.c_str(), msg->encoding.c_str());
       return "unsupported image encoding";
     }
     std::string why;
     if (!core::checkRawImageLayout(msg->width, msg->height, msg->step, enc::numChannels(msg->encoding), msg->data.size(),
                                    static_cast<std::uint64_t>(max_image_pixels_), why)) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: %s image refused: %s", topic.c_str(), msg->encoding.c_str(), why.c_str());
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: %s image refused: %s", topic.c_str(), msg->encoding.c_str(), why.c_str());
       return "image layout refused";
     }
     cv_bridge::CvImageConstPtr cv;
     try {
       cv = cv_bridge::toCvShare(msg);
     } catch (const cv_bridge::Exception& e) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: cannot read the image: %s", topic.c_str(), e.what());
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: cannot read the image: %s", topic.c_str(), e.what());
       return "cv_bridge cannot read the image";
     }
     cv::Mat img = cv->image;
@@ -203,7 +203,7 @@ class BevNodelet : public nodelet::Nodelet {
     {
       std::lock_guard<std::mutex> lock(info_mutex_);
       if (!have_info_) {
-        NODELET_INFO_THROTTLE(5.0, "%s: waiting for camera_info on %s", topic.c_str(), sub_info_.getTopic().c_str());
+        STERLING_THROTTLED(throttle_, NODELET_INFO, "%s: waiting for camera_info on %s", topic.c_str(), sub_info_.getTopic().c_str());
         return "waiting for camera_info";
       }
       K = K_;
@@ -211,12 +211,12 @@ class BevNodelet : public nodelet::Nodelet {
       height = height_;
     }
     if (img.cols != width || img.rows != height) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: image is %d x %d px but camera_info says %d x %d px", topic.c_str(), img.cols,
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: image is %d x %d px but camera_info says %d x %d px", topic.c_str(), img.cols,
                              img.rows, width, height);
       return "image size differs from camera_info";
     }
     if (in_header.frame_id.empty()) {  // tf2 would say "invalid argument"; say what is wrong with the image
-      NODELET_ERROR_THROTTLE(5.0, "%s: image has an empty header.frame_id: the camera cannot be placed", topic.c_str());
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: image has an empty header.frame_id: the camera cannot be placed", topic.c_str());
       return "empty frame_id";
     }
     geometry_msgs::TransformStamped tf;
@@ -228,20 +228,20 @@ class BevNodelet : public nodelet::Nodelet {
       const ros::Time now = ros::Time::now();
       if (!have_tf_ && waiting_since_.isZero()) waiting_since_ = now;
       if (!have_tf_ && (now - waiting_since_).toSec() < kTfWaitWarn)
-        NODELET_INFO_THROTTLE(5.0, "%s: waiting for transform %s <- %s", topic.c_str(), base_frame_.c_str(),
+        STERLING_THROTTLED(throttle_, NODELET_INFO, "%s: waiting for transform %s <- %s", topic.c_str(), base_frame_.c_str(),
                               in_header.frame_id.c_str());
       else if (!have_tf_)
-        NODELET_ERROR_THROTTLE(5.0, "%s: still no transform %s <- %s after %.0f s: %s", topic.c_str(),
+        STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: still no transform %s <- %s after %.0f s: %s", topic.c_str(),
                                base_frame_.c_str(), in_header.frame_id.c_str(), (now - waiting_since_).toSec(), e.what());
       else
-        NODELET_ERROR_THROTTLE(5.0, "%s: no transform %s <- %s at %.3f: %s", topic.c_str(), base_frame_.c_str(),
+        STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: no transform %s <- %s at %.3f: %s", topic.c_str(), base_frame_.c_str(),
                                in_header.frame_id.c_str(), in_header.stamp.toSec(), e.what());
       return "no camera transform";
     }
     have_tf_ = true;
     // A static transform has stamp 0; a dynamic one must be close to the image.
     if (!tf.header.stamp.isZero() && std::abs((in_header.stamp - tf.header.stamp).toSec()) > tf_tolerance_) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: transform %s <- %s is stale: stamp %.3f, image stamp %.3f (tolerance %.2f s)",
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: transform %s <- %s is stale: stamp %.3f, image stamp %.3f (tolerance %.2f s)",
                              topic.c_str(), base_frame_.c_str(), in_header.frame_id.c_str(), tf.header.stamp.toSec(),
                              in_header.stamp.toSec(), tf_tolerance_);
       return "stale camera transform";
@@ -258,18 +258,18 @@ class BevNodelet : public nodelet::Nodelet {
           NODELET_INFO("BevNodelet: camera model (re)built, the camera sees %.0f %% of the BEV",
                        100.0 * projector_->visibleFraction());
         else
-          NODELET_DEBUG_THROTTLE(5.0, "BevNodelet: camera model rebuilt for a moved camera (%.0f %% of the BEV seen)",
+          STERLING_THROTTLED(throttle_, NODELET_DEBUG, "BevNodelet: camera model rebuilt for a moved camera (%.0f %% of the BEV seen)",
                                  100.0 * projector_->visibleFraction());
       }
     } catch (const std::exception& e) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: cannot build the camera model: %s", topic.c_str(), e.what());
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: cannot build the camera model: %s", topic.c_str(), e.what());
       return "cannot build the camera model";
     }
     core::BevImage bev;
     try {
       bev = projector_->warp(img);
     } catch (const std::exception& e) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: BEV warp failed: %s", topic.c_str(), e.what());
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: BEV warp failed: %s", topic.c_str(), e.what());
       return "BEV warp failed";
     }
     std_msgs::Header header = in_header;
@@ -308,6 +308,7 @@ class BevNodelet : public nodelet::Nodelet {
   Eigen::Matrix3d K_;
   int width_ = 0, height_ = 0;
   std::unique_ptr<core::BevProjector> projector_;
+  ros_glue::KeyedThrottle throttle_{5.0};  // this instance's error throttle (STERLING_THROTTLED)
   // Last: destroyed first, so its timer callback never reads a member already gone.
   std::unique_ptr<ros_glue::NodeletDiagnostics> diag_;
 };

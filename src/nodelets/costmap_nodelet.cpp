@@ -252,7 +252,7 @@ class CostmapNodelet : public nodelet::Nodelet {
     const std::string topic = sub_bev_.getTopic();
     std::lock_guard<std::mutex> lock(model_mutex_);
     if (!model_) {
-      NODELET_ERROR_THROTTLE(5.0, "CostmapNodelet: %s", model_error_.c_str());
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "CostmapNodelet: %s", model_error_.c_str());
       return "no model loaded";
     }
     const auto& info = model_->info();
@@ -260,18 +260,18 @@ class CostmapNodelet : public nodelet::Nodelet {
     try {
       spec.validate();
     } catch (const std::exception& e) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: bad BEV geometry: %s", topic.c_str(), e.what());
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: bad BEV geometry: %s", topic.c_str(), e.what());
       return "bad BEV geometry";
     }
     if (std::abs(spec.resolution - info.px_per_m) > 1e-6 * info.px_per_m) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: the BEV has %.3f px/m but the model %s expects %.3f px/m (patch %d px = %.3f m)",
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: the BEV has %.3f px/m but the model %s expects %.3f px/m (patch %d px = %.3f m)",
                              topic.c_str(), spec.resolution, model_path_.c_str(), info.px_per_m, info.patch_px, info.patch_m);
       return "BEV resolution differs from the model's";
     }
     namespace enc = sensor_msgs::image_encodings;
     const std::string& e = msg->image.encoding;
     if ((e != enc::BGR8 && e != enc::RGB8) || msg->valid.encoding != enc::MONO8) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: BEV encodings '%s' / '%s' (accepted: bgr8 or rgb8, and a mono8 mask)",
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: BEV encodings '%s' / '%s' (accepted: bgr8 or rgb8, and a mono8 mask)",
                              topic.c_str(), e.c_str(), msg->valid.encoding.c_str());
       return "BEV encoding not accepted";
     }
@@ -284,17 +284,17 @@ class CostmapNodelet : public nodelet::Nodelet {
         stride_why_ = costmapper_->strideRefusal();  // as loadModel() said
         novelty_why_ = costmapper_->noveltyRefusal();
         // Throttled: BEVs of alternating geometry (two publishers) rebuild the tiler on every frame.
-        if (!novelty_why_.empty()) NODELET_WARN_THROTTLE(5.0, "CostmapNodelet: ~costmap/novelty: %s", novelty_why_.c_str());
+        if (!novelty_why_.empty()) STERLING_THROTTLED(throttle_, NODELET_WARN, "CostmapNodelet: ~costmap/novelty: %s", novelty_why_.c_str());
         applyOrder();
       } catch (const std::exception& ex) {
-        NODELET_ERROR_THROTTLE(5.0, "%s: %s", topic.c_str(), ex.what());
+        STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: %s", topic.c_str(), ex.what());
         return "no costmap tiler for this geometry";
       }
     }
     // Sizes first (64-bit arithmetic), so cv_bridge never sees an image it cannot hold.
     if (msg->image.width != static_cast<uint32_t>(spec.width()) || msg->image.height != static_cast<uint32_t>(spec.height()) ||
         msg->valid.width != msg->image.width || msg->valid.height != msg->image.height) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: BEV image %u x %u px and mask %u x %u px do not match the geometry (%d x %d px)",
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: BEV image %u x %u px and mask %u x %u px do not match the geometry (%d x %d px)",
                              topic.c_str(), msg->image.width, msg->image.height, msg->valid.width, msg->valid.height,
                              spec.width(), spec.height());
       return "BEV size does not match its geometry";
@@ -305,7 +305,7 @@ class CostmapNodelet : public nodelet::Nodelet {
                                    why) ||
         !core::checkRawImageLayout(msg->valid.width, msg->valid.height, msg->valid.step, 1, msg->valid.data.size(), max_px,
                                    why)) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: BEV refused: %s", topic.c_str(), why.c_str());
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: BEV refused: %s", topic.c_str(), why.c_str());
       return "BEV layout refused";
     }
     cv::Mat image, valid;
@@ -313,11 +313,11 @@ class CostmapNodelet : public nodelet::Nodelet {
       image = cv_bridge::toCvShare(msg->image, msg)->image;
       valid = cv_bridge::toCvShare(msg->valid, msg)->image;
     } catch (const cv_bridge::Exception& ex) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: cannot read the BEV: %s", topic.c_str(), ex.what());
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: cannot read the BEV: %s", topic.c_str(), ex.what());
       return "cv_bridge cannot read the BEV";
     }
     if (image.cols != spec.width() || image.rows != spec.height() || valid.size() != image.size()) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: BEV image %d x %d px and mask %d x %d px do not match the geometry (%d x %d px)",
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: BEV image %d x %d px and mask %d x %d px do not match the geometry (%d x %d px)",
                              topic.c_str(), image.cols, image.rows, valid.cols, valid.rows, spec.width(), spec.height());
       return "BEV size does not match its geometry";
     }
@@ -329,7 +329,7 @@ class CostmapNodelet : public nodelet::Nodelet {
       if (frame.invalid > 0) {
         invalid_cells_ += static_cast<std::uint64_t>(frame.invalid);
         ++invalid_frames_;
-        NODELET_ERROR_THROTTLE(5.0, "CostmapNodelet: model %s returned %d of %d costs that are not finite or outside "
+        STERLING_THROTTLED(throttle_, NODELET_ERROR, "CostmapNodelet: model %s returned %d of %d costs that are not finite or outside "
                                "[0, 1]; those cells are unseen (%llu cells in %llu of %llu frames so far)",
                                model_path_.c_str(), frame.invalid, frame.evaluated,
                                static_cast<unsigned long long>(invalid_cells_),
@@ -339,12 +339,12 @@ class CostmapNodelet : public nodelet::Nodelet {
       novel_cells_ += static_cast<std::uint64_t>(frame.novel);
       costmap = std::move(frame.map);
     } catch (const std::exception& ex) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: cost inference failed: %s", topic.c_str(), ex.what());
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: cost inference failed: %s", topic.c_str(), ex.what());
       return "cost inference failed";
     }
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     last_ms_ = ms;
-    NODELET_DEBUG_THROTTLE(5.0, "CostmapNodelet: %d cells in %.1f ms", costmap.rows * costmap.cols, ms);
+    STERLING_THROTTLED(throttle_, NODELET_DEBUG, "CostmapNodelet: %d cells in %.1f ms", costmap.rows * costmap.cols, ms);
     if (pub_grid_.getNumSubscribers() > 0 && publishGrid(*msg, costmap)) diag_->published("costmap", ms / 1000.0);
     if (pub_image_.getNumSubscribers() > 0) publishImage(*msg, image, costmap, e);
     return "";
@@ -355,7 +355,7 @@ class CostmapNodelet : public nodelet::Nodelet {
     ros_glue::toOccupancyGrid(m, bev.header, *grid);  // origin in the BEV's frame
     if (frame_ != bev.header.frame_id) {
       if (bev.header.stamp.isZero()) {  // tf at time 0 is "the newest": it would place the grid anywhere
-        NODELET_ERROR_THROTTLE(5.0, "CostmapNodelet: a BEV stamped 0 cannot be placed in %s; costmap not published",
+        STERLING_THROTTLED(throttle_, NODELET_ERROR, "CostmapNodelet: a BEV stamped 0 cannot be placed in %s; costmap not published",
                                frame_.c_str());
         return false;
       }
@@ -364,7 +364,7 @@ class CostmapNodelet : public nodelet::Nodelet {
         tf2::doTransform(grid->info.origin, grid->info.origin, tf);
         grid->header.frame_id = frame_;
       } catch (const tf2::TransformException& ex) {
-        NODELET_ERROR_THROTTLE(5.0, "CostmapNodelet: no transform %s <- %s at %.3f: %s; costmap not published",
+        STERLING_THROTTLED(throttle_, NODELET_ERROR, "CostmapNodelet: no transform %s <- %s at %.3f: %s; costmap not published",
                                frame_.c_str(), bev.header.frame_id.c_str(), bev.header.stamp.toSec(), ex.what());
         return false;
       }
@@ -408,6 +408,7 @@ class CostmapNodelet : public nodelet::Nodelet {
   ros::ServiceServer reload_srv_, order_srv_;
   ros::Subscriber sub_bev_;
   ros::Publisher pub_grid_, pub_image_;
+  ros_glue::KeyedThrottle throttle_{5.0};  // this instance's error throttle (STERLING_THROTTLED)
   // Last: destroyed first, so its timer callback never reads a member already gone.
   std::unique_ptr<ros_glue::NodeletDiagnostics> diag_;
 };

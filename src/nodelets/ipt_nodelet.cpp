@@ -171,10 +171,10 @@ class IptNodelet : public nodelet::Nodelet {
       case ros_glue::JointPacking::kOk:
         return push("legs", msg.header.stamp, v);
       case ros_glue::JointPacking::kSizeMismatch:
-        NODELET_ERROR_THROTTLE(5.0, "%s: %s", topics_["legs"].c_str(), why.c_str());
+        STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: %s", topics_["legs"].c_str(), why.c_str());
         return "names and values of different sizes";
       case ros_glue::JointPacking::kMissingJoint:
-        NODELET_ERROR_THROTTLE(5.0, "%s: %s", topics_["legs"].c_str(), why.c_str());
+        STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: %s", topics_["legs"].c_str(), why.c_str());
         return "a configured joint is missing";
     }
     return "unknown joint packing result";
@@ -188,7 +188,7 @@ class IptNodelet : public nodelet::Nodelet {
     std::vector<double> v;
     std::string why;
     if (!ros_glue::packFootStates(msg, v, why)) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: %s", topics_["feet"].c_str(), why.c_str());
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: %s", topics_["feet"].c_str(), why.c_str());
       return "foot states refused";
     }
     return push("feet", msg.header.stamp, v);
@@ -205,7 +205,7 @@ class IptNodelet : public nodelet::Nodelet {
     std::lock_guard<std::mutex> lock(window_mutex_);
     const auto ws = window_->windows(now.toSec());
     for (const auto& w : ws)
-      if (w.status != core::WindowStatus::kOk) NODELET_WARN_THROTTLE(10.0, "IptNodelet: %s", w.message.c_str());
+      if (w.status != core::WindowStatus::kOk) STERLING_THROTTLED(window_throttle_, NODELET_WARN, "IptNodelet: %s", w.message.c_str());
     ros_glue::toIptFeatures(*window_, ws, now, *out);
     int complete = 0;
     for (const auto& w : ws) complete += w.status == core::WindowStatus::kOk;
@@ -226,6 +226,7 @@ class IptNodelet : public nodelet::Nodelet {
   ros::Publisher pub_;
   ros::Timer timer_;
   ros_glue::KeyedThrottle throttle_{5.0};
+  ros_glue::KeyedThrottle window_throttle_{10.0};  // incomplete windows: a warning at most every 10 s
   // Last: destroyed first, so its timer callback never reads a member already gone.
   std::unique_ptr<ros_glue::NodeletDiagnostics> diag_;
 };

@@ -135,7 +135,7 @@ class PlannerNodelet : public nodelet::Nodelet {
     ros_glue::guarded("PlannerNodelet", sub_goal_.getTopic(), [&] {
       const double x = msg->pose.position.x, y = msg->pose.position.y;
       if (!std::isfinite(x) || !std::isfinite(y)) {
-        NODELET_ERROR_THROTTLE(5.0, "%s: goal with a non-finite position ignored", sub_goal_.getTopic().c_str());
+        STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: goal with a non-finite position ignored", sub_goal_.getTopic().c_str());
         diag_->rejected(sub_goal_.getTopic(), "non-finite goal position");
         return;
       }
@@ -177,7 +177,7 @@ class PlannerNodelet : public nodelet::Nodelet {
       out = Eigen::Vector2d(p.x, p.y);
       return out.allFinite();
     } catch (const tf2::TransformException& e) {
-      NODELET_ERROR_THROTTLE(5.0, "%s: cannot transform the goal from '%s' to '%s' (kept, retried every period): %s", sub_goal_.getTopic().c_str(),
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: cannot transform the goal from '%s' to '%s' (kept, retried every period): %s", sub_goal_.getTopic().c_str(),
                              goal.header.frame_id.c_str(), odom_frame_.c_str(), e.what());
       return false;
     }
@@ -213,7 +213,7 @@ class PlannerNodelet : public nodelet::Nodelet {
       ros_glue::OccupancyGridView grid;
       std::string why;
       if (!ros_glue::viewOccupancyGrid(*msg, grid, why)) {
-        NODELET_ERROR_THROTTLE(5.0, "%s: %s", sub_costmap_.getTopic().c_str(), why.c_str());
+        STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: %s", sub_costmap_.getTopic().c_str(), why.c_str());
         diag_->rejected(sub_costmap_.getTopic(), "grid refused");
         return;
       }
@@ -225,7 +225,7 @@ class PlannerNodelet : public nodelet::Nodelet {
         try {
           tf = tf_buffer_->lookupTransform(odom_frame_, frame, msg->header.stamp);
         } catch (const tf2::TransformException& e) {
-          NODELET_ERROR_THROTTLE(5.0, "%s: no transform %s <- %s at %.3f: %s", sub_costmap_.getTopic().c_str(),
+          STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: no transform %s <- %s at %.3f: %s", sub_costmap_.getTopic().c_str(),
                                  odom_frame_.c_str(), frame.c_str(), msg->header.stamp.toSec(), e.what());
           diag_->rejected(sub_costmap_.getTopic(), "no transform to the odometry frame");
           return;
@@ -246,7 +246,7 @@ class PlannerNodelet : public nodelet::Nodelet {
       const std::string topic = sub_scan_.getTopic();
       std::string why;
       if (!ros_glue::checkScan(*msg, nav_->params().max_scan_points, why)) {
-        NODELET_ERROR_THROTTLE(5.0, "%s: %s", topic.c_str(), why.c_str());
+        STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: %s", topic.c_str(), why.c_str());
         diag_->rejected(topic, "scan refused");
         return;
       }
@@ -260,20 +260,20 @@ class PlannerNodelet : public nodelet::Nodelet {
         try {
           tf = tf_buffer_->lookupTransform(base_frame_, msg->header.frame_id, ros::Time(0));
         } catch (const tf2::TransformException& e) {
-          NODELET_ERROR_THROTTLE(5.0, "%s: no transform %s <- %s: %s", topic.c_str(), base_frame_.c_str(),
+          STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: no transform %s <- %s: %s", topic.c_str(), base_frame_.c_str(),
                                  msg->header.frame_id.c_str(), e.what());
           diag_->rejected(topic, "no transform to the base frame");
           return;
         }
         if (std::abs((tf.header.stamp - msg->header.stamp).toSec()) > tf_tolerance_) {
-          NODELET_ERROR_THROTTLE(5.0, "%s: transform %s <- %s is stale: stamp %.3f, scan stamp %.3f (tolerance %.2f s)",
+          STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: transform %s <- %s is stale: stamp %.3f, scan stamp %.3f (tolerance %.2f s)",
                                  topic.c_str(), base_frame_.c_str(), msg->header.frame_id.c_str(), tf.header.stamp.toSec(),
                                  msg->header.stamp.toSec(), tf_tolerance_);
           diag_->rejected(topic, "stale scanner transform");
           return;
         }
       } catch (const tf2::TransformException& e) {
-        NODELET_ERROR_THROTTLE(5.0, "%s: no transform %s <- %s at the scan's stamp %.3f: %s", topic.c_str(),
+        STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: no transform %s <- %s at the scan's stamp %.3f: %s", topic.c_str(),
                                base_frame_.c_str(), msg->header.frame_id.c_str(), msg->header.stamp.toSec(), e.what());
         diag_->rejected(topic, "no transform to the base frame");
         return;

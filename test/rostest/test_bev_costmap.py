@@ -334,16 +334,27 @@ class TestBevCostmap(unittest.TestCase):
         self.assertIsNotNone(self.output_of(self.grids, rospy.Time(0)), "the base_link costmap of that BEV is placed")
         self.assertFalse([m for m in self.odom_grids[n_odom:] if m.header.stamp.is_zero()], "a costmap placed at stamp 0")
 
-        # 5. A broken model file: reload reports it and keeps publishing nothing.
+        # 5. A broken model file: the reload is refused, naming the file, and the model in use goes on
+        # publishing (a half-copied file must not take the robot's costmap away).
         with open(self.model, "wb") as f:
             f.write(b"broken")
         res = rospy.ServiceProxy("costmap/reload_model", Trigger)()
         self.assertFalse(res.success)
         self.assertIn(self.model, res.message)
-        n = len(self.grids)
-        self.pub_img.publish(self.image())
-        time.sleep(1.5)
-        self.assertEqual(len(self.grids), n)
+        self.assertIn("the model in use stays: " + self.model, res.message)
+        self.assertIsNotNone(self.output_of(self.grids, self.publish_frame()), "no costmap after a refused reload")
+
+        # 6. Errors are throttled per nodelet instance: one bad BEV reaches the four costmap nodelets
+        # of this manager and each says so (NODELET_ERROR_THROTTLE's timer is per call site, shared
+        # by every instance in the process: one of them spoke, three were silenced for 5 s).
+        bad = self.output_of(self.bevs, self.publish_frame())
+        self.assertIsNotNone(bad)
+        bad.image.encoding = "16UC3"
+        t0 = rospy.Time.now()
+        self.pub_bev.publish(bad)
+        said = lambda: [m for m in self.logs if m.level >= Log.ERROR and "'16UC3'" in m.msg and m.header.stamp >= t0]
+        until(lambda: len(said()) >= 4, 20.0)
+        self.assertEqual(len(said()), 4, [m.msg for m in said()])
 
 
 if __name__ == "__main__":

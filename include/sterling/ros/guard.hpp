@@ -16,6 +16,18 @@ namespace ros_glue {
 
 /// Throttles per key (e.g. topic + fault) instead of per call site: one helper that reports the
 /// faults of several topics must not let one topic's errors hide another's.
+#define STERLING_STRINGIFY_(x) #x
+#define STERLING_STRINGIFY(x) STERLING_STRINGIFY_(x)
+
+/// LOG(...) (NODELET_ERROR, NODELET_WARN, ...) at most once per `throttle`'s period from this call
+/// site, for this instance: NODELET_*_THROTTLE's timer is a static of the call site, shared by every
+/// instance of the nodelet in the process, so with two cameras' nodelets (or the four costmaps of
+/// bev_costmap.test) in one manager a fault of one silenced the same fault of the others for 5 s.
+#define STERLING_THROTTLED(throttle, LOG, ...)                                 \
+  do {                                                                         \
+    if ((throttle).ready(__FILE__ ":" STERLING_STRINGIFY(__LINE__))) LOG(__VA_ARGS__); \
+  } while (false)
+
 class KeyedThrottle {
  public:
   explicit KeyedThrottle(double period_s = 5.0) : period_(period_s) {}
@@ -35,14 +47,21 @@ class KeyedThrottle {
   std::map<std::string, std::chrono::steady_clock::time_point> last_;
 };
 
+/// The throttle of guarded(): one per process, keyed by who and topic (ROS_*_THROTTLE's timer is
+/// per call site, so a fault on one instance's topic silenced the same fault on another's).
+inline KeyedThrottle& guardThrottle() {
+  static KeyedThrottle throttle(5.0);
+  return throttle;
+}
+
 template <class F>
 void guarded(const std::string& who, const std::string& topic, F&& body) {
   try {
     body();
   } catch (const std::exception& e) {
-    ROS_ERROR_STREAM_THROTTLE(5.0, who << ": " << topic << ": input dropped: " << e.what());
+    if (guardThrottle().ready(who + ": " + topic)) ROS_ERROR_STREAM(who << ": " << topic << ": input dropped: " << e.what());
   } catch (...) {
-    ROS_ERROR_STREAM_THROTTLE(5.0, who << ": " << topic << ": input dropped: unknown exception");
+    if (guardThrottle().ready(who + ": " + topic)) ROS_ERROR_STREAM(who << ": " << topic << ": input dropped: unknown exception");
   }
 }
 
