@@ -141,6 +141,7 @@ def load_section(config, name, build, overrides):
 # Seeds are drawn into numpy's and torch's generators (torch.manual_seed takes at most 64 bits, and
 # the training derives per-epoch seeds from it by multiplication): 32 bits, as numpy's legacy seeds.
 SEED_MAX = 2**32 - 1
+SEED_RANGE = "[0, 2**32 - 1]"  # SEED_MAX as the error messages write it
 
 
 def dataclass_from_dict(cls, d, what):
@@ -184,7 +185,7 @@ def typed_values(cls, d, what):
             if isinstance(value, bool) or not isinstance(value, int):
                 raise ValueError(f"{name} must be an integer, got {value!r}")
             if (key == "seed" or key.endswith("_seed")) and not 0 <= value <= SEED_MAX:
-                raise ValueError(f"{name} must be a seed in [0, {SEED_MAX}], got {value!r}")
+                raise ValueError(f"{name} must be a seed in {SEED_RANGE}, got {value!r}")
         elif kind is float:
             if isinstance(value, str):
                 try:

@@ -776,7 +776,7 @@ def test_seed_lists_and_config_seeds_out_of_range_are_refused(cli, tmp_path):
 
     assert parse_seeds("2,0,1") == [0, 1, 2] and parse_seeds(f"0,{SEED_MAX}") == [0, SEED_MAX]
     assert parse_seeds(f"0,{SEED_MAX + 1}") is None and parse_seeds("-1") is None
-    with pytest.raises(ValueError, match=r"train.seed must be a seed in \[0, 4294967295\], got 18446744073709551616"):
+    with pytest.raises(ValueError, match=r"train.seed must be a seed in \[0, 2\*\*32 - 1\], got 18446744073709551616"):
         TrainConfig.from_dict({"seed": 2**64})
     rc, text = cli("hike", "--train", "X", "--work", str(tmp_path / "w"), "--out", str(tmp_path / "o"),
                    "--seeds", f"0,{2**70}")

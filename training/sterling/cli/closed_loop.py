@@ -5,6 +5,7 @@ import math
 import os
 import time
 
+from ..config import SEED_RANGE
 from .common import CountProgress, count, method_run, parse_seeds, positive, progress_bar, seed_arg
 
 log = logging.getLogger("sterling")
@@ -72,7 +73,7 @@ def cmd_benchmark(args):
     if args.seeds:
         cfg.seeds = parse_seeds(args.seeds)
         if cfg.seeds is None:
-            log.error("benchmark: --seeds must be comma-separated integers in [0, 2**32 - 1], got %r", args.seeds)
+            log.error("benchmark: --seeds must be comma-separated integers in %s, got %r", SEED_RANGE, args.seeds)
             return 2
     if args.cost_epochs is not None:
         cfg.cost_epochs = args.cost_epochs
@@ -139,7 +140,7 @@ def cmd_hike(args):
     if args.seeds:
         cfg.seeds = parse_seeds(args.seeds)
         if cfg.seeds is None:
-            log.error("hike: --seeds must be comma-separated integers in [0, 2**32 - 1], got %r", args.seeds)
+            log.error("hike: --seeds must be comma-separated integers in %s, got %r", SEED_RANGE, args.seeds)
             return 2
     if args.sim_seed is not None:
         cfg.sim_seed = args.sim_seed
@@ -271,7 +272,7 @@ def cmd_check_worlds(args):
         cfg.trials = args.trials
     seeds = parse_seeds(args.seeds) if args.seeds else CHECK_SEEDS
     if seeds is None:
-        log.error("check-worlds: --seeds must be comma-separated integers in [0, 2**32 - 1], got %r", args.seeds)
+        log.error("check-worlds: --seeds must be comma-separated integers in %s, got %r", SEED_RANGE, args.seeds)
         return 2
     with CountProgress(len(cfg.envs) * cfg.trials * len(seeds), "check-worlds") as progress:
         faults = check_worlds(cfg, args.out, seeds=seeds, workers=args.workers, progress=progress)
@@ -293,7 +294,7 @@ def add_drive(sub):
     dr.add_argument("--robot", default="spot", help="spot or jackal (config/ROBOT.yaml; default spot)")
     dr.add_argument("--speed", type=positive, default=1.0, help="simulated seconds per wall second (default 1)")
     dr.add_argument("--timeout", type=positive, default=120.0, help="s of simulated time before giving up")
-    dr.add_argument("--seed", type=seed_arg, default=0, help="simulator seed, in [0, 2**32 - 1] (default 0)")
+    dr.add_argument("--seed", type=seed_arg, default=0, help=f"simulator seed, in {SEED_RANGE} (default 0)")
     dr.add_argument("--preference-order", metavar="ORDER",
                     help="before the goal, set the costmap's preference order at runtime (~set_preference_order, no "
                          "retraining): terrain names or cluster ids ('a=b>c'), or 'env' for the --variant's ranking")

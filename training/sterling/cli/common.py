@@ -44,16 +44,21 @@ def parse_pose(text):
     return (x, y, math.radians(yaw))
 
 
-def parse_seeds(text):
-    """'0,2,1' -> [0, 1, 2] (distinct, sorted), or None when it is not comma-separated integers in
-    [0, SEED_MAX]."""
+def parse_seeds(text, keep_order=False):
+    """'0,2,1' -> [0, 1, 2] (distinct, sorted), or with `keep_order` [0, 2, 1] (a seed given twice
+    refused: evaluate's rows follow the order given); None when it is not comma-separated integers
+    in [0, SEED_MAX]."""
     from ..config import SEED_MAX
 
     try:
-        seeds = sorted({int(k) for k in text.split(",")})
+        seeds = [int(k) for k in text.split(",")]
     except ValueError:
         return None
-    return seeds if 0 <= seeds[0] and seeds[-1] <= SEED_MAX else None
+    if keep_order and len(set(seeds)) != len(seeds):
+        return None
+    if not keep_order:
+        seeds = sorted(set(seeds))
+    return seeds if all(0 <= k <= SEED_MAX for k in seeds) else None
 
 
 def seed_arg(text):

@@ -5,6 +5,7 @@ import logging
 import os
 import time
 
+from ..config import SEED_RANGE
 from ..jobs import default_workers, map_jobs
 from .common import CountProgress, count, find_bags, from_config, parse_pose, positive, progress_bar, seed_arg
 
@@ -18,7 +19,7 @@ def add_simulate(sub):
     s.add_argument("--world", default="campus", help="world name in config/worlds or a YAML path (default: campus)")
     s.add_argument("--robot", default="spot", help="spot, jackal or a robot YAML path (default: spot)")
     s.add_argument("--minutes", type=positive, help="length of the trajectory, minutes (> 0)")
-    s.add_argument("--seed", type=seed_arg, default=0, help="random seed, in [0, 2**32 - 1] (default 0)")
+    s.add_argument("--seed", type=seed_arg, default=0, help=f"random seed, in {SEED_RANGE} (default 0)")
     s.add_argument("--out", required=True, help="output bag (a folder with --recipe)")
     s.add_argument("--terrain", help="confine the trajectory to the largest region of this terrain")
     s.add_argument("--start", type=parse_pose, help="start pose x,y,yaw_deg (default: the world's evaluation start or centre)")
@@ -228,7 +229,7 @@ def add_gallery(sub):
     g = sub.add_parser("gallery", help="pictures of the simulator: a camera frame per terrain, a BEV, the world map")
     g.add_argument("--world", default="campus", help="world name in config/worlds or a YAML path (default campus)")
     g.add_argument("--robot", default="spot", help="spot, jackal or a robot YAML path (default spot)")
-    g.add_argument("--seed", type=seed_arg, default=0, help="simulator seed, in [0, 2**32 - 1] (default 0)")
+    g.add_argument("--seed", type=seed_arg, default=0, help=f"simulator seed, in {SEED_RANGE} (default 0)")
     g.add_argument("--out", default="docs/sim", help="output folder (default docs/sim)")
     g.add_argument("--bev-pose", dest="bev_pose", type=parse_pose,
                    help="X,Y,YAW_DEG (m, m, deg, world frame) of bev.png's camera frame (default: the world's "

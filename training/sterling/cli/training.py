@@ -6,10 +6,10 @@ import logging
 import os
 
 from .. import pipeline
-from ..config import SEED_MAX, training_section
+from ..config import SEED_RANGE, training_section
 from ..io import check_output_file
 from ..pipeline import ClusterConfig, UtilityConfig
-from .common import count, from_config, positive, seed_arg
+from .common import count, from_config, parse_seeds, positive, seed_arg
 
 log = logging.getLogger("sterling")
 
@@ -31,7 +31,7 @@ def add_train(sub):
     t.add_argument("--batch-size", dest="batch_size", type=count(4),
                    help="samples per step (global under torchrun), >= 4 (default train.batch_size: 128)")
     t.add_argument("--lr", type=positive, help="learning rate, > 0 (default train.lr: 3e-4)")
-    t.add_argument("--seed", type=seed_arg, help="random seed, in [0, 2**32 - 1] (default train.seed: 0)")
+    t.add_argument("--seed", type=seed_arg, help=f"random seed, in {SEED_RANGE} (default train.seed: 0)")
     t.add_argument("--device", choices=["auto", "cpu", "cuda"],
                    help="auto: CUDA when present, else CPU (default train.device: auto)")
     t.add_argument("--threads", type=count(0), help="torch intra-op threads, 0 = all cores or OMP_NUM_THREADS (default train.threads: 0)")
@@ -87,12 +87,9 @@ def cmd_evaluate(args):
     if len(set(methods)) != len(methods):  # rows, ranks and run folders are keyed by the method's name
         raise ValueError(f"--methods lists a method twice: {args.methods!r}")
     if args.seeds:
-        try:
-            seeds = [int(x) for x in args.seeds.split(",")]
-        except ValueError:
-            raise ValueError(f"--seeds expects comma-separated integers, got {args.seeds!r}")
-        if any(not 0 <= x <= SEED_MAX for x in seeds) or len(set(seeds)) != len(seeds):
-            raise ValueError(f"--seeds expects distinct seeds in [0, 2**32 - 1], got {args.seeds!r}")
+        seeds = parse_seeds(args.seeds, keep_order=True)
+        if seeds is None:
+            raise ValueError(f"--seeds expects distinct seeds, comma-separated integers in {SEED_RANGE}, got {args.seeds!r}")
         rows = evaluate_seeds(args.train, args.val, args.out, methods, sec, seeds, tsne=not args.no_tsne)
     else:
         rows = evaluate(args.train, args.val, args.out, methods, sec, seed=args.seed, tsne=not args.no_tsne)
@@ -243,7 +240,7 @@ def add_train_cost(sub):
     tc.add_argument("--val", nargs="+", help="validation shards: keep the epoch of lowest held-out MSE and report "
                                             "held-out costs per preference tier")
     tc.add_argument("--epochs", type=count(1), help="training epochs, >= 1 (default train.epochs: 50)")
-    tc.add_argument("--seed", type=seed_arg, help="random seed, in [0, 2**32 - 1] (default train.seed: 0)")
+    tc.add_argument("--seed", type=seed_arg, help=f"random seed, in {SEED_RANGE} (default train.seed: 0)")
     tc.add_argument("--config", help="training YAML (default config/training.yaml), section train")
     tc.set_defaults(func=cmd_train_cost)
 
