@@ -121,7 +121,9 @@ class CostmapNodelet : public nodelet::Nodelet {
     if (path.empty()) {
       error = "no model: set the ~model parameter to an exported TorchScript file";
     } else {
-      try {  // outside model_mutex_: the model in use goes on costing frames while this one loads
+      // Outside model_mutex_, so the diagnostics timer (another thread) is not held up by the load;
+      // the BEV callbacks share this nodelet's single-threaded queue with the service and wait for it.
+      try {
         loaded = std::make_unique<model::TorchCostModel>(path, threads_);
       } catch (const std::exception& e) {
         error = e.what();
