@@ -16,12 +16,6 @@ namespace {
 
 constexpr double kStraight = 1e-6;  // 1/m: below this an arc is a straight line
 
-// Distance from point p (in the footprint's frame) to the footprint box; 0 inside.
-double boxDistance(const Eigen::Vector2d& p, double half_l, double half_w) {
-  const double dx = std::max(std::abs(p.x()) - half_l, 0.0), dy = std::max(std::abs(p.y()) - half_w, 0.0);
-  return std::hypot(dx, dy);
-}
-
 }  // namespace
 
 void ArcPlannerParams::validate() const {
@@ -175,7 +169,7 @@ Arc ArcPlanner::evaluateGeometry(double k, const Eigen::Vector2d& goal, const Ob
     // Points farther than the clearance found so far cannot lower it: the grid skips their cells.
     near.visitNear(q, raw_half_l, raw_half_w, clearance, [&](const Eigen::Vector2d& o) {
       const double dx = o.x() - q.x, dy = o.y() - q.y;
-      clearance = std::min(clearance, boxDistance({c * dx + sn * dy, -sn * dx + c * dy}, raw_half_l, raw_half_w));
+      clearance = std::min(clearance, ObstacleGrid::boxDistance(c * dx + sn * dy, -sn * dx + c * dy, raw_half_l, raw_half_w));
       return false;
     });
   }

@@ -26,9 +26,16 @@ void TerrainCostmap::cellCentre(int row, int col, double& x, double& y) const {
   y = bev.half_width - offset_m - (col + 0.5) * cell_m;
 }
 
+namespace {
+// 0 (tiling) or a divisor of the patch: the squares then start on the patch grid.
+bool strideFitsPatch(int stride_px, int patch_px) {
+  return stride_px >= 0 && stride_px <= patch_px && (stride_px == 0 || patch_px % stride_px == 0);
+}
+}  // namespace
+
 void TilerParams::validate() const {
   if (patch_px < 2 || patch_px > 1024) throw std::invalid_argument("TilerParams.patch_px must be in [2, 1024]");
-  if (stride_px < 0 || stride_px > patch_px || (stride_px > 0 && patch_px % stride_px != 0))
+  if (!strideFitsPatch(stride_px, patch_px))
     throw std::invalid_argument("TilerParams.stride_px must be 0 (tiling) or a divisor of patch_px (" +
                                 std::to_string(patch_px) + "), got " + std::to_string(stride_px));
   if (!(min_valid_fraction >= 0.0 && min_valid_fraction <= 1.0))
@@ -40,7 +47,7 @@ TilerParams tilerParamsFor(const TilerParams& requested, int model_dense_stride_
   why.clear();
   // The stride is the operator's (~costmap/stride_px), the patch the model's: a stride that does not
   // divide this model's patch is refused like a dense mode the model lacks, not thrown on each frame.
-  if (p.stride_px < 0 || p.stride_px > p.patch_px || (p.stride_px > 0 && p.patch_px % p.stride_px != 0)) {
+  if (!strideFitsPatch(p.stride_px, p.patch_px)) {
     why = "stride_px " + std::to_string(p.stride_px) + " does not divide the model's patch of " +
           std::to_string(p.patch_px) + " px";
     p.stride_px = 0;

@@ -1,6 +1,7 @@
 #include "sterling/core/obstacle_grid.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -21,20 +22,21 @@ ObstacleGrid::ObstacleGrid(const std::vector<Eigen::Vector2d>& points, double ra
   auto kept_point = [&](const Eigen::Vector2d& p) {
     return std::isfinite(p.x()) && std::isfinite(p.y()) && p.squaredNorm() <= r2;
   };
+  if (points.size() >= std::numeric_limits<std::uint32_t>::max())
+    throw std::invalid_argument("ObstacleGrid: " + std::to_string(points.size()) + " points, more than 2^32 - 1");
   n_ = std::max(1, static_cast<int>(side));
   // Counting sort into one array (two passes, no per-cell vectors: the planner builds one per plan).
   const std::size_t cells = static_cast<std::size_t>(n_) * static_cast<std::size_t>(n_);
   std::vector<std::uint32_t> cell_of;
   cell_of.reserve(points.size());
   start_.assign(cells + 1, 0);
-  auto index = [&](double v) { return std::clamp(static_cast<int>(std::floor((v + radius_) / cell_)), 0, n_ - 1); };
   std::vector<std::size_t> kept;
   kept.reserve(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector2d& p = points[i];
     if (!kept_point(p)) continue;
-    const std::size_t k = static_cast<std::size_t>(index(p.x())) * static_cast<std::size_t>(n_) +
-                          static_cast<std::size_t>(index(p.y()));
+    const std::size_t k = static_cast<std::size_t>(cellIndex(p.x())) * static_cast<std::size_t>(n_) +
+                          static_cast<std::size_t>(cellIndex(p.y()));
     cell_of.push_back(static_cast<std::uint32_t>(k));
     kept.push_back(i);
     ++start_[k + 1];

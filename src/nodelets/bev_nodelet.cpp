@@ -75,7 +75,7 @@ class BevNodelet : public nodelet::Nodelet {
 
   // Lazy subscription: only while someone listens to an output.
   void connectCb() {
-    ros_glue::guarded("BevNodelet", "bev/bev (subscribing the camera)", [&] {
+    ros_glue::guarded(throttle_, "BevNodelet", "bev/bev (subscribing the camera)", [&] {
       std::lock_guard<std::mutex> lock(connect_mutex_);
       const bool wanted = pub_bev_.getNumSubscribers() > 0 || pub_image_.getNumSubscribers() > 0;
       if (!wanted && subscribed_) {

@@ -48,10 +48,13 @@ class CostmapNodelet : public nodelet::Nodelet {
       novelty_.enabled = ros_glue::paramBool(pnh_, "costmap/novelty", core::NoveltyParams{}.enabled);
       novelty_.novel_cost = ros_glue::paramInRange(pnh_, "costmap/novel_cost", core::NoveltyParams{}.novel_cost, 0.0, 1.0);
       model_path_ = ros_glue::paramString(pnh_, "model", "");
-      frame_ = ros_glue::checkedFrame(pnh_, "costmap/frame", ros_glue::paramString(pnh_, "costmap/frame", "base_link"));
-      if (frame_.empty()) frame_ = "base_link";
+      // "" (the default): the BEV's own frame, placed without tf. It was "base_link" whatever the
+      // robot's base frame, so a robot whose base is not named base_link needed a tf base_link <- base
+      // for every costmap, and published none without it.
+      frame_ = ros_glue::checkedFrame(pnh_, "costmap/frame", ros_glue::paramString(pnh_, "costmap/frame", ""));
       order_ = ros_glue::paramString(pnh_, "costmap/preference_order", "");
-      loadModel(model_path_);  // before the diagnostics, whose timer would wait on model_mutex_ during the load
+      std::string loaded;
+      loadModel(model_path_, loaded);  // before the diagnostics, so that their first report has the model's state
       diag_ = std::make_unique<ros_glue::NodeletDiagnostics>(
           nh_, pnh_, "sterling costmap (" + getName() + ")",
           [this](diagnostic_updater::DiagnosticStatusWrapper& s) { modelDiagnostics(s); });
@@ -111,18 +114,18 @@ class CostmapNodelet : public nodelet::Nodelet {
       s.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "model scores no novelty: unseen terrain costs as its nearest cluster");
   }
 
-  // Loads and contract-checks the model at `path`. At start a failure leaves no model (nothing is
-  // published, an error on every frame). A failed ~reload_model keeps the model in use: a mistyped
-  // path or a half-copied file must not take the robot's costmap away (the planner would stop on a
-  // stale costmap in the middle of a mission); the response and the diagnostics say what was refused.
-  bool loadModel(const std::string& path) {
+  // Loads and contract-checks the model at `path`; `message` says what happened (the service's
+  // response). At start a failure leaves no model (nothing is published, an error on every frame).
+  // A failed ~reload_model keeps the model in use: a mistyped path or a half-copied file must not
+  // take the robot's costmap away (the planner would stop on a stale costmap in the middle of a
+  // mission). The load runs on this nodelet's single-threaded callback queue, so BEVs, services and
+  // the diagnostics timer wait for it.
+  bool loadModel(const std::string& path, std::string& message) {
     std::unique_ptr<model::TorchCostModel> loaded;
     std::string error;
     if (path.empty()) {
       error = "no model: set the ~model parameter to an exported TorchScript file";
     } else {
-      // Outside model_mutex_, so the diagnostics timer (another thread) is not held up by the load;
-      // the BEV callbacks share this nodelet's single-threaded queue with the service and wait for it.
       try {
         loaded = std::make_unique<model::TorchCostModel>(path, threads_);
       } catch (const std::exception& e) {
@@ -131,14 +134,7 @@ class CostmapNodelet : public nodelet::Nodelet {
     }
     std::lock_guard<std::mutex> lock(model_mutex_);
     if (!loaded) {
-      if (model_) {
-        reload_error_ = error;
-        NODELET_ERROR("CostmapNodelet: ~reload_model refused: %s; the model in use stays: %s", error.c_str(),
-                      model_path_.c_str());
-      } else {
-        model_error_ = error;
-        NODELET_ERROR("CostmapNodelet: %s; publishing nothing until ~reload_model succeeds", error.c_str());
-      }
+      message = refuseModel(error);
       return false;
     }
     costmapper_.reset();  // holds a reference to the model it replaces
@@ -146,6 +142,8 @@ class CostmapNodelet : public nodelet::Nodelet {
     model_path_ = path;
     model_error_.clear();
     reload_error_.clear();
+    novelty_why_.clear();  // the next frame's Costmapper says again, for this model
+    message = "loaded " + path;
     const auto& info = model_->info();
     // The stride's fit to this model is known now, not at the first frame: said once, here.
     model::Costmapper::resolve(*model_, core::TilerParams{info.patch_px, min_valid_, stride_px_}, stride_why_);
@@ -155,6 +153,23 @@ class CostmapNodelet : public nodelet::Nodelet {
     NODELET_INFO("CostmapNodelet: model %s (%s, %d px patches of %.3f m, %.1f px/m, order %s), %d threads", path.c_str(),
                  info.method.c_str(), info.patch_px, info.patch_m, info.px_per_m, info.preference_order.c_str(), threads_);
     return true;
+  }
+
+  // Why a model was refused, recorded under model_mutex_: with a model in use the refusal keeps it
+  // (reload_error_, a WARN); without one it is why nothing is published (model_error_, an ERROR).
+  // Returns the message for the log and the service's response.
+  std::string refuseModel(const std::string& error) {
+    std::string message;
+    if (model_) {
+      reload_error_ = error;
+      message = "~reload_model refused: " + error + "; the model in use stays: " + model_path_;
+    } else {
+      model_error_ = error;
+      reload_error_.clear();
+      message = error + "; publishing nothing until ~reload_model succeeds";
+    }
+    NODELET_ERROR("CostmapNodelet: %s", message.c_str());
+    return message;
   }
 
   // The runtime preference order onto the costmapper (under model_mutex_); a refusal keeps the
@@ -178,7 +193,7 @@ class CostmapNodelet : public nodelet::Nodelet {
   // force, so a typo never leaves the robot with costs nobody asked for.
   bool orderCb(sterling::SetPreferenceOrder::Request& req, sterling::SetPreferenceOrder::Response& res) {
     res.success = false;
-    ros_glue::guarded("CostmapNodelet", pnh_.resolveName("set_preference_order"), [&] {
+    ros_glue::guarded(throttle_, "CostmapNodelet", pnh_.resolveName("set_preference_order"), [&] {
       std::lock_guard<std::mutex> lock(model_mutex_);
       if (!model_) {
         res.message = "no model loaded: " + model_error_;
@@ -209,33 +224,23 @@ class CostmapNodelet : public nodelet::Nodelet {
 
   bool reloadCb(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
     res.success = false;
-    ros_glue::guarded("CostmapNodelet", pnh_.resolveName("reload_model"), [&] {
+    ros_glue::guarded(throttle_, "CostmapNodelet", pnh_.resolveName("reload_model"), [&] {
       std::string path;
       try {
         path = ros_glue::paramString(pnh_, "model", model_path_);  // a number is refused, not ignored
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(model_mutex_);
-        reload_error_ = e.what();
-        res.message = e.what();
-        NODELET_ERROR("CostmapNodelet: ~reload_model refused: %s; the model in use stays: %s", e.what(),
-                      model_path_.empty() ? "(none)" : model_path_.c_str());
+        res.message = refuseModel(e.what());
         return;
       }
-      res.success = loadModel(path);
-      std::lock_guard<std::mutex> lock(model_mutex_);
-      if (res.success)
-        res.message = "loaded " + path;
-      else if (model_)
-        res.message = reload_error_ + "; the model in use stays: " + model_path_;
-      else
-        res.message = model_error_;
+      res.success = loadModel(path, res.message);
     });
     if (!res.success && res.message.empty()) res.message = "reload failed (see the log)";
     return true;
   }
 
   void connectCb() {
-    ros_glue::guarded("CostmapNodelet", "costmap (subscribing bev/bev)", [&] {
+    ros_glue::guarded(throttle_, "CostmapNodelet", "costmap (subscribing bev/bev)", [&] {
       std::lock_guard<std::mutex> lock(connect_mutex_);
       const bool wanted = pub_grid_.getNumSubscribers() > 0 || pub_image_.getNumSubscribers() > 0;
       if (!wanted && sub_bev_)
@@ -355,7 +360,7 @@ class CostmapNodelet : public nodelet::Nodelet {
   bool publishGrid(const sterling::Bev& bev, const core::TerrainCostmap& m) {
     nav_msgs::OccupancyGridPtr grid(new nav_msgs::OccupancyGrid);
     ros_glue::toOccupancyGrid(m, bev.header, *grid);  // origin in the BEV's frame
-    if (frame_ != bev.header.frame_id) {
+    if (!frame_.empty() && frame_ != bev.header.frame_id) {
       if (bev.header.stamp.isZero()) {  // tf at time 0 is "the newest": it would place the grid anywhere
         STERLING_THROTTLED(throttle_, NODELET_ERROR, "CostmapNodelet: a BEV stamped 0 cannot be placed in %s; costmap not published",
                                frame_.c_str());
@@ -390,7 +395,7 @@ class CostmapNodelet : public nodelet::Nodelet {
 
   ros::NodeHandle nh_, pnh_;
   std::string model_path_, frame_, model_error_;  // the model in use, and why there is none
-  std::string reload_error_;  // why the last ~reload_model was refused while a model stayed in use ("" after a load)
+  std::string reload_error_;  // why the last ~reload_model was refused while a model stayed in use ("" otherwise)
   int threads_ = 2;
   std::uint64_t frames_ = 0, invalid_frames_ = 0, invalid_cells_ = 0;
   double last_ms_ = 0.0;

@@ -107,7 +107,7 @@ class IptNodelet : public nodelet::Nodelet {
   }
 
   void connectCb() {
-    ros_glue::guarded("IptNodelet", "ipt/features (subscribing the IPT streams)", [&] {
+    ros_glue::guarded(throttle_, "IptNodelet", "ipt/features (subscribing the IPT streams)", [&] {
       std::lock_guard<std::mutex> lock(connect_mutex_);
       const bool wanted = pub_.getNumSubscribers() > 0;
       if (!wanted && !subs_.empty()) {
@@ -195,7 +195,7 @@ class IptNodelet : public nodelet::Nodelet {
   }
 
   void tick(const ros::TimerEvent&) {
-    ros_glue::guarded("IptNodelet", "ipt/features", [&] { publish(); });
+    ros_glue::guarded(throttle_, "IptNodelet", "ipt/features", [&] { publish(); });
   }
 
   void publish() {
@@ -204,8 +204,9 @@ class IptNodelet : public nodelet::Nodelet {
     const ros::Time now = ros::Time::now();
     std::lock_guard<std::mutex> lock(window_mutex_);
     const auto ws = window_->windows(now.toSec());
-    for (const auto& w : ws)
-      if (w.status != core::WindowStatus::kOk) STERLING_THROTTLED(window_throttle_, NODELET_WARN, "IptNodelet: %s", w.message.c_str());
+    for (std::size_t i = 0; i < ws.size(); ++i)  // per stream (windows() is in stream order): each one's fault is said
+      if (ws[i].status != core::WindowStatus::kOk && window_throttle_.ready("stream " + std::to_string(i)))
+        NODELET_WARN("IptNodelet: %s", ws[i].message.c_str());
     ros_glue::toIptFeatures(*window_, ws, now, *out);
     int complete = 0;
     for (const auto& w : ws) complete += w.status == core::WindowStatus::kOk;
@@ -226,7 +227,7 @@ class IptNodelet : public nodelet::Nodelet {
   ros::Publisher pub_;
   ros::Timer timer_;
   ros_glue::KeyedThrottle throttle_{5.0};
-  ros_glue::KeyedThrottle window_throttle_{10.0};  // incomplete windows: a warning at most every 10 s
+  ros_glue::KeyedThrottle window_throttle_{10.0};  // incomplete windows: a warning per stream at most every 10 s
   // Last: destroyed first, so its timer callback never reads a member already gone.
   std::unique_ptr<ros_glue::NodeletDiagnostics> diag_;
 };

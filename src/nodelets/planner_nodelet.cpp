@@ -132,7 +132,7 @@ class PlannerNodelet : public nodelet::Nodelet {
 
   void goalCb(const geometry_msgs::PoseStampedConstPtr& msg) {
     diag_->received(sub_goal_.getTopic());
-    ros_glue::guarded("PlannerNodelet", sub_goal_.getTopic(), [&] {
+    ros_glue::guarded(throttle_, "PlannerNodelet", sub_goal_.getTopic(), [&] {
       const double x = msg->pose.position.x, y = msg->pose.position.y;
       if (!std::isfinite(x) || !std::isfinite(y)) {
         STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: goal with a non-finite position ignored", sub_goal_.getTopic().c_str());
@@ -185,7 +185,7 @@ class PlannerNodelet : public nodelet::Nodelet {
 
   void odomCb(const nav_msgs::OdometryConstPtr& msg) {
     diag_->received(sub_odom_.getTopic());
-    ros_glue::guarded("PlannerNodelet", sub_odom_.getTopic(), [&] {
+    ros_glue::guarded(throttle_, "PlannerNodelet", sub_odom_.getTopic(), [&] {
       const auto& p = msg->pose.pose;
       // The pose must be of the base in the odometry frame that goals, costmaps and scans are
       // placed in (empty frame names are taken as those; tf1's leading '/' is ignored).
@@ -209,7 +209,7 @@ class PlannerNodelet : public nodelet::Nodelet {
 
   void costmapCb(const nav_msgs::OccupancyGridConstPtr& msg) {
     diag_->received(sub_costmap_.getTopic());
-    ros_glue::guarded("PlannerNodelet", sub_costmap_.getTopic(), [&] {
+    ros_glue::guarded(throttle_, "PlannerNodelet", sub_costmap_.getTopic(), [&] {
       ros_glue::OccupancyGridView grid;
       std::string why;
       if (!ros_glue::viewOccupancyGrid(*msg, grid, why)) {
@@ -242,7 +242,7 @@ class PlannerNodelet : public nodelet::Nodelet {
 
   void scanCb(const sensor_msgs::LaserScanConstPtr& msg) {
     diag_->received(sub_scan_.getTopic());
-    ros_glue::guarded("PlannerNodelet", sub_scan_.getTopic(), [&] {
+    ros_glue::guarded(throttle_, "PlannerNodelet", sub_scan_.getTopic(), [&] {
       const std::string topic = sub_scan_.getTopic();
       std::string why;
       if (!ros_glue::checkScan(*msg, nav_->params().max_scan_points, why)) {
@@ -285,7 +285,7 @@ class PlannerNodelet : public nodelet::Nodelet {
   }
 
   void tick(const ros::TimerEvent&) {
-    ros_glue::guarded("PlannerNodelet", "cmd_vel", [&] {
+    ros_glue::guarded(throttle_, "PlannerNodelet", "cmd_vel", [&] {
       std::lock_guard<std::mutex> lock(mutex_);
       if (goal_pending_) acceptPendingGoal();
       if (nav_->hasGoal() && goal_msg_.header.frame_id != odom_frame_ && !goal_msg_.header.frame_id.empty()) {

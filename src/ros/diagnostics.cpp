@@ -33,7 +33,7 @@ NodeletDiagnostics::NodeletDiagnostics(ros::NodeHandle& nh, ros::NodeHandle& pnh
   updater_.add(name_, [this](diagnostic_updater::DiagnosticStatusWrapper& s) { fill(s); });
   // The updater publishes at most once per its period; the wall timer only asks it often enough.
   timer_ = nh.createWallTimer(ros::WallDuration(0.25), [this](const ros::WallTimerEvent&) {
-    guarded(name_, "/diagnostics", [this] { updater_.update(); });
+    guarded(throttle_, name_, "/diagnostics", [this] { updater_.update(); });
   });
 }
 

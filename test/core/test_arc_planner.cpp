@@ -525,41 +525,57 @@ void bruteForceGeometry(const ArcPlannerParams& p, const Arc& empty, const std::
 }  // namespace
 
 // plan() buckets the scan (ObstacleGrid) so a 20000-point cloud fits the control period; every arc's
-// free path, clearance and cost must be what testing every point at every state gives.
+// free path and clearance (and so its cost) must be what testing every point at every state gives,
+// with the product's parameters and with the largest reach validate() allows (coarse cells, no
+// margin), on scenes that include points on the grid's cell boundaries and on its radius.
 TEST(ArcPlanner, BucketedObstaclesGiveTheArcsOfTheFullScan) {
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> u(0.0, 1.0), n(-0.03, 0.03);
-  std::vector<std::vector<Eigen::Vector2d>> scenes(4);
-  for (int i = 0; i < 4000; ++i) scenes[0].emplace_back(8.0 * u(rng), (i % 2 ? 1.0 : -1.0) + n(rng));  // corridor
-  for (int i = 0; i < 3000; ++i) {  // scattered, some on the robot's path
-    const double r = 0.5 + 7.0 * std::sqrt(u(rng)), a = 2.0 * M_PI * u(rng);
-    scenes[1].emplace_back(r * std::cos(a), r * std::sin(a));
-  }
-  for (int i = 0; i < 2000; ++i) {  // a ring 3 m away with a gap ahead
-    const double a = -2.5 + 5.0 * u(rng);
-    if (std::abs(a) > 0.25) scenes[2].emplace_back((3.0 + n(rng)) * std::cos(a), (3.0 + n(rng)) * std::sin(a));
-  }
-  scenes[3] = {{0.9, 0.05}, {2.0, -0.4}, {40.0, 0.0}, {1.0, std::numeric_limits<double>::quiet_NaN()}};  // sparse
-  for (const double speed : {0.0, 0.9}) {
-    ArcPlannerParams p;  // the product's defaults (Spot footprint, 2 cm collision steps)
+  ArcPlannerParams far;
+  far.max_free_path_length = 50.0;
+  far.obstacle_margin = 0.0;
+  far.max_clearance = 10.0;
+  for (const ArcPlannerParams& p : {ArcPlannerParams{}, far}) {
     const ArcPlanner planner(p);
-    for (std::size_t sc = 0; sc < scenes.size(); ++sc) {
-      const Eigen::Vector2d goal(6.0, 1.0);
-      const PlanResult r = planner.plan(goal, scenes[sc], {}, speed);
-      ASSERT_EQ(r.arcs.size(), static_cast<std::size_t>(p.num_arcs));
-      std::vector<Eigen::Vector2d> finite;
-      for (const auto& o : scenes[sc])
-        if (o.allFinite()) finite.push_back(o);
-      int blocked = 0;
-      for (const Arc& a : r.arcs) {
-        const Arc empty = planner.evaluateGeometry(a.curvature, goal, std::vector<Eigen::Vector2d>{}, speed);
-        double free_length = 0.0, clearance = 0.0;
-        bruteForceGeometry(p, empty, finite, free_length, clearance);
-        EXPECT_EQ(a.free_length, free_length) << "scene " << sc << " curvature " << a.curvature;
-        EXPECT_EQ(a.clearance, clearance) << "scene " << sc << " curvature " << a.curvature;
-        blocked += a.free_length < a.length;
+    const double scale = p.max_free_path_length / 6.0;  // scenes stretched to the arcs' reach
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(0.0, 1.0), n(-0.03, 0.03);
+    std::vector<std::vector<Eigen::Vector2d>> scenes(5);
+    for (int i = 0; i < 4000; ++i) scenes[0].emplace_back(8.0 * scale * u(rng), (i % 2 ? 1.0 : -1.0) + n(rng));  // corridor
+    for (int i = 0; i < 3000; ++i) {  // scattered, some on the robot's path
+      const double r = 0.5 + 7.0 * scale * std::sqrt(u(rng)), a = 2.0 * M_PI * u(rng);
+      scenes[1].emplace_back(r * std::cos(a), r * std::sin(a));
+    }
+    for (int i = 0; i < 2000; ++i) {  // a ring 3 m away with a gap ahead
+      const double a = -2.5 + 5.0 * u(rng);
+      if (std::abs(a) > 0.25) scenes[2].emplace_back((3.0 + n(rng)) * std::cos(a), (3.0 + n(rng)) * std::sin(a));
+    }
+    // On the cell boundaries of the grid plan() builds for this many points, and on its radius.
+    const ObstacleGrid grid = planner.obstacleGrid(std::vector<Eigen::Vector2d>(1000, Eigen::Vector2d::Zero()));
+    for (int i = 0; i < 1000; ++i) {
+      const int kx = static_cast<int>(u(rng) * 2.0 * grid.radius() / grid.cell());
+      const double y = i % 3 ? -1.5 + 3.0 * u(rng) : -grid.radius() + std::round(u(rng) * 2.0 * grid.radius() / grid.cell()) * grid.cell();
+      scenes[3].emplace_back(-grid.radius() + kx * grid.cell(), y);
+    }
+    for (int i = 0; i < 8; ++i) scenes[3].emplace_back(grid.radius() * std::cos(i * M_PI / 4), grid.radius() * std::sin(i * M_PI / 4));
+    scenes[4] = {{0.9, 0.05}, {2.0, -0.4}, {400.0, 0.0}, {1.0, std::numeric_limits<double>::quiet_NaN()}};  // sparse
+    for (const double speed : {0.0, 0.9}) {
+      for (std::size_t sc = 0; sc < scenes.size(); ++sc) {
+        const Eigen::Vector2d goal(6.0 * scale, 1.0);
+        const PlanResult r = planner.plan(goal, scenes[sc], {}, speed);
+        ASSERT_EQ(r.arcs.size(), static_cast<std::size_t>(p.num_arcs));
+        std::vector<Eigen::Vector2d> finite;
+        for (const auto& o : scenes[sc])
+          if (o.allFinite()) finite.push_back(o);
+        int blocked = 0;
+        for (const Arc& a : r.arcs) {
+          const Arc empty = planner.evaluateGeometry(a.curvature, goal, std::vector<Eigen::Vector2d>{}, speed);
+          double free_length = 0.0, clearance = 0.0;
+          bruteForceGeometry(p, empty, finite, free_length, clearance);
+          EXPECT_EQ(a.free_length, free_length) << "scene " << sc << " curvature " << a.curvature << " reach " << scale;
+          EXPECT_EQ(a.clearance, clearance) << "scene " << sc << " curvature " << a.curvature << " reach " << scale;
+          blocked += a.free_length < a.length;
+        }
+        if (sc < 4) EXPECT_GT(blocked, 0) << "scene " << sc << " must cut some arcs short to test anything";
       }
-      if (sc < 3) EXPECT_GT(blocked, 0) << "scene " << sc << " must cut some arcs short to test anything";
     }
   }
 }

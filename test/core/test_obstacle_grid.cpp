@@ -68,16 +68,40 @@ TEST(ObstacleGrid, VisitsEveryPointWithinTheMarginOfTheBox) {
 TEST(ObstacleGrid, PrunesCellsFarFromTheBox) {
   std::mt19937 rng(3);
   const std::vector<Eigen::Vector2d> pts = randomPoints(rng, 20000, 5.0);
-  const ObstacleGrid g(pts, 7.5, 0.1);
-  std::size_t visited = 0;
-  g.visitNear({1.0, 1.0, 0.7}, 0.3, 0.2, 0.0, [&](const Eigen::Vector2d&) {
+  const double radius = 7.5, cell = 0.1;
+  const ObstacleGrid g(pts, radius, cell);
+  const Pose2D q{1.0, 1.0, 0.7};
+  const double hl = 0.3, hw = 0.2;
+  std::size_t visited = 0, inside = 0, in_bounds = 0;
+  g.visitNear(q, hl, hw, 0.0, [&](const Eigen::Vector2d& o) {
     ++visited;
+    inside += boxDistance(q, o, hl, hw) == 0.0;
     return false;
   });
-  // 200 points per m^2: about 48 in the 0.24 m^2 box, more in the cells along its edges; a grid
-  // without pruning would visit the box's axis-aligned bounds (0.29 m^2) and more, all 20000 none.
-  EXPECT_GT(visited, 40u);
-  EXPECT_LT(visited, 200u);
+  // Without the per-cell test the visit would be every point in the cells of the box's axis-aligned
+  // bounds (about 0.5 m^2 of cells here, against the box's 0.24 m^2).
+  const double ex = std::abs(std::cos(q.theta)) * hl + std::abs(std::sin(q.theta)) * hw;
+  const double ey = std::abs(std::sin(q.theta)) * hl + std::abs(std::cos(q.theta)) * hw;
+  auto cellOf = [&](double v) { return static_cast<int>(std::floor((v + radius) / cell)); };
+  for (const auto& o : pts)
+    in_bounds += cellOf(o.x()) >= cellOf(q.x - ex) && cellOf(o.x()) <= cellOf(q.x + ex) &&
+                 cellOf(o.y()) >= cellOf(q.y - ey) && cellOf(o.y()) <= cellOf(q.y + ey);
+  EXPECT_GT(inside, 30u);  // 200 points per m^2: about 48 in the box
+  EXPECT_GE(visited, inside);
+  EXPECT_LT(visited, in_bounds * 3 / 4) << visited << " of " << in_bounds << " points in the bounds' cells";
+}
+
+// Far poses and an infinite margin are clamped to the grid, not cast out of range.
+TEST(ObstacleGrid, FarPosesAndAnInfiniteMarginStayInTheGrid) {
+  std::mt19937 rng(5);
+  const ObstacleGrid g(randomPoints(rng, 500, 3.0), 5.0, 0.1);
+  std::size_t n = 0;
+  const double inf = std::numeric_limits<double>::infinity();
+  g.visitNear({0.0, 0.0, 0.3}, 0.2, 0.2, inf, [&](const Eigen::Vector2d&) { return ++n, false; });
+  EXPECT_EQ(n, g.size());
+  n = 0;
+  g.visitNear({1e300, -1e300, 0.0}, 0.2, 0.2, 0.0, [&](const Eigen::Vector2d&) { return ++n, false; });
+  EXPECT_EQ(n, 0u);
 }
 
 TEST(ObstacleGrid, StopsAtTheFirstPointTheCallerTakes) {

@@ -895,6 +895,16 @@ class TestHostileInputs(unittest.TestCase):
         rospy.wait_for_service(RELOAD, 60)
         cls.reload_srv = rospy.ServiceProxy(RELOAD, Trigger)
         cls.dyn = Client("planner", timeout=60)
+        # Started without a model (hostile_inputs.test): /diagnostics says so (ERROR, model loaded: no)
+        # before the first one is loaded.
+        deadline = time.monotonic() + 30.0
+        while time.monotonic() < deadline and not any(
+                "sterling costmap (" in st.name and st.level == 2 and
+                any(v.key == "model loaded" and v.value == "no" for v in st.values) for st in list(cls.diagnostics)):
+            time.sleep(0.05)
+        cls.no_model_reported = any("sterling costmap (" in st.name and st.level == 2 and
+                                    any(v.key == "model loaded" and v.value == "no" for v in st.values)
+                                    for st in list(cls.diagnostics))
         r = cls.reload("good")
         assert r.success, r.message
         cls.pubs[GOAL].publish(cls.goal_msg())
@@ -1172,6 +1182,15 @@ class TestHostileInputs(unittest.TestCase):
             t = self.S.t
             self.assertTrue(self.wait_until(lambda: len(self.grids_since_stamp(t + 0.05)) >= 3, 20.0),
                             f"{name}: no costmap after the refused reload (the model in use must stay)")
+            # ... and /diagnostics says so (WARN, the reason, a model loaded), before the model is restored.
+            n = len(self.diagnostics)
+
+            def refusal_reported():
+                return any("sterling costmap (" in st.name and st.level == 1 and
+                           any(v.key == "last reload refused" and why in v.value for v in st.values) and
+                           any(v.key == "model loaded" and v.value == "yes" for v in st.values)
+                           for st in self.diagnostics[n:])
+            self.assertTrue(self.wait_until(refusal_reported, 20.0), f"{name}: /diagnostics never reported the refusal")
         finally:
             self.restore_model()
 
@@ -1397,10 +1416,9 @@ class TestHostileInputs(unittest.TestCase):
                 problems.append(f"{k}: never OK")
         if not any(v.key == "model loaded" and v.value == "yes" for st in seen["sterling costmap"] for v in st.values):
             problems.append("costmap: never reported 'model loaded: yes'")
-        # A refused ~reload_model keeps the model in use, and says so (WARN, with the reason).
-        if not any(st.level == 1 and any(v.key == "last reload refused" for v in st.values) and
-                   any(v.key == "model loaded" and v.value == "yes" for v in st.values) for st in seen["sterling costmap"]):
-            problems.append("costmap: never reported a refused reload (WARN, 'last reload refused', model loaded: yes)")
+        # (A refused ~reload_model's WARN, with the model kept, is asserted by each reload class.)
+        if not self.no_model_reported:
+            problems.append("costmap: never reported 'model loaded: no' (ERROR) before the first model (it starts without one)")
         self.assertFalse(problems, "\n".join(problems))
 
 

@@ -144,6 +144,9 @@ def test_benchmark_config_names_file_and_key(tmp_path):
     bad.write_text("envs: []\n")
     with pytest.raises(ConfigError, match="envs"):
         BenchmarkConfig.load(str(bad))
+    bad.write_text("envs: [{world: env6, name: '6 (b)', varient: b}]\n")  # drove the default variant silently
+    with pytest.raises(ConfigError, match=r"b.yaml: envs\[0\].varient: unknown key"):
+        BenchmarkConfig.load(str(bad))
     assert [e.name for e in BenchmarkConfig.load().envs] == ["1", "2", "3", "4", "5", "6 (a)", "6 (b)"]
 
 
@@ -184,9 +187,9 @@ def test_benchmark_refuses_an_ablation_before_what_it_is_built_from_when_the_met
     assert calls == [] and not (tmp_path / "w").exists()
 
 
-@pytest.mark.parametrize("seeds", ["[1, 1]", "[]", "[true]", "[-1]", "0"])
+@pytest.mark.parametrize("seeds", ["[1, 1]", "[]", "[true]", "[-1]", "0", "[4294967296]"])
 def test_benchmark_and_hike_refuse_the_same_bad_seed_lists(tmp_path, seeds):
-    """One rule for `seeds` in both configs (bench.config.seed_list): distinct non-negative integers."""
+    """One rule for `seeds` in both configs (bench.config.seed_list): distinct integers in [0, 2**32 - 1]."""
     from sterling.bench.hike import HikeConfig
 
     bad = tmp_path / "s.yaml"
@@ -318,6 +321,9 @@ def test_costmap_stride_from_the_robot_yaml_as_the_nodelet_decides(tmp_path, cap
     tiler = costmap_tiler(load_robot(str(tmp_path / "bad.yaml")), source)
     assert not tiler.dense and tiler.cell_m == 0.5
     assert "stride_px 24 does not divide the model's patch of 64 px" in caplog.text
+    # Ground truth has no model whose patch could differ: the robot file itself is wrong.
+    with pytest.raises(ConfigError, match=r"costmap.stride_px: stride_px 24 does not divide .*\(patch.px 64\)"):
+        costmap_tiler(load_robot(str(tmp_path / "bad.yaml")), CostSource("fully-supervised", gt_costs={}))
 
 
 def _fake_steps(calls, fail_with=None):

@@ -22,8 +22,8 @@ namespace core {
 class ObstacleGrid {
  public:
   /// The finite points of `points` within `radius` m of the origin, in cells `cell` m wide.
-  /// @throws std::invalid_argument unless radius and cell are finite and > 0, and the grid has at
-  ///         most 4e6 cells.
+  /// @throws std::invalid_argument unless radius and cell are finite and > 0, the grid has at most
+  ///         4e6 cells and `points` at most 2^32 - 1 points.
   ObstacleGrid(const std::vector<Eigen::Vector2d>& points, double radius, double cell);
 
   bool empty() const { return points_.empty(); }
@@ -39,11 +39,19 @@ class ObstacleGrid {
   template <class F>
   bool visitNear(const Pose2D& pose, double half_l, double half_w, const double& margin, F&& f) const;
 
- private:
-  // Distance from a point to the box (its frame); 0 inside.
+  /// Distance from a point (x, y) in a box's frame to the centred box of half sizes (half_l,
+  /// half_w); 0 inside.
   static double boxDistance(double x, double y, double half_l, double half_w) {
     const double dx = std::max(std::abs(x) - half_l, 0.0), dy = std::max(std::abs(y) - half_w, 0.0);
     return std::hypot(dx, dy);
+  }
+
+ private:
+  // The cell of coordinate v along either axis, clamped to the grid (as a double first: a pose or
+  // margin far outside the grid, or infinite, is no overflowing cast).
+  int cellIndex(double v) const {
+    const double i = std::floor((v + radius_) / cell_);
+    return i <= 0.0 ? 0 : i >= n_ - 1 ? n_ - 1 : static_cast<int>(i);
   }
 
   double radius_, cell_;
@@ -56,16 +64,17 @@ template <class F>
 bool ObstacleGrid::visitNear(const Pose2D& pose, double half_l, double half_w, const double& margin, F&& f) const {
   if (points_.empty()) return false;
   const double c = std::cos(pose.theta), s = std::sin(pose.theta);
-  // Axis-aligned bounds of the box grown by the margin, in cells (clamped to the grid).
-  const double reach_x = std::abs(c) * half_l + std::abs(s) * half_w + margin;
-  const double reach_y = std::abs(s) * half_l + std::abs(c) * half_w + margin;
-  auto index = [&](double v) { return static_cast<int>(std::floor((v + radius_) / cell_)); };
-  const int x0 = std::max(0, index(pose.x - reach_x)), x1 = std::min(n_ - 1, index(pose.x + reach_x));
-  const int y0 = std::max(0, index(pose.y - reach_y)), y1 = std::min(n_ - 1, index(pose.y + reach_y));
+  // Axis-aligned bounds of the box grown by the margin, in cells (clamped to the grid). 1e-9 m more
+  // here and below: rounding never drops a point the caller's own test would take.
+  constexpr double slack = 1e-9;
+  const double reach_x = std::abs(c) * half_l + std::abs(s) * half_w + margin + slack;
+  const double reach_y = std::abs(s) * half_l + std::abs(c) * half_w + margin + slack;
+  const int x0 = cellIndex(pose.x - reach_x), x1 = cellIndex(pose.x + reach_x);
+  const int y0 = cellIndex(pose.y - reach_y), y1 = cellIndex(pose.y + reach_y);
   // A cell's points are within its half diagonal of its centre, and the distance to a box changes
   // by at most as much: a cell whose centre is farther than margin + that holds no point within the
-  // margin (1e-9 m more: rounding never drops a point the caller's own test would take).
-  const double half_diag = 0.5 * std::sqrt(2.0) * cell_ + 1e-9;
+  // margin.
+  const double half_diag = 0.5 * std::sqrt(2.0) * cell_ + slack;
   for (int ix = x0; ix <= x1; ++ix) {
     for (int iy = y0; iy <= y1; ++iy) {
       const std::size_t k = static_cast<std::size_t>(ix) * static_cast<std::size_t>(n_) + static_cast<std::size_t>(iy);

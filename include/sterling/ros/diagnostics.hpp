@@ -47,7 +47,7 @@ class NodeletDiagnostics {
   void serve(const std::string& who, const std::string& topic, F&& body) {
     received(topic);
     std::string why = "exception (logged)";
-    guarded(who, topic, [&] { why = std::forward<F>(body)(); });
+    guarded(throttle_, who, topic, [&] { why = std::forward<F>(body)(); });
     if (!why.empty()) rejected(topic, why);
   }
 
@@ -63,6 +63,7 @@ class NodeletDiagnostics {
     std::string last_reason;
   };
   std::mutex mutex_;
+  KeyedThrottle throttle_{5.0};  // this instance's guarded() errors
   std::map<std::string, Topic> topics_;
   ros::WallTime last_report_;
   Extra extra_;

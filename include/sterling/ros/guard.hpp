@@ -47,21 +47,17 @@ class KeyedThrottle {
   std::map<std::string, std::chrono::steady_clock::time_point> last_;
 };
 
-/// The throttle of guarded(): one per process, keyed by who and topic (ROS_*_THROTTLE's timer is
-/// per call site, so a fault on one instance's topic silenced the same fault on another's).
-inline KeyedThrottle& guardThrottle() {
-  static KeyedThrottle throttle(5.0);
-  return throttle;
-}
-
+/// Runs `body`; an exception becomes an error naming `who` and `topic` ("input dropped"), at most
+/// once per `throttle`'s period for that pair. The throttle is the instance's own (a nodelet's
+/// member): a process-wide one silenced the same fault of another instance on the same topic.
 template <class F>
-void guarded(const std::string& who, const std::string& topic, F&& body) {
+void guarded(KeyedThrottle& throttle, const std::string& who, const std::string& topic, F&& body) {
   try {
     body();
   } catch (const std::exception& e) {
-    if (guardThrottle().ready(who + ": " + topic)) ROS_ERROR_STREAM(who << ": " << topic << ": input dropped: " << e.what());
+    if (throttle.ready(who + ": " + topic)) ROS_ERROR_STREAM(who << ": " << topic << ": input dropped: " << e.what());
   } catch (...) {
-    if (guardThrottle().ready(who + ": " + topic)) ROS_ERROR_STREAM(who << ": " << topic << ": input dropped: unknown exception");
+    if (throttle.ready(who + ": " + topic)) ROS_ERROR_STREAM(who << ": " << topic << ": input dropped: unknown exception");
   }
 }
 

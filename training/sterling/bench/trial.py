@@ -59,6 +59,8 @@ def costmap_tiler(robot, source):
         stride, why = core.tiler_stride_for(requested, patch_px, model_stride)
     except ValueError as e:
         raise ConfigError(robot.path, "costmap.stride_px", str(e)) from None
+    if why and source.model is None:  # ground truth has no model to fall back for: the robot file is wrong
+        raise ConfigError(robot.path, "costmap.stride_px", f"{why} (patch.px {patch_px})")
     if why:
         import logging
 
