@@ -86,7 +86,7 @@ costmap:
   stride_px: 0                  # px between costed squares: 0 = tiling (0.5 m cells, one forward per patch); 16 = dense (0.125 m cells, the model's dense(), README "Dense costmap")
   novelty: false                # true: score novel terrain when the model carries a novelty bank (off: README "Unseen terrain" measures why)
   novel_cost: 1.0               # cost in [0, 1] of a novel cell: 1.0 = as bad as the worst tier
-  frame: base_link              # costmap frame: base_link or odom
+  frame: ""                     # costmap frame: "" = the BEV's own (robot/base_frame), or odom (placed by tf)
 
 planner:
   use_terrain: true             # false: geometric planner only (the geometric-only baseline)

@@ -11,7 +11,7 @@
   <arg name="duration" default="0" doc="s of simulated time, 0 = until shutdown"/>
   <arg name="pipeline" default="true" doc="start the nodelet pipeline"/>
   <arg name="model" default=""/>
-  <arg name="use_terrain" default="true"/>
+  <arg name="use_terrain" default="" doc="true or false overrides planner/use_terrain of the robot YAML (false: geometric planner only); empty: the YAML's (spot.yaml, jackal.yaml: true)"/>
   <arg name="sim_clock" default="$(eval float(arg('speed')) != 1.0)"
        doc="true: the simulator publishes /clock (a slow machine then slows time instead of starving the planner)"/>
   <param name="/use_sim_time" value="$(arg sim_clock)"/>

@@ -8,7 +8,7 @@
   <arg name="camera" default="/camera/image_raw" doc="camera image topic (raw, or its /compressed with transport:=compressed)"/>
   <arg name="camera_info" default="/camera/camera_info"/>
   <arg name="transport" default="compressed" doc="raw or compressed"/>
-  <arg name="use_terrain" default="true" doc="false: geometric planner only"/>
+  <arg name="use_terrain" default="" doc="true or false overrides planner/use_terrain of the robot YAML (false: geometric planner only); empty: the YAML's (spot.yaml, jackal.yaml: true)"/>
   <arg name="manager" default="sterling_manager"/>
   <arg name="config" default="$(find sterling)/config/$(arg robot).yaml"/>
   <arg name="view" default="near" doc="near: the BEV of the robot config (Spot: 5 m x +-2.5 m); full: config/views/full.yaml on top (8 m x +-4 m)"/>
@@ -32,6 +32,7 @@
   </node>
   <node pkg="nodelet" type="nodelet" name="planner" args="load sterling/PlannerNodelet $(arg manager) --no-bond" output="screen">
     <rosparam command="load" file="$(arg config)"/>
-    <param name="planner/use_terrain" value="$(arg use_terrain)"/>
+    <!-- Only when given: written unconditionally (default true) it silently replaced the YAML's value. -->
+    <param if="$(eval arg('use_terrain') != '')" name="planner/use_terrain" value="$(arg use_terrain)"/>
   </node>
 </launch>

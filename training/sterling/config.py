@@ -140,8 +140,9 @@ def load_section(config, name, build, overrides):
 
 # Seeds are drawn into numpy's and torch's generators (torch.manual_seed takes at most 64 bits, and
 # the training derives per-epoch seeds from it by multiplication): 32 bits, as numpy's legacy seeds.
-SEED_MAX = 2**32 - 1
-SEED_RANGE = "[0, 2**32 - 1]"  # SEED_MAX as the error messages write it
+SEED_BITS = 32  # numpy's and the simulator's seeds are uint32
+SEED_MAX = 2**SEED_BITS - 1
+SEED_RANGE = f"[0, 2**{SEED_BITS} - 1]"  # SEED_MAX as the error messages write it
 
 
 def dataclass_from_dict(cls, d, what):

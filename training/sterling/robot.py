@@ -116,7 +116,7 @@ class RobotConfig:
                                     patch_m=self.patch["m"], min_valid_fraction=self.patch["min_valid_fraction"])
 
 
-def _costmap_section(s):
+def _costmap_section(s, base_frame, odom_frame):
     """The robot YAML's `costmap` section (read by the costmap nodelet, whose ranges these are), every
     key checked and defaulted when the robot is loaded, as the plain dict the benchmark reads: a
     malformed key fails every command that loads the robot, naming the file, even one that never
@@ -127,7 +127,9 @@ def _costmap_section(s):
                stride_px=s.number("stride_px", 0, lo=0, hi=1024, integer=True),
                novelty=s.boolean("novelty", novelty.enabled),
                novel_cost=s.number("novel_cost", novelty.novel_cost, lo=0.0, hi=1.0),
-               frame=s.string("frame", "base_link", choices={"base_link", "odom"}),
+               # "" = the BEV's own frame (the robot's base frame); the nodelet takes any tf frame,
+               # these tools the two they can place a grid in
+               frame=s.string("frame", "", choices={"", base_frame, odom_frame}),
                # checked against the model's clusters when the nodelet loads it
                preference_order=s.string("preference_order", ""))
     s.reject_unknown()
@@ -189,8 +191,9 @@ def load_robot(name_or_path):
     if cam.position[2] <= 0:
         raise c.error("position", "the camera must be above the ground (z > 0)")
     b = d.section("bev")
-    bev = dict(resolution=b.number("resolution", lo=1.0, hi=1000.0), x_min=b.number("x_min"),
-               x_max=b.number("x_max"), half_width=b.number("half_width", lo=0.1))
+    # The BEV nodelet's ranges (ros_glue::loadBevSpec), so one robot file is accepted or refused by both.
+    bev = dict(resolution=b.number("resolution", lo=1.0, hi=1000.0), x_min=b.number("x_min", lo=-50.0, hi=50.0),
+               x_max=b.number("x_max", lo=-50.0, hi=100.0), half_width=b.number("half_width", lo=0.05, hi=50.0))
     b.reject_unknown()
     p = d.section("patch")
     patch = dict(px=p.number("px", lo=2, hi=1024, integer=True), m=p.number("m", lo=0.01, hi=10.0),
@@ -220,7 +223,7 @@ def load_robot(name_or_path):
         if name not in allowed:
             raise s.error("", f"unknown stream for a {kind} robot (known: {', '.join(sorted(allowed))})")
         streams[name] = StreamConfig(name, s.string("topic"), s.number("rate", lo=0.5, hi=10000.0),
-                                     s.number("bins", 0, lo=0, integer=True), STREAM_CHANNELS[name])
+                                     s.number("bins", 0, lo=0, hi=100000, integer=True), STREAM_CHANNELS[name])
         s.reject_unknown()
     streams_sec.used.update(streams)
     ipt.reject_unknown()
@@ -231,7 +234,7 @@ def load_robot(name_or_path):
         raise streams_sec.error("imu", "missing (required)")
     sim = _sim_section(d.section("sim", {}))
     d.raw("planner", {})  # runtime-only (read by the planner nodelet; navigator_params checks every field)
-    costmap = _costmap_section(d.section("costmap", {}))
+    costmap = _costmap_section(d.section("costmap", {}), robot["base_frame"], robot["odom_frame"])
     d.reject_unknown()
     cfg = RobotConfig(path=path, camera=cam, bev=bev, patch=patch, viewpoints=vp, ipt_window=window,
                       ipt_params=window_params,

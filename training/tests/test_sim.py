@@ -397,8 +397,13 @@ def test_a_folder_named_like_a_world_in_the_working_directory_does_not_hide_it(t
     ("costmap", "{stride_px: 8.5}", "costmap.stride_px: expected an integer"),
     ("costmap", "{threads: 65}", "costmap.threads: must be <= 64"),
     ("costmap", "{frame: map}", "costmap.frame: must be one of"),
+    ("costmap", "{frame: base_footprint}", "costmap.frame: must be one of"),  # not spot.yaml's base or odom frame
     ("costmap", "{preference_order: 2}", "costmap.preference_order: expected a string"),
     ("costmap", "{novel_costs: 1.0}", "costmap.novel_costs: unknown key"),
+    # The BEV nodelet's ranges (ros_glue::loadBevSpec): the same file refused by both.
+    ("bev", "{resolution: 128.0, x_min: 0.0, x_max: 101.0, half_width: 2.5}", "bev.x_max: must be <= 100.0"),
+    ("bev", "{resolution: 128.0, x_min: -51.0, x_max: 5.0, half_width: 2.5}", "bev.x_min: must be >= -50.0"),
+    ("bev", "{resolution: 128.0, x_min: 0.0, x_max: 5.0, half_width: 51.0}", "bev.half_width: must be <= 50.0"),
 ])
 def test_a_robot_section_is_checked_key_by_key_naming_the_file(tmp_path, section, value, match):
     spot = yaml.safe_load(open(load_robot("spot").path))
@@ -607,3 +612,23 @@ regions:
     with pytest.raises(ConfigError, match=r"feel_bad2.yaml.*vibration_gain"):
         World(write_world(tmp_path, "name: x\nextent: [0, 0, 10, 10]\ndefault_terrain: dirt\n"
                           "feel: {vibration_gain: -1}\n", "feel_bad2"))
+
+
+@pytest.mark.parametrize("name, value, kind, lo, hi, match", [
+    ("~scan", "false", bool, None, None, r"~scan must be true or false, got 'false'"),  # bool("false") was True
+    ("~speed", "fast", float, 0.01, 100.0, r"~speed must be a finite number, got 'fast'"),
+    ("~speed", float("nan"), float, 0.01, 100.0, r"~speed must be a finite number"),
+    ("~speed", 0.0, float, 0.01, 100.0, r"~speed must be in \[0.01, 100.0\], got 0.0"),
+    ("~seed", 1.5, int, 0, None, r"~seed must be an integer, got 1.5"),
+    ("~seed", 2**32, int, 0, None, r"~seed must be in \[0, 4294967295\]"),
+    ("~duration", -1.0, float, 0.0, None, r"~duration must be >= 0.0, got -1.0"),
+    ("~cmd_timeout", True, float, 0.01, 60.0, r"~cmd_timeout must be a finite number, got True"),
+])
+def test_the_sim_nodes_parameters_are_typed_and_bounded(monkeypatch, name, value, kind, lo, hi, match):
+    import sterling.sim.node as node
+
+    monkeypatch.setattr(node.rospy, "get_param", lambda key, default=None: value if key == name else default)
+    with pytest.raises(ValueError, match=match):
+        node._param(name, None, kind, lo, hi)
+    monkeypatch.setattr(node.rospy, "get_param", lambda key, default=None: default)
+    assert node._param("~scan", True, bool) is True and node._param("~seed", 3, int, 0) == 3

@@ -56,11 +56,13 @@ def env_slug(name):
 
 def seed_list(d, default):
     """The `seeds` key of a config section (benchmark, hike): a non-empty list of distinct
-    non-negative integers (training seeds), or `default` when the key is absent."""
+    integers in [0, SEED_MAX] (training seeds), or `default` when the key is absent."""
+    from ..config import SEED_MAX, SEED_RANGE
+
     seeds = d.raw("seeds", default)
-    if not isinstance(seeds, list) or not seeds or not all(isinstance(k, int) and not isinstance(k, bool) and k >= 0
-                                                          for k in seeds) or len(set(seeds)) != len(seeds):
-        raise d.error("seeds", "a non-empty list of distinct non-negative integers is required")
+    if not isinstance(seeds, list) or not seeds or not all(isinstance(k, int) and not isinstance(k, bool) and
+                                                          0 <= k <= SEED_MAX for k in seeds) or len(set(seeds)) != len(seeds):
+        raise d.error("seeds", f"a non-empty list of distinct integers in {SEED_RANGE} is required")
     return list(seeds)
 
 
@@ -97,8 +99,10 @@ class BenchmarkConfig:
         for i, e in enumerate(envs):
             if not isinstance(e, dict) or "world" not in e:
                 raise d.error(f"envs[{i}]", "expected {name, world, variant (optional)}")
-            spec = EnvSpec(str(e.get("name", e["world"])), str(e["world"]), str(e.get("variant", "default")),
-                           index=len(c.envs))
+            es = Section(e, path, f"envs[{i}]")  # a misspelt key (`varient: b`) drove the default variant silently
+            world = str(es.raw("world"))
+            spec = EnvSpec(str(es.raw("name", world)), world, str(es.raw("variant", "default")), index=len(c.envs))
+            es.reject_unknown()
             for o in c.envs:  # the table's columns and the pictures (env_SLUG.png) are by name
                 if o.name == spec.name or env_slug(o.name) == env_slug(spec.name):
                     raise d.error(f"envs[{i}].name", f"{spec.name!r} names the same env (or picture, "

@@ -6,7 +6,7 @@ import os
 import time
 
 from ..config import SEED_RANGE
-from .common import CountProgress, count, method_run, parse_seeds, positive, progress_bar, seed_arg
+from .common import CountProgress, count, method_run, parse_seeds, positive, progress_bar, seed_arg, seeds_problem
 
 log = logging.getLogger("sterling")
 
@@ -73,7 +73,7 @@ def cmd_benchmark(args):
     if args.seeds:
         cfg.seeds = parse_seeds(args.seeds)
         if cfg.seeds is None:
-            log.error("benchmark: --seeds must be comma-separated integers in %s, got %r", SEED_RANGE, args.seeds)
+            log.error("benchmark: %s", seeds_problem(args.seeds))
             return 2
     if args.cost_epochs is not None:
         cfg.cost_epochs = args.cost_epochs
@@ -140,7 +140,7 @@ def cmd_hike(args):
     if args.seeds:
         cfg.seeds = parse_seeds(args.seeds)
         if cfg.seeds is None:
-            log.error("hike: --seeds must be comma-separated integers in %s, got %r", SEED_RANGE, args.seeds)
+            log.error("hike: %s", seeds_problem(args.seeds))
             return 2
     if args.sim_seed is not None:
         cfg.sim_seed = args.sim_seed
@@ -272,7 +272,7 @@ def cmd_check_worlds(args):
         cfg.trials = args.trials
     seeds = parse_seeds(args.seeds) if args.seeds else CHECK_SEEDS
     if seeds is None:
-        log.error("check-worlds: --seeds must be comma-separated integers in %s, got %r", SEED_RANGE, args.seeds)
+        log.error("check-worlds: %s", seeds_problem(args.seeds))
         return 2
     with CountProgress(len(cfg.envs) * cfg.trials * len(seeds), "check-worlds") as progress:
         faults = check_worlds(cfg, args.out, seeds=seeds, workers=args.workers, progress=progress)

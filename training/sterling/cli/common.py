@@ -61,6 +61,13 @@ def parse_seeds(text, keep_order=False):
     return seeds if all(0 <= k <= SEED_MAX for k in seeds) else None
 
 
+def seeds_problem(text):
+    """The error for a --seeds list parse_seeds refused."""
+    from ..config import SEED_RANGE
+
+    return f"--seeds must be comma-separated integers in {SEED_RANGE}, got {text!r}"
+
+
 def seed_arg(text):
     """argparse type: a seed, an integer in [0, SEED_MAX]."""
     from ..config import SEED_MAX

@@ -5,12 +5,12 @@
 Parameters (private):
   ~world (str, campus)      world name in config/worlds or a YAML path
   ~robot (str, spot)        spot, jackal or a robot YAML path
-  ~seed (int, 0)            random seed (sensor noise, lighting, odometry error)
+  ~seed (int, 0)            random seed (sensor noise, lighting, odometry error), in [0, 2**32 - 1]
   ~start (list, [])         start pose [x m, y m, yaw deg]; default: the world's evaluation start
   ~speed (float, 1.0)       simulated seconds per wall-clock second (> 1: faster than real time;
                             then set /use_sim_time true: this node publishes /clock)
   ~publish_clock (bool)     publish /clock (default: true when ~speed != 1)
-  ~cmd_timeout (float, 0.5) s; without a new cmd_vel for this long the robot is told to stop
+  ~cmd_timeout (float, 0.5) s in [0.01, 60]; without a new cmd_vel for this long the robot is told to stop
   ~scan (bool, true)        publish the laser scan of the obstacles
   ~duration (float, 0)      s of simulated time after which the node exits (0 = run until shutdown)
 Topics: subscribes cmd_vel (geometry_msgs/Twist); publishes the camera (JPEG + camera_info), IMU,
@@ -34,6 +34,27 @@ from .simulator import Simulator, world_start
 from .world import World
 
 
+def _param(name, default, kind, lo=None, hi=None):
+    """~name as `kind` (bool, int or float) within [lo, hi]: a ValueError naming it otherwise (bool("false")
+    was True; float("fast") a bare traceback)."""
+    from ..config import SEED_MAX
+
+    value = rospy.get_param(name, default)
+    if kind is bool:
+        if not isinstance(value, bool):
+            raise ValueError(f"{name} must be true or false, got {value!r}")
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ValueError(f"{name} must be a finite number, got {value!r}")
+    if kind is int and value != int(value):
+        raise ValueError(f"{name} must be an integer, got {value!r}")
+    hi = SEED_MAX if hi is None and name == "~seed" else hi
+    if (lo is not None and value < lo) or (hi is not None and value > hi):
+        bound = f">= {lo}" if hi is None else f"<= {hi}" if lo is None else f"in [{lo}, {hi}]"
+        raise ValueError(f"{name} must be {bound}, got {value!r}")
+    return kind(value)
+
+
 class SimNode:
     def __init__(self):
         world = World(rospy.get_param("~world", "campus"))
@@ -45,14 +66,12 @@ class SimNode:
             start = (float(start[0]), float(start[1]), math.radians(float(start[2])))
         else:
             start = tuple(world_start(world))
-        self.speed = float(rospy.get_param("~speed", 1.0))
-        if not (math.isfinite(self.speed) and 0.01 <= self.speed <= 100.0):
-            raise ValueError(f"~speed must be in [0.01, 100], got {self.speed}")
-        self.publish_clock = bool(rospy.get_param("~publish_clock", self.speed != 1.0))
-        self.cmd_timeout = float(rospy.get_param("~cmd_timeout", 0.5))
-        self.duration = float(rospy.get_param("~duration", 0.0))
-        self.sim = Simulator(world, robot, seed=int(rospy.get_param("~seed", 0)), start=start,
-                             t0=_start_time(self.publish_clock), scan=bool(rospy.get_param("~scan", True)))
+        self.speed = _param("~speed", 1.0, float, 0.01, 100.0)
+        self.publish_clock = _param("~publish_clock", self.speed != 1.0, bool)
+        self.cmd_timeout = _param("~cmd_timeout", 0.5, float, 0.01, 60.0)
+        self.duration = _param("~duration", 0.0, float, 0.0, None)
+        self.sim = Simulator(world, robot, seed=_param("~seed", 0, int, 0), start=start,
+                             t0=_start_time(self.publish_clock), scan=_param("~scan", True, bool))
         self.factory = MessageFactory(robot)
         self.pubs = {}
         self.lock = threading.Lock()
