@@ -143,6 +143,9 @@ class CostmapNodelet : public nodelet::Nodelet {
     model_error_.clear();
     reload_error_.clear();
     novelty_why_.clear();  // the next frame's Costmapper says again, for this model
+    // The invalid-cost counts are of the model in use: a model that returned NaN, replaced, no
+    // longer keeps the status WARN.
+    invalid_frames_ = invalid_cells_ = 0;
     message = "loaded " + path;
     const auto& info = model_->info();
     // The stride's fit to this model is known now, not at the first frame: said once, here.

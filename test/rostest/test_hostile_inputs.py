@@ -1205,8 +1205,18 @@ class TestHostileInputs(unittest.TestCase):
                 self.assertEqual(data.size, 100)
                 wrong = sorted(set(int(v) for v in data if v != -1))
                 self.assertFalse(wrong, f"cells of a model returning {name} costs must be -1, got values {wrong[:10]}")
+            self.assertTrue(self.wait_until(lambda: self.costmap_diagnostic("frames with invalid costs", lambda v: int(v) > 0), 20.0),
+                            f"{name}: /diagnostics never counted the invalid costs")
         finally:
             self.restore_model()
+        # The counts are of the model in use: the good model, reloaded, starts again from 0.
+        self.assertTrue(self.wait_until(lambda: self.costmap_diagnostic("frames with invalid costs", lambda v: v == "0"), 20.0),
+                        f"{name}: the invalid-cost count outlived the model that caused it")
+
+    def costmap_diagnostic(self, key, ok):
+        """True when the newest costmap status on /diagnostics has `key` with a value for which ok(value) holds."""
+        sts = [st for st in self.diagnostics[-50:] if "sterling costmap (" in st.name]
+        return bool(sts) and any(v.key == key and ok(v.value) for v in sts[-1].values)
 
     def reconfigure_expect(self, change, expect):
         cfg = self.dyn.update_configuration(change)
