@@ -3,8 +3,8 @@
 // within a margin of, the footprint there, instead of every point of the scan. ROS-free.
 //
 // Why: the planner checks every arc at collision_step (2 cm) intervals; with every point tested at
-// every state, a 20000-point cloud of a corridor's walls took 168 ms per plan against the 50 ms
-// control period (README "Planner with a dense scan"). The visit is a superset of the points within
+// every state, a 20000-point cloud of a corridor's walls took 157-178 ms per plan against the 50 ms
+// control period (README, sterling/PlannerNodelet, "Dense scans"). The visit is a superset of the points within
 // the margin, so the tests the planner applies to them, and so its arcs, are those of the full scan.
 #pragma once
 

@@ -14,8 +14,6 @@
 namespace sterling {
 namespace ros_glue {
 
-/// Throttles per key (e.g. topic + fault) instead of per call site: one helper that reports the
-/// faults of several topics must not let one topic's errors hide another's.
 #define STERLING_STRINGIFY_(x) #x
 #define STERLING_STRINGIFY(x) STERLING_STRINGIFY_(x)
 
@@ -28,6 +26,8 @@ namespace ros_glue {
     if ((throttle).ready(__FILE__ ":" STERLING_STRINGIFY(__LINE__))) LOG(__VA_ARGS__); \
   } while (false)
 
+/// Throttles per key (e.g. topic + fault) instead of per call site: one helper that reports the
+/// faults of several topics must not let one topic's errors hide another's.
 class KeyedThrottle {
  public:
   explicit KeyedThrottle(double period_s = 5.0) : period_(period_s) {}
