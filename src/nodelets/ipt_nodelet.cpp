@@ -44,6 +44,12 @@ class IptNodelet : public nodelet::Nodelet {
       wp.max_gap_periods = ros_glue::paramInRange(pnh_, "ipt/max_gap_periods", wp.max_gap_periods, 1.0, 1000.0);
       wp.max_future = ros_glue::paramInRange(pnh_, "ipt/max_future", wp.max_future, 0.0, 10.0);
       rate_ = ros_glue::paramInRange(pnh_, "ipt/publish_rate", 10.0, 0.1, 200.0);
+      // The robot YAML's robot/kind, checked as the training tools check it (robot.py): a wheeled
+      // robot has an IMU stream only; unset (a YAML of an older version) allows every stream.
+      const std::string kind = ros_glue::paramString(pnh_, "robot/kind", "");
+      if (!kind.empty() && kind != "legged" && kind != "wheeled")
+        throw std::invalid_argument("parameter " + pnh_.resolveName("robot/kind") + " = '" + kind +
+                                    "': expected legged or wheeled");
       XmlRpc::XmlRpcValue streams;
       if (!pnh_.getParam("ipt/streams", streams) || streams.getType() != XmlRpc::XmlRpcValue::TypeStruct)
         throw std::invalid_argument("parameter " + pnh_.resolveName("ipt/streams") +
@@ -53,6 +59,9 @@ class IptNodelet : public nodelet::Nodelet {
         const std::string& name = kv.first;
         const int channels = ros_glue::iptChannels(name);
         if (channels == 0) throw std::invalid_argument("unknown IPT stream '" + name + "' (imu, legs, feet)");
+        if (kind == "wheeled" && name != "imu")
+          throw std::invalid_argument("IPT stream '" + name + "' on a wheeled robot (" + pnh_.resolveName("robot/kind") +
+                                      " wheeled: imu only)");
         const std::string base = "ipt/streams/" + name + "/";
         ros_glue::rejectUnknownKeys(pnh_, "ipt/streams/" + name, {"topic", "rate", "bins"});
         const std::string topic = ros_glue::paramString(pnh_, base + "topic", "");

@@ -41,16 +41,21 @@ namespace sterling {
 // The planner parameters dynamic_reconfigure changes (cfg/Planner.cfg), one list for both directions.
 using ConfigField = double PlannerConfig::*;
 using ParamField = double core::ArcPlannerParams::*;
-constexpr std::pair<ConfigField, ParamField> kReconfigurable[] = {
-    {&PlannerConfig::alpha, &core::ArcPlannerParams::alpha},
-    {&PlannerConfig::gamma, &core::ArcPlannerParams::gamma},
-    {&PlannerConfig::distance_weight, &core::ArcPlannerParams::distance_weight},
-    {&PlannerConfig::free_path_weight, &core::ArcPlannerParams::free_path_weight},
-    {&PlannerConfig::clearance_weight, &core::ArcPlannerParams::clearance_weight},
-    {&PlannerConfig::terrain_weight, &core::ArcPlannerParams::terrain_weight},
-    {&PlannerConfig::max_speed, &core::ArcPlannerParams::max_speed},
-    {&PlannerConfig::max_accel, &core::ArcPlannerParams::max_accel},
-    {&PlannerConfig::max_decel, &core::ArcPlannerParams::max_decel},
+struct Reconfigurable {
+  const char* name;  // the robot YAML's planner/NAME, and the cfg's
+  ConfigField config;
+  ParamField param;
+};
+constexpr Reconfigurable kReconfigurable[] = {
+    {"alpha", &PlannerConfig::alpha, &core::ArcPlannerParams::alpha},
+    {"gamma", &PlannerConfig::gamma, &core::ArcPlannerParams::gamma},
+    {"distance_weight", &PlannerConfig::distance_weight, &core::ArcPlannerParams::distance_weight},
+    {"free_path_weight", &PlannerConfig::free_path_weight, &core::ArcPlannerParams::free_path_weight},
+    {"clearance_weight", &PlannerConfig::clearance_weight, &core::ArcPlannerParams::clearance_weight},
+    {"terrain_weight", &PlannerConfig::terrain_weight, &core::ArcPlannerParams::terrain_weight},
+    {"max_speed", &PlannerConfig::max_speed, &core::ArcPlannerParams::max_speed},
+    {"max_accel", &PlannerConfig::max_accel, &core::ArcPlannerParams::max_accel},
+    {"max_decel", &PlannerConfig::max_decel, &core::ArcPlannerParams::max_decel},
 };
 
 class PlannerNodelet : public nodelet::Nodelet {
@@ -94,7 +99,7 @@ class PlannerNodelet : public nodelet::Nodelet {
     if (p.use_terrain) sub_costmap_ = nh_.subscribe("costmap", 2, &PlannerNodelet::costmapCb, this);
     reconfigure_ = std::make_unique<dynamic_reconfigure::Server<PlannerConfig>>(reconfigure_mutex_, pnh_);
     PlannerConfig c;
-    for (const auto& [cfg_field, param_field] : kReconfigurable) c.*cfg_field = p.planner.*param_field;
+    for (const auto& f : kReconfigurable) c.*f.config = p.planner.*f.param;
     reconfigure_->updateConfig(c);
     reconfigure_->setCallback([this](PlannerConfig& c, uint32_t level) { reconfigureCb(c, level); });
     timer_ = nh_.createTimer(ros::Duration(p.planner.dt), &PlannerNodelet::tick, this);
@@ -106,16 +111,24 @@ class PlannerNodelet : public nodelet::Nodelet {
 
   // A refused value is written back into `c`, so the server advertises what the planner uses.
   void reconfigureCb(PlannerConfig& c, uint32_t) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    core::ArcPlannerParams p = nav_->params().planner;
-    for (const auto& [cfg_field, param_field] : kReconfigurable) p.*param_field = c.*cfg_field;
-    try {
-      nav_->setPlannerParams(p);
-    } catch (const std::exception& e) {
-      NODELET_ERROR("PlannerNodelet: reconfigure refused, the previous values stay: %s", e.what());
-      for (const auto& [cfg_field, param_field] : kReconfigurable) c.*cfg_field = nav_->params().planner.*param_field;
+    core::ArcPlannerParams in_use;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      core::ArcPlannerParams p = nav_->params().planner;
+      for (const auto& f : kReconfigurable) p.*f.param = c.*f.config;
+      try {
+        nav_->setPlannerParams(p);
+      } catch (const std::exception& e) {
+        NODELET_ERROR("PlannerNodelet: reconfigure refused, the previous values stay: %s", e.what());
+        for (const auto& f : kReconfigurable) c.*f.config = nav_->params().planner.*f.param;
+      }
+      publishParameters(nav_->params());
+      in_use = nav_->params().planner;
     }
-    publishParameters(nav_->params());
+    // ~planner/NAME holds the value in use too: it kept the YAML's, so `rosparam get` contradicted
+    // the planner after a reconfigure (the server's own copies are ~NAME). Outside mutex_: each
+    // setParam is a call to the master, and the control timer waits on mutex_.
+    for (const auto& f : kReconfigurable) pnh_.setParam(std::string("planner/") + f.name, in_use.*f.param);
   }
 
   void report(const std::string& topic, const core::InputReport& r) {

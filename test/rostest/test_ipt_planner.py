@@ -95,6 +95,14 @@ class TestIptPlanner(unittest.TestCase):
         self.stream(3.0)
         self.assertTrue(any(all(m.present) for m in self.ipt), [m.status for m in self.ipt[-3:]])
 
+    def test_a_legs_stream_on_a_wheeled_robot_is_refused_at_start(self):
+        """ipt_wheeled_legs (ipt_planner.test): jackal.yaml plus a legs stream is refused at start and
+        the nodelet stays idle (advertises nothing), as robot.py refuses the file. (Its FATAL is logged
+        at load, before this node listens to /rosout.)"""
+        rospy.Subscriber("ipt_wheeled_legs/features", IptFeatures, lambda m: None, queue_size=1)
+        time.sleep(1.0)
+        self.assertNotIn("/ipt_wheeled_legs/features", {name for name, _ in rospy.get_published_topics()})
+
     def test_ipt(self):
         self.stream(0.6, bad="imu")
         self.assertTrue(self.error_logged("/imu/data", "rejected"))

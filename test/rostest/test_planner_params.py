@@ -133,6 +133,10 @@ class TestPlannerParams(unittest.TestCase):
             got = yaml.safe_load(self.reported[-1])
             for name in ("max_speed", "distance_weight", "terrain_weight", "gamma", "max_accel"):
                 self.assertAlmostEqual(float(got[name]), float(wanted[name]), places=9, msg=name)
+            # The parameter server's ~planner/alpha says the value in use (it kept the YAML's before).
+            self.assertTrue(until(lambda: rospy.get_param("/planner/planner/alpha") == 0.3, 20.0),
+                            f"~planner/alpha is {rospy.get_param('/planner/planner/alpha')} after the reconfigure to 0.3")
+            self.assertAlmostEqual(float(rospy.get_param("/planner/planner/max_speed")), float(wanted["max_speed"]), places=9)
         finally:
             client.update_configuration({"alpha": wanted["alpha"]})
 
