@@ -12,10 +12,10 @@ using namespace sterling::core;
 
 namespace {
 
+// Distance from world point o to the box at pose q.
 double boxDistance(const Pose2D& q, const Eigen::Vector2d& o, double hl, double hw) {
   const double c = std::cos(q.theta), s = std::sin(q.theta), dx = o.x() - q.x, dy = o.y() - q.y;
-  const double lx = c * dx + s * dy, ly = -s * dx + c * dy;
-  return std::hypot(std::max(std::abs(lx) - hl, 0.0), std::max(std::abs(ly) - hw, 0.0));
+  return ObstacleGrid::boxDistance(c * dx + s * dy, -s * dx + c * dy, hl, hw);
 }
 
 std::vector<Eigen::Vector2d> randomPoints(std::mt19937& rng, int n, double extent) {

@@ -620,7 +620,7 @@ regions:
     ("~speed", float("nan"), float, 0.01, 100.0, r"~speed must be a finite number"),
     ("~speed", 0.0, float, 0.01, 100.0, r"~speed must be in \[0.01, 100.0\], got 0.0"),
     ("~seed", 1.5, int, 0, None, r"~seed must be an integer, got 1.5"),
-    ("~seed", 2**32, int, 0, None, r"~seed must be in \[0, 4294967295\]"),
+    ("~seed", 2**32, int, 0, 2**32 - 1, r"~seed must be in \[0, 4294967295\]"),
     ("~duration", -1.0, float, 0.0, None, r"~duration must be >= 0.0, got -1.0"),
     ("~cmd_timeout", True, float, 0.01, 60.0, r"~cmd_timeout must be a finite number, got True"),
 ])

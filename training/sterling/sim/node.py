@@ -28,6 +28,7 @@ from sensor_msgs.msg import Image
 from std_msgs.msg import String
 from tf2_msgs.msg import TFMessage
 
+from ..config import SEED_MAX
 from ..robot import load_robot
 from .rosio import POSE_TOPIC, TERRAIN_MAP_TOPIC, MessageFactory, stamp, yaw_quat
 from .simulator import Simulator, world_start
@@ -37,8 +38,6 @@ from .world import World
 def _param(name, default, kind, lo=None, hi=None):
     """~name as `kind` (bool, int or float) within [lo, hi]: a ValueError naming it otherwise (bool("false")
     was True; float("fast") a bare traceback)."""
-    from ..config import SEED_MAX
-
     value = rospy.get_param(name, default)
     if kind is bool:
         if not isinstance(value, bool):
@@ -48,7 +47,6 @@ def _param(name, default, kind, lo=None, hi=None):
         raise ValueError(f"{name} must be a finite number, got {value!r}")
     if kind is int and value != int(value):
         raise ValueError(f"{name} must be an integer, got {value!r}")
-    hi = SEED_MAX if hi is None and name == "~seed" else hi
     if (lo is not None and value < lo) or (hi is not None and value > hi):
         bound = f">= {lo}" if hi is None else f"<= {hi}" if lo is None else f"in [{lo}, {hi}]"
         raise ValueError(f"{name} must be {bound}, got {value!r}")
@@ -70,7 +68,7 @@ class SimNode:
         self.publish_clock = _param("~publish_clock", self.speed != 1.0, bool)
         self.cmd_timeout = _param("~cmd_timeout", 0.5, float, 0.01, 60.0)
         self.duration = _param("~duration", 0.0, float, 0.0, None)
-        self.sim = Simulator(world, robot, seed=_param("~seed", 0, int, 0), start=start,
+        self.sim = Simulator(world, robot, seed=_param("~seed", 0, int, 0, SEED_MAX), start=start,
                              t0=_start_time(self.publish_clock), scan=_param("~scan", True, bool))
         self.factory = MessageFactory(robot)
         self.pubs = {}
