@@ -69,6 +69,7 @@ class PlannerNodelet : public nodelet::Nodelet {
       p = ros_glue::loadNavigatorParams(pnh_, "planner");
       nav_ = std::make_unique<core::Navigator>(p);
       tf_tolerance_ = ros_glue::paramInRange(pnh_, "tf_tolerance", 0.5, 0.0, 60.0);
+      goal_transform_max_age_ = ros_glue::paramInRange(pnh_, "goal_transform_max_age", 5.0, 0.0, 3600.0);
       odom_frame_ = ros_glue::frameParam(pnh_, "odom_frame", "odom");
       base_frame_ = ros_glue::frameParam(pnh_, "base_frame", "base_link");
       diag_ = std::make_unique<ros_glue::NodeletDiagnostics>(
@@ -81,6 +82,13 @@ class PlannerNodelet : public nodelet::Nodelet {
                                                      "waiting_for_costmap", "waiting_for_goal_transform"};
             if (kSick.count(status_))
               s.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "planner " + status_);
+            if (!goal_transform_.empty()) {
+              s.add("goal transform", goal_transform_);
+              s.add("goal transform age [s]", goal_transform_age_);
+              if (goalTransformStale())
+                s.mergeSummaryf(diagnostic_msgs::DiagnosticStatus::WARN, "goal transform %s %.0f s old (localiser stopped?)",
+                                goal_transform_.c_str(), goal_transform_age_);
+            }
           });
     } catch (const std::exception& e) {
       NODELET_FATAL("PlannerNodelet: %s; the nodelet stays idle (it commands nothing)", e.what());
@@ -180,11 +188,13 @@ class PlannerNodelet : public nodelet::Nodelet {
   // corrections of the odometry drift move it; a goal given in odom stays where it was put.
   bool goalInOdom(const geometry_msgs::PoseStamped& goal, Eigen::Vector2d& out) {
     if (goal.header.frame_id == odom_frame_ || goal.header.frame_id.empty()) {
+      goal_transform_.clear();
       out = Eigen::Vector2d(goal.pose.position.x, goal.pose.position.y);
       return true;
     }
     try {
       const auto tf = tf_buffer_->lookupTransform(odom_frame_, goal.header.frame_id, ros::Time(0));
+      noteGoalTransformAge(goal.header.frame_id, tf.header.stamp);
       geometry_msgs::Point p;
       tf2::doTransform(goal.pose.position, p, tf);
       out = Eigen::Vector2d(p.x, p.y);
@@ -195,6 +205,24 @@ class PlannerNodelet : public nodelet::Nodelet {
       return false;
     }
   }
+
+  // The newest map -> odom is used whatever its age: a localiser that has stopped leaves it
+  // constant, and the robot then drives to the goal on odometry alone, drifting as odometry does.
+  // That is not a reason to stop (a localiser that pauses must not halt the mission), but it must
+  // not be silent either: a warning, and /diagnostics WARN while it lasts. Static transforms (stamp
+  // 0) never age.
+  void noteGoalTransformAge(const std::string& goal_frame, const ros::Time& stamp) {
+    goal_transform_ = odom_frame_ + " <- " + goal_frame;
+    goal_transform_age_ = stamp.isZero() ? 0.0 : (ros::Time::now() - stamp).toSec();
+    if (goalTransformStale())
+      STERLING_THROTTLED(throttle_, NODELET_WARN,
+                         "%s: the goal's transform %s is %.1f s old (stamp %.3f, now %.3f; goal_transform_max_age %.1f s): "
+                         "has the localiser stopped? Driving to the goal on odometry alone",
+                         sub_goal_.getTopic().c_str(), goal_transform_.c_str(), goal_transform_age_, stamp.toSec(),
+                         ros::Time::now().toSec(), goal_transform_max_age_);
+  }
+
+  bool goalTransformStale() const { return goal_transform_max_age_ > 0.0 && goal_transform_age_ > goal_transform_max_age_; }
 
   void odomCb(const nav_msgs::OdometryConstPtr& msg) {
     diag_->received(sub_odom_.getTopic());
@@ -322,6 +350,7 @@ class PlannerNodelet : public nodelet::Nodelet {
         pub_cmd_.publish(geometry_msgs::TwistConstPtr(out));
         diag_->published("cmd_vel", step_s);
       }
+      if (!nav_->hasGoal() && !goal_pending_) goal_transform_.clear();  // no goal: no transform to age
       setStatus(goal_pending_ ? "waiting_for_goal_transform" : core::toString(cmd.status));
     });
   }
@@ -398,6 +427,9 @@ class PlannerNodelet : public nodelet::Nodelet {
   bool goal_pending_ = false;  ///< goal_msg_ received, not yet transformable into odom
   int stop_ticks_ = 0;         ///< zero commands still owed after a pending goal replaced a driven one
   double tf_tolerance_ = 0.5;  ///< s, newest scanner transform accepted this far from the scan
+  double goal_transform_max_age_ = 5.0;  ///< s, older goal transform (map -> odom) warned of; 0 = never
+  std::string goal_transform_;           ///< "odom <- map" of the goal in use, under mutex_; empty: goal in odom
+  double goal_transform_age_ = 0.0;      ///< s, age of its newest transform when last read, under mutex_
   ros_glue::KeyedThrottle throttle_{5.0};
   // Last: destroyed first, so its timer callback never reads a member already gone.
   std::unique_ptr<ros_glue::NodeletDiagnostics> diag_;

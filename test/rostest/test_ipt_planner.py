@@ -276,6 +276,68 @@ class TestIptPlanner(unittest.TestCase):
         self.assertLessEqual(max(moving[3:]), 0.2 + 1e-6)  # the first few may predate the change
         client.update_configuration({"max_speed": 1.0, "alpha": 0.5})
 
+    def test_stale_localiser(self):
+        """A goal in a localiser's frame whose transform stops updating (the localiser died): the
+        planner keeps driving on odometry, but warns naming the transform and its age, and
+        /diagnostics turns WARN; a fresh transform clears the WARN (ipt_planner.test sets
+        goal_transform_max_age 1 s). A static transform (test_pending_goal's) never ages."""
+        import tf2_ros
+        from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+        from geometry_msgs.msg import TransformStamped
+
+        diags = []
+        sub = rospy.Subscriber("/diagnostics", DiagnosticArray,
+                               lambda m: diags.extend(s for s in m.status if "sterling planner" in s.name))
+        broadcaster = tf2_ros.TransformBroadcaster()
+        t = TransformStamped()
+        # odom -> test_localiser, not the other way: test_pending_goal has made the static test_map
+        # odom's parent, and a frame has one parent.
+        t.header.frame_id, t.child_frame_id = "odom", "test_localiser"
+        t.transform.rotation.w = 1.0
+
+        def localise():
+            t.header.stamp = rospy.Time.now()
+            broadcaster.sendTransform(t)
+
+        # What is sent before the planner's tf listener is connected is lost.
+        until(lambda: broadcaster.pub_tf.get_num_connections() > 0, 20.0)
+        for _ in range(5):
+            localise()
+            time.sleep(0.1)
+        g = PoseStamped()
+        g.header.frame_id = "test_localiser"
+        g.pose.position.x = 5.0
+        g.pose.orientation.w = 1.0
+        del self.cmds[:]
+        self.goal.publish(g)
+
+        def warned():
+            return any(m.level == Log.WARN and "test_localiser" in m.msg and "has the localiser stopped" in m.msg
+                       for m in self.logs)
+
+        def stale_diag():
+            return any(d.level == DiagnosticStatus.WARN and "goal transform odom <- test_localiser" in d.message
+                       for d in diags)
+
+        self.drive_inputs(20.0, stop=lambda: warned() and stale_diag(), at_least=1.5)
+        self.assertTrue(warned(), "no warning naming the goal's stale transform")
+        self.assertTrue(stale_diag(), [d.message for d in diags[-3:]])
+        age = [float(v.value) for d in diags for v in d.values if v.key == "goal transform age [s]"]
+        self.assertTrue(age and max(age) > 1.0, age)
+        n = len(self.cmds)
+        self.drive_inputs(3.0, stop=lambda: any(c.linear.x > 0 for c in self.cmds[n:]), at_least=0.5)
+        self.assertTrue(any(c.linear.x > 0 for c in self.cmds[n:]), "stopped: the warning must not stop the robot")
+        # The localiser comes back: fresh transforms at 10 Hz, and /diagnostics drops the WARN.
+        n = len(diags)
+        deadline = time.time() + 20.0
+        fresh = lambda: any("goal transform" not in d.message and any(  # noqa: E731
+            v.key == "goal transform age [s]" and float(v.value) < 1.0 for v in d.values) for d in diags[n:])
+        while time.time() < deadline and not fresh():
+            localise()
+            self.drive_inputs(0.1)
+        self.assertTrue(fresh(), [d.message for d in diags[n:][-3:]])
+        sub.unregister()
+
 
 if __name__ == "__main__":
     rostest.rosrun("sterling", "test_ipt_planner", TestIptPlanner)
