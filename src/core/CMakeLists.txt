@@ -24,6 +24,7 @@ add_library(sterling_core SHARED
   costmap_tiler.cpp
   arc_planner.cpp
   obstacle_grid.cpp
+  laser_scan.cpp
   terrain_history.cpp
   navigator.cpp
   image_check.cpp

@@ -26,6 +26,10 @@ constexpr double kMaxPlausibleSpeed = 50.0;  // m/s; a legged or wheeled robot r
 // m from the odom origin; beyond UTM northings (1e7 m). A goal at 1e16 m left the arcs' costs equal to
 // double precision and the planner took the hardest right turn (found by review).
 constexpr double kMaxGoalDistance = 1e8;
+// The pose history's bound in entries, whatever the stamps: odometry that repeats one stamp (a
+// paused /clock while a driver stamps with its own time) grew it by 32 B a message (found by review).
+// At 1 kHz for pose_history's largest value this is still ample.
+constexpr std::size_t kMaxPoses = 100000;
 
 }  // namespace
 
@@ -100,15 +104,28 @@ void Navigator::reset() {
   obstacles_.clear();
   obstacles_stamp_ = kNever;
   odom_stamp_ = 0.0;
+  odom_fresh_ = costmap_fresh_ = kNever;
   speed_ = 0.0;
   commanded_speed_ = 0.0;
 }
 
 bool Navigator::checkClock(double now) {
+  if (!std::isfinite(now)) return false;  // judged by the caller; it must not disable the next check
   const bool jumped = now < last_now_ - params_.time_jump_tolerance;
   if (jumped) reset();
   last_now_ = now;
   return jumped;
+}
+
+bool Navigator::canTurnInPlace(const std::vector<Eigen::Vector2d>& obstacles_in_base) const {
+  // The footprint box (centred on base_link) plus the obstacle margin sweeps a disc as it turns:
+  // an obstacle inside it is hit by a corner. Then the arcs, whose footprints are checked, take
+  // over until the disc is clear (or report no_free_arc).
+  const ArcPlannerParams& p = params_.planner;
+  const double r = std::hypot(0.5 * p.robot_length + p.obstacle_margin, 0.5 * p.robot_width + p.obstacle_margin);
+  for (const auto& o : obstacles_in_base)
+    if (o.squaredNorm() < r * r) return false;
+  return true;
 }
 
 InputReport Navigator::refuse(InputResult r, std::string message) {
@@ -150,14 +167,24 @@ InputReport Navigator::odometry(double stamp, const Pose2D& pose, double speed, 
   if (std::abs(speed) > kMaxPlausibleSpeed)
     return refuse(InputResult::kInvalid, format("odometry: speed %.3g m/s is not plausible (|v| <= %.0f m/s)", speed,
                                                 kMaxPlausibleSpeed));
+  // As goals are bounded: at 1e15 m the footprint's offsets vanish in double precision and the
+  // planner lost a wall 1 m ahead (found by review).
+  if (std::max(std::abs(pose.x), std::abs(pose.y)) > kMaxGoalDistance)
+    return refuse(InputResult::kInvalid, format("odometry: position (%.3g, %.3g) m is not plausible (|x|, |y| <= %.0e m "
+                                                "in odom)", pose.x, pose.y, kMaxGoalDistance));
   InputReport r = judgeStamp("odometry", stamp, have_odom_ ? odom_stamp_ : kNever, params_.odom_timeout, now);
   if (!r.accepted()) return r;
   pose_ = Pose2D{pose.x, pose.y, wrapAngle(pose.theta)};
   speed_ = speed;
   odom_stamp_ = stamp;
+  odom_fresh_ = std::min(stamp, now);
   have_odom_ = true;
-  poses_.emplace_back(stamp, pose_);
+  if (!poses_.empty() && poses_.back().first == stamp)
+    poses_.back().second = pose_;  // the same instant again: the newer reading replaces it
+  else
+    poses_.emplace_back(stamp, pose_);
   while (poses_.size() > 2 && poses_.front().first < stamp - params_.pose_history) poses_.pop_front();
+  while (poses_.size() > kMaxPoses) poses_.pop_front();
   if (jumped) r.result = InputResult::kTimeJump;
   return r;
 }
@@ -188,6 +215,10 @@ bool Navigator::poseAt(double stamp, Pose2D& out) const {
     return true;
   }
   const auto lo = std::prev(hi);
+  // Odometry that stopped and resumed elsewhere says nothing of where the robot was in between: a
+  // scan 0.5 s before the resumption was placed on the straight line across a 29 s gap, and a wall
+  // 1 m ahead was missed (found by review). No odometry for odom_timeout is the planner's stop too.
+  if (hi->first - lo->first > params_.odom_timeout) return false;
   const double u = (stamp - lo->first) / (hi->first - lo->first);
   const Pose2D& a = lo->second;
   const Pose2D& b = hi->second;
@@ -208,9 +239,13 @@ InputReport Navigator::costmapInOdom(CostGrid grid, double now) {
   for (float c : grid.cost)
     if (!std::isfinite(c) || c > 1.0f)
       return refuse(InputResult::kInvalid, format("costmap: a cell holds %.3g (costs must be in [0, 1], negative = unseen)", c));
+  if (std::max(std::abs(grid.origin.x), std::abs(grid.origin.y)) > kMaxGoalDistance)
+    return refuse(InputResult::kInvalid, format("costmap: origin (%.3g, %.3g) m is not plausible (|x|, |y| <= %.0e m in "
+                                                "odom)", grid.origin.x, grid.origin.y, kMaxGoalDistance));
   InputReport r = judgeStamp("costmap", grid.stamp, history_.empty() ? kNever : history_.newestStamp(),
                              params_.costmap_timeout, now);
   if (!r.accepted()) return r;
+  costmap_fresh_ = std::min(grid.stamp, now);
   history_.add(std::move(grid));
   if (jumped) r.result = InputResult::kTimeJump;
   return r;
@@ -285,6 +320,16 @@ InputReport Navigator::obstaclesInBase(double stamp, const std::vector<Eigen::Ve
   return r;
 }
 
+InputReport Navigator::scan(double stamp, const ScanPoints& scan, double now) {
+  // A scan of nothing but NaN or out-of-limit ranges has measured nothing: taken as a scan, it
+  // erased every obstacle it replaced, and a boxed-in robot drove off (found by review).
+  if (!scan.informative())
+    return refuse(InputResult::kInvalid, format("obstacles: no usable range in the scan (%.0f NaN or outside [range_min, "
+                                                "range_max]); the obstacles seen before are kept",
+                                                static_cast<double>(scan.invalid)));
+  return obstaclesInBase(stamp, scan.points, now);
+}
+
 double Navigator::costAtBase(double x, double y) const {
   const Eigen::Vector3d o = pose_.matrix() * Eigen::Vector3d(x, y, 1.0);
   return history_.at(o.x(), o.y());
@@ -302,16 +347,30 @@ NavCommand Navigator::step(double now) {
   return cmd;
 }
 
+bool Navigator::fresh(double since, double timeout, double now) const {
+  // `since` is the input's stamp, or its arrival when it was stamped ahead of the clock: a stamp
+  // future_tolerance ahead kept odometry "fresh" for odom_timeout + future_tolerance. An input
+  // newer than the clock by more than future_tolerance means the clock stepped back (by less than
+  // time_jump_tolerance, so nothing was cleared): the robot's pose and costs are from a future it
+  // is not in, and it stops until inputs of the present come (found by review: it drove on the
+  // old pose while fresh scans of a wall were refused as out of order).
+  return now - since <= timeout && since - now <= params_.future_tolerance;
+}
+
 NavCommand Navigator::decide(double now) {
-  checkClock(now);
   NavCommand cmd;
+  if (!std::isfinite(now)) {  // nothing can be judged fresh against it: stop (Python callers)
+    cmd.status = have_goal_ ? NavStatus::kStaleOdometry : NavStatus::kWaitingForGoal;
+    return cmd;
+  }
+  checkClock(now);
   if (!obstacles_.empty() && now - obstacles_stamp_ > params_.obstacle_memory) obstacles_.clear();
   if (!have_goal_) return cmd;  // kWaitingForGoal
   if (!have_odom_) {
     cmd.status = NavStatus::kWaitingForOdometry;
     return cmd;
   }
-  if (now - odom_stamp_ > params_.odom_timeout) {
+  if (!fresh(odom_fresh_, params_.odom_timeout, now)) {
     cmd.status = NavStatus::kStaleOdometry;
     return cmd;
   }
@@ -329,33 +388,35 @@ NavCommand Navigator::decide(double now) {
       cmd.status = NavStatus::kWaitingForCostmap;
       return cmd;
     }
-    if (now - history_.newestStamp() > params_.costmap_timeout) {
+    if (!fresh(costmap_fresh_, params_.costmap_timeout, now)) {
       cmd.status = NavStatus::kStaleCostmap;
       return cmd;
     }
     terrain = [this](double x, double y) { return costAtBase(x, y); };
   }
   const ArcPlannerParams& p = params_.planner;
-  const double heading_error = std::atan2(cmd.goal_in_base.y(), cmd.goal_in_base.x());
-  if (std::abs(heading_error) > params_.turn_in_place_angle) {
-    // As graph_navigation does: brake to turn_in_place_speed, then rotate towards the goal at the
-    // yaw-rate limit until it is back inside the field of view and the arcs take over.
-    cmd.status = NavStatus::kTurningInPlace;
-    // Brake while either the odometry or the command says the robot moves (the conservative one).
-    const double v = std::max(speed_, startSpeed());
-    if (v > params_.turn_in_place_speed) {
-      cmd.linear = std::max(0.0, std::min(v, p.max_speed) - p.max_decel * p.dt);
-    } else {
-      cmd.angular = std::copysign(p.max_yaw_rate, heading_error);
-    }
-    return cmd;
-  }
   std::vector<Eigen::Vector2d> obstacles;
   obstacles.reserve(obstacles_.size());
   const Eigen::Matrix3d Ti = inv.matrix();
   for (const auto& o : obstacles_) {
     const Eigen::Vector3d b = Ti * Eigen::Vector3d(o.x(), o.y(), 1.0);
     obstacles.emplace_back(b.x(), b.y());
+  }
+  const double heading_error = std::atan2(cmd.goal_in_base.y(), cmd.goal_in_base.x());
+  if (std::abs(heading_error) > params_.turn_in_place_angle && canTurnInPlace(obstacles)) {
+    // As graph_navigation does: brake to turn_in_place_speed, then rotate towards the goal at the
+    // yaw-rate limit until it is back inside the field of view and the arcs take over.
+    cmd.status = NavStatus::kTurningInPlace;
+    // Rotate only once both the odometry and the command say the robot is slow (the conservative
+    // one), but brake from the last command: braking from the odometry's speed commanded 0.875 m/s
+    // to a robot last told 0 (found by review), a command no arc's collision check had passed.
+    const double v = std::max(speed_, startSpeed());
+    if (v > params_.turn_in_place_speed) {
+      cmd.linear = std::max(0.0, std::min(commanded_speed_, p.max_speed) - p.max_decel * p.dt);
+    } else {
+      cmd.angular = std::copysign(p.max_yaw_rate, heading_error);
+    }
+    return cmd;
   }
   cmd.plan = planner_.plan(cmd.goal_in_base, obstacles, terrain, startSpeed());
   cmd.planned = true;

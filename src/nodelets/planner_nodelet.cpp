@@ -180,8 +180,10 @@ class PlannerNodelet : public nodelet::Nodelet {
     Eigen::Vector2d in_odom;
     if (!goalInOdom(goal_msg_, in_odom)) return;
     goal_pending_ = false;
-    report(sub_goal_.getTopic(), nav_->setGoal(in_odom));
-    NODELET_INFO("PlannerNodelet: new goal (%.2f, %.2f) in %s", in_odom.x(), in_odom.y(), odom_frame_.c_str());
+    const core::InputReport r = nav_->setGoal(in_odom);
+    report(sub_goal_.getTopic(), r);
+    if (r.accepted())
+      NODELET_INFO("PlannerNodelet: new goal (%.2f, %.2f) in %s", in_odom.x(), in_odom.y(), odom_frame_.c_str());
   }
 
   // A goal in a fixed frame (map/world) is re-read through tf every period, so a localiser's
@@ -319,9 +321,9 @@ class PlannerNodelet : public nodelet::Nodelet {
         diag_->rejected(topic, "no transform to the base frame");
         return;
       }
-      const std::vector<Eigen::Vector2d> pts = ros_glue::scanToPoints(*msg, tf2::transformToEigen(tf));
+      const core::ScanPoints pts = ros_glue::scanToPoints(*msg, tf2::transformToEigen(tf));
       std::lock_guard<std::mutex> lock(mutex_);
-      report(topic, nav_->obstaclesInBase(msg->header.stamp.toSec(), pts, now()));
+      report(topic, nav_->scan(msg->header.stamp.toSec(), pts, now()));
     });
   }
 
@@ -338,11 +340,12 @@ class PlannerNodelet : public nodelet::Nodelet {
       const core::NavCommand cmd = nav_->step(now());
       const double step_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (cmd.planned) publishMarkers(cmd.plan);
-      // A goal waiting for its transform has replaced a goal the robot was driving to: it is told
-      // to stop for a second (stop_ticks_), not left with its last command.
-      const bool stop_owed = goal_pending_ && stop_ticks_ > 0;
+      // A goal that replaced the one the robot was driving to, and is not in use (waiting for its
+      // transform, or refused: beyond 1e8 m): the robot is told to stop for a second (stop_ticks_),
+      // not left with its last command (a refused goal left it, found by review).
+      const bool stop_owed = !nav_->hasGoal() && stop_ticks_ > 0;
       if (stop_owed) --stop_ticks_;
-      if (!goal_pending_) stop_ticks_ = 0;
+      if (nav_->hasGoal()) stop_ticks_ = 0;
       if (had_goal || stop_owed || cmd.status == core::NavStatus::kGoalReached) {
         geometry_msgs::TwistPtr out(new geometry_msgs::Twist);
         out->linear.x = cmd.linear;
@@ -425,7 +428,7 @@ class PlannerNodelet : public nodelet::Nodelet {
   std::string odom_frame_, base_frame_, status_;  // status_ under mutex_
   geometry_msgs::PoseStamped goal_msg_;
   bool goal_pending_ = false;  ///< goal_msg_ received, not yet transformable into odom
-  int stop_ticks_ = 0;         ///< zero commands still owed after a pending goal replaced a driven one
+  int stop_ticks_ = 0;         ///< zero commands still owed after a goal not in use replaced a driven one
   double tf_tolerance_ = 0.5;  ///< s, newest scanner transform accepted this far from the scan
   double goal_transform_max_age_ = 5.0;  ///< s, older goal transform (map -> odom) warned of; 0 = never
   std::string goal_transform_;           ///< "odom <- map" of the goal in use, under mutex_; empty: goal in odom

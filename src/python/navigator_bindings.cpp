@@ -143,6 +143,18 @@ void sterling::python::bindNavigator(py::module_& m) {
           },
           py::arg("stamp"), py::arg("points"), py::arg("now"))
       .def(
+          "laser_scan",
+          [](Navigator& n, double stamp, float angle_min, float angle_increment, float range_min, float range_max,
+             const py::array_t<float, py::array::c_style | py::array::forcecast>& ranges, double now) {
+            if (ranges.ndim() != 1) throw std::invalid_argument("laser_scan: ranges must be a 1-D array");
+            const ScanPoints pts = scanToPoints({angle_min, angle_increment, range_min, range_max}, ranges.data(),
+                                                static_cast<std::size_t>(ranges.size()));
+            return reportToDict(n.scan(stamp, pts, now));
+          },
+          py::arg("stamp"), py::arg("angle_min"), py::arg("angle_increment"), py::arg("range_min"), py::arg("range_max"),
+          py::arg("ranges"), py::arg("now"),
+          "A sensor_msgs/LaserScan's ranges (float32, REP 117) from a scanner at base_link, as the nodelet takes them.")
+      .def(
           "step",
           [](Navigator& n, double now) {
             NavCommand c;
@@ -161,7 +173,8 @@ void sterling::python::bindNavigator(py::module_& m) {
           py::arg("now"), "One control period: dict(linear, angular, status, goal_in_base[, plan]).")
       .def("reset", &Navigator::reset)
       .def("cost_at_base", &Navigator::costAtBase, py::arg("x"), py::arg("y"))
-      .def_property_readonly("params", &Navigator::params)
+      // A copy: a reference let `nav.params.planner.max_yaw_rate = 1e6` past validate() (found by review).
+      .def_property_readonly("params", [](const Navigator& n) { return n.params(); })
       .def_property_readonly("costmaps", &Navigator::costmaps)
       .def_property_readonly("obstacles", &Navigator::obstacles)
       .def_property_readonly("pose", [](const Navigator& n) {

@@ -98,17 +98,9 @@ bool checkScan(const sensor_msgs::LaserScan& scan, int max_points, std::string& 
   return true;
 }
 
-std::vector<Eigen::Vector2d> scanToPoints(const sensor_msgs::LaserScan& scan, const Eigen::Isometry3d& base_from_scanner) {
-  std::vector<Eigen::Vector2d> pts;
-  pts.reserve(scan.ranges.size());
-  for (std::size_t k = 0; k < scan.ranges.size(); ++k) {
-    const float r = scan.ranges[k];
-    if (!std::isfinite(r) || r < scan.range_min || r > scan.range_max) continue;
-    const double a = scan.angle_min + k * scan.angle_increment;  // in float, as the planner always did
-    const Eigen::Vector3d p = base_from_scanner * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0.0);
-    if (p.allFinite()) pts.emplace_back(p.x(), p.y());
-  }
-  return pts;
+core::ScanPoints scanToPoints(const sensor_msgs::LaserScan& scan, const Eigen::Isometry3d& base_from_scanner) {
+  return core::scanToPoints({scan.angle_min, scan.angle_increment, scan.range_min, scan.range_max}, scan.ranges.data(),
+                            scan.ranges.size(), base_from_scanner);
 }
 
 int iptChannels(const std::string& stream) {

@@ -230,47 +230,53 @@ TEST(Navigator, ParamsVisitEveryFieldOnceAndValidate) {
 TEST(Navigator, GoalOutsideTheFieldOfViewIsTurnedToInPlace) {
   NavigatorParams p = geometric();
   Navigator nav(p);
-  nav.setGoal(Eigen::Vector2d(-3.0, 1.0));  // behind and to the left
-  // Moving faster than turn_in_place_speed: brake first, no rotation yet.
-  ASSERT_TRUE(nav.odometry(1.0, Pose2D{}, 0.8, 1.0).accepted());
-  NavCommand c = nav.step(1.0);
-  EXPECT_EQ(c.status, NavStatus::kTurningInPlace);
-  EXPECT_NEAR(c.linear, 0.8 - p.planner.max_decel * p.planner.dt, 1e-9);
-  EXPECT_EQ(c.angular, 0.0);
-  EXPECT_FALSE(c.planned);
-  // The odometry says it slowed: it brakes on (the start speed is bounded by odometry +
-  // max_accel * odom_timeout, the command falling by max_decel * dt per period) until the command
-  // is below turn_in_place_speed, then rotates towards the goal (left, positive yaw rate) in place.
-  double last = c.linear;
-  int braking = 0;
-  for (; braking < 20; ++braking) {
-    ASSERT_TRUE(nav.odometry(1.1, Pose2D{}, 0.05, 1.1).accepted());
-    c = nav.step(1.1);
-    EXPECT_EQ(c.status, NavStatus::kTurningInPlace);
-    if (c.angular != 0.0) break;
-    EXPECT_LT(c.linear, last);
+  const double dt = p.planner.dt;
+  // Driving to a goal ahead until the command is well above turn_in_place_speed (the robot
+  // follows its commands: odometry reads the last one).
+  nav.setGoal(Eigen::Vector2d(50.0, 0.0));
+  double t = 1.0, last = 0.0;
+  NavCommand c;
+  for (int k = 0; k < 40; ++k, t += dt) {
+    ASSERT_TRUE(nav.odometry(t, Pose2D{}, last, t).accepted());
+    c = nav.step(t);
     last = c.linear;
   }
-  const double bound = 0.05 + p.planner.max_accel * p.odom_timeout;  // where braking resumes from
-  EXPECT_LE(braking, std::ceil((bound - p.turn_in_place_speed) / (p.planner.max_decel * p.planner.dt)) + 1);
+  ASSERT_GT(last, 0.5);
+  nav.setGoal(Eigen::Vector2d(-3.0, 1.0));  // behind and to the left
+  // Faster than turn_in_place_speed: brake first (from the last command, by max_decel * dt a
+  // period), no rotation yet, then rotate towards the goal (left, positive yaw rate) in place.
+  int braking = 0;
+  for (; braking < 100; ++braking, t += dt) {
+    ASSERT_TRUE(nav.odometry(t, Pose2D{}, last, t).accepted());
+    c = nav.step(t);
+    EXPECT_EQ(c.status, NavStatus::kTurningInPlace);
+    EXPECT_FALSE(c.planned);
+    if (c.angular != 0.0) break;
+    EXPECT_NEAR(c.linear, std::max(0.0, last - p.planner.max_decel * dt), 1e-12);
+    last = c.linear;
+  }
+  EXPECT_GT(braking, 0);
+  EXPECT_LE(braking, std::ceil((0.5 + p.planner.max_accel * dt - p.turn_in_place_speed) / (p.planner.max_decel * dt)) + 40);
   EXPECT_EQ(c.linear, 0.0);
   EXPECT_DOUBLE_EQ(c.angular, p.planner.max_yaw_rate);
   // The same goal to the right: negative yaw rate.
   nav.setGoal(Eigen::Vector2d(-3.0, -1.0));
-  EXPECT_DOUBLE_EQ(nav.step(1.1).angular, -p.planner.max_yaw_rate);
+  EXPECT_DOUBLE_EQ(nav.step(t).angular, -p.planner.max_yaw_rate);
   // Facing it (within turn_in_place_angle, 75 deg): the arcs drive again.
-  ASSERT_TRUE(nav.odometry(1.2, Pose2D{0.0, 0.0, -2.9}, 0.05, 1.2).accepted());
-  c = nav.step(1.2);
+  t += dt;
+  ASSERT_TRUE(nav.odometry(t, Pose2D{0.0, 0.0, -2.9}, 0.05, t).accepted());
+  c = nav.step(t);
   EXPECT_EQ(c.status, NavStatus::kDriving);
   EXPECT_TRUE(c.planned);
   // Just inside / outside the field of view.
+  t += dt;
   nav.setGoal(Eigen::Vector2d(0.0, 0.0));
-  ASSERT_TRUE(nav.odometry(1.3, Pose2D{}, 0.0, 1.3).accepted());
+  ASSERT_TRUE(nav.odometry(t, Pose2D{}, 0.0, t).accepted());
   const double a = p.turn_in_place_angle;
   nav.setGoal(Eigen::Vector2d(5.0 * std::cos(a - 0.05), 5.0 * std::sin(a - 0.05)));
-  EXPECT_EQ(nav.step(1.3).status, NavStatus::kDriving);
+  EXPECT_EQ(nav.step(t).status, NavStatus::kDriving);
   nav.setGoal(Eigen::Vector2d(5.0 * std::cos(a + 0.05), 5.0 * std::sin(a + 0.05)));
-  EXPECT_EQ(nav.step(1.3).status, NavStatus::kTurningInPlace);
+  EXPECT_EQ(nav.step(t).status, NavStatus::kTurningInPlace);
   // pi disables it.
   p.turn_in_place_angle = M_PI;
   Navigator never(p);
@@ -337,4 +343,177 @@ TEST(Navigator, ARobotHeldMeanwhileIsNotBelievedAtFullSpeed) {
   nav.setGoal(Eigen::Vector2d(0.1, 0.0));
   EXPECT_EQ(nav.step(t).status, NavStatus::kGoalReached);
   EXPECT_EQ(nav.startSpeed(), 0.0);
+}
+
+TEST(Navigator, TurningInPlaceNeverCommandsMoreThanTheLastCommand) {
+  // The odometry says 0.9 m/s (pushed, coasting, or another controller's doing), the last command
+  // was 0 and the goal is behind: the command stays 0 (it was 0.875 m/s, braking from the
+  // odometry's speed, a forward command no collision check had passed), and the rotation waits
+  // until the odometry says the robot is slow.
+  NavigatorParams p = geometric();
+  Navigator nav(p);
+  nav.setGoal(Eigen::Vector2d(-3.0, 0.0));
+  ASSERT_TRUE(nav.odometry(1.0, Pose2D{}, 0.9, 1.0).accepted());
+  ASSERT_TRUE(nav.obstaclesInBase(1.0, wall(1.0), 1.0).accepted());  // outside the disc a turn sweeps
+  NavCommand c = nav.step(1.0);
+  EXPECT_EQ(c.status, NavStatus::kTurningInPlace);
+  EXPECT_EQ(c.linear, 0.0);
+  EXPECT_EQ(c.angular, 0.0);
+  ASSERT_TRUE(nav.odometry(1.05, Pose2D{}, 0.02, 1.05).accepted());
+  c = nav.step(1.05);
+  EXPECT_EQ(c.linear, 0.0);
+  EXPECT_DOUBLE_EQ(std::abs(c.angular), p.planner.max_yaw_rate);
+}
+
+TEST(Navigator, AnObstacleInTheDiscATurnSweepsLeavesTheTurnToTheArcs) {
+  // Spot's box (1.1 x 0.5 m) plus the 0.15 m margin sweeps a disc of radius hypot(0.7, 0.4) =
+  // 0.806 m as it turns in place: a post at 0.75 m beside it would be hit by a corner.
+  NavigatorParams p = geometric();
+  Navigator nav(p);
+  nav.setGoal(Eigen::Vector2d(-3.0, 0.5));
+  ASSERT_TRUE(nav.odometry(1.0, Pose2D{}, 0.0, 1.0).accepted());
+  const double r = std::hypot(0.5 * p.planner.robot_length + p.planner.obstacle_margin,
+                              0.5 * p.planner.robot_width + p.planner.obstacle_margin);
+  ASSERT_TRUE(nav.obstaclesInBase(1.0, {Eigen::Vector2d(0.0, -(r - 0.05))}, 1.0).accepted());
+  NavCommand c = nav.step(1.0);
+  EXPECT_NE(c.status, NavStatus::kTurningInPlace);
+  EXPECT_TRUE(c.planned);  // the arcs, whose footprints are checked, decide
+  if (c.status == NavStatus::kDriving) {
+    EXPECT_GT(c.plan.arcs[static_cast<std::size_t>(c.plan.best)].free_length, 0.0);
+  }
+  // The same post just outside the disc: the turn in place.
+  ASSERT_TRUE(nav.obstaclesInBase(1.05, {Eigen::Vector2d(0.0, -(r + 0.05))}, 1.05).accepted());
+  ASSERT_TRUE(nav.odometry(1.05, Pose2D{}, 0.0, 1.05).accepted());
+  c = nav.step(1.05);
+  EXPECT_EQ(c.status, NavStatus::kTurningInPlace);
+  EXPECT_DOUBLE_EQ(c.angular, p.planner.max_yaw_rate);
+  // Boxed in (a ring at 0.6 m): no turn, no arc, a stop.
+  std::vector<Eigen::Vector2d> ring;
+  for (int i = 0; i < 360; ++i) ring.emplace_back(0.6 * std::cos(i * M_PI / 180), 0.6 * std::sin(i * M_PI / 180));
+  ASSERT_TRUE(nav.obstaclesInBase(1.1, ring, 1.1).accepted());
+  ASSERT_TRUE(nav.odometry(1.1, Pose2D{}, 0.0, 1.1).accepted());
+  c = nav.step(1.1);
+  EXPECT_EQ(c.status, NavStatus::kNoFreeArc);
+  EXPECT_EQ(c.linear, 0.0);
+  EXPECT_EQ(c.angular, 0.0);
+}
+
+TEST(Navigator, AClockStepBackSmallerThanTheJumpToleranceStopsUntilThePresentReturns) {
+  // 0.9 s back (time_jump_tolerance 1 s: nothing is cleared): the newest odometry is from a future
+  // the robot is not in, and scans of the present are refused as out of order. It stops (it drove
+  // on the old pose), and drives again once odometry newer than the old one comes.
+  Navigator nav(geometric());
+  nav.setGoal(Eigen::Vector2d(5.0, 0.0));
+  ASSERT_TRUE(nav.odometry(10.0, Pose2D{}, 0.0, 10.0).accepted());
+  EXPECT_EQ(nav.step(10.0).status, NavStatus::kDriving);
+  const NavCommand c = nav.step(9.1);
+  EXPECT_EQ(c.status, NavStatus::kStaleOdometry);
+  EXPECT_EQ(c.linear, 0.0);
+  EXPECT_EQ(nav.odometry(9.15, Pose2D{}, 0.0, 9.15).result, InputResult::kOutOfOrder);
+  EXPECT_EQ(nav.step(9.2).status, NavStatus::kStaleOdometry);
+  ASSERT_TRUE(nav.odometry(10.05, Pose2D{}, 0.0, 10.05).accepted());
+  EXPECT_EQ(nav.step(10.05).status, NavStatus::kDriving);
+}
+
+TEST(Navigator, InputsStampedAheadOfTheClockAgeFromTheirArrival) {
+  // Within future_tolerance (0.5 s) a stamp ahead is accepted, but it does not stay fresh for
+  // odom_timeout + future_tolerance: odometry that arrived at 10.0 is stale after 10.5.
+  NavigatorParams p = geometric();
+  Navigator nav(p);
+  nav.setGoal(Eigen::Vector2d(5.0, 0.0));
+  ASSERT_TRUE(nav.odometry(10.4, Pose2D{}, 0.0, 10.0).accepted());
+  EXPECT_EQ(nav.step(10.0).status, NavStatus::kDriving);
+  EXPECT_EQ(nav.step(10.0 + p.odom_timeout - 0.01).status, NavStatus::kDriving);
+  EXPECT_EQ(nav.step(10.0 + p.odom_timeout + 0.01).status, NavStatus::kStaleOdometry);
+  // The same for costmaps.
+  Navigator terrain;
+  terrain.setGoal(Eigen::Vector2d(5.0, 0.0));
+  ASSERT_TRUE(terrain.odometry(20.0, Pose2D{}, 0.0, 20.0).accepted());
+  std::vector<int8_t> cells(100, 0);
+  ASSERT_TRUE(terrain.costmapFromOccupancy(Pose2D{0.0, -2.5, 0.0}, true, 0.5, 10, 10, cells.data(), cells.size(), 20.4, 20.0)
+                  .accepted());
+  ASSERT_TRUE(terrain.odometry(21.05, Pose2D{}, 0.0, 21.05).accepted());
+  EXPECT_EQ(terrain.step(21.05).status, NavStatus::kStaleCostmap);  // costmap_timeout 1 s from 20.0
+}
+
+TEST(Navigator, ANonFiniteClockStopsAndDoesNotDisableTheJumpCheck) {
+  Navigator nav(geometric());
+  nav.setGoal(Eigen::Vector2d(5.0, 0.0));
+  ASSERT_TRUE(nav.odometry(100.0, Pose2D{}, 0.5, 100.0).accepted());
+  for (double now : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    const NavCommand c = nav.step(now);
+    EXPECT_EQ(c.linear, 0.0);
+    EXPECT_EQ(c.angular, 0.0);
+    EXPECT_EQ(c.status, NavStatus::kStaleOdometry);
+  }
+  // The clock restarting at 5 s is still seen as a jump back.
+  EXPECT_EQ(nav.odometry(5.0, Pose2D{}, 0.0, 5.0).result, InputResult::kTimeJump);
+}
+
+TEST(Navigator, ImplausiblyFarOdometryAndCostmapOriginsAreRefused) {
+  // As goals: beyond 1e8 m the footprint's offsets vanish in double precision (at 1e16 m a wall
+  // 1 m ahead was not seen).
+  Navigator nav(geometric());
+  const InputReport r = nav.odometry(1.0, Pose2D{1e16, 0.0, M_PI}, 0.0, 1.0);
+  EXPECT_EQ(r.result, InputResult::kInvalid);
+  EXPECT_NE(r.message.find("not plausible"), std::string::npos) << r.message;
+  EXPECT_FALSE(nav.hasOdometry());
+  EXPECT_TRUE(nav.odometry(1.0, Pose2D{1e7, -1e7, 0.0}, 0.0, 1.0).accepted());  // UTM-sized is fine
+  Navigator terrain;
+  std::vector<int8_t> cells(100, 0);
+  EXPECT_EQ(terrain.costmapFromOccupancy(Pose2D{0.0, 2e8, 0.0}, true, 0.5, 10, 10, cells.data(), cells.size(), 1.0, 1.0).result,
+            InputResult::kInvalid);
+  EXPECT_EQ(terrain.costmaps(), 0u);
+}
+
+TEST(Navigator, OdometryRepeatingOneStampDoesNotGrowThePoseHistory) {
+  Navigator nav(geometric());
+  for (int k = 0; k < 1000; ++k) ASSERT_TRUE(nav.odometry(5.0, Pose2D{0.001 * k, 0.0, 0.0}, 0.0, 5.0).accepted());
+  EXPECT_EQ(nav.poseHistory(), 1u);
+  EXPECT_DOUBLE_EQ(nav.pose().x, 0.999);  // the newest reading of that instant
+}
+
+TEST(Navigator, APoseIsNotInterpolatedAcrossAnOdometryGap) {
+  // Odometry stops at 1 s and resumes at 30 s 60 m away: a scan stamped 29.5 s cannot be placed
+  // (it was, on the straight line across the gap, and a wall 1 m ahead was missed).
+  NavigatorParams p = geometric();
+  p.obstacle_memory = 10.0;
+  Navigator nav(p);
+  ASSERT_TRUE(nav.odometry(1.0, Pose2D{}, 0.0, 1.0).accepted());
+  ASSERT_TRUE(nav.odometry(30.0, Pose2D{60.0, 0.0, 0.0}, 0.0, 30.0).accepted());
+  EXPECT_EQ(nav.obstaclesInBase(29.5, wall(1.0), 30.0).result, InputResult::kNoPose);
+  // Within odom_timeout of each other the poses still bracket it.
+  ASSERT_TRUE(nav.odometry(30.1, Pose2D{60.2, 0.0, 0.0}, 0.0, 30.1).accepted());
+  EXPECT_TRUE(nav.obstaclesInBase(30.05, wall(1.0), 30.1).accepted());
+}
+
+TEST(Navigator, AScanThatMeasuredNothingKeepsTheObstaclesSeenBefore) {
+  // Boxed in, then one scan of nothing but NaN (or ranges below range_min): it says nothing of the
+  // world and is refused; the ring stays, the robot stays stopped. A scan of free rays only (+inf,
+  // nothing within range_max) does say something and clears them; -inf (too close) is an obstacle.
+  Navigator nav(geometric());
+  nav.setGoal(Eigen::Vector2d(6.0, 0.0));
+  ASSERT_TRUE(nav.odometry(1.0, Pose2D{}, 0.0, 1.0).accepted());
+  std::vector<Eigen::Vector2d> ring;
+  for (int i = 0; i < 360; ++i) ring.emplace_back(0.6 * std::cos(i * M_PI / 180), 0.6 * std::sin(i * M_PI / 180));
+  ASSERT_TRUE(nav.obstaclesInBase(1.0, ring, 1.0).accepted());
+  ASSERT_EQ(nav.step(1.0).status, NavStatus::kNoFreeArc);
+  const ScanGeometry g{-2.0f, 0.02f, 0.1f, 8.0f};
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  for (float bad : {nan, 0.0f, 9.0f}) {
+    const std::vector<float> ranges(200, bad);
+    const InputReport r = nav.scan(1.02, scanToPoints(g, ranges.data(), ranges.size()), 1.02);
+    EXPECT_EQ(r.result, InputResult::kInvalid) << bad;
+    EXPECT_NE(r.message.find("no usable range"), std::string::npos) << r.message;
+    EXPECT_EQ(nav.obstacles(), ring.size());
+    EXPECT_EQ(nav.step(1.02).status, NavStatus::kNoFreeArc);
+  }
+  std::vector<float> blinded(200, -inf);  // an object against the scanner
+  ASSERT_TRUE(nav.scan(1.03, scanToPoints(g, blinded.data(), blinded.size()), 1.03).accepted());
+  EXPECT_EQ(nav.obstacles(), blinded.size());
+  EXPECT_EQ(nav.step(1.03).status, NavStatus::kNoFreeArc);
+  const std::vector<float> clear(200, inf);
+  ASSERT_TRUE(nav.scan(1.04, scanToPoints(g, clear.data(), clear.size()), 1.04).accepted());
+  EXPECT_EQ(nav.obstacles(), 0u);
+  EXPECT_EQ(nav.step(1.04).status, NavStatus::kDriving);
 }

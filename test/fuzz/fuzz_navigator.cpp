@@ -4,6 +4,7 @@
 // Contract: inputs are judged and reported, never thrown (setPlannerParams throws
 // std::invalid_argument for bad parameters); every command has linear in [0, max_speed] and
 // |angular| <= max_yaw_rate, and is zero unless the status is kDriving.
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <vector>
@@ -83,6 +84,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   double now = in.real(0.0, 1000.0);
   std::vector<std::int8_t> cells;
   std::vector<Eigen::Vector2d> points;
+  std::vector<float> ranges;
+  double last_linear = 0.0;  // the last command's speed (the navigator's own starts at 0)
   int steps = 0;
   while (!in.empty() && steps < 16) {  // each step plans (up to 41 arcs): keep runs fast
     const std::uint8_t op = in.u8();
@@ -137,7 +140,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         (void)(in.flag() ? nav->costmapInOdom(std::move(g), now) : nav->costmapInBase(std::move(g), now));
         break;
       }
-      case 6: {  // a scan
+      case 6: {  // a scan: points, or a LaserScan's ranges with REP 117's special values
+        if (op & 0x20) {
+          const core::ScanGeometry g{in.real32(-3.2f, 0.0f), in.real32(-0.1f, 0.2f), in.real32(0.0f, 0.5f),
+                                     in.real32(0.0f, 10.0f)};
+          ranges.resize(in.u8() % 48);
+          for (float& r : ranges) {
+            const std::uint8_t kind = in.u8();
+            r = kind < 0x10   ? std::numeric_limits<float>::quiet_NaN()
+                : kind < 0x20 ? std::numeric_limits<float>::infinity()
+                : kind < 0x30 ? -std::numeric_limits<float>::infinity()
+                              : in.real32(-1.0f, 12.0f);
+          }
+          (void)nav->scan(stamp, core::scanToPoints(g, ranges.data(), ranges.size()), now);
+          break;
+        }
         points.resize(in.u8() % 24);
         for (auto& p : points) {
           const double x = in.real(-5.0, 8.0), y = in.real(-5.0, 5.0);
@@ -167,12 +184,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                    cmd.linear, limits.max_speed, core::toString(cmd.status));
         FUZZ_CHECK(std::abs(cmd.angular) <= limits.max_yaw_rate, "angular %.17g, max %.17g (%s)", cmd.angular,
                    limits.max_yaw_rate, core::toString(cmd.status));
-        if (cmd.status == core::NavStatus::kTurningInPlace)  // brakes or turns, never both
+        if (cmd.status == core::NavStatus::kTurningInPlace) {  // brakes or turns, never both
           FUZZ_CHECK(cmd.linear == 0.0 || cmd.angular == 0.0, "turning in place with command %.17g, %.17g",
                      cmd.linear, cmd.angular);
-        else if (cmd.status != core::NavStatus::kDriving)
+          // Braking never commands more than the last command (it braked from the odometry's speed).
+          FUZZ_CHECK(cmd.linear <= last_linear, "turning in place with %.17g m/s after %.17g", cmd.linear, last_linear);
+        } else if (cmd.status != core::NavStatus::kDriving) {
           FUZZ_CHECK(cmd.linear == 0.0 && cmd.angular == 0.0, "status %s with command %.17g, %.17g",
                      core::toString(cmd.status), cmd.linear, cmd.angular);
+        }
+        last_linear = cmd.linear;
         break;
       }
     }

@@ -300,25 +300,30 @@ TEST(Conversions, ScanCheckRefusesNonFiniteGeometryAndTooManyRanges) {
   EXPECT_TRUE(checkScan(s, 1000, why));
 }
 
-TEST(Conversions, ScanPointsSkipNonFiniteAndOutOfLimitRanges) {
+TEST(Conversions, ScanPointsFollowRep117) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   //                             k: 0     1    2     3     4      5     6      7      8
   const sensor_msgs::LaserScan s = scan({1.0f, nan, kInf, -kInf, 0.05f, 0.1f, 10.0f, 10.5f, -1.0f});
-  const std::vector<Eigen::Vector2d> pts = scanToPoints(s, Eigen::Isometry3d::Identity());
-  // Kept: k = 0, and the limits themselves (k = 5 at range_min, k = 6 at range_max).
-  ASSERT_EQ(pts.size(), 3u);
+  const core::ScanPoints out = scanToPoints(s, Eigen::Isometry3d::Identity());
+  // Kept: k = 0, k = 3 (-inf: too close, at range_min), and the limits themselves (k = 5 at
+  // range_min, k = 6 at range_max); k = 2 is a free ray; NaN and out-of-limit ranges measured nothing.
+  ASSERT_EQ(out.points.size(), 4u);
+  EXPECT_EQ(out.too_close, 1u);
+  EXPECT_EQ(out.free_rays, 1u);
+  EXPECT_EQ(out.invalid, 4u);
   auto beam = [&s](std::size_t k, double r) {
     const double a = s.angle_min + k * s.angle_increment;  // float arithmetic, as in the planner
     return Eigen::Vector2d(r * std::cos(a), r * std::sin(a));
   };
-  EXPECT_TRUE(pts[0].isApprox(beam(0, 1.0f), 1e-12));
-  EXPECT_NEAR(pts[0].y(), -1.0, 1e-6);  // angle_min = -90 deg
-  EXPECT_TRUE(pts[1].isApprox(beam(5, 0.1f), 1e-12));
-  EXPECT_NEAR(pts[1].x(), -0.1 * std::sqrt(0.5), 1e-7);  // +135 deg
-  EXPECT_NEAR(pts[1].y(), 0.1 * std::sqrt(0.5), 1e-7);
-  EXPECT_TRUE(pts[2].isApprox(beam(6, 10.0f), 1e-12));
-  EXPECT_NEAR(pts[2].x(), -10.0, 1e-5);  // +180 deg
-  EXPECT_NEAR(pts[2].y(), 0.0, 1e-5);
+  EXPECT_TRUE(out.points[0].isApprox(beam(0, 1.0f), 1e-12));
+  EXPECT_NEAR(out.points[0].y(), -1.0, 1e-6);  // angle_min = -90 deg
+  EXPECT_TRUE(out.points[1].isApprox(beam(3, s.range_min), 1e-12));
+  EXPECT_TRUE(out.points[2].isApprox(beam(5, 0.1f), 1e-12));
+  EXPECT_NEAR(out.points[2].x(), -0.1 * std::sqrt(0.5), 1e-7);  // +135 deg
+  EXPECT_NEAR(out.points[2].y(), 0.1 * std::sqrt(0.5), 1e-7);
+  EXPECT_TRUE(out.points[3].isApprox(beam(6, 10.0f), 1e-12));
+  EXPECT_NEAR(out.points[3].x(), -10.0, 1e-5);  // +180 deg
+  EXPECT_NEAR(out.points[3].y(), 0.0, 1e-5);
 }
 
 TEST(Conversions, ScanPointsAreInTheFrameTheTransformMapsInto) {
@@ -327,7 +332,7 @@ TEST(Conversions, ScanPointsAreInTheFrameTheTransformMapsInto) {
   Eigen::Isometry3d base_from_scanner = Eigen::Isometry3d::Identity();
   base_from_scanner.translate(Eigen::Vector3d(0.3, 0.0, 0.5));
   base_from_scanner.rotate(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
-  const std::vector<Eigen::Vector2d> pts = scanToPoints(s, base_from_scanner);
+  const std::vector<Eigen::Vector2d> pts = scanToPoints(s, base_from_scanner).points;
   ASSERT_EQ(pts.size(), 3u);
   EXPECT_NEAR(pts[0].x(), 0.3, 1e-6);
   EXPECT_NEAR(pts[0].y(), 2.0, 1e-6);
@@ -336,7 +341,9 @@ TEST(Conversions, ScanPointsAreInTheFrameTheTransformMapsInto) {
 
   Eigen::Isometry3d broken = Eigen::Isometry3d::Identity();
   broken.translation().x() = kNaN;
-  EXPECT_TRUE(scanToPoints(s, broken).empty());  // non-finite points are dropped, not passed on
+  const core::ScanPoints none = scanToPoints(s, broken);
+  EXPECT_TRUE(none.points.empty());  // non-finite points are dropped, not passed on
+  EXPECT_FALSE(none.informative());
 }
 
 TEST(Conversions, IptChannelCounts) {

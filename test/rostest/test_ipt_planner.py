@@ -240,6 +240,25 @@ class TestIptPlanner(unittest.TestCase):
         self.drive_inputs(10.0, stop=self.driving)
         self.assertIn("driving", self.status)
         self.assertGreater(max(c.linear.x for c in self.cmds), 0.0)
+        # While it drives, a goal the navigator refuses (finite, but beyond 1e8 m) replaces that goal:
+        # the robot is told to stop (inputs fresh all along), not left with its last forward command.
+        far = PoseStamped()
+        far.header.frame_id = "odom"
+        far.pose.position.x = 1e9
+        far.pose.orientation.w = 1.0
+        self.goal.publish(far)
+
+        def stopped():
+            return self.cmds and self.cmds[-1].linear.x == 0.0 and self.cmds[-1].angular.z == 0.0
+
+        self.drive_inputs(10.0, stop=lambda: stopped() and self.status[-1] == "waiting_for_goal", at_least=0.5)
+        self.assertTrue(self.error_logged("move_base_simple/goal", "not plausible"))
+        self.assertTrue(stopped(), self.cmds[-1:])
+        self.assertEqual(self.status[-1], "waiting_for_goal")
+        self.goal.publish(g)
+        del self.cmds[:]
+        self.drive_inputs(10.0, stop=self.driving)
+        self.assertGreater(max(c.linear.x for c in self.cmds), 0.0)
         # Odometry stops: zero velocity and the reason in the status.
         until(lambda: self.cmds[-1].linear.x == 0.0 and self.status[-1] in ("stale_odometry", "stale_costmap"))
         self.assertEqual(self.cmds[-1].linear.x, 0.0)

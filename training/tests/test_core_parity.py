@@ -214,6 +214,34 @@ def test_navigator_takes_occupancy_cells_as_int8_only(data):
     assert isinstance(r, dict)
 
 
+def test_navigator_params_are_a_copy_that_cannot_bypass_validation():
+    nav = core.Navigator(core.NavigatorParams.from_dict({"use_terrain": False}))
+    nav.params.planner.max_yaw_rate = 1e6  # changes a copy, not the navigator (it used to)
+    assert nav.params.planner.max_yaw_rate == core.NavigatorParams().planner.max_yaw_rate
+    nav.set_goal(np.array([-3.0, 0.0]))  # behind: a turn in place at the yaw-rate limit
+    assert nav.odometry(1.0, (0.0, 0.0, 0.0), 0.0, 1.0)["result"] == "accepted"
+    assert abs(nav.step(1.0)["angular"]) == core.NavigatorParams().planner.max_yaw_rate
+
+
+def test_navigator_laser_scan_is_the_nodelets_conversion():
+    """REP 117 through the binding the benchmark drives: +inf free, -inf an obstacle at range_min,
+    a scan of nothing but NaN refused (the obstacles seen before are kept)."""
+    nav = core.Navigator(core.NavigatorParams.from_dict({"use_terrain": False}))
+    nav.set_goal(np.array([6.0, 0.0]))
+    assert nav.odometry(1.0, (0.0, 0.0, 0.0), 0.0, 1.0)["result"] == "accepted"
+    n = 181
+    a0, da = -np.pi / 2, np.pi / (n - 1)
+    assert nav.laser_scan(1.0, a0, da, 0.1, 8.0, np.full(n, -np.inf), 1.0)["result"] == "accepted"
+    assert nav.obstacles == n and nav.step(1.0)["status"] == "no_free_arc"
+    r = nav.laser_scan(1.02, a0, da, 0.1, 8.0, np.full(n, np.nan), 1.02)
+    assert r["result"] == "invalid" and "no usable range" in r["message"]
+    assert nav.obstacles == n
+    assert nav.laser_scan(1.04, a0, da, 0.1, 8.0, np.full(n, np.inf), 1.04)["result"] == "accepted"
+    assert nav.obstacles == 0 and nav.step(1.04)["status"] == "driving"
+    with pytest.raises(ValueError, match="1-D"):
+        nav.laser_scan(1.06, a0, da, 0.1, 8.0, np.ones((2, 2)), 1.06)
+
+
 # --- spectral window ---------------------------------------------------------------------------------
 
 def test_spectral_window_equals_scipy_on_the_last_window():

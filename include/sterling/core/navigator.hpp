@@ -13,10 +13,12 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "sterling/core/arc_planner.hpp"
+#include "sterling/core/laser_scan.hpp"
 #include "sterling/core/terrain_history.hpp"
 
 namespace sterling {
@@ -172,6 +174,10 @@ class Navigator {
 
   /// Obstacle points (e.g. a laser scan) in base_link at `stamp`; kept in odom for obstacle_memory s.
   InputReport obstaclesInBase(double stamp, const std::vector<Eigen::Vector2d>& points, double now);
+  /// A laser scan converted by scanToPoints: its points replace the obstacles as obstaclesInBase
+  /// does, unless it measured nothing (every range NaN or out of limits: kInvalid, the obstacles
+  /// seen before are kept until obstacle_memory forgets them).
+  InputReport scan(double stamp, const ScanPoints& scan, double now);
 
   /// One control period: decides, plans and returns the command (zero unless driving).
   NavCommand step(double now);
@@ -190,6 +196,7 @@ class Navigator {
   Pose2D pose() const { return pose_; }
   std::size_t costmaps() const { return history_.size(); }
   std::size_t obstacles() const { return obstacles_.size(); }
+  std::size_t poseHistory() const { return poses_.size(); }  ///< odometry poses kept (to place costmaps and scans)
   /// Terrain cost at a base_link point of the current pose (from the memory); negative when unseen.
   double costAtBase(double x, double y) const;
   /// Counts of refused inputs since construction, by InputResult (index = enum value).
@@ -198,6 +205,8 @@ class Navigator {
  private:
   bool checkClock(double now);  // true when the clock jumped back (and the buffers were cleared)
   NavCommand decide(double now);
+  bool fresh(double since, double timeout, double now) const;
+  bool canTurnInPlace(const std::vector<Eigen::Vector2d>& obstacles_in_base) const;
   InputReport judgeStamp(const char* what, double stamp, double newest, double timeout, double now);
   bool poseAt(double stamp, Pose2D& out) const;
   InputReport refuse(InputResult r, std::string message);
@@ -209,6 +218,8 @@ class Navigator {
   Eigen::Vector2d goal_ = Eigen::Vector2d::Zero();
   Pose2D pose_;
   double speed_ = 0.0, odom_stamp_ = 0.0, last_now_ = -1e300;
+  // min(stamp, clock at arrival) of the newest odometry and costmap: what their freshness is judged from
+  double odom_fresh_ = -std::numeric_limits<double>::infinity(), costmap_fresh_ = -std::numeric_limits<double>::infinity();
   double commanded_speed_ = 0.0;  // the linear speed of the last command step() returned
   std::deque<std::pair<double, Pose2D>> poses_;  // stamp order
   std::vector<Eigen::Vector2d> obstacles_;       // odom

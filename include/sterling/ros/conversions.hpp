@@ -27,6 +27,7 @@
 #include "sterling/IptFeatures.h"
 #include "sterling/core/camera_model.hpp"
 #include "sterling/core/costmap_tiler.hpp"
+#include "sterling/core/laser_scan.hpp"
 #include "sterling/core/se2.hpp"
 #include "sterling/core/spectral_window.hpp"
 
@@ -80,11 +81,11 @@ Eigen::Matrix3d cameraMatrix(const sensor_msgs::CameraInfo& info);
 /// False, with the fault in `why`, when the scan's angles or range limits are not finite or it has
 /// more than `max_points` ranges: such a scan is dropped whole, before any transform is looked up.
 bool checkScan(const sensor_msgs::LaserScan& scan, int max_points, std::string& why);
-/// The scan's returns as points in the frame `base_from_scanner` maps into (m). A range that is not
-/// finite (NaN: no reading, +-inf: nothing within the limits) or outside [range_min, range_max] is
-/// no obstacle and is skipped, as is a point the transform makes non-finite. Beam k points at
-/// angle_min + k * angle_increment.
-std::vector<Eigen::Vector2d> scanToPoints(const sensor_msgs::LaserScan& scan, const Eigen::Isometry3d& base_from_scanner);
+/// The scan's ranges as points in the frame `base_from_scanner` maps into (m), through
+/// core::scanToPoints (REP 117: +inf a free ray, -inf an obstacle at range_min, NaN and ranges
+/// outside [range_min, range_max] no measurement; a point the transform makes non-finite is
+/// dropped). Beam k points at angle_min + k * angle_increment.
+core::ScanPoints scanToPoints(const sensor_msgs::LaserScan& scan, const Eigen::Isometry3d& base_from_scanner);
 
 // --- IPT channel packing: messages -> the SpectralWindow's channels ----------------------------
 // The same selection and order as the offline extraction (training/sterling/data/extract.py):

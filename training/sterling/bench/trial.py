@@ -231,11 +231,11 @@ class Lockstep:
                                                       grid["height"], grid["data"], e.stamp, sim.t))
                 self.frames += 1
             elif e.kind == "scan":
-                r = np.asarray(e.data["ranges"])
-                a = e.data["angle_min"] + np.arange(len(r)) * e.data["angle_increment"]
-                ok = np.isfinite(r)
-                self._note(nav.obstacles_in_base(e.stamp, np.stack([r[ok] * np.cos(a[ok]), r[ok] * np.sin(a[ok])], axis=1),
-                                                 sim.t))
+                # As the nodelet takes a LaserScan (the simulated scanner sits level above base_link),
+                # through the core's conversion: float32 ranges, REP 117's special values, the limits.
+                d = e.data
+                self._note(nav.laser_scan(e.stamp, d["angle_min"], d["angle_increment"], d["range_min"], d["range_max"],
+                                          np.asarray(d["ranges"], np.float32), sim.t))
         step = float(np.hypot(*(sim.pose[:2] - prev)))
         self.per_terrain[sim.terrain_id] += step
         return step

@@ -170,7 +170,7 @@ class MessageFactory:
             m.header.stamp = t
             m.header.frame_id = self.robot.sim.get("scan", {}).get("frame", "laser")
             m.angle_min, m.angle_max, m.angle_increment = s["angle_min"], s["angle_max"], s["angle_increment"]
-            m.range_min, m.range_max = 0.05, s["range_max"]
+            m.range_min, m.range_max = s["range_min"], s["range_max"]
             m.scan_time = 1.0 / 10.0
             m.ranges = s["ranges"].astype(float).tolist()
             return [(self.topics["scan"], m)]

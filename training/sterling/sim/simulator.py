@@ -13,6 +13,8 @@ import numpy as np
 from .camera import CameraSim
 from .ipt import IptModel
 
+RANGE_MIN = 0.05  # m, the simulated scanner's sensor_msgs/LaserScan range_min
+
 
 @dataclasses.dataclass
 class Event:
@@ -165,7 +167,7 @@ class Simulator:
                 ranges = np.where(hit & (t < ranges), t, ranges)
         ranges[ranges > rmax] = np.inf
         return {"angle_min": -fov / 2, "angle_max": fov / 2, "angle_increment": fov / (beams - 1),
-                "range_max": rmax, "ranges": ranges}
+                "range_min": RANGE_MIN, "range_max": rmax, "ranges": ranges}
 
 
 def world_start(world):
