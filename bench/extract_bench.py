@@ -29,7 +29,7 @@ def load(bag_path, robot):
     topics = {cam.topic + "/compressed": "camera", robot.odom_topic: "odom"}
     topics.update({s.topic: s.name for s in robot.streams.values()})
     odom, frames, ipt = OdomTrack(), [], {s: [] for s in robot.streams}
-    jo = JointOrder()
+    jo = JointOrder(robot.joints)
     with rosbag.Bag(bag_path) as bag:
         for topic, msg, _ in bag.read_messages(topics=list(topics)):
             kind, t = topics[topic], msg.header.stamp.to_sec()
@@ -39,7 +39,7 @@ def load(bag_path, robot):
             elif kind == "camera":
                 frames.append((t, decode_image(msg, topic)[0]))
             else:
-                v = imu_channels(msg) if kind == "imu" else jo(msg) if kind == "legs" else feet_channels(msg)
+                v = imu_channels(msg) if kind == "imu" else (jo(msg) if kind == "legs" else feet_channels(msg))[0]
                 ipt[kind].append((t, v))
     return odom, frames, ipt
 

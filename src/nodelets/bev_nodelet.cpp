@@ -33,6 +33,17 @@
 #include "sterling/ros/zero_copy.hpp"
 
 namespace sterling {
+namespace {
+std::string joined(const std::vector<double>& v) {
+  std::string out;
+  char buf[32];
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    std::snprintf(buf, sizeof(buf), "%s%.4g", i ? ", " : "", v[i]);
+    out += buf;
+  }
+  return out;
+}
+}  // namespace
 
 class BevNodelet : public nodelet::Nodelet {
  private:
@@ -100,13 +111,20 @@ class BevNodelet : public nodelet::Nodelet {
 
   std::string info(const sensor_msgs::CameraInfo& m) {
     const sensor_msgs::CameraInfo* msg = &m;
-    const Eigen::Matrix3d K = ros_glue::cameraMatrix(*msg);
+    const core::CameraInfoIntrinsics in = ros_glue::cameraIntrinsics(*msg);
+    const Eigen::Matrix3d& K = in.K;
     if (!K.allFinite() || !(K(0, 0) > 0.0) || !(K(1, 1) > 0.0) || msg->width == 0 || msg->height == 0 ||
         static_cast<double>(msg->width) * msg->height > max_image_pixels_) {
       STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: camera_info with unusable intrinsics (fx %.3g, fy %.3g, %u x %u px) ignored",
                              sub_info_.getTopic().c_str(), K(0, 0), K(1, 1), msg->width, msg->height);
       return "camera_info with unusable intrinsics";
     }
+    // Said when it changes, not per message: a driver publishes camera_info with every frame.
+    if (in.distorted && !distorted_warned_)
+      NODELET_WARN("%s: camera_info has lens distortion (D = [%s]): the BEV assumes an undistorted image; subscribe "
+                   "to the rectified image (image_proc's image_rect) or this BEV is distorted. Intrinsics from %s.",
+                   sub_info_.getTopic().c_str(), joined(msg->D).c_str(), in.from_P ? "P (the rectified camera)" : "K");
+    distorted_warned_ = in.distorted;
     std::lock_guard<std::mutex> lock(info_mutex_);
     K_ = K;
     width_ = static_cast<int>(msg->width);
@@ -302,6 +320,7 @@ class BevNodelet : public nodelet::Nodelet {
   bool subscribed_ = false;
   ros::Publisher pub_bev_, pub_image_;
   bool have_info_ = false;              // under info_mutex_
+  bool distorted_warned_ = false;       // the camera_info subscriber's own (one callback at a time)
   std::atomic<bool> have_tf_{false};  // read by the diagnostics timer
   ros::Time waiting_since_;           // first image without its transform, before any was found
   static constexpr double kTfWaitWarn = 10.0;  // s of waiting for the first transform before it is an error

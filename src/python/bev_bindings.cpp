@@ -88,6 +88,21 @@ void sterling::python::bindBev(py::module_& m) {
            "Ground point (x, y) in base_link seen at pixel (u, v), or None for sky.");
 
   m.def(
+      "intrinsics_from_camera_info",
+      [](const std::vector<double>& K, const std::vector<double>& P, const std::vector<double>& D) {
+        if (K.size() != 9 || P.size() != 12)
+          throw py::value_error("intrinsics_from_camera_info: K needs 9 values and P 12 (sensor_msgs/CameraInfo), got " +
+                                std::to_string(K.size()) + " and " + std::to_string(P.size()));
+        const CameraInfoIntrinsics in = intrinsicsFromCameraInfo(K.data(), P.data(), D.data(), D.size());
+        py::dict d;
+        d["K"] = in.K;
+        d["source"] = in.from_P ? "P" : "K";
+        d["distorted"] = in.distorted;
+        return d;
+      },
+      py::arg("K"), py::arg("P"), py::arg("D"),
+      "The BEV nodelet's rule: dict(K = P's left 3 x 3 when set, else K; source 'P' or 'K'; distorted: D non-zero).");
+  m.def(
       "bev_homography",
       [](const Eigen::MatrixXd& K, const Eigen::MatrixXd& T, double resolution, double x_min, double x_max,
          double half_width) {

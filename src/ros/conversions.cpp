@@ -82,10 +82,8 @@ void setBevGeometry(const core::BevSpec& spec, sterling::Bev& bev) {
   bev.half_width = spec.half_width;
 }
 
-Eigen::Matrix3d cameraMatrix(const sensor_msgs::CameraInfo& info) {
-  Eigen::Matrix3d K;
-  for (int i = 0; i < 9; ++i) K(i / 3, i % 3) = info.K[static_cast<std::size_t>(i)];
-  return K;
+core::CameraInfoIntrinsics cameraIntrinsics(const sensor_msgs::CameraInfo& info) {
+  return core::intrinsicsFromCameraInfo(info.K.data(), info.P.data(), info.D.data(), info.D.size());
 }
 
 bool checkScan(const sensor_msgs::LaserScan& scan, int max_points, std::string& why) {
@@ -135,17 +133,34 @@ JointPacking packJointStates(const sensor_msgs::JointState& msg, const std::vect
   return JointPacking::kOk;
 }
 
+const char* const kFootNames[kFeet] = {"front_left", "front_right", "rear_left", "rear_right"};
+
 bool packFootStates(const sterling::FootStates& msg, std::vector<double>& channels, std::string& why) {
   const std::size_t feet = static_cast<std::size_t>(kFeet);
   if (msg.position.size() != feet || msg.penetration_mean.size() != feet || msg.penetration_std.size() != feet) {
     why = format("expected %d feet, got %zu positions", kFeet, msg.position.size());
     return false;
   }
+  std::size_t order[kFeet] = {0, 1, 2, 3};
+  if (!msg.names.empty()) {
+    bool ok = msg.names.size() == feet;
+    for (std::size_t f = 0; ok && f < feet; ++f) {
+      const auto it = std::find(msg.names.begin(), msg.names.end(), kFootNames[f]);
+      ok = it != msg.names.end() && std::count(msg.names.begin(), msg.names.end(), kFootNames[f]) == 1;
+      if (ok) order[f] = static_cast<std::size_t>(it - msg.names.begin());
+    }
+    if (!ok) {
+      why = "feet named other than front_left, front_right, rear_left, rear_right";
+      return false;
+    }
+  }
   channels.clear();
   channels.reserve(static_cast<std::size_t>(kFootChannels));
-  for (std::size_t k = 0; k < feet; ++k)
+  for (std::size_t f = 0; f < feet; ++f) {
+    const std::size_t k = order[f];
     channels.insert(channels.end(), {msg.position[k].x, msg.position[k].y, msg.position[k].z, msg.penetration_mean[k],
                                      msg.penetration_std[k]});
+  }
   return true;
 }
 

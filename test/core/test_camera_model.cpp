@@ -136,3 +136,26 @@ TEST(BevSpec, SizesThatWrapAroundAnIntAreRefused) {
   EXPECT_THROW((BevSpec{1000.0, 0.0, 16.38, 8.19}).validate(), std::invalid_argument);  // 16380 x 16380 px
   EXPECT_THROW((BevSpec{128.0, 0.0, 32.1, 16.0}).validate(), std::invalid_argument);
 }
+
+TEST(CameraInfoIntrinsics, PWhenSetElseKAndDistortionFlagged) {
+  const double K[9] = {500, 0, 320, 0, 505, 240, 0, 0, 1};
+  const double P0[12] = {0};
+  const double P[12] = {480, 0, 318, 0, 0, 482, 241, 0, 0, 0, 1, 0};
+  const double D0[5] = {0, 0, 0, 0, 0};
+  const double D[5] = {-0.3, 0.1, 0, 0, 0};
+  CameraInfoIntrinsics in = intrinsicsFromCameraInfo(K, P0, D0, 5);
+  EXPECT_FALSE(in.from_P);
+  EXPECT_FALSE(in.distorted);
+  EXPECT_EQ(in.K(0, 0), 500.0);
+  EXPECT_EQ(in.K(1, 2), 240.0);
+  in = intrinsicsFromCameraInfo(K, P, D, 5);
+  EXPECT_TRUE(in.from_P);  // the rectified image's camera
+  EXPECT_TRUE(in.distorted);
+  EXPECT_EQ(in.K(0, 0), 480.0);
+  EXPECT_EQ(in.K(1, 1), 482.0);
+  EXPECT_EQ(in.K(0, 2), 318.0);
+  EXPECT_EQ(in.K(1, 2), 241.0);
+  EXPECT_EQ(in.K(2, 2), 1.0);
+  EXPECT_EQ(in.K(0, 1), 0.0);
+  EXPECT_FALSE(intrinsicsFromCameraInfo(K, P, nullptr, 0).distorted);  // no D at all (an empty array)
+}

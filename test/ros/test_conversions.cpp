@@ -266,14 +266,29 @@ TEST(Conversions, BevGeometryBothWays) {
   EXPECT_TRUE(std::isnan(toBevSpec(bev).x_max));
 }
 
-TEST(Conversions, CameraMatrixIsRowMajor) {
+TEST(Conversions, CameraIntrinsicsAreRowMajorFromPWhenSetElseK) {
   sensor_msgs::CameraInfo info;
   for (std::size_t i = 0; i < 9; ++i) info.K[i] = static_cast<double>(i + 1);
-  const Eigen::Matrix3d K = cameraMatrix(info);
-  EXPECT_EQ(K(0, 0), 1.0);
-  EXPECT_EQ(K(0, 2), 3.0);
-  EXPECT_EQ(K(1, 0), 4.0);
-  EXPECT_EQ(K(2, 2), 9.0);
+  core::CameraInfoIntrinsics in = cameraIntrinsics(info);  // P all zeros (some drivers): K
+  EXPECT_FALSE(in.from_P);
+  EXPECT_EQ(in.K(0, 0), 1.0);
+  EXPECT_EQ(in.K(0, 2), 3.0);
+  EXPECT_EQ(in.K(1, 0), 4.0);
+  EXPECT_EQ(in.K(2, 2), 9.0);
+  EXPECT_FALSE(in.distorted);
+  // A rectified camera: P = [K' | 0] with K' other than K, and the raw lens' distortion in D.
+  info.P = {300.0, 0.0, 320.0, 0.0, 0.0, 310.0, 240.0, 0.0, 0.0, 0.0, 1.0, 0.0};
+  info.D = {-0.2, 0.05, 0.0, 0.0, 0.0};
+  in = cameraIntrinsics(info);
+  EXPECT_TRUE(in.from_P);
+  EXPECT_EQ(in.K(0, 0), 300.0);
+  EXPECT_EQ(in.K(1, 1), 310.0);
+  EXPECT_EQ(in.K(0, 2), 320.0);
+  EXPECT_EQ(in.K(1, 2), 240.0);
+  EXPECT_EQ(in.K(2, 2), 1.0);
+  EXPECT_TRUE(in.distorted);
+  info.D.assign(5, 0.0);
+  EXPECT_FALSE(cameraIntrinsics(info).distorted);
 }
 
 TEST(Conversions, ScanCheckRefusesNonFiniteGeometryAndTooManyRanges) {
@@ -411,6 +426,20 @@ TEST(Conversions, FootStatePacking) {
   m.penetration_std.pop_back();
   EXPECT_FALSE(packFootStates(m, v, why));
   EXPECT_EQ(why, "expected 4 feet, got 4 positions");
+  // Named feet are taken by name: a driver listing rear_right first still gives front_left first.
+  m = footStates(4);
+  m.names = {"rear_right", "front_left", "front_right", "rear_left"};
+  ASSERT_TRUE(packFootStates(m, v, why)) << why;
+  const std::size_t from[4] = {1, 2, 3, 0};  // channel foot f comes from message entry from[f]
+  for (std::size_t f = 0; f < 4; ++f) {
+    EXPECT_EQ(v[5 * f + 0], 10.0 * from[f] + 1.0);
+    EXPECT_EQ(v[5 * f + 4], 0.125 * from[f]);
+  }
+  m.names = {"rear_right", "front_left", "front_left", "rear_left"};
+  EXPECT_FALSE(packFootStates(m, v, why));
+  EXPECT_NE(why.find("feet named other than"), std::string::npos);
+  m.names = {"fl", "fr", "rl", "rr"};
+  EXPECT_FALSE(packFootStates(m, v, why));
 }
 
 TEST(Conversions, PackedChannelsFitTheSpectralWindowsStreams) {

@@ -96,6 +96,9 @@ class RobotConfig:
     odom_rate: float
     sim: dict
     costmap: dict  # the costmap nodelet's section, checked and defaulted (_costmap_section)
+    # The 12 leg joints whose position, velocity and effort make the legs stream (ipt/joints, as the
+    # IPT nodelet reads it): spot_ros names them front_left_hip_x ..., the simulator fl_hip_x ...
+    joints: list = dataclasses.field(default_factory=lambda: list(LEG_JOINTS))
 
     @property
     def legged(self):
@@ -215,6 +218,7 @@ def load_robot(name_or_path):
     if joints is not None and (not isinstance(joints, list) or len(joints) != 12 or len(set(joints)) != 12 or
                                not all(isinstance(j, str) and j for j in joints)):
         raise ipt.error("joints", "expected 12 distinct joint names")
+    joints = list(joints) if joints is not None else list(LEG_JOINTS)
     streams_sec = ipt.section("streams")
     streams = {}
     allowed = {"imu"} | ({"legs", "feet"} if kind == "legged" else set())
@@ -238,7 +242,8 @@ def load_robot(name_or_path):
     d.reject_unknown()
     cfg = RobotConfig(path=path, camera=cam, bev=bev, patch=patch, viewpoints=vp, ipt_window=window,
                       ipt_params=window_params,
-                      streams=streams, odom_topic=odom_topic, odom_rate=odom_rate, sim=sim, costmap=costmap, **robot)
+                      streams=streams, odom_topic=odom_topic, odom_rate=odom_rate, sim=sim, costmap=costmap,
+                      joints=joints, **robot)
     try:  # the core validates what it will be given: fail here, naming the file
         cfg.bev_spec()
         cfg.spectral_window()

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <optional>
 
 namespace sterling {
@@ -86,6 +87,19 @@ class GroundPlaneCamera {
 /// @throws std::invalid_argument when the spec is invalid or the whole BEV region lies behind
 ///         the camera (e.g. a camera looking at the sky).
 Eigen::Matrix3d bevHomography(const GroundPlaneCamera& camera, const BevSpec& spec);
+
+/// The intrinsics a BEV of a sensor_msgs/CameraInfo's image needs (one rule for the BEV nodelet
+/// and `extract`). P's left 3 x 3 when P is set (P[0], P[5] > 0): it is the camera of the
+/// rectified image (image_rect), and equals K when the lens has no distortion; K when P is empty
+/// (all zeros, as some drivers leave it). `distorted` when D has a non-zero coefficient: the BEV
+/// assumes an undistorted image, so the raw image (image_raw) of such a camera gives a distorted
+/// BEV whichever matrix is used.
+struct CameraInfoIntrinsics {
+  Eigen::Matrix3d K = Eigen::Matrix3d::Zero();
+  bool from_P = false;
+  bool distorted = false;
+};
+CameraInfoIntrinsics intrinsicsFromCameraInfo(const double* K9, const double* P12, const double* D, std::size_t n_d);
 
 }  // namespace core
 }  // namespace sterling

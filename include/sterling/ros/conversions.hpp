@@ -73,8 +73,9 @@ void setBevGeometry(const core::BevSpec& spec, sterling::Bev& bev);
 
 // --- camera intrinsics -------------------------------------------------------------------------
 
-/// K of a camera_info (row-major in the message), not checked.
-Eigen::Matrix3d cameraMatrix(const sensor_msgs::CameraInfo& info);
+/// The intrinsics of a camera_info's image by core::intrinsicsFromCameraInfo (P's left 3 x 3 when
+/// set, else K; row-major in the message), not checked.
+core::CameraInfoIntrinsics cameraIntrinsics(const sensor_msgs::CameraInfo& info);
 
 // --- sensor_msgs/LaserScan -> obstacle points --------------------------------------------------
 
@@ -116,8 +117,12 @@ enum class JointPacking {
 JointPacking packJointStates(const sensor_msgs::JointState& msg, const std::vector<std::string>& joints,
                              std::vector<double>& channels, std::string& why);
 
-/// kFootChannels values into `channels`; false (and `why`) unless the message has kFeet positions,
-/// penetration means and penetration stds.
+/// The feet in channel order (training/sterling/robot.py FEET, the simulator's names).
+extern const char* const kFootNames[kFeet];
+/// kFootChannels values into `channels`, foot by foot in kFootNames order: by name when the
+/// message names its feet (it says which entry is which; a driver's order is its own), else in the
+/// message's order. False (and `why`) unless the message has kFeet positions, penetration means
+/// and penetration stds, and names that are empty or exactly kFootNames in some order.
 bool packFootStates(const sterling::FootStates& msg, std::vector<double>& channels, std::string& why);
 
 // --- IPT spectra -> sterling/IptFeatures -------------------------------------------------------

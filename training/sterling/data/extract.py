@@ -12,6 +12,7 @@ that exists is complete): `meta.json`, `patches.npy` (P, px, px, 3) uint8 RGB, `
 """
 import bisect
 import dataclasses
+import hashlib
 import json
 import logging
 import math
@@ -27,12 +28,17 @@ import sterling._core as core
 from ..config import dataclass_from_dict
 from ..io import folder_beside, publish_folder
 from ..jobs import map_jobs
-from ..robot import FEET, LEG_JOINTS
+from ..robot import FEET
 
 log = logging.getLogger("sterling.extract")
 
 TERRAIN_TOPIC = "/sim/terrain"
 TERRAIN_MAP_TOPIC = "/sim/terrain_map"
+SHARD_FORMAT = 2  # 2: meta.json has "config_digest" (the robot file and the options it was extracted with)
+
+# The message type each topic must carry (the nodelets subscribe to the same).
+STREAM_TYPES = {"imu": ("sensor_msgs/Imu",), "legs": ("sensor_msgs/JointState",), "feet": ("sterling/FootStates",)}
+IMAGE_TYPES = ("sensor_msgs/Image", "sensor_msgs/CompressedImage")
 
 
 class ExtractError(RuntimeError):
@@ -64,9 +70,12 @@ def imu_channels(msg):
 
 
 class JointOrder:
-    """Maps a JointState's names onto the robot's 12 joints (position, velocity, effort = 36)."""
+    """Maps a JointState's names onto the robot's 12 leg joints (`ipt/joints`: position, velocity,
+    effort = 36 channels). Returns (values, None) or (None, why). A message without the leg joints
+    (a second publisher on the topic: an arm, a gripper) is (None, "no leg joints"), skipped."""
 
-    def __init__(self):
+    def __init__(self, joints):
+        self.joints = list(joints)
         self.cache = {}
 
     def __call__(self, msg):
@@ -74,23 +83,35 @@ class JointOrder:
         idx = self.cache.get(names)
         if idx is None:
             lookup = {n: i for i, n in enumerate(names)}
-            missing = [j for j in LEG_JOINTS if j not in lookup]
+            missing = [j for j in self.joints if j not in lookup]
             if missing:
-                raise ExtractError(f"joint_states lacks joints {missing[:3]}{'...' if len(missing) > 3 else ''}")
-            idx = self.cache[names] = [lookup[j] for j in LEG_JOINTS]
-        if len(msg.position) != len(names) or len(msg.velocity) != len(names) or len(msg.effort) != len(names):
-            return None
-        return ([msg.position[i] for i in idx] + [msg.velocity[i] for i in idx] + [msg.effort[i] for i in idx])
+                return None, (f"no leg joints: lacks {missing[:3]}{'...' if len(missing) > 3 else ''} of ipt/joints "
+                              f"(names in the message: {list(names)[:4]}{'...' if len(names) > 4 else ''})")
+            idx = self.cache[names] = [lookup[j] for j in self.joints]
+        n = len(names)
+        if len(msg.position) != n or len(msg.velocity) != n or len(msg.effort) != n:
+            return None, (f"{n} names but {len(msg.position)} positions, {len(msg.velocity)} velocities, "
+                          f"{len(msg.effort)} efforts (the legs stream needs all three of every joint)")
+        return [msg.position[i] for i in idx] + [msg.velocity[i] for i in idx] + [msg.effort[i] for i in idx], None
 
 
 def feet_channels(msg):
-    if len(msg.position) != len(FEET) or len(msg.penetration_mean) != len(FEET) or len(msg.penetration_std) != len(FEET):
-        return None
+    """Per foot (in FEET order, by name when the message names its feet, as the IPT nodelet does):
+    position x, y, z, penetration mean and std. Returns (values, None) or (None, why)."""
+    n = len(FEET)
+    if len(msg.position) != n or len(msg.penetration_mean) != n or len(msg.penetration_std) != n:
+        return None, f"expected {n} feet, got {len(msg.position)} positions"
+    order = list(range(n))
+    if msg.names:
+        lookup = {name: k for k, name in enumerate(msg.names)}
+        if sorted(lookup) != sorted(FEET) or len(msg.names) != n:
+            return None, f"feet named {list(msg.names)}, expected {FEET}"
+        order = [lookup[f] for f in FEET]
     out = []
-    for k in range(len(FEET)):
+    for k in order:
         p = msg.position[k]
         out += [p.x, p.y, p.z, msg.penetration_mean[k], msg.penetration_std[k]]
-    return out
+    return out, None
 
 
 def decode_image(msg, topic):
@@ -156,10 +177,21 @@ def shard_path(out_dir, bag_path):
     return os.path.join(out_dir, os.path.splitext(os.path.basename(bag_path))[0] + ".shard")
 
 
+def config_digest(robot, options):
+    """What a shard was extracted with: the robot file's bytes and the options. A shard of another
+    robot file or other options is not "done" (a re-run after fixing the YAML skipped every bag)."""
+    h = hashlib.sha256()
+    with open(robot.path, "rb") as f:
+        h.update(f.read())
+    h.update(json.dumps(dataclasses.asdict(options), sort_keys=True).encode())
+    return h.hexdigest()
+
+
 def extract_bag(bag_path, robot, out_dir, options=None, progress=None):
     """Extracts one bag into `<out_dir>/<bag>.shard`; returns the shard's meta dict.
 
-    Raises ExtractError (naming the bag) for unreadable bags and missing required topics."""
+    Raises ExtractError (naming the bag) for unreadable bags, missing required topics, topics of the
+    wrong message type, and bags that yield no sample (with the main reason)."""
     import rosbag
 
     options = options or ExtractOptions()
@@ -167,7 +199,8 @@ def extract_bag(bag_path, robot, out_dir, options=None, progress=None):
     try:
         bag = rosbag.Bag(bag_path, "r")
     except Exception as exc:  # rosbag raises several unrelated types for damaged files
-        raise ExtractError(f"{bag_path}: cannot open the bag ({type(exc).__name__}: {exc})") from None
+        hint = " (rosbag reindex repairs a bag whose recording was cut off)" if "unindexed" in str(exc).lower() else ""
+        raise ExtractError(f"{bag_path}: cannot open the bag ({type(exc).__name__}: {exc}){hint}") from None
     try:
         info = bag.get_type_and_topic_info().topics
         cam = robot.camera
@@ -177,6 +210,12 @@ def extract_bag(bag_path, robot, out_dir, options=None, progress=None):
         missing = [f"{what} ({topic})" for what, topic in required.items() if topic not in info or info[topic].message_count == 0]
         if missing:
             raise ExtractError(f"{bag_path}: no messages for {', '.join(missing)} (robot config {robot.path})")
+        expected = {image_topic: IMAGE_TYPES, robot.odom_topic: ("nav_msgs/Odometry",)}
+        expected.update({s.topic: STREAM_TYPES[s.name] for s in robot.streams.values()})
+        for topic, types in expected.items():
+            if info[topic].msg_type not in types:
+                raise ExtractError(f"{bag_path}: {topic} carries {info[topic].msg_type}, expected {' or '.join(types)} "
+                                   f"(robot config {robot.path})")
         result = _extract(bag, bag_path, robot, image_topic, out_dir, options, progress, info)
     except ExtractError:
         raise
@@ -188,81 +227,225 @@ def extract_bag(bag_path, robot, out_dir, options=None, progress=None):
     return result
 
 
+class _Faults:
+    """Counts of what was skipped, with the first detailed reason of each kind, for the log and the
+    error a bag without samples gets."""
+
+    def __init__(self):
+        self.count, self.first = {}, {}
+
+    def add(self, kind, why=None):
+        self.count[kind] = self.count.get(kind, 0) + 1
+        if why and kind not in self.first:
+            self.first[kind] = why
+
+    def get(self, kind):
+        return self.count.get(kind, 0)
+
+    def text(self, kind):
+        return f"{kind} {self.count[kind]}" + (f" ({self.first[kind]})" if kind in self.first else "")
+
+
+def measured_rate(stamps):
+    """Hz of a stream: messages per second of recording, not counting gaps longer than 10 median
+    periods (a pause is not a lower rate; a driver that drops one message in five is: the median
+    period alone would not see it). None with fewer than 10 distinct stamps."""
+    t = np.unique(np.asarray(stamps, np.float64))
+    if len(t) < 10:
+        return None
+    dt = np.diff(t)
+    typical = float(np.median(dt))
+    span = float(dt[dt <= 10.0 * typical].sum())
+    return int((dt <= 10.0 * typical).sum()) / span if span > 0 else None
+
+
+def _check_rate(bag_path, what, topic, stamps, configured, measured_rates):
+    rate = measured_rate(stamps)
+    if rate is None:
+        return
+    measured_rates[what] = round(rate, 2)
+    if abs(rate / configured - 1.0) > 0.1:
+        effect = ("odometry gaps up to 4 periods of the configured rate are bridged" if what == "odometry" else
+                  "the spectra are computed at the configured rate")
+        log.warning("%s: %s (%s) runs at %.1f Hz, the robot config says %.1f Hz (%s): set it to what the robot "
+                    "publishes", bag_path, topic, what, rate, configured, effect)
+
+
+def _check_clock(bag_path, topic, lags, warned):
+    """Header stamps later than the time the recorder received them mean another clock (or a
+    driver stamping ahead): the patches and spectra are then paired with the wrong instants."""
+    if topic in warned or len(lags) < 10:
+        return
+    lag = float(np.median(lags))
+    if lag < -0.05:
+        warned.add(topic)
+        log.warning("%s: %s is stamped %.2f s ahead of when it was recorded (median): is it on another clock than the "
+                    "other topics? Streams are paired by stamp", bag_path, topic, -lag)
+
+
+def _static_extrinsics(bag, info, base_frame, camera_frame):
+    """base_frame <- camera_frame composed from every /tf_static edge (a chain base_link -> body ->
+    camera_link -> optical frame, or any tree holding both), as the BEV nodelet looks it up through
+    tf; None when /tf_static does not connect them."""
+    if "/tf_static" not in info:
+        return None
+    parent = {}
+    for _, msg, _ in bag.read_messages(topics=["/tf_static"]):
+        for tf in msg.transforms:
+            parent[tf.child_frame_id.lstrip("/")] = (tf.header.frame_id.lstrip("/"), _T_from_tf(tf))
+
+    def to_root(frame):
+        T, seen = np.eye(4), set()
+        while frame in parent and frame not in seen:
+            seen.add(frame)
+            up, T_up = parent[frame]
+            T = T_up @ T
+            frame = up
+        return frame, T
+
+    root_c, T_root_cam = to_root(camera_frame.lstrip("/"))
+    root_b, T_root_base = to_root(base_frame.lstrip("/"))
+    if root_c != root_b:
+        return None
+    return np.linalg.inv(T_root_base) @ T_root_cam
+
+
 def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
     cam = robot.camera
     K, T = cam.K, cam.T_base_camera()
     extrinsics_from = intrinsics_from = "robot config"
-    if "/tf_static" in info:
-        for _, msg, _ in bag.read_messages(topics=["/tf_static"]):
-            for tf in msg.transforms:
-                if tf.header.frame_id == robot.base_frame and tf.child_frame_id == cam.frame:
-                    T, extrinsics_from = _T_from_tf(tf), "/tf_static"
+    # The camera's frame as its images name it (the BEV nodelet places images by header.frame_id).
+    camera_frame = cam.frame
+    for _, msg, _ in bag.read_messages(topics=[image_topic]):
+        camera_frame = msg.header.frame_id or cam.frame
+        break
+    T_static = _static_extrinsics(bag, info, robot.base_frame, camera_frame)
+    if T_static is not None:
+        T, extrinsics_from = T_static, "/tf_static"
+    else:
+        log.warning("%s: /tf_static does not connect %s and %s (the images' frame): the camera pose comes from the robot "
+                    "config (camera.position, pitch_deg, yaw_deg); the BEV nodelet will use tf's", bag_path,
+                    robot.base_frame, camera_frame)
     if cam.info_topic in info:
         for _, msg, _ in bag.read_messages(topics=[cam.info_topic]):
-            if msg.K[0] > 0:
-                K, intrinsics_from = np.array(msg.K, float).reshape(3, 3), cam.info_topic
+            got = core.intrinsics_from_camera_info(list(msg.K), list(msg.P), list(msg.D))
+            if got["K"][0, 0] > 0 and got["K"][1, 1] > 0:
+                K, intrinsics_from = np.asarray(got["K"], float), f"{cam.info_topic} ({got['source']})"
                 if (msg.width, msg.height) != (cam.width, cam.height):
                     raise ExtractError(f"{bag_path}: {cam.info_topic} says {msg.width}x{msg.height} px, "
                                        f"the robot config {cam.width}x{cam.height}")
+                if got["distorted"]:
+                    log.warning("%s: %s has lens distortion (D = %s): the BEV assumes an undistorted image; record the "
+                                "rectified image (image_proc's image_rect) or these patches are distorted", bag_path,
+                                cam.info_topic, [round(d, 4) for d in msg.D])
             break
+    if intrinsics_from == "robot config":
+        others = sorted(t for t, v in info.items() if v.msg_type == "sensor_msgs/CameraInfo")
+        log.warning("%s: no usable camera_info on %s: the intrinsics come from the robot config (camera.fx, fy, cx, cy)%s",
+                    bag_path, cam.info_topic, f"; camera_info topics in the bag: {', '.join(others)}" if others else "")
     projector = core.BevProjector(core.GroundPlaneCamera(K, T, cam.width, cam.height), robot.bev_spec())
     buffer = robot.viewpoint_buffer()
     window = robot.spectral_window()
     stream_index = {s.name: i for i, s in enumerate(robot.streams.values())}
     topic_stream = {s.topic: s.name for s in robot.streams.values()}
-    joint_order = JointOrder()
+    joint_order = JointOrder(robot.joints)
     odom = OdomTrack()
     labels = []  # (stamp, id, overlay)
     terrain_names = None
+    faults = _Faults()
+    measured_rates = {}
 
-    # Odometry and labels first (poses are needed at image times); IPT and images in stamp order.
+    # Odometry and labels first (poses are needed at image times).
     pre = [robot.odom_topic] + ([TERRAIN_TOPIC] if TERRAIN_TOPIC in info else []) + \
           ([TERRAIN_MAP_TOPIC] if TERRAIN_MAP_TOPIC in info else [])
-    for topic, msg, _ in bag.read_messages(topics=pre):
+    odom_stamps, lags, clock_warned = [], {}, set()
+    for topic, msg, bag_t in bag.read_messages(topics=pre):
         if topic == robot.odom_topic:
             p = msg.pose.pose
-            odom.add(msg.header.stamp.to_sec(), p.position.x, p.position.y, _quat_yaw(p.orientation))
+            t = msg.header.stamp.to_sec()
+            if t == 0.0:
+                faults.add("odometry_stamp_0", f"{topic} stamped 0")
+                continue
+            odom_stamps.append(t)
+            lags.setdefault(topic, []).append(bag_t.to_sec() - t)
+            odom.add(t, p.position.x, p.position.y, _quat_yaw(p.orientation))
         elif topic == TERRAIN_TOPIC:
             labels.append((msg.header.stamp.to_sec(), msg.id, bool(msg.overlay)))
         else:
             terrain_names = list(msg.names)
     label_t = [l[0] for l in labels]
+    if not odom.t:
+        raise ExtractError(f"{bag_path}: {robot.odom_topic}: every message is stamped 0 (header.stamp)")
+    _check_rate(bag_path, "odometry", robot.odom_topic, odom_stamps, robot.odom_rate, measured_rates)
+    odom_gap = max(0.2, 4.0 / robot.odom_rate)  # s: an image between poses further apart has no pose
+
+    # The IPT streams, read whole (small next to the images) and pushed in stamp order up to each
+    # image's stamp: offline every sample is there, so a stream that arrives late in the bag (a
+    # driver that buffers) is not "stale" as it would be live.
+    samples = {name: [] for name in robot.streams}
+    for topic, msg, bag_t in bag.read_messages(topics=list(topic_stream)):
+        name = topic_stream[topic]
+        stamp = msg.header.stamp.to_sec()
+        if stamp == 0.0:
+            faults.add(f"{name}_stamp_0", f"{topic} stamped 0")
+            continue
+        lags.setdefault(topic, []).append(bag_t.to_sec() - stamp)
+        if name == "imu":
+            values, why = imu_channels(msg), None
+        elif name == "legs":
+            values, why = joint_order(msg)
+        else:
+            values, why = feet_channels(msg)
+        if values is None:
+            faults.add("joints_other_publisher" if why.startswith("no leg joints") else f"bad_{name}_message", f"{topic}: {why}")
+            continue
+        samples[name].append((stamp, values))
+    for name, got in samples.items():
+        topic = robot.streams[name].topic
+        if not got:
+            why = next((faults.text(k) for k in (f"{name}_stamp_0", f"bad_{name}_message", "joints_other_publisher")
+                        if faults.get(k) and (k != "joints_other_publisher" or name == "legs")), "no message")
+            raise ExtractError(f"{bag_path}: IPT stream '{name}' ({topic}) has no usable message: {why}")
+        got.sort(key=lambda sv: sv[0])
+        _check_rate(bag_path, name, topic, [t for t, _ in got], robot.streams[name].rate, measured_rates)
+    pending = {name: 0 for name in samples}
+    for topic, values in lags.items():
+        _check_clock(bag_path, topic, values, clock_warned)
 
     out = {k: [] for k in ("pose", "stamp", "speed", "label", "overlay", "n_patches")}
     psd = {name: [] for name in robot.streams}
     patches = []
-    skipped = {"no_odometry": 0, "few_viewpoints": 0, "ipt_not_ok": 0, "bad_image": 0, "bad_ipt_message": 0}
     ipt_reasons = {}
-    t_first = None
+    t_first = t_last = None
     last_sample_pose = None
-    total = sum(info[t].message_count for t in [image_topic] + list(topic_stream))
+    total = info[image_topic].message_count
     done = 0
-    for topic, msg, bag_t in bag.read_messages(topics=[image_topic] + list(topic_stream)):
+    image_lags = []
+    for topic, msg, stamp in _frames_in_stamp_order(bag, image_topic, max(2, int(round(cam.rate))), faults, image_lags):
         done += 1
-        if progress is not None and done % 2000 == 0:
+        if progress is not None and done % 200 == 0:
             progress(done, total)
-        stamp = msg.header.stamp.to_sec()
+        if len(image_lags) == 50:
+            _check_clock(bag_path, topic, image_lags, clock_warned)
         if t_first is None:
             t_first = stamp
-        name = topic_stream.get(topic)
-        if name is not None:
-            if name == "imu":
-                values = imu_channels(msg)
-            elif name == "legs":
-                values = joint_order(msg)
-            else:
-                values = feet_channels(msg)
-            if values is None or window.push(stream_index[name], stamp, values) == "rejected":
-                skipped["bad_ipt_message"] += 1
-            continue
+        t_last = stamp
+        for name, got in samples.items():
+            k = pending[name]
+            while k < len(got) and got[k][0] <= stamp:
+                if window.push(stream_index[name], got[k][0], got[k][1]) == "rejected":
+                    faults.add(f"bad_{name}_message", f"{robot.streams[name].topic}: sample at {got[k][0]:.3f} s refused "
+                                                      "(non-finite, or a stamp repeated)")
+                k += 1
+            pending[name] = k
         img, why = decode_image(msg, topic)
         if img is None:
-            skipped["bad_image"] += 1
-            log.debug("%s", why)
+            faults.add("bad_image", why)
             continue
-        pose = odom.at(stamp)
+        pose = odom.at(stamp, odom_gap)
         if pose is None:
-            skipped["no_odometry"] += 1
+            faults.add("no_odometry", f"image at {stamp:.3f} s, odometry {odom.t[0]:.3f} .. {odom.t[-1]:.3f} s, gaps up "
+                                      f"to {odom_gap:.2f} s bridged")
             continue
         if (img.shape[1], img.shape[0]) != (cam.width, cam.height):
             raise ExtractError(f"{bag_path}: {topic} images are {img.shape[1]}x{img.shape[0]} px, the camera model "
@@ -274,19 +457,19 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
             ws = window.windows(stamp)
             bad = [w for w in ws.values() if w["status"] != "ok"]
             if len(found["patches"]) < opt.min_patches:
-                skipped["few_viewpoints"] += 1
+                faults.add("few_viewpoints")
             elif bad:
-                skipped["ipt_not_ok"] += 1
+                faults.add("ipt_not_ok", "; ".join(w.get("message") or f"{w['stream']}: {w['status']}" for w in bad))
                 for w in bad:
                     ipt_reasons[f"{w['stream']}:{w['status']}"] = ipt_reasons.get(f"{w['stream']}:{w['status']}", 0) + 1
             else:
                 k = min(len(found["patches"]), opt.max_patches)
                 patches.append(found["patches"][:k][..., ::-1])  # BGR -> RGB
-                for s in robot.streams:
-                    psd[s].append(ws[s]["psd"].astype(np.float32))
+                for s_ in robot.streams:
+                    psd[s_].append(ws[s_]["psd"].astype(np.float32))
                 out["pose"].append(pose)
                 out["stamp"].append(stamp)
-                prev = odom.at(stamp - 0.5)
+                prev = odom.at(stamp - 0.5, odom_gap)
                 out["speed"].append(math.hypot(pose[0] - prev[0], pose[1] - prev[1]) / 0.5 if prev else 0.0)
                 out["n_patches"].append(k)
                 lid, overlay = -1, False
@@ -302,18 +485,23 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
         buffer.add(stamp, pose, bev, valid)
 
     n = len(out["stamp"])
+    if n == 0:
+        raise ExtractError(f"{bag_path}: no sample: {_why_no_sample(faults, odom, t_first, t_last, opt, robot)}")
+    if faults.count:
+        log.info("%s: skipped %s", bag_path, "; ".join(faults.text(k) for k in faults.count))
     meta = {
         "bag": os.path.abspath(bag_path), "robot": robot.name, "robot_config": robot.path, "samples": n,
         "patch_px": robot.patch["px"], "patch_m": robot.patch["m"], "bev": robot.bev,
         "streams": {s.name: {"topic": s.topic, "rate": s.rate, "channels": s.channels,
                              "bins": window.bin_count(s.name)} for s in robot.streams.values()},
-        "terrain_names": terrain_names, "skipped": skipped, "ipt_not_ok": ipt_reasons,
-        "extrinsics_from": extrinsics_from, "intrinsics_from": intrinsics_from,
+        "terrain_names": terrain_names, "skipped": dict(faults.count), "skipped_first": dict(faults.first),
+        "ipt_not_ok": ipt_reasons, "measured_rates": measured_rates,
+        "extrinsics_from": extrinsics_from, "intrinsics_from": intrinsics_from, "camera_frame": camera_frame,
         "options": dataclasses.asdict(opt), "image_topic": image_topic,
-        "format": 1,
+        "config_digest": config_digest(robot, opt), "format": SHARD_FORMAT,
     }
     arrays = {
-        "patches": np.concatenate(patches) if patches else np.zeros((0, robot.patch["px"], robot.patch["px"], 3), np.uint8),
+        "patches": np.concatenate(patches),
         "patch_offsets": np.concatenate([[0], np.cumsum(out["n_patches"])]).astype(np.int64),
         "pose": np.array(out["pose"], np.float64).reshape(-1, 3),
         "stamp": np.array(out["stamp"], np.float64),
@@ -322,11 +510,71 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
         "overlay": np.array(out["overlay"], bool),
         "n_patches": np.array(out["n_patches"], np.int16),
     }
-    for s, v in psd.items():
-        bins = window.bin_count(s)
-        arrays[f"psd_{s}"] = np.stack(v) if v else np.zeros((0, bins, robot.streams[s].channels), np.float32)
+    for s_, v in psd.items():
+        arrays[f"psd_{s_}"] = np.stack(v)
     write_shard(shard_path(out_dir, bag_path), meta, arrays)
     return meta
+
+
+def _frames_in_stamp_order(bag, topic, depth, faults, lags):
+    """The camera's messages as (topic, msg, stamp) in header-stamp order: a reorder buffer of
+    `depth` frames (about 1 s) sorts a driver's local disorder, which live would clear the viewpoint
+    buffer at every step back. A frame still older than one already given is skipped and counted;
+    stamps of 0 are skipped and counted."""
+    import heapq
+
+    heap, newest, seq = [], None, 0
+
+    def release():
+        nonlocal newest
+        stamp, _, msg = heapq.heappop(heap)
+        if newest is not None and stamp == newest:
+            faults.add("image_repeated", f"{topic}: a second frame stamped {stamp:.3f} s")
+            return None
+        if newest is not None and stamp < newest:
+            faults.add("image_out_of_order", f"{topic}: frame at {stamp:.3f} s after {newest:.3f} s")
+            return None
+        newest = stamp
+        return topic, msg, stamp
+
+    for _, msg, bag_t in bag.read_messages(topics=[topic]):
+        stamp = msg.header.stamp.to_sec()
+        if stamp == 0.0:
+            faults.add("image_stamp_0", f"{topic} stamped 0")
+            continue
+        lags.append(bag_t.to_sec() - stamp)
+        heapq.heappush(heap, (stamp, seq, msg))  # seq: messages are not comparable
+        seq += 1
+        if len(heap) > depth:
+            out = release()
+            if out is not None:
+                yield out
+    while heap:
+        out = release()
+        if out is not None:
+            yield out
+
+
+def _why_no_sample(faults, odom, t_first, t_last, opt, robot):
+    """The main reason a bag gave no sample, in the user's terms."""
+    if t_first is None:
+        return faults.text("image_stamp_0") if faults.get("image_stamp_0") else "no image"
+    span = t_last - t_first
+    path = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(odom.p, odom.p[1:]))
+    kinds = [k for k in ("bad_image", "no_odometry", "ipt_not_ok", "few_viewpoints") if faults.get(k)]
+    if kinds:
+        main = max(kinds, key=faults.get)
+        hint = {"few_viewpoints": f"the robot drove {path:.1f} m; a sample needs its ground seen from "
+                                  f"{opt.min_patches} earlier viewpoints",
+                "no_odometry": "the odometry does not cover the images' stamps (another clock?)",
+                "ipt_not_ok": "the IPT window was incomplete at every sample",
+                "bad_image": "no image could be used"}[main]
+        return f"{hint}; skipped {'; '.join(faults.text(k) for k in faults.count)}"
+    if span < opt.skip_start:
+        return (f"the images span {span:.1f} s, and sampling starts {opt.skip_start:g} s into the bag "
+                "(extract.skip_start)")
+    return (f"the robot drove {path:.2f} m in {span:.1f} s of images (a sample every {opt.sample_spacing:g} m of "
+            "travel after skip_start): it must move")
 
 
 def write_shard(path, meta, arrays):
@@ -373,8 +621,16 @@ def extract_bags(bags, robot, out_dir, options=None, overwrite=False, progress_f
                              "extract them to separate --out folders")
         targets[target] = bag
     done, failed, todo = [], [], []
+    digest = config_digest(robot, options or ExtractOptions())
     for i, (target, bag) in enumerate(targets.items()):  # in the order of `bags`
         if os.path.isdir(target) and not overwrite:
+            earlier = _shard_digest(target)
+            if earlier is not None and earlier != digest:
+                fault = (f"{target} exists but was extracted with another robot config or other options than "
+                         f"{robot.path} and these: --overwrite redoes it, or extract to another --out")
+                log.error("[%d/%d] %s", i + 1, len(bags), fault)
+                failed.append((bag, fault))
+                continue
             log.info("[%d/%d] %s: shard exists, skipped", i + 1, len(bags), target)
             done.append(target)
             continue
@@ -393,6 +649,15 @@ def extract_bags(bags, robot, out_dir, options=None, overwrite=False, progress_f
         if parallel and bag_done is not None:
             bag_done(len(done) + len(failed), len(bags))
     return sorted(done), sorted(failed)
+
+
+def _shard_digest(shard):
+    """The config digest a finished shard records; None for shards of format 1 (which did not)."""
+    try:
+        with open(os.path.join(shard, "meta.json")) as f:
+            return json.load(f).get("config_digest")
+    except (OSError, ValueError, AttributeError):
+        return None  # a damaged shard is named by the dataset reader, with its fault
 
 
 def _extract_job(job):

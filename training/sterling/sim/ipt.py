@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from ..robot import FEET, LEG_JOINTS
+from ..robot import FEET
 
 G = 9.81
 
@@ -213,7 +213,7 @@ class IptModel:
             else:
                 pen_m.append(-1.0)
                 pen_s.append(-1.0)
-        legs = (stamp, LEG_JOINTS, pos, [x for x in vel], eff)
+        legs = (stamp, self.robot.joints, pos, [x for x in vel], eff)  # named as the robot config says
         feet = (stamp, FEET, contact, fpos, pen_m, pen_s)
         return legs, feet
 

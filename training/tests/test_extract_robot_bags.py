@@ -1,0 +1,332 @@
+"""`extract` on bags as real robots record them, not as the simulator writes them.
+
+One short simulated Spot bag is rewritten with the rosbag API into what drivers actually publish
+(spot_ros's joint names, an arm's JointState on the same topic, empty effort arrays, a camera on a
+tf chain, late IMU messages, named feet in another order, distorted or rectified camera_info, ...).
+Each variant either gives the shard the original gives, array for array, or fails with one line
+naming the bag and the fault, and writes nothing. A variant that is only unusual (another rate,
+another clock) is extracted with a warning naming the topic.
+"""
+import copy
+import json
+import logging
+import os
+import subprocess
+
+import cv2
+import numpy as np
+import pytest
+import yaml
+
+from sterling.data.extract import ExtractError, ExtractOptions, extract_bag, extract_bags, measured_rate
+from sterling.robot import load_robot
+
+PY = "/usr/bin/python3"
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+CAM = "/camera/image_raw/compressed"
+SPOT_NAMES = [f"{leg}_{j}" for leg in ("front_left", "front_right", "rear_left", "rear_right")
+              for j in ("hip_x", "hip_y", "knee")]
+
+
+@pytest.fixture(scope="module")
+def base(tmp_path_factory):
+    root = tmp_path_factory.mktemp("robot_bags")
+    bag = root / "base.bag"
+    subprocess.run([PY, "-m", "sterling", "simulate", "--world", "test_small", "--minutes", "0.35", "--seed", "1",
+                    "--out", str(bag)], check=True, capture_output=True)
+    import rosbag
+
+    with rosbag.Bag(str(bag)) as b:
+        msgs = list(b.read_messages())
+    robot = load_robot("spot")
+    meta = extract_bag(str(bag), robot, str(root / "base_out"))
+    assert meta["samples"] >= 20 and meta["extrinsics_from"] == "/tf_static"
+    return {"root": root, "msgs": msgs, "robot": robot, "shard": root / "base_out" / "base.shard"}
+
+
+def write_variant(base, name, change):
+    """base's messages through change(topic, msg, t) -> list of (topic, msg, t), as bags/<name>.bag."""
+    import rosbag
+
+    path = base["root"] / f"{name}.bag"
+    out = []
+    for topic, msg, t in base["msgs"]:
+        out += change(topic, copy.deepcopy(msg), t)
+    out.sort(key=lambda m: m[2].to_nsec())
+    with rosbag.Bag(str(path), "w") as b:
+        for topic, msg, t in out:
+            b.write(topic, msg, t)
+    return str(path)
+
+
+def robot_yaml(base, name, edit):
+    with open(os.path.join(ROOT, "config", "spot.yaml")) as f:
+        d = yaml.safe_load(f)
+    edit(d)
+    path = base["root"] / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(d))
+    return load_robot(str(path))
+
+
+def arrays(shard):
+    return {f[:-4]: np.load(os.path.join(shard, f)) for f in sorted(os.listdir(shard)) if f.endswith(".npy")}
+
+
+def extract_same(base, bag, robot=None):
+    """Extracts `bag` and asserts its shard equals the original bag's, array for array."""
+    stem = os.path.basename(bag)[:-4]
+    out = base["root"] / f"{stem}_out"
+    meta = extract_bag(bag, robot or base["robot"], str(out))
+    got, want = arrays(out / f"{stem}.shard"), arrays(base["shard"])
+    assert sorted(got) == sorted(want)
+    for k in want:
+        assert np.array_equal(got[k], want[k]), k
+    return meta
+
+
+def refused(base, bag, robot=None):
+    out = base["root"] / (os.path.basename(bag)[:-4] + "_out")
+    with pytest.raises(ExtractError) as e:
+        extract_bag(bag, robot or base["robot"], str(out))
+    assert str(e.value).startswith(f"{bag}: ")
+    assert not out.exists() or not os.listdir(out)  # nothing half-written
+    return str(e.value)
+
+
+def test_spot_ros_joint_names_need_ipt_joints_and_then_give_the_same_shard(base):
+    def rename(topic, msg, t):
+        if topic == "/joint_states":
+            msg.name = [SPOT_NAMES[[f"{l}_{j}" for l in ("fl", "fr", "hl", "hr") for j in ("hip_x", "hip_y", "knee")].index(n)]
+                        for n in msg.name]
+        return [(topic, msg, t)]
+
+    bag = write_variant(base, "spot_names", rename)
+    why = refused(base, bag)
+    assert "IPT stream 'legs' (/joint_states) has no usable message" in why and "front_left_hip_x" in why, why
+    robot = robot_yaml(base, "spot_names", lambda d: d["ipt"].__setitem__("joints", SPOT_NAMES))
+    extract_same(base, bag, robot)
+
+
+def test_an_arms_joint_states_on_the_same_topic_are_skipped(base):
+    from sensor_msgs.msg import JointState
+
+    def arm_too(topic, msg, t):
+        out = [(topic, msg, t)]
+        if topic == "/joint_states":
+            out.append((topic, JointState(header=msg.header, name=["arm0.sh0", "arm0.sh1"], position=[0.1, 0.2],
+                                          velocity=[0.0, 0.0], effort=[0.0, 0.0]), t))
+        return out
+
+    meta = extract_same(base, write_variant(base, "arm", arm_too))
+    assert meta["skipped"]["joints_other_publisher"] > 0
+
+
+def test_joint_states_without_effort_are_refused_naming_the_empty_array(base):
+    def no_effort(topic, msg, t):
+        if topic == "/joint_states":
+            msg.effort = []
+        return [(topic, msg, t)]
+
+    why = refused(base, write_variant(base, "no_effort", no_effort))
+    assert "12 velocities, 0 efforts" in why, why
+
+
+def test_an_unsupported_image_encoding_is_named(base):
+    from sensor_msgs.msg import Image
+
+    def depth(topic, msg, t):
+        if topic == CAM:
+            grey = cv2.cvtColor(cv2.imdecode(np.frombuffer(msg.data, np.uint8), cv2.IMREAD_COLOR), cv2.COLOR_BGR2GRAY)
+            a = grey.astype(np.uint16) * 20
+            return [("/camera/image_raw", Image(header=msg.header, height=a.shape[0], width=a.shape[1], encoding="16UC1",
+                                                step=a.shape[1] * 2, data=a.tobytes()), t)]
+        return [(topic, msg, t)]
+
+    why = refused(base, write_variant(base, "depth", depth))
+    assert "unsupported encoding '16UC1'" in why, why
+
+
+def test_raw_rgb8_images_give_the_same_shard_as_jpeg(base):
+    from sensor_msgs.msg import Image
+
+    def raw(topic, msg, t):
+        if topic == CAM:
+            rgb = cv2.imdecode(np.frombuffer(msg.data, np.uint8), cv2.IMREAD_COLOR)[..., ::-1].copy()
+            return [("/camera/image_raw", Image(header=msg.header, height=rgb.shape[0], width=rgb.shape[1],
+                                                encoding="rgb8", step=rgb.shape[1] * 3, data=rgb.tobytes()), t)]
+        return [(topic, msg, t)]
+
+    extract_same(base, write_variant(base, "rgb8", raw))
+
+
+def test_a_bag_without_a_sample_is_an_error_with_the_reason_and_writes_nothing(base):
+    """A robot standing still, and a bag shorter than skip_start: exit 1, the reason on one line."""
+    first = {}
+
+    def standstill(topic, msg, t):
+        if topic == "/odom":
+            first.setdefault("pose", copy.deepcopy(msg.pose))
+            msg.pose = first["pose"]
+        return [(topic, msg, t)]
+
+    bag = write_variant(base, "standstill", standstill)
+    assert "the robot drove 0.0 m" in refused(base, bag)
+    t0 = base["msgs"][0][2].to_sec()
+    short = write_variant(base, "short", lambda topic, msg, t: [(topic, msg, t)] if t.to_sec() - t0 < 3.0 else [])
+    out = base["root"] / "short_cli"
+    p = subprocess.run([PY, "-m", "sterling", "extract", short, "--out", str(out)], capture_output=True, text=True)
+    assert p.returncode == 1, p.stderr
+    assert f"{short}: no sample: the images span" in p.stderr and "extract.skip_start" in p.stderr, p.stderr
+    assert not out.exists() or not os.listdir(out)
+
+
+def test_stamps_of_zero_are_named(base):
+    def imu_zero(topic, msg, t):
+        if topic == "/imu/data":
+            msg.header.stamp.secs = msg.header.stamp.nsecs = 0
+        return [(topic, msg, t)]
+
+    assert "IPT stream 'imu' (/imu/data) has no usable message: imu_stamp_0" in refused(
+        base, write_variant(base, "imu_zero", imu_zero))
+
+
+def test_a_topic_of_another_type_is_named_with_the_type_expected(base):
+    robot = robot_yaml(base, "legs_on_imu", lambda d: d["ipt"]["streams"]["legs"].__setitem__("topic", "/imu/data"))
+    bag = write_variant(base, "same", lambda topic, msg, t: [(topic, msg, t)])
+    assert "/imu/data carries sensor_msgs/Imu, expected sensor_msgs/JointState" in refused(base, bag, robot)
+
+
+def test_a_camera_on_a_tf_chain_is_placed_as_tf_would(base):
+    """base_link -> camera_link -> camera_optical, as a URDF publishes it: the same camera pose."""
+    def chain(topic, msg, t):
+        if topic == "/tf_static":
+            new = []
+            for tf in msg.transforms:
+                if tf.child_frame_id == base["robot"].camera.frame:
+                    a = copy.deepcopy(tf)
+                    a.child_frame_id = "camera_link"
+                    b = copy.deepcopy(tf)
+                    b.header.frame_id = "camera_link"
+                    b.transform.translation.x = b.transform.translation.y = b.transform.translation.z = 0.0
+                    a.transform.rotation.x = a.transform.rotation.y = a.transform.rotation.z = 0.0
+                    a.transform.rotation.w = 1.0
+                    new += [a, b]
+                else:
+                    new.append(tf)
+            msg.transforms = new
+        return [(topic, msg, t)]
+
+    meta = extract_bag(write_variant(base, "chain", chain), base["robot"], str(base["root"] / "chain_out"))
+    assert meta["extrinsics_from"] == "/tf_static"
+    got, want = arrays(base["root"] / "chain_out" / "chain.shard"), arrays(base["shard"])
+    np.testing.assert_array_equal(got["stamp"], want["stamp"])
+    # The composed rotation differs from the direct one in the last bits: pixels may round apart.
+    assert np.abs(got["patches"].astype(int) - want["patches"]).mean() < 0.5
+
+
+def test_without_a_tf_path_the_config_pose_is_used_and_said(base, caplog):
+    caplog.set_level(logging.WARNING, "sterling.extract")
+    bag = write_variant(base, "no_tf", lambda topic, msg, t: [] if topic == "/tf_static" else [(topic, msg, t)])
+    meta = extract_bag(bag, base["robot"], str(base["root"] / "no_tf_out"))
+    assert meta["extrinsics_from"] == "robot config"
+    assert any("/tf_static does not connect base_link and camera_optical" in r.message for r in caplog.records)
+
+
+def test_imu_recorded_late_gives_the_same_shard(base):
+    """A driver that buffers: the IMU reaches the recorder 0.3 s after its stamps. Offline every
+    sample is there; it used to be 'stale' at every image (0 samples)."""
+    import rospy
+
+    def late(topic, msg, t):
+        return [(topic, msg, t + rospy.Duration(0.3) if topic == "/imu/data" else t)]
+
+    extract_same(base, write_variant(base, "imu_late", late))
+
+
+def test_camera_frames_slightly_out_of_order_give_the_same_shard(base):
+    """Pairs of frames swapped in the recording: the reorder buffer sorts them (a step back cleared
+    the viewpoint buffer, 0 samples)."""
+    import rospy
+
+    k = {"n": 0}
+
+    def swap(topic, msg, t):
+        if topic == CAM:
+            k["n"] += 1
+            if k["n"] % 2 == 0:
+                t = t - rospy.Duration(0.15)
+        return [(topic, msg, t)]
+
+    extract_same(base, write_variant(base, "swapped", swap))
+
+
+def test_named_feet_in_another_order_are_taken_by_name(base):
+    perm = [3, 1, 0, 2]
+
+    def shuffle(topic, msg, t):
+        if topic == "/foot_states":
+            for f in ("names", "contact", "position", "penetration_mean", "penetration_std"):
+                v = list(getattr(msg, f))
+                setattr(msg, f, [v[i] for i in perm])
+        return [(topic, msg, t)]
+
+    extract_same(base, write_variant(base, "feet", shuffle))
+
+
+def test_rectified_intrinsics_come_from_p_and_distortion_is_warned_of(base, caplog):
+    """image_rect-like camera_info: K (the raw camera) differs from P (the rectified one, which
+    matches the images), D non-zero: P is used (the same shard), and the distortion is said."""
+    caplog.set_level(logging.WARNING, "sterling.extract")
+
+    def rect(topic, msg, t):
+        if topic == "/camera/camera_info":
+            K = list(msg.K)
+            K[0] *= 1.25
+            K[4] *= 1.25
+            msg.K = K
+            msg.D = [-0.3, 0.1, 0.0, 0.0, 0.0]
+        return [(topic, msg, t)]
+
+    meta = extract_same(base, write_variant(base, "rect", rect))
+    assert meta["intrinsics_from"] == "/camera/camera_info (P)"
+    assert any("has lens distortion" in r.message for r in caplog.records)
+
+
+def test_a_stream_slower_than_configured_is_warned_of(base, caplog):
+    caplog.set_level(logging.WARNING, "sterling.extract")
+    k = {"n": 0}
+
+    def drop(topic, msg, t):
+        if topic == "/joint_states":
+            k["n"] += 1
+            if k["n"] % 5 == 0:
+                return []
+        return [(topic, msg, t)]
+
+    meta = extract_bag(write_variant(base, "slow_legs", drop), base["robot"], str(base["root"] / "slow_out"))
+    assert meta["measured_rates"]["legs"] == pytest.approx(20.0, rel=0.02)
+    assert any("/joint_states (legs) runs at 20.0 Hz, the robot config says 25.0 Hz" in r.message for r in caplog.records)
+
+
+def test_measured_rate_does_not_count_pauses_as_a_lower_rate():
+    t = np.concatenate([np.arange(0, 10, 0.01), 20 + np.arange(0, 10, 0.01)])  # 100 Hz with a 10 s pause
+    assert measured_rate(t) == pytest.approx(100.0, rel=1e-6)
+    assert measured_rate(np.arange(5) * 0.1) is None
+
+
+def test_a_shard_of_another_robot_config_is_not_taken_as_done(base, tmp_path):
+    bag = write_variant(base, "resume", lambda topic, msg, t: [(topic, msg, t)])
+    out = str(tmp_path / "out")
+    done, failed = extract_bags([bag], base["robot"], out)
+    assert len(done) == 1 and not failed
+    other = robot_yaml(base, "other_spacing", lambda d: d["patch"].__setitem__("min_valid_fraction", 0.4))
+    done, failed = extract_bags([bag], other, out)
+    assert not done and "extracted with another robot config or other options" in failed[0][1]
+    done, failed = extract_bags([bag], base["robot"], out, ExtractOptions(sample_spacing=0.3))
+    assert not done and failed
+    done, failed = extract_bags([bag], base["robot"], out)  # what it was extracted with: done
+    assert len(done) == 1 and not failed
+    done, failed = extract_bags([bag], other, out, overwrite=True)
+    assert len(done) == 1 and not failed
+    with open(os.path.join(done[0], "meta.json")) as f:
+        assert json.load(f)["robot_config"] == other.path
