@@ -156,9 +156,12 @@ Eigen::Matrix3d bevHomography(const GroundPlaneCamera& camera, const BevSpec& sp
   return h;
 }
 
-CameraInfoIntrinsics intrinsicsFromCameraInfo(const double* K9, const double* P12, const double* D, std::size_t n_d) {
+bool isRectifiedTopic(const std::string& topic) { return topic.find("rect") != std::string::npos; }
+
+CameraInfoIntrinsics intrinsicsFromCameraInfo(const double* K9, const double* P12, const double* D, std::size_t n_d,
+                                              bool rectified) {
   CameraInfoIntrinsics out;
-  out.from_P = P12[0] > 0.0 && P12[5] > 0.0 && std::isfinite(P12[0]) && std::isfinite(P12[5]);
+  out.from_P = rectified && P12[0] > 0.0 && P12[5] > 0.0 && std::isfinite(P12[0]) && std::isfinite(P12[5]);
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) out.K(r, c) = out.from_P ? P12[4 * r + c] : K9[3 * r + c];
   for (std::size_t i = 0; i < n_d; ++i)

@@ -57,6 +57,8 @@ class BevNodelet : public nodelet::Nodelet {
       max_image_pixels_ = ros_glue::paramInRange(pnh_, "max_image_pixels", 16777216.0, 1.0, 1e9);
       base_frame_ = ros_glue::frameParam(pnh_, "base_frame", "base_link");
       transport_ = ros_glue::paramString(pnh_, "image_transport", "raw");
+      // The intrinsics rule depends on it (core::intrinsicsFromCameraInfo): P for image_rect, K for image_raw.
+      rectified_ = core::isRectifiedTopic(nh_.resolveName("camera/image"));
       if (transport_ != "raw" && transport_ != "compressed")
         throw std::invalid_argument("~image_transport must be raw or compressed, got '" + transport_ + "'");
       // Inside the try: the diagnostics read ~diagnostic_period, and an exception leaving onInit
@@ -111,7 +113,7 @@ class BevNodelet : public nodelet::Nodelet {
 
   std::string info(const sensor_msgs::CameraInfo& m) {
     const sensor_msgs::CameraInfo* msg = &m;
-    const core::CameraInfoIntrinsics in = ros_glue::cameraIntrinsics(*msg);
+    const core::CameraInfoIntrinsics in = ros_glue::cameraIntrinsics(*msg, rectified_);
     const Eigen::Matrix3d& K = in.K;
     if (!K.allFinite() || !(K(0, 0) > 0.0) || !(K(1, 1) > 0.0) || msg->width == 0 || msg->height == 0 ||
         static_cast<double>(msg->width) * msg->height > max_image_pixels_) {
@@ -119,12 +121,15 @@ class BevNodelet : public nodelet::Nodelet {
                              sub_info_.getTopic().c_str(), K(0, 0), K(1, 1), msg->width, msg->height);
       return "camera_info with unusable intrinsics";
     }
-    // Said when it changes, not per message: a driver publishes camera_info with every frame.
-    if (in.distorted && !distorted_warned_)
-      NODELET_WARN("%s: camera_info has lens distortion (D = [%s]): the BEV assumes an undistorted image; subscribe "
-                   "to the rectified image (image_proc's image_rect) or this BEV is distorted. Intrinsics from %s.",
-                   sub_info_.getTopic().c_str(), joined(msg->D).c_str(), in.from_P ? "P (the rectified camera)" : "K");
-    distorted_warned_ = in.distorted;
+    // Said when it changes, not per message: a driver publishes camera_info with every frame. The
+    // camera_info of a rectified image carries the raw lens' D too: only a raw image is distorted.
+    const bool distorted_raw = in.distorted && !rectified_;
+    if (distorted_raw && !distorted_warned_)
+      NODELET_WARN("%s: camera_info has lens distortion (D = [%s]) and the image topic %s is not rectified: the BEV "
+                   "assumes an undistorted image and is distorted towards the image's edges; subscribe to the "
+                   "rectified image (image_proc's image_rect; its P is then used)",
+                   sub_info_.getTopic().c_str(), joined(msg->D).c_str(), nh_.resolveName("camera/image").c_str());
+    distorted_warned_ = distorted_raw;
     std::lock_guard<std::mutex> lock(info_mutex_);
     K_ = K;
     width_ = static_cast<int>(msg->width);
@@ -321,6 +326,7 @@ class BevNodelet : public nodelet::Nodelet {
   ros::Publisher pub_bev_, pub_image_;
   bool have_info_ = false;              // under info_mutex_
   bool distorted_warned_ = false;       // the camera_info subscriber's own (one callback at a time)
+  bool rectified_ = false;              // the image topic's name says rectified ("rect")
   std::atomic<bool> have_tf_{false};  // read by the diagnostics timer
   ros::Time waiting_since_;           // first image without its transform, before any was found
   static constexpr double kTfWaitWarn = 10.0;  // s of waiting for the first transform before it is an error

@@ -185,6 +185,8 @@ class IptNodelet : public nodelet::Nodelet {
       case ros_glue::JointPacking::kMissingJoint:
         STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: %s", topics_["legs"].c_str(), why.c_str());
         return "a configured joint is missing";
+      case ros_glue::JointPacking::kOtherPublisher:
+        return "";  // an arm's or a gripper's JointState on the same topic: not the legs', not a fault
     }
     return "unknown joint packing result";
   }

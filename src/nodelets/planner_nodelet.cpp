@@ -165,6 +165,7 @@ class PlannerNodelet : public nodelet::Nodelet {
       // than keep driving to a goal the operator has just changed.
       goal_msg_ = *msg;
       goal_pending_ = true;
+      goal_transform_.clear();  // the previous goal's transform and age are not this goal's
       // Owed a stop only when it was driving to the goal this one replaces: an idle planner stays
       // silent on cmd_vel (teleop may be using it) while a goal waits for its transform.
       if (nav_->hasGoal()) stop_ticks_ = std::max(1, static_cast<int>(std::lround(1.0 / nav_->params().planner.dt)));
@@ -202,6 +203,7 @@ class PlannerNodelet : public nodelet::Nodelet {
       out = Eigen::Vector2d(p.x, p.y);
       return out.allFinite();
     } catch (const tf2::TransformException& e) {
+      goal_transform_.clear();  // no transform: nothing to age (the status says waiting_for_goal_transform)
       STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: cannot transform the goal from '%s' to '%s' (kept, retried every period): %s", sub_goal_.getTopic().c_str(),
                              goal.header.frame_id.c_str(), odom_frame_.c_str(), e.what());
       return false;
@@ -322,6 +324,17 @@ class PlannerNodelet : public nodelet::Nodelet {
         return;
       }
       const core::ScanPoints pts = ros_glue::scanToPoints(*msg, tf2::transformToEigen(tf));
+      if (!pts.informative()) {
+        // A warning, not an error: drivers that mark "no return" with NaN (depthimage_to_laserscan)
+        // send such scans whenever nothing is in range. The obstacles seen before are kept until
+        // obstacle_memory forgets them, as for a silent scanner.
+        STERLING_THROTTLED(throttle_, NODELET_WARN,
+                           "%s: a scan that measured nothing (%zu of %zu ranges NaN or outside [range_min, range_max]; "
+                           "REP 117 marks no return with +inf): ignored, the obstacles seen before are kept",
+                           topic.c_str(), pts.invalid, msg->ranges.size());
+        diag_->rejected(topic, "scan measured nothing");
+        return;
+      }
       std::lock_guard<std::mutex> lock(mutex_);
       report(topic, nav_->scan(msg->header.stamp.toSec(), pts, now()));
     });

@@ -89,19 +89,22 @@ void sterling::python::bindBev(py::module_& m) {
 
   m.def(
       "intrinsics_from_camera_info",
-      [](const std::vector<double>& K, const std::vector<double>& P, const std::vector<double>& D) {
+      [](const std::vector<double>& K, const std::vector<double>& P, const std::vector<double>& D, bool rectified) {
         if (K.size() != 9 || P.size() != 12)
           throw py::value_error("intrinsics_from_camera_info: K needs 9 values and P 12 (sensor_msgs/CameraInfo), got " +
                                 std::to_string(K.size()) + " and " + std::to_string(P.size()));
-        const CameraInfoIntrinsics in = intrinsicsFromCameraInfo(K.data(), P.data(), D.data(), D.size());
+        const CameraInfoIntrinsics in = intrinsicsFromCameraInfo(K.data(), P.data(), D.data(), D.size(), rectified);
         py::dict d;
         d["K"] = in.K;
         d["source"] = in.from_P ? "P" : "K";
         d["distorted"] = in.distorted;
         return d;
       },
-      py::arg("K"), py::arg("P"), py::arg("D"),
-      "The BEV nodelet's rule: dict(K = P's left 3 x 3 when set, else K; source 'P' or 'K'; distorted: D non-zero).");
+      py::arg("K"), py::arg("P"), py::arg("D"), py::arg("rectified"),
+      "The BEV nodelet's rule: dict(K = for a rectified image P's left 3 x 3 when set, else K; source 'P' or 'K';\n"
+      "distorted: D non-zero).");
+  m.def("is_rectified_topic", &isRectifiedTopic, py::arg("topic"),
+        "True when an image topic's name says it is rectified (holds 'rect'), as the BEV nodelet decides.");
   m.def(
       "bev_homography",
       [](const Eigen::MatrixXd& K, const Eigen::MatrixXd& T, double resolution, double x_min, double x_max,

@@ -82,8 +82,8 @@ void setBevGeometry(const core::BevSpec& spec, sterling::Bev& bev) {
   bev.half_width = spec.half_width;
 }
 
-core::CameraInfoIntrinsics cameraIntrinsics(const sensor_msgs::CameraInfo& info) {
-  return core::intrinsicsFromCameraInfo(info.K.data(), info.P.data(), info.D.data(), info.D.size());
+core::CameraInfoIntrinsics cameraIntrinsics(const sensor_msgs::CameraInfo& info, bool rectified) {
+  return core::intrinsicsFromCameraInfo(info.K.data(), info.P.data(), info.D.data(), info.D.size(), rectified);
 }
 
 bool checkScan(const sensor_msgs::LaserScan& scan, int max_points, std::string& why) {
@@ -111,21 +111,36 @@ std::vector<double> packImu(const sensor_msgs::Imu& imu) {
 
 JointPacking packJointStates(const sensor_msgs::JointState& msg, const std::vector<std::string>& joints,
                              std::vector<double>& channels, std::string& why) {
-  const std::size_t n = msg.name.size();
+  const std::size_t n = msg.name.size(), m = joints.size();
+  std::vector<std::size_t> index(m);
+  std::size_t found = 0;
+  const std::string* missing = nullptr;
+  for (std::size_t j = 0; j < m; ++j) {
+    const auto it = std::find(msg.name.begin(), msg.name.end(), joints[j]);
+    if (it == msg.name.end()) {
+      if (!missing) missing = &joints[j];
+      continue;
+    }
+    index[j] = static_cast<std::size_t>(it - msg.name.begin());
+    ++found;
+  }
+  if (m > 0 && found == 0) {
+    why = format("none of the configured joints (%zu names, the first '%s'): another publisher", n,
+                 n ? msg.name[0].c_str() : "");
+    return JointPacking::kOtherPublisher;
+  }
+  if (missing) {
+    why = format("joint '%s' is missing", missing->c_str());
+    return JointPacking::kMissingJoint;
+  }
   if (msg.position.size() != n || msg.velocity.size() != n || msg.effort.size() != n) {
     why = format("%zu names but %zu/%zu/%zu positions/velocities/efforts", n, msg.position.size(), msg.velocity.size(),
                  msg.effort.size());
     return JointPacking::kSizeMismatch;
   }
-  const std::size_t m = joints.size();
   channels.assign(3 * m, 0.0);
   for (std::size_t j = 0; j < m; ++j) {
-    const auto it = std::find(msg.name.begin(), msg.name.end(), joints[j]);
-    if (it == msg.name.end()) {
-      why = format("joint '%s' is missing", joints[j].c_str());
-      return JointPacking::kMissingJoint;
-    }
-    const std::size_t k = static_cast<std::size_t>(it - msg.name.begin());
+    const std::size_t k = index[j];
     channels[j] = msg.position[k];
     channels[m + j] = msg.velocity[k];
     channels[2 * m + j] = msg.effort[k];
@@ -150,7 +165,9 @@ bool packFootStates(const sterling::FootStates& msg, std::vector<double>& channe
       if (ok) order[f] = static_cast<std::size_t>(it - msg.names.begin());
     }
     if (!ok) {
-      why = "feet named other than front_left, front_right, rear_left, rear_right";
+      why = "feet named";
+      for (std::size_t k = 0; k < msg.names.size(); ++k) why += (k ? ", " : " ") + msg.names[k];
+      why += "; expected front_left, front_right, rear_left, rear_right";
       return false;
     }
   }

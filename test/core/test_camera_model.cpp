@@ -137,19 +137,19 @@ TEST(BevSpec, SizesThatWrapAroundAnIntAreRefused) {
   EXPECT_THROW((BevSpec{128.0, 0.0, 32.1, 16.0}).validate(), std::invalid_argument);
 }
 
-TEST(CameraInfoIntrinsics, PWhenSetElseKAndDistortionFlagged) {
+TEST(CameraInfoIntrinsics, PForARectifiedImageKForARawOneAndDistortionFlagged) {
   const double K[9] = {500, 0, 320, 0, 505, 240, 0, 0, 1};
   const double P0[12] = {0};
   const double P[12] = {480, 0, 318, 0, 0, 482, 241, 0, 0, 0, 1, 0};
   const double D0[5] = {0, 0, 0, 0, 0};
   const double D[5] = {-0.3, 0.1, 0, 0, 0};
-  CameraInfoIntrinsics in = intrinsicsFromCameraInfo(K, P0, D0, 5);
+  CameraInfoIntrinsics in = intrinsicsFromCameraInfo(K, P0, D0, 5, true);  // P empty (some drivers): K
   EXPECT_FALSE(in.from_P);
   EXPECT_FALSE(in.distorted);
   EXPECT_EQ(in.K(0, 0), 500.0);
   EXPECT_EQ(in.K(1, 2), 240.0);
-  in = intrinsicsFromCameraInfo(K, P, D, 5);
-  EXPECT_TRUE(in.from_P);  // the rectified image's camera
+  in = intrinsicsFromCameraInfo(K, P, D, 5, true);  // image_rect: the rectified image's camera
+  EXPECT_TRUE(in.from_P);
   EXPECT_TRUE(in.distorted);
   EXPECT_EQ(in.K(0, 0), 480.0);
   EXPECT_EQ(in.K(1, 1), 482.0);
@@ -157,5 +157,17 @@ TEST(CameraInfoIntrinsics, PWhenSetElseKAndDistortionFlagged) {
   EXPECT_EQ(in.K(1, 2), 241.0);
   EXPECT_EQ(in.K(2, 2), 1.0);
   EXPECT_EQ(in.K(0, 1), 0.0);
-  EXPECT_FALSE(intrinsicsFromCameraInfo(K, P, nullptr, 0).distorted);  // no D at all (an empty array)
+  in = intrinsicsFromCameraInfo(K, P, D, 5, false);  // image_raw: the raw lens' K, whatever P says
+  EXPECT_FALSE(in.from_P);
+  EXPECT_EQ(in.K(0, 0), 500.0);
+  EXPECT_EQ(in.K(0, 2), 320.0);
+  EXPECT_TRUE(in.distorted);
+  EXPECT_FALSE(intrinsicsFromCameraInfo(K, P, nullptr, 0, false).distorted);  // no D at all (an empty array)
+}
+
+TEST(CameraInfoIntrinsics, RectifiedTopicsAreTheOnesNamedSo) {
+  EXPECT_TRUE(isRectifiedTopic("/camera/image_rect"));
+  EXPECT_TRUE(isRectifiedTopic("/camera/color/image_rect_color"));
+  EXPECT_FALSE(isRectifiedTopic("/camera/image_raw"));
+  EXPECT_FALSE(isRectifiedTopic("/spot/camera/frontleft/image"));
 }

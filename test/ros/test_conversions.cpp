@@ -269,7 +269,7 @@ TEST(Conversions, BevGeometryBothWays) {
 TEST(Conversions, CameraIntrinsicsAreRowMajorFromPWhenSetElseK) {
   sensor_msgs::CameraInfo info;
   for (std::size_t i = 0; i < 9; ++i) info.K[i] = static_cast<double>(i + 1);
-  core::CameraInfoIntrinsics in = cameraIntrinsics(info);  // P all zeros (some drivers): K
+  core::CameraInfoIntrinsics in = cameraIntrinsics(info, true);  // P all zeros (some drivers): K
   EXPECT_FALSE(in.from_P);
   EXPECT_EQ(in.K(0, 0), 1.0);
   EXPECT_EQ(in.K(0, 2), 3.0);
@@ -279,7 +279,7 @@ TEST(Conversions, CameraIntrinsicsAreRowMajorFromPWhenSetElseK) {
   // A rectified camera: P = [K' | 0] with K' other than K, and the raw lens' distortion in D.
   info.P = {300.0, 0.0, 320.0, 0.0, 0.0, 310.0, 240.0, 0.0, 0.0, 0.0, 1.0, 0.0};
   info.D = {-0.2, 0.05, 0.0, 0.0, 0.0};
-  in = cameraIntrinsics(info);
+  in = cameraIntrinsics(info, true);
   EXPECT_TRUE(in.from_P);
   EXPECT_EQ(in.K(0, 0), 300.0);
   EXPECT_EQ(in.K(1, 1), 310.0);
@@ -287,8 +287,10 @@ TEST(Conversions, CameraIntrinsicsAreRowMajorFromPWhenSetElseK) {
   EXPECT_EQ(in.K(1, 2), 240.0);
   EXPECT_EQ(in.K(2, 2), 1.0);
   EXPECT_TRUE(in.distorted);
+  EXPECT_FALSE(cameraIntrinsics(info, false).from_P);  // a raw image: K
+  EXPECT_EQ(cameraIntrinsics(info, false).K(0, 0), 1.0);
   info.D.assign(5, 0.0);
-  EXPECT_FALSE(cameraIntrinsics(info).distorted);
+  EXPECT_FALSE(cameraIntrinsics(info, true).distorted);
 }
 
 TEST(Conversions, ScanCheckRefusesNonFiniteGeometryAndTooManyRanges) {
@@ -404,8 +406,18 @@ TEST(Conversions, JointStatePackingFaults) {
   EXPECT_EQ(packJointStates(m, kJoints, v, why), JointPacking::kMissingJoint);
   EXPECT_EQ(why, "joint 'hr_knee' is missing");
 
-  EXPECT_EQ(packJointStates(sensor_msgs::JointState{}, kJoints, v, why), JointPacking::kMissingJoint);
-  EXPECT_EQ(why, "joint 'fl_hip_x' is missing");
+  // Names are checked before sizes, as extract does: an arm's JointState (none of the leg joints,
+  // whatever its arrays) is another publisher, not a fault.
+  EXPECT_EQ(packJointStates(sensor_msgs::JointState{}, kJoints, v, why), JointPacking::kOtherPublisher);
+  sensor_msgs::JointState arm;
+  arm.name = {"arm0.sh0", "arm0.sh1"};
+  arm.position = {0.1, 0.2};
+  EXPECT_EQ(packJointStates(arm, kJoints, v, why), JointPacking::kOtherPublisher);
+  EXPECT_EQ(why, "none of the configured joints (2 names, the first 'arm0.sh0'): another publisher");
+  m = jointStates();
+  m.name[1] = "hr_knee_renamed";
+  m.effort.clear();
+  EXPECT_EQ(packJointStates(m, kJoints, v, why), JointPacking::kMissingJoint);
 }
 
 TEST(Conversions, FootStatePacking) {
@@ -437,7 +449,8 @@ TEST(Conversions, FootStatePacking) {
   }
   m.names = {"rear_right", "front_left", "front_left", "rear_left"};
   EXPECT_FALSE(packFootStates(m, v, why));
-  EXPECT_NE(why.find("feet named other than"), std::string::npos);
+  EXPECT_EQ(why, "feet named rear_right, front_left, front_left, rear_left; expected front_left, front_right, rear_left, "
+                 "rear_right");
   m.names = {"fl", "fr", "rl", "rr"};
   EXPECT_FALSE(packFootStates(m, v, why));
 }

@@ -43,8 +43,9 @@ class TestIptPlanner(unittest.TestCase):
     def error_logged(self, *needles, timeout=20.0):
         return error_logged(self.logs, *needles, timeout=timeout)
 
-    def stream(self, seconds, bad=None):
-        """Publishes IMU at 200 Hz and legs/feet at 25 Hz for `seconds` of wall time. Stamps follow the
+    def stream(self, seconds, bad=None, arm=False):
+        """Publishes IMU at 200 Hz and legs/feet at 25 Hz for `seconds` of wall time (with `arm`, an
+        arm's JointState on the same topic after each legs message). Stamps follow the
         nominal schedule from the start (k / rate), and every sample that is due is sent, so a loaded
         machine's late wake-ups delay samples (well within max_latency) but never leave a gap in the
         stamps, which the window would rightly call a gap."""
@@ -72,6 +73,8 @@ class TestIptPlanner(unittest.TestCase):
                 j.velocity = [0.0] * (11 if bad == "legs" else 12)
                 j.effort = [5.0] * 12
                 self.legs.publish(j)
+                if arm:  # another publisher: none of the leg joints, and (legally) no velocity or effort
+                    self.legs.publish(JointState(header=j.header, name=["arm0.sh0", "arm0.sh1"], position=[0.1, 0.2]))
                 f = FootStates()
                 f.header.stamp = stamp
                 f.names = list(FEET)
@@ -111,9 +114,13 @@ class TestIptPlanner(unittest.TestCase):
         self.stream(0.6, bad="feet")
         self.assertTrue(self.error_logged("/foot_states", "expected 4 feet"))
         del self.ipt[:]
-        self.stream(3.0)  # a complete 2 s window of every stream
+        n_logs = len(self.logs)
+        # A complete 2 s window of every stream, with an arm's JointState on the legs topic too: it
+        # is ignored without an error (extract skips it the same way).
+        self.stream(3.0, arm=True)
         complete = [m for m in self.ipt if all(m.present)]
         self.assertTrue(complete, [m.status for m in self.ipt[-3:]])
+        self.assertFalse([m.msg for m in self.logs[n_logs:] if m.level >= Log.ERROR and "/joint_states" in m.msg])
         m = complete[-1]
         self.assertEqual(sorted(m.streams), ["feet", "imu", "legs"])
         sizes = dict(zip(m.streams, zip(m.bins, m.channels)))
@@ -184,6 +191,10 @@ class TestIptPlanner(unittest.TestCase):
         self.drive_inputs(10.0, stop=self.driving)
         self.assertIn("driving", self.status)
         self.assertGreater(max(c.linear.x for c in self.cmds), 0.0)
+        # A static transform never ages: 1.5 s of driving past goal_transform_max_age (1 s here), no
+        # warning that the localiser stopped.
+        self.drive_inputs(1.5)
+        self.assertFalse([m.msg for m in self.logs if "test_map" in m.msg and "has the localiser stopped" in m.msg])
         # While it drives, a new goal in a frame tf does not know replaces that goal: the robot is
         # told to stop (fresh inputs all along, so no stale-input stop explains it), not left with
         # its last forward command.

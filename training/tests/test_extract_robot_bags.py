@@ -273,9 +273,11 @@ def test_named_feet_in_another_order_are_taken_by_name(base):
     extract_same(base, write_variant(base, "feet", shuffle))
 
 
-def test_rectified_intrinsics_come_from_p_and_distortion_is_warned_of(base, caplog):
-    """image_rect-like camera_info: K (the raw camera) differs from P (the rectified one, which
-    matches the images), D non-zero: P is used (the same shard), and the distortion is said."""
+def test_intrinsics_come_from_p_for_a_rectified_topic_and_from_k_for_a_raw_one(base, caplog):
+    """image_rect-like camera_info: K (the raw lens) differs from P (the rectified camera, which
+    matches these images), D non-zero. Recorded as image_rect, P is used and the shard is the
+    original's; recorded as image_raw (the robot YAML's topic), K is used and the distortion of a
+    raw image is warned of."""
     caplog.set_level(logging.WARNING, "sterling.extract")
 
     def rect(topic, msg, t):
@@ -285,11 +287,23 @@ def test_rectified_intrinsics_come_from_p_and_distortion_is_warned_of(base, capl
             K[4] *= 1.25
             msg.K = K
             msg.D = [-0.3, 0.1, 0.0, 0.0, 0.0]
+        elif topic == CAM:
+            topic = "/camera/image_rect/compressed"
         return [(topic, msg, t)]
 
-    meta = extract_same(base, write_variant(base, "rect", rect))
+    robot = robot_yaml(base, "rect", lambda d: d["camera"].__setitem__("topic", "/camera/image_rect"))
+    meta = extract_same(base, write_variant(base, "rect", rect), robot)
     assert meta["intrinsics_from"] == "/camera/camera_info (P)"
-    assert any("has lens distortion" in r.message for r in caplog.records)
+    assert not any("has lens distortion" in r.message for r in caplog.records)
+
+    def raw_distorted(topic, msg, t):
+        out = rect(topic, msg, t)
+        return [(CAM if tp == "/camera/image_rect/compressed" else tp, m, tt) for tp, m, tt in out]
+
+    meta = extract_bag(write_variant(base, "raw_distorted", raw_distorted), base["robot"],
+                       str(base["root"] / "raw_distorted_out"))
+    assert meta["intrinsics_from"] == "/camera/camera_info (K)"
+    assert any("has lens distortion" in r.message and "is not rectified" in r.message for r in caplog.records)
 
 
 def test_a_stream_slower_than_configured_is_warned_of(base, caplog):
@@ -317,16 +331,75 @@ def test_measured_rate_does_not_count_pauses_as_a_lower_rate():
 def test_a_shard_of_another_robot_config_is_not_taken_as_done(base, tmp_path):
     bag = write_variant(base, "resume", lambda topic, msg, t: [(topic, msg, t)])
     out = str(tmp_path / "out")
-    done, failed = extract_bags([bag], base["robot"], out)
+    done, failed, _ = extract_bags([bag], base["robot"], out)
     assert len(done) == 1 and not failed
     other = robot_yaml(base, "other_spacing", lambda d: d["patch"].__setitem__("min_valid_fraction", 0.4))
-    done, failed = extract_bags([bag], other, out)
+    done, failed, _ = extract_bags([bag], other, out)
     assert not done and "extracted with another robot config or other options" in failed[0][1]
-    done, failed = extract_bags([bag], base["robot"], out, ExtractOptions(sample_spacing=0.3))
+    done, failed, _ = extract_bags([bag], base["robot"], out, ExtractOptions(sample_spacing=0.3))
     assert not done and failed
-    done, failed = extract_bags([bag], base["robot"], out)  # what it was extracted with: done
+    done, failed, _ = extract_bags([bag], base["robot"], out)  # what it was extracted with: done
     assert len(done) == 1 and not failed
-    done, failed = extract_bags([bag], other, out, overwrite=True)
+    done, failed, _ = extract_bags([bag], other, out, overwrite=True)
     assert len(done) == 1 and not failed
     with open(os.path.join(done[0], "meta.json")) as f:
         assert json.load(f)["robot_config"] == other.path
+
+
+def test_slower_odometry_is_bridged_over_four_periods_of_its_configured_rate(base, caplog):
+    """Odometry at 5 Hz (every tenth message of 50 Hz). With the robot YAML's 50 Hz, gaps are
+    bridged up to max(0.2 s, 4 periods) = 0.2 s, the poses' own spacing, so many images have no
+    pose, and the rate is warned of; with odometry/rate 5 gaps up to 0.8 s are bridged."""
+    caplog.set_level(logging.WARNING, "sterling.extract")
+    k = {"n": 0}
+
+    def decimate(topic, msg, t):
+        if topic == "/odom":
+            k["n"] += 1
+            if k["n"] % 10:
+                return []
+        return [(topic, msg, t)]
+
+    bag = write_variant(base, "odom_5hz", decimate)
+    meta = extract_bag(bag, base["robot"], str(base["root"] / "odom_5hz_default"))
+    assert meta["measured_rates"]["odometry"] == pytest.approx(5.0, rel=0.02)
+    assert meta["skipped"].get("no_odometry", 0) > 0
+    assert any("/odom (odometry) runs at 5.0 Hz, the robot config says 50.0 Hz" in r.message for r in caplog.records)
+    robot = robot_yaml(base, "odom_5hz", lambda d: d["odometry"].__setitem__("rate", 5.0))
+    meta5 = extract_bag(bag, robot, str(base["root"] / "odom_5hz_rate5"))
+    assert meta5["skipped"].get("no_odometry", 0) <= 1  # at most the first image, before the first pose
+    assert meta5["samples"] > meta["samples"]
+
+
+def test_a_camera_stamped_ahead_of_its_recording_is_warned_of(base, caplog):
+    """Camera stamps 0.3 s ahead of when the recorder got them: another clock (or a driver that
+    stamps ahead). The patches are paired with the wrong poses and spectra: said, naming the topic."""
+    import rospy
+
+    caplog.set_level(logging.WARNING, "sterling.extract")
+
+    def ahead(topic, msg, t):
+        if topic == CAM:
+            msg.header.stamp = msg.header.stamp + rospy.Duration(0.3)
+        return [(topic, msg, t)]
+
+    extract_bag(write_variant(base, "cam_ahead", ahead), base["robot"], str(base["root"] / "cam_ahead_out"))
+    assert any(f"{CAM} is stamped 0.30 s ahead of when it was recorded" in r.message for r in caplog.records)
+    caplog.clear()
+    extract_bag(write_variant(base, "same_clock", lambda topic, msg, t: [(topic, msg, t)]), base["robot"],
+                str(base["root"] / "same_clock_out"))
+    assert not any("ahead of when it was recorded" in r.message for r in caplog.records)
+
+
+def test_several_bags_where_one_gives_no_sample_warn_and_exit_0(base, tmp_path):
+    """The short last piece of a split recording: a warning naming it, the others' shards, exit 0."""
+    t0 = base["msgs"][0][2].to_sec()
+    short = write_variant(base, "piece", lambda topic, msg, t: [(topic, msg, t)] if t.to_sec() - t0 < 3.0 else [])
+    whole = write_variant(base, "whole", lambda topic, msg, t: [(topic, msg, t)])
+    out = tmp_path / "out"
+    p = subprocess.run([PY, "-m", "sterling", "extract", whole, short, "--out", str(out), "--workers", "1"],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert f"WARNING sterling: {short}: no sample: the images span" in p.stderr, p.stderr
+    assert "1 shard(s)" in p.stderr and "1 without a sample" in p.stderr
+    assert sorted(os.listdir(out)) == ["whole.shard"]

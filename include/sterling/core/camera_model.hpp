@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <optional>
+#include <string>
 
 namespace sterling {
 namespace core {
@@ -89,17 +90,21 @@ class GroundPlaneCamera {
 Eigen::Matrix3d bevHomography(const GroundPlaneCamera& camera, const BevSpec& spec);
 
 /// The intrinsics a BEV of a sensor_msgs/CameraInfo's image needs (one rule for the BEV nodelet
-/// and `extract`). P's left 3 x 3 when P is set (P[0], P[5] > 0): it is the camera of the
-/// rectified image (image_rect), and equals K when the lens has no distortion; K when P is empty
-/// (all zeros, as some drivers leave it). `distorted` when D has a non-zero coefficient: the BEV
-/// assumes an undistorted image, so the raw image (image_raw) of such a camera gives a distorted
-/// BEV whichever matrix is used.
+/// and `extract`). For a rectified image (`rectified`: its topic's name holds "rect", image_proc's
+/// image_rect, image_rect_color) P's left 3 x 3 when P is set (P[0], P[5] > 0): the rectified
+/// image's camera. For a raw image K, the raw lens' pinhole part (P would be another camera's:
+/// its focal length and centre differ when the lens is distorted). `distorted` when D has a
+/// non-zero coefficient: the BEV assumes an undistorted image, so the raw image of such a camera
+/// gives a distorted BEV (worse towards the image's edges).
 struct CameraInfoIntrinsics {
   Eigen::Matrix3d K = Eigen::Matrix3d::Zero();
   bool from_P = false;
   bool distorted = false;
 };
-CameraInfoIntrinsics intrinsicsFromCameraInfo(const double* K9, const double* P12, const double* D, std::size_t n_d);
+CameraInfoIntrinsics intrinsicsFromCameraInfo(const double* K9, const double* P12, const double* D, std::size_t n_d,
+                                              bool rectified);
+/// True when an image topic's name says it is rectified (holds "rect"; image_proc's convention).
+bool isRectifiedTopic(const std::string& topic);
 
 }  // namespace core
 }  // namespace sterling

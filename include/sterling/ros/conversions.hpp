@@ -73,9 +73,9 @@ void setBevGeometry(const core::BevSpec& spec, sterling::Bev& bev);
 
 // --- camera intrinsics -------------------------------------------------------------------------
 
-/// The intrinsics of a camera_info's image by core::intrinsicsFromCameraInfo (P's left 3 x 3 when
-/// set, else K; row-major in the message), not checked.
-core::CameraInfoIntrinsics cameraIntrinsics(const sensor_msgs::CameraInfo& info);
+/// The intrinsics of a camera_info's image by core::intrinsicsFromCameraInfo (a rectified image:
+/// P's left 3 x 3 when set, else K; a raw image: K; row-major in the message), not checked.
+core::CameraInfoIntrinsics cameraIntrinsics(const sensor_msgs::CameraInfo& info, bool rectified);
 
 // --- sensor_msgs/LaserScan -> obstacle points --------------------------------------------------
 
@@ -109,11 +109,15 @@ std::vector<double> packImu(const sensor_msgs::Imu& imu);
 enum class JointPacking {
   kOk,
   kSizeMismatch,  ///< position, velocity or effort has not one entry per name
-  kMissingJoint,  ///< a joint of `joints` is not in the message
+  kMissingJoint,  ///< some joints of `joints` are in the message, not all
+  /// None of `joints` is in the message: another publisher on the topic (an arm, a gripper), not a
+  /// fault of the legs stream (`extract` skips these too).
+  kOtherPublisher,
 };
 /// 3 * joints.size() values into `channels` (kLegChannels for the 12 joints the nodelet requires),
-/// looked up by name so the message's joint order does not matter. Anything but kOk leaves the
-/// reason in `why` and `channels` unusable.
+/// looked up by name so the message's joint order does not matter. The names are checked first,
+/// then the sizes, in the order `extract` checks them (training/sterling/data/extract.py JointOrder).
+/// Anything but kOk leaves the reason in `why` and `channels` unusable.
 JointPacking packJointStates(const sensor_msgs::JointState& msg, const std::vector<std::string>& joints,
                              std::vector<double>& channels, std::string& why);
 

@@ -216,13 +216,18 @@ def cmd_extract(args):
                 count_bar.append(stack.enter_context(CountProgress(total, "extract", unit="bag")))
             count_bar[0](done, total)
 
-        done, failed = extract_bags(bags, robot, args.out, options, overwrite=args.overwrite,
-                                    progress_factory=progress_factory, workers=args.workers or default_workers(),
-                                    bag_done=bag_done)
-    log.info("extract: %d shard(s) in %s, %d bag(s) failed", len(done), args.out, len(failed))
+        done, failed, empty = extract_bags(bags, robot, args.out, options, overwrite=args.overwrite,
+                                           progress_factory=progress_factory,
+                                           workers=args.workers or default_workers(), bag_done=bag_done)
+    log.info("extract: %d shard(s) in %s, %d bag(s) failed, %d without a sample", len(done), args.out, len(failed),
+             len(empty))
     for bag, why in failed:
         log.error("failed: %s", why)
-    return 1 if failed else 0
+    for bag, why in empty:
+        (log.error if not done else log.warning)("%s", why)
+    # A bag without a sample beside bags with samples (the short last piece of a split recording)
+    # is a warning; with no shard at all there is nothing to train on.
+    return 1 if failed or not done else 0
 
 
 def add_gallery(sub):

@@ -45,6 +45,11 @@ class ExtractError(RuntimeError):
     """A bag cannot be extracted; the message names the bag and the fault."""
 
 
+class NoSampleError(ExtractError):
+    """A readable bag that yields no sample (the message says why): with other bags that do, a
+    warning; the last piece of a split recording is often shorter than skip_start."""
+
+
 @dataclasses.dataclass
 class ExtractOptions:
     skip_start: float = 5.0  # s at the start of a bag that are not sampled (authors' code: 5 s)
@@ -71,8 +76,9 @@ def imu_channels(msg):
 
 class JointOrder:
     """Maps a JointState's names onto the robot's 12 leg joints (`ipt/joints`: position, velocity,
-    effort = 36 channels). Returns (values, None) or (None, why). A message without the leg joints
-    (a second publisher on the topic: an arm, a gripper) is (None, "no leg joints"), skipped."""
+    effort = 36 channels). Returns (values, None) or (None, why). Names first, then sizes, as the
+    IPT nodelet checks them (ros_glue::packJointStates): a message with none of the leg joints (a
+    second publisher on the topic: an arm, a gripper) is (None, "no leg joints ..."), skipped."""
 
     def __init__(self, joints):
         self.joints = list(joints)
@@ -84,9 +90,11 @@ class JointOrder:
         if idx is None:
             lookup = {n: i for i, n in enumerate(names)}
             missing = [j for j in self.joints if j not in lookup]
+            shown = f"(names in the message: {list(names)[:4]}{'...' if len(names) > 4 else ''})"
+            if len(missing) == len(self.joints):
+                return None, f"no leg joints: none of ipt/joints {self.joints[:2]}... {shown}"
             if missing:
-                return None, (f"no leg joints: lacks {missing[:3]}{'...' if len(missing) > 3 else ''} of ipt/joints "
-                              f"(names in the message: {list(names)[:4]}{'...' if len(names) > 4 else ''})")
+                return None, f"lacks joints {missing[:3]}{'...' if len(missing) > 3 else ''} of ipt/joints {shown}"
             idx = self.cache[names] = [lookup[j] for j in self.joints]
         n = len(names)
         if len(msg.position) != n or len(msg.velocity) != n or len(msg.effort) != n:
@@ -178,13 +186,15 @@ def shard_path(out_dir, bag_path):
 
 
 def config_digest(robot, options):
-    """What a shard was extracted with: the robot file's bytes and the options. A shard of another
-    robot file or other options is not "done" (a re-run after fixing the YAML skipped every bag)."""
-    h = hashlib.sha256()
-    with open(robot.path, "rb") as f:
-        h.update(f.read())
-    h.update(json.dumps(dataclasses.asdict(options), sort_keys=True).encode())
-    return h.hexdigest()
+    """What a shard was extracted with: the parts of the robot config `extract` reads, and the
+    options. A shard of other ones is not "done" (a re-run after fixing the YAML skipped every bag);
+    an edit elsewhere in the file (the planner's, the costmap's, a comment) changes nothing."""
+    cam = {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in dataclasses.asdict(robot.camera).items()}
+    used = {"kind": robot.kind, "base_frame": robot.base_frame, "camera": cam, "bev": robot.bev, "patch": robot.patch,
+            "viewpoints": robot.viewpoints, "ipt_window": robot.ipt_window, "ipt_params": robot.ipt_params,
+            "streams": {n: dataclasses.asdict(s) for n, s in robot.streams.items()}, "joints": robot.joints,
+            "odometry": [robot.odom_topic, robot.odom_rate], "options": dataclasses.asdict(options)}
+    return hashlib.sha256(json.dumps(used, sort_keys=True).encode()).hexdigest()
 
 
 def extract_bag(bag_path, robot, out_dir, options=None, progress=None):
@@ -271,14 +281,15 @@ def _check_rate(bag_path, what, topic, stamps, configured, measured_rates):
                     "publishes", bag_path, topic, what, rate, configured, effect)
 
 
-def _check_clock(bag_path, topic, lags, warned):
+def _check_clock(bag_path, topic, lags, checked):
     """Header stamps later than the time the recorder received them mean another clock (or a
-    driver stamping ahead): the patches and spectra are then paired with the wrong instants."""
-    if topic in warned or len(lags) < 10:
+    driver stamping ahead): the patches and spectra are then paired with the wrong instants.
+    Checked once per topic (`checked`), from at least 10 messages."""
+    if topic in checked or len(lags) < 10:
         return
+    checked.add(topic)
     lag = float(np.median(lags))
     if lag < -0.05:
-        warned.add(topic)
         log.warning("%s: %s is stamped %.2f s ahead of when it was recorded (median): is it on another clock than the "
                     "other topics? Streams are paired by stamp", bag_path, topic, -lag)
 
@@ -328,16 +339,18 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
                     robot.base_frame, camera_frame)
     if cam.info_topic in info:
         for _, msg, _ in bag.read_messages(topics=[cam.info_topic]):
-            got = core.intrinsics_from_camera_info(list(msg.K), list(msg.P), list(msg.D))
+            rectified = core.is_rectified_topic(cam.topic)  # the BEV nodelet's rule, by the image topic's name
+            got = core.intrinsics_from_camera_info(list(msg.K), list(msg.P), list(msg.D), rectified)
             if got["K"][0, 0] > 0 and got["K"][1, 1] > 0:
                 K, intrinsics_from = np.asarray(got["K"], float), f"{cam.info_topic} ({got['source']})"
                 if (msg.width, msg.height) != (cam.width, cam.height):
                     raise ExtractError(f"{bag_path}: {cam.info_topic} says {msg.width}x{msg.height} px, "
                                        f"the robot config {cam.width}x{cam.height}")
-                if got["distorted"]:
-                    log.warning("%s: %s has lens distortion (D = %s): the BEV assumes an undistorted image; record the "
-                                "rectified image (image_proc's image_rect) or these patches are distorted", bag_path,
-                                cam.info_topic, [round(d, 4) for d in msg.D])
+                if got["distorted"] and not rectified:
+                    log.warning("%s: %s has lens distortion (D = %s) and %s is not rectified: the BEV assumes an "
+                                "undistorted image, so these patches are distorted towards the image's edges; record "
+                                "the rectified image (image_proc's image_rect; its P is then used)", bag_path,
+                                cam.info_topic, [round(d, 4) for d in msg.D], cam.topic)
             break
     if intrinsics_from == "robot config":
         others = sorted(t for t, v in info.items() if v.msg_type == "sensor_msgs/CameraInfo")
@@ -358,7 +371,7 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
     # Odometry and labels first (poses are needed at image times).
     pre = [robot.odom_topic] + ([TERRAIN_TOPIC] if TERRAIN_TOPIC in info else []) + \
           ([TERRAIN_MAP_TOPIC] if TERRAIN_MAP_TOPIC in info else [])
-    odom_stamps, lags, clock_warned = [], {}, set()
+    odom_stamps, lags, clock_checked = [], {}, set()
     for topic, msg, bag_t in bag.read_messages(topics=pre):
         if topic == robot.odom_topic:
             p = msg.pose.pose
@@ -410,7 +423,7 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
         _check_rate(bag_path, name, topic, [t for t, _ in got], robot.streams[name].rate, measured_rates)
     pending = {name: 0 for name in samples}
     for topic, values in lags.items():
-        _check_clock(bag_path, topic, values, clock_warned)
+        _check_clock(bag_path, topic, values, clock_checked)
 
     out = {k: [] for k in ("pose", "stamp", "speed", "label", "overlay", "n_patches")}
     psd = {name: [] for name in robot.streams}
@@ -425,8 +438,8 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
         done += 1
         if progress is not None and done % 200 == 0:
             progress(done, total)
-        if len(image_lags) == 50:
-            _check_clock(bag_path, topic, image_lags, clock_warned)
+        if len(image_lags) >= 50:  # once (_check_clock remembers the topic), early enough to be read
+            _check_clock(bag_path, topic, image_lags, clock_checked)
         if t_first is None:
             t_first = stamp
         t_last = stamp
@@ -486,7 +499,7 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
 
     n = len(out["stamp"])
     if n == 0:
-        raise ExtractError(f"{bag_path}: no sample: {_why_no_sample(faults, odom, t_first, t_last, opt, robot)}")
+        raise NoSampleError(f"{bag_path}: no sample: {_why_no_sample(faults, odom, t_first, t_last, opt, robot)}")
     if faults.count:
         log.info("%s: skipped %s", bag_path, "; ".join(faults.text(k) for k in faults.count))
     meta = {
@@ -606,7 +619,9 @@ def write_shard(path, meta, arrays):
 
 def extract_bags(bags, robot, out_dir, options=None, overwrite=False, progress_factory=None, workers=1,
                  bag_done=None):
-    """Extracts every bag (resumable: a finished shard is skipped). Returns (done, failed) lists.
+    """Extracts every bag (resumable: a finished shard is skipped). Returns (done, failed, empty):
+    shard paths; (bag, fault) of bags that could not be extracted; (bag, reason) of bags that were
+    read but gave no sample (NoSampleError: no shard; tried again on the next run).
 
     With workers > 1 and more than one bag to extract, the bags are extracted in that many
     processes (the shards are the same) and `bag_done(done, total)` is called after each (bags
@@ -620,7 +635,7 @@ def extract_bags(bags, robot, out_dir, options=None, overwrite=False, progress_f
             raise ValueError(f"{targets[target]} and {bag} would both be extracted to {target}: rename one, or "
                              "extract them to separate --out folders")
         targets[target] = bag
-    done, failed, todo = [], [], []
+    done, failed, empty, todo = [], [], [], []
     digest = config_digest(robot, options or ExtractOptions())
     for i, (target, bag) in enumerate(targets.items()):  # in the order of `bags`
         if os.path.isdir(target) and not overwrite:
@@ -638,9 +653,12 @@ def extract_bags(bags, robot, out_dir, options=None, overwrite=False, progress_f
     parallel = workers > 1 and len(todo) > 1
     jobs = [(i, bag, robot, out_dir, options, None if parallel else progress_factory) for i, bag in todo]
     for i, bag, meta, fault in map_jobs(_extract_job, jobs, workers):
-        if fault is not None:
+        if isinstance(fault, NoSampleError):
+            log.warning("[%d/%d] %s", i + 1, len(bags), fault)
+            empty.append((bag, str(fault)))
+        elif fault is not None:
             log.error("[%d/%d] %s", i + 1, len(bags), fault)
-            failed.append((bag, fault))
+            failed.append((bag, str(fault)))
         else:
             target = shard_path(out_dir, bag)
             log.info("[%d/%d] %s: %d samples in %.1f s (skipped: %s)", i + 1, len(bags), target, meta["samples"],
@@ -648,7 +666,7 @@ def extract_bags(bags, robot, out_dir, options=None, overwrite=False, progress_f
             done.append(target)
         if parallel and bag_done is not None:
             bag_done(len(done) + len(failed), len(bags))
-    return sorted(done), sorted(failed)
+    return sorted(done), sorted(failed), sorted(empty)
 
 
 def _shard_digest(shard):
@@ -666,6 +684,8 @@ def _extract_job(job):
     progress = progress_factory(i, bag) if progress_factory else None
     try:
         return i, bag, extract_bag(bag, robot, out_dir, options, progress=progress), None
+    except NoSampleError as exc:
+        return i, bag, None, exc
     except ExtractError as exc:
         return i, bag, None, str(exc)
     finally:
