@@ -499,7 +499,7 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
 
     n = len(out["stamp"])
     if n == 0:
-        raise NoSampleError(f"{bag_path}: no sample: {_why_no_sample(faults, odom, t_first, t_last, opt, robot)}")
+        raise NoSampleError(f"{bag_path}: no sample: {_why_no_sample(faults, odom, t_first, t_last, opt)}")
     if faults.count:
         log.info("%s: skipped %s", bag_path, "; ".join(faults.text(k) for k in faults.count))
     meta = {
@@ -568,7 +568,7 @@ def _frames_in_stamp_order(bag, topic, depth, faults, lags):
             yield out
 
 
-def _why_no_sample(faults, odom, t_first, t_last, opt, robot):
+def _why_no_sample(faults, odom, t_first, t_last, opt):
     """The main reason a bag gave no sample, in the user's terms."""
     if t_first is None:
         return faults.text("image_stamp_0") if faults.get("image_stamp_0") else "no image"
