@@ -165,7 +165,6 @@ class PlannerNodelet : public nodelet::Nodelet {
       // than keep driving to a goal the operator has just changed.
       goal_msg_ = *msg;
       goal_pending_ = true;
-      goal_transform_.clear();  // the previous goal's transform and age are not this goal's
       // Owed a stop only when it was driving to the goal this one replaces: an idle planner stays
       // silent on cmd_vel (teleop may be using it) while a goal waits for its transform.
       if (nav_->hasGoal()) stop_ticks_ = std::max(1, static_cast<int>(std::lround(1.0 / nav_->params().planner.dt)));

@@ -34,7 +34,7 @@ log = logging.getLogger("sterling.extract")
 
 TERRAIN_TOPIC = "/sim/terrain"
 TERRAIN_MAP_TOPIC = "/sim/terrain_map"
-SHARD_FORMAT = 2  # 2: meta.json has "config_digest" (the robot file and the options it was extracted with)
+SHARD_FORMAT = 2  # 2: meta.json has "config_digest" (what it was extracted with: config_digest())
 
 # The message type each topic must carry (the nodelets subscribe to the same).
 STREAM_TYPES = {"imu": ("sensor_msgs/Imu",), "legs": ("sensor_msgs/JointState",), "feet": ("sterling/FootStates",)}
@@ -74,11 +74,14 @@ def imu_channels(msg):
     return (msg.angular_velocity.x, msg.angular_velocity.y, msg.linear_acceleration.z)
 
 
+OTHER_PUBLISHER = "no leg joints"  # JointOrder's reason for a message of another publisher (skipped)
+
+
 class JointOrder:
     """Maps a JointState's names onto the robot's 12 leg joints (`ipt/joints`: position, velocity,
     effort = 36 channels). Returns (values, None) or (None, why). Names first, then sizes, as the
     IPT nodelet checks them (ros_glue::packJointStates): a message with none of the leg joints (a
-    second publisher on the topic: an arm, a gripper) is (None, "no leg joints ..."), skipped."""
+    second publisher on the topic: an arm, a gripper) is (None, OTHER_PUBLISHER + ...), skipped."""
 
     def __init__(self, joints):
         self.joints = list(joints)
@@ -92,7 +95,7 @@ class JointOrder:
             missing = [j for j in self.joints if j not in lookup]
             shown = f"(names in the message: {list(names)[:4]}{'...' if len(names) > 4 else ''})"
             if len(missing) == len(self.joints):
-                return None, f"no leg joints: none of ipt/joints {self.joints[:2]}... {shown}"
+                return None, f"{OTHER_PUBLISHER}: none of ipt/joints {self.joints[:2]}... {shown}"
             if missing:
                 return None, f"lacks joints {missing[:3]}{'...' if len(missing) > 3 else ''} of ipt/joints {shown}"
             idx = self.cache[names] = [lookup[j] for j in self.joints]
@@ -337,9 +340,9 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
         log.warning("%s: /tf_static does not connect %s and %s (the images' frame): the camera pose comes from the robot "
                     "config (camera.position, pitch_deg, yaw_deg); the BEV nodelet will use tf's", bag_path,
                     robot.base_frame, camera_frame)
+    rectified = core.is_rectified_topic(cam.topic)  # the BEV nodelet's rule, by the image topic's name
     if cam.info_topic in info:
         for _, msg, _ in bag.read_messages(topics=[cam.info_topic]):
-            rectified = core.is_rectified_topic(cam.topic)  # the BEV nodelet's rule, by the image topic's name
             got = core.intrinsics_from_camera_info(list(msg.K), list(msg.P), list(msg.D), rectified)
             if got["K"][0, 0] > 0 and got["K"][1, 1] > 0:
                 K, intrinsics_from = np.asarray(got["K"], float), f"{cam.info_topic} ({got['source']})"
@@ -410,14 +413,14 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
         else:
             values, why = feet_channels(msg)
         if values is None:
-            faults.add("joints_other_publisher" if why.startswith("no leg joints") else f"bad_{name}_message", f"{topic}: {why}")
+            faults.add("joints_other_publisher" if why.startswith(OTHER_PUBLISHER) else f"bad_{name}_message", f"{topic}: {why}")
             continue
         samples[name].append((stamp, values))
     for name, got in samples.items():
         topic = robot.streams[name].topic
         if not got:
-            why = next((faults.text(k) for k in (f"{name}_stamp_0", f"bad_{name}_message", "joints_other_publisher")
-                        if faults.get(k) and (k != "joints_other_publisher" or name == "legs")), "no message")
+            kinds = [f"{name}_stamp_0", f"bad_{name}_message"] + (["joints_other_publisher"] if name == "legs" else [])
+            why = next((faults.text(k) for k in kinds if faults.get(k)), "no message")
             raise ExtractError(f"{bag_path}: IPT stream '{name}' ({topic}) has no usable message: {why}")
         got.sort(key=lambda sv: sv[0])
         _check_rate(bag_path, name, topic, [t for t, _ in got], robot.streams[name].rate, measured_rates)
@@ -478,8 +481,8 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
             else:
                 k = min(len(found["patches"]), opt.max_patches)
                 patches.append(found["patches"][:k][..., ::-1])  # BGR -> RGB
-                for s_ in robot.streams:
-                    psd[s_].append(ws[s_]["psd"].astype(np.float32))
+                for s in robot.streams:
+                    psd[s].append(ws[s]["psd"].astype(np.float32))
                 out["pose"].append(pose)
                 out["stamp"].append(stamp)
                 prev = odom.at(stamp - 0.5, odom_gap)
@@ -523,8 +526,8 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
         "overlay": np.array(out["overlay"], bool),
         "n_patches": np.array(out["n_patches"], np.int16),
     }
-    for s_, v in psd.items():
-        arrays[f"psd_{s_}"] = np.stack(v)
+    for s, v in psd.items():
+        arrays[f"psd_{s}"] = np.stack(v)
     write_shard(shard_path(out_dir, bag_path), meta, arrays)
     return meta
 
