@@ -668,7 +668,7 @@ def extract_bags(bags, robot, out_dir, options=None, overwrite=False, progress_f
                      meta["seconds"], ", ".join(f"{k} {v}" for k, v in meta["skipped"].items() if v) or "none")
             done.append(target)
         if parallel and bag_done is not None:
-            bag_done(len(done) + len(failed), len(bags))
+            bag_done(len(done) + len(failed) + len(empty), len(bags))
     return sorted(done), sorted(failed), sorted(empty)
 
 
