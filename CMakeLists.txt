@@ -117,7 +117,7 @@ if(CATKIN_ENABLE_TESTING)
   set(STERLING_CORE_GTESTS
     test_se2 test_camera_model test_bev_projector test_ground_renderer test_viewpoint_buffer
     test_spectral_window test_periodogram test_costmap_tiler test_arc_planner test_terrain_history test_navigator test_image_check
-    test_preference_order test_costmap_overlay test_novelty test_obstacle_grid test_laser_scan)
+    test_preference_order test_costmap_overlay test_novelty test_obstacle_grid test_laser_scan test_ipt_channels)
   foreach(t ${STERLING_CORE_GTESTS})
     catkin_add_gtest(${t} test/core/${t}.cpp)
     target_link_libraries(${t} sterling_core gtest_main)

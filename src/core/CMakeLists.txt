@@ -25,6 +25,7 @@ add_library(sterling_core SHARED
   arc_planner.cpp
   obstacle_grid.cpp
   laser_scan.cpp
+  ipt_channels.cpp
   terrain_history.cpp
   navigator.cpp
   image_check.cpp

@@ -79,23 +79,18 @@ class IptNodelet : public nodelet::Nodelet {
         specs.push_back({name, rate, channels, bins});
         topics_[name] = topic;
       }
-      joints_ = {"fl_hip_x", "fl_hip_y", "fl_knee", "fr_hip_x", "fr_hip_y", "fr_knee",
-                 "hl_hip_x", "hl_hip_y", "hl_knee", "hr_hip_x", "hr_hip_y", "hr_knee"};
+      joints_ = core::defaultLegJoints();
       XmlRpc::XmlRpcValue joints;
       if (pnh_.getParam("ipt/joints", joints)) {  // checked here: NodeHandle::param fell back to Spot's for "a b c"
         const std::string name = pnh_.resolveName("ipt/joints");
-        if (joints.getType() != XmlRpc::XmlRpcValue::TypeArray || joints.size() != ros_glue::kLegJoints)
-          throw std::invalid_argument(
-              "parameter " + name + " must list " + std::to_string(ros_glue::kLegJoints) + " joint names, got " +
-              (joints.getType() == XmlRpc::XmlRpcValue::TypeArray ? std::to_string(joints.size()) : ros_glue::typeName(joints)));
+        if (joints.getType() != XmlRpc::XmlRpcValue::TypeArray)
+          throw std::invalid_argument("parameter " + name + " must list " + std::to_string(core::kLegJoints) +
+                                      " joint names, got " + ros_glue::typeName(joints));
         joints_.clear();
-        for (int k = 0; k < joints.size(); ++k) {
-          const std::string j = ros_glue::typedValue<std::string>(joints[k], name + "[" + std::to_string(k) + "]");
-          if (j.empty()) throw std::invalid_argument("parameter " + name + "[" + std::to_string(k) + "] is an empty joint name");
-          if (std::find(joints_.begin(), joints_.end(), j) != joints_.end())
-            throw std::invalid_argument("parameter " + name + " names joint '" + j + "' twice");
-          joints_.push_back(j);
-        }
+        for (int k = 0; k < joints.size(); ++k)
+          joints_.push_back(ros_glue::typedValue<std::string>(joints[k], name + "[" + std::to_string(k) + "]"));
+        const std::string fault = core::checkLegJoints(joints_);
+        if (!fault.empty()) throw std::invalid_argument("parameter " + name + ": " + fault);
       }
       window_ = std::make_unique<core::SpectralWindow>(specs, wp);
       diag_ = std::make_unique<ros_glue::NodeletDiagnostics>(

@@ -25,7 +25,7 @@ namespace py = pybind11;
 namespace sterling {
 namespace python {
 
-void bindIpt(py::module_& m);        // ipt_bindings.cpp: periodogram, SpectralWindow
+void bindIpt(py::module_& m);        // ipt_bindings.cpp: periodogram, SpectralWindow, the IPT channels
 void bindBev(py::module_& m);        // bev_bindings.cpp: BEV geometry, camera, projector, renderer, viewpoints
 void bindCostmap(py::module_& m);    // costmap_bindings.cpp: TerrainCostmap, CostmapTiler
 void bindPlanner(py::module_& m);    // planner_bindings.cpp: wrap_angle, CostGrid, TerrainHistory, ArcPlanner

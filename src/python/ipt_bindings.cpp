@@ -9,6 +9,7 @@
 #include <string>
 
 #include "bindings.hpp"
+#include "sterling/core/ipt_channels.hpp"
 #include "sterling/core/spectral_window.hpp"
 
 using namespace sterling::core;
@@ -168,4 +169,44 @@ void sterling::python::bindIpt(py::module_& m) {
                                return n;
                              })
       .def("clear", &SpectralWindow::clear);
+
+  // The IPT channels (ipt_channels.hpp): extract packs a bag's messages with these, the IPT nodelet
+  // with the same functions through the message types.
+  m.attr("IMU_CHANNELS") = kImuChannels;
+  m.attr("LEG_JOINT_COUNT") = kLegJoints;
+  m.attr("LEG_CHANNELS") = kLegChannels;
+  m.attr("FOOT_CHANNELS") = kFootChannels;
+  m.attr("FOOT_NAMES") = std::vector<std::string>(kFootNames, kFootNames + kFeet);
+  m.def("default_leg_joints", &defaultLegJoints, "Spot's leg joints in channel order: ipt/joints' default.");
+  m.def("check_leg_joints", &checkLegJoints, py::arg("joints"),
+        "'' when the list can be ipt/joints (12 distinct non-empty names), else the fault.");
+  m.def("ipt_channels", &iptChannels, py::arg("stream"), "Channels of an IPT stream (imu, legs, feet); 0 if unknown.");
+  m.def("imu_channels", &imuChannels, py::arg("angular_velocity"), py::arg("linear_acceleration"),
+        "The IMU stream's channels (angular velocity x, y, linear acceleration z) of one sample.");
+  m.def(
+      "pack_joints",
+      [](const std::vector<std::string>& names, const std::vector<double>& position,
+         const std::vector<double>& velocity, const std::vector<double>& effort,
+         const std::vector<std::string>& joints) {
+        std::vector<double> channels;
+        std::string why;
+        const JointPacking r = packJoints(names, position, velocity, effort, joints, channels, why);
+        return py::make_tuple(toString(r), r == JointPacking::kOk ? py::cast(channels) : py::none(), why);
+      },
+      py::arg("names"), py::arg("position"), py::arg("velocity"), py::arg("effort"), py::arg("joints"),
+      "(status, values, why) of a JointState's arrays for the legs stream: status ok (values: positions,\n"
+      "velocities, efforts of `joints`), size_mismatch, missing_joint or other_publisher (none of `joints`:\n"
+      "an arm's message on the same topic, skipped); values is None and why says the fault unless ok.");
+  m.def(
+      "pack_feet",
+      [](const std::vector<std::string>& names, const std::vector<std::array<double, 3>>& position,
+         const std::vector<double>& mean, const std::vector<double>& std) {
+        std::vector<double> channels;
+        std::string why;
+        const bool ok = packFeet(names, position, mean, std, channels, why);
+        return py::make_tuple(ok ? py::cast(channels) : py::none(), why);
+      },
+      py::arg("names"), py::arg("position"), py::arg("penetration_mean"), py::arg("penetration_std"),
+      "(values, why) of a FootStates' arrays for the feet stream (position: (x, y, z) per foot); values is\n"
+      "None and why says the fault when the message is refused.");
 }

@@ -101,84 +101,26 @@ core::ScanPoints scanToPoints(const sensor_msgs::LaserScan& scan, const Eigen::I
                             scan.ranges.size(), base_from_scanner);
 }
 
-int iptChannels(const std::string& stream) {
-  return stream == "imu" ? kImuChannels : stream == "legs" ? kLegChannels : stream == "feet" ? kFootChannels : 0;
-}
-
 std::vector<double> packImu(const sensor_msgs::Imu& imu) {
-  return {imu.angular_velocity.x, imu.angular_velocity.y, imu.linear_acceleration.z};
+  const auto& w = imu.angular_velocity;
+  const auto& a = imu.linear_acceleration;
+  const auto c = core::imuChannels({w.x, w.y, w.z}, {a.x, a.y, a.z});
+  return {c.begin(), c.end()};
 }
 
 JointPacking packJointStates(const sensor_msgs::JointState& msg, const std::vector<std::string>& joints,
                              std::vector<double>& channels, std::string& why) {
-  const std::size_t n = msg.name.size(), m = joints.size();
-  std::vector<std::size_t> index(m);
-  std::size_t found = 0;
-  const std::string* missing = nullptr;
-  for (std::size_t j = 0; j < m; ++j) {
-    const auto it = std::find(msg.name.begin(), msg.name.end(), joints[j]);
-    if (it == msg.name.end()) {
-      if (!missing) missing = &joints[j];
-      continue;
-    }
-    index[j] = static_cast<std::size_t>(it - msg.name.begin());
-    ++found;
-  }
-  if (m > 0 && found == 0) {
-    why = format("none of the configured joints (%zu names, the first '%s'): another publisher", n,
-                 n ? msg.name[0].c_str() : "");
-    return JointPacking::kOtherPublisher;
-  }
-  if (missing) {
-    why = format("joint '%s' is missing", missing->c_str());
-    return JointPacking::kMissingJoint;
-  }
-  if (msg.position.size() != n || msg.velocity.size() != n || msg.effort.size() != n) {
-    why = format("%zu names but %zu/%zu/%zu positions/velocities/efforts", n, msg.position.size(), msg.velocity.size(),
-                 msg.effort.size());
-    return JointPacking::kSizeMismatch;
-  }
-  channels.assign(3 * m, 0.0);
-  for (std::size_t j = 0; j < m; ++j) {
-    const std::size_t k = index[j];
-    channels[j] = msg.position[k];
-    channels[m + j] = msg.velocity[k];
-    channels[2 * m + j] = msg.effort[k];
-  }
-  return JointPacking::kOk;
+  return core::packJoints(msg.name, msg.position, msg.velocity, msg.effort, joints, channels, why);
 }
 
-const char* const kFootNames[kFeet] = {"front_left", "front_right", "rear_left", "rear_right"};
-
 bool packFootStates(const sterling::FootStates& msg, std::vector<double>& channels, std::string& why) {
-  const std::size_t feet = static_cast<std::size_t>(kFeet);
-  if (msg.position.size() != feet || msg.penetration_mean.size() != feet || msg.penetration_std.size() != feet) {
-    why = format("expected %d feet, got %zu positions", kFeet, msg.position.size());
-    return false;
-  }
-  std::size_t order[kFeet] = {0, 1, 2, 3};
-  if (!msg.names.empty()) {
-    bool ok = msg.names.size() == feet;
-    for (std::size_t f = 0; ok && f < feet; ++f) {
-      const auto it = std::find(msg.names.begin(), msg.names.end(), kFootNames[f]);
-      ok = it != msg.names.end() && std::count(msg.names.begin(), msg.names.end(), kFootNames[f]) == 1;
-      if (ok) order[f] = static_cast<std::size_t>(it - msg.names.begin());
-    }
-    if (!ok) {
-      why = "feet named";
-      for (std::size_t k = 0; k < msg.names.size(); ++k) why += (k ? ", " : " ") + msg.names[k];
-      why += "; expected front_left, front_right, rear_left, rear_right";
-      return false;
-    }
-  }
-  channels.clear();
-  channels.reserve(static_cast<std::size_t>(kFootChannels));
-  for (std::size_t f = 0; f < feet; ++f) {
-    const std::size_t k = order[f];
-    channels.insert(channels.end(), {msg.position[k].x, msg.position[k].y, msg.position[k].z, msg.penetration_mean[k],
-                                     msg.penetration_std[k]});
-  }
-  return true;
+  std::vector<std::array<double, 3>> position;
+  position.reserve(msg.position.size());
+  for (const auto& p : msg.position) position.push_back({p.x, p.y, p.z});
+  // float32 in the message
+  const std::vector<double> mean(msg.penetration_mean.begin(), msg.penetration_mean.end());
+  const std::vector<double> std(msg.penetration_std.begin(), msg.penetration_std.end());
+  return core::packFeet(msg.names, position, mean, std, channels, why);
 }
 
 void toIptFeatures(const core::SpectralWindow& window, const std::vector<core::StreamWindow>& windows,

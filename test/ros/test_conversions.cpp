@@ -363,14 +363,8 @@ TEST(Conversions, ScanPointsAreInTheFrameTheTransformMapsInto) {
   EXPECT_FALSE(none.informative());
 }
 
-TEST(Conversions, IptChannelCounts) {
-  EXPECT_EQ(iptChannels("imu"), 3);
-  EXPECT_EQ(iptChannels("legs"), 36);
-  EXPECT_EQ(iptChannels("feet"), 20);
-  EXPECT_EQ(iptChannels("wheels"), 0);
-  EXPECT_EQ(iptChannels(""), 0);
-}
-
+// The packing rules are core::ipt_channels' (test/core/test_ipt_channels.cpp); these check that the
+// messages' fields reach them.
 TEST(Conversions, ImuPacking) {
   sensor_msgs::Imu m;
   m.angular_velocity.x = 0.1;
@@ -391,68 +385,34 @@ TEST(Conversions, JointStatePackingGoesByName) {
     EXPECT_EQ(v[12 + j], 100.0 + j);                  // velocities
     EXPECT_EQ(v[24 + j], 200.0 + j);                  // efforts
   }
-}
-
-TEST(Conversions, JointStatePackingFaults) {
-  std::vector<double> v;
-  std::string why;
   sensor_msgs::JointState m = jointStates();
   m.effort.pop_back();
   EXPECT_EQ(packJointStates(m, kJoints, v, why), JointPacking::kSizeMismatch);
-  EXPECT_EQ(why, "13 names but 13/13/12 positions/velocities/efforts");
-
-  m = jointStates();
-  m.name[1] = "hr_knee_renamed";  // the first of the reversed joints: hr_knee
-  EXPECT_EQ(packJointStates(m, kJoints, v, why), JointPacking::kMissingJoint);
-  EXPECT_EQ(why, "joint 'hr_knee' is missing");
-
-  // Names are checked before sizes, as extract does: an arm's JointState (none of the leg joints,
-  // whatever its arrays) is another publisher, not a fault.
-  EXPECT_EQ(packJointStates(sensor_msgs::JointState{}, kJoints, v, why), JointPacking::kOtherPublisher);
   sensor_msgs::JointState arm;
   arm.name = {"arm0.sh0", "arm0.sh1"};
   arm.position = {0.1, 0.2};
   EXPECT_EQ(packJointStates(arm, kJoints, v, why), JointPacking::kOtherPublisher);
-  EXPECT_EQ(why, "none of the configured joints (2 names, the first 'arm0.sh0'): another publisher");
-  m = jointStates();
-  m.name[1] = "hr_knee_renamed";
-  m.effort.clear();
-  EXPECT_EQ(packJointStates(m, kJoints, v, why), JointPacking::kMissingJoint);
 }
 
 TEST(Conversions, FootStatePacking) {
   std::vector<double> v;
   std::string why;
-  ASSERT_TRUE(packFootStates(footStates(4), v, why)) << why;
-  ASSERT_EQ(v.size(), 20u);
-  for (std::size_t k = 0; k < 4; ++k) {
-    EXPECT_EQ(v[5 * k + 0], 10.0 * k + 1.0);
-    EXPECT_EQ(v[5 * k + 1], 10.0 * k + 2.0);
-    EXPECT_EQ(v[5 * k + 2], 10.0 * k + 3.0);
-    EXPECT_EQ(v[5 * k + 3], 0.25 * k);
-    EXPECT_EQ(v[5 * k + 4], 0.125 * k);
-  }
-  EXPECT_FALSE(packFootStates(footStates(3), v, why));
-  EXPECT_EQ(why, "expected 4 feet, got 3 positions");
   sterling::FootStates m = footStates(4);
-  m.penetration_std.pop_back();
-  EXPECT_FALSE(packFootStates(m, v, why));
-  EXPECT_EQ(why, "expected 4 feet, got 4 positions");
-  // Named feet are taken by name: a driver listing rear_right first still gives front_left first.
-  m = footStates(4);
   m.names = {"rear_right", "front_left", "front_right", "rear_left"};
   ASSERT_TRUE(packFootStates(m, v, why)) << why;
+  ASSERT_EQ(v.size(), 20u);
   const std::size_t from[4] = {1, 2, 3, 0};  // channel foot f comes from message entry from[f]
   for (std::size_t f = 0; f < 4; ++f) {
     EXPECT_EQ(v[5 * f + 0], 10.0 * from[f] + 1.0);
+    EXPECT_EQ(v[5 * f + 1], 10.0 * from[f] + 2.0);
+    EXPECT_EQ(v[5 * f + 2], 10.0 * from[f] + 3.0);
+    EXPECT_EQ(v[5 * f + 3], 0.25 * from[f]);   // float32 in the message: exact for these
     EXPECT_EQ(v[5 * f + 4], 0.125 * from[f]);
   }
-  m.names = {"rear_right", "front_left", "front_left", "rear_left"};
+  m = footStates(4);
+  m.penetration_std.pop_back();
   EXPECT_FALSE(packFootStates(m, v, why));
-  EXPECT_EQ(why, "feet named rear_right, front_left, front_left, rear_left; expected front_left, front_right, rear_left, "
-                 "rear_right");
-  m.names = {"fl", "fr", "rl", "rr"};
-  EXPECT_FALSE(packFootStates(m, v, why));
+  EXPECT_EQ(why, "expected 4 feet, got 4 positions, 4 penetration means and 3 penetration stds");
 }
 
 TEST(Conversions, PackedChannelsFitTheSpectralWindowsStreams) {

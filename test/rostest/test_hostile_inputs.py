@@ -109,7 +109,7 @@ def c_costmap_3000x3000(self):
     self.pub(COSTMAP, self.grid(3000, 3000))
 
 
-@hostile(LEGS, (LEGS, "12 names but 12/11/12"), "ipt.legs.sizes")
+@hostile(LEGS, (LEGS, "12 names but 12 positions, 11 velocities and 12 efforts"), "ipt.legs.sizes")
 def c_legs_length_mismatch(self):
     """JointState with 12 names but 11 velocities."""
     m = self.legs_msg(self.S.t)

@@ -110,7 +110,7 @@ class TestIptPlanner(unittest.TestCase):
         self.stream(0.6, bad="imu")
         self.assertTrue(self.error_logged("/imu/data", "rejected"))
         self.stream(0.6, bad="legs")
-        self.assertTrue(self.error_logged("/joint_states", "12 names but 12/11/12"))
+        self.assertTrue(self.error_logged("/joint_states", "12 names but 12 positions, 11 velocities and 12 efforts"))
         self.stream(0.6, bad="feet")
         self.assertTrue(self.error_logged("/foot_states", "expected 4 feet"))
         del self.ipt[:]

@@ -8,10 +8,11 @@ import sterling._core as core
 
 from .config import Section, load_yaml, resolve_config
 
-# Channels of each IPT stream as the published STERLING code selects them.
-LEG_JOINTS = [f"{leg}_{j}" for leg in ("fl", "fr", "hl", "hr") for j in ("hip_x", "hip_y", "knee")]
-FEET = ["front_left", "front_right", "rear_left", "rear_right"]
-STREAM_CHANNELS = {"imu": 3, "legs": 3 * len(LEG_JOINTS), "feet": 5 * len(FEET)}
+# Channels of each IPT stream as the published STERLING code selects them, defined once in the core
+# (core/ipt_channels.hpp) for the IPT nodelet and the extraction alike.
+LEG_JOINTS = list(core.default_leg_joints())
+FEET = list(core.FOOT_NAMES)
+STREAM_CHANNELS = {name: core.ipt_channels(name) for name in ("imu", "legs", "feet")}
 
 
 @dataclasses.dataclass
@@ -215,9 +216,10 @@ def load_robot(name_or_path):
     ipt.number("publish_rate", 10.0, lo=0.1, hi=200.0)
     ipt.number("max_future", 0.5, lo=0.0, hi=10.0)
     joints = ipt.raw("joints", None)
-    if joints is not None and (not isinstance(joints, list) or len(joints) != 12 or len(set(joints)) != 12 or
-                               not all(isinstance(j, str) and j for j in joints)):
-        raise ipt.error("joints", "expected 12 distinct joint names")
+    if joints is not None and not (isinstance(joints, list) and all(isinstance(j, str) for j in joints)):
+        raise ipt.error("joints", f"expected a list of {core.LEG_JOINT_COUNT} joint names")
+    if joints is not None and core.check_leg_joints(joints):
+        raise ipt.error("joints", core.check_leg_joints(joints))
     joints = list(joints) if joints is not None else list(LEG_JOINTS)
     streams_sec = ipt.section("streams")
     streams = {}

@@ -242,6 +242,65 @@ def test_navigator_laser_scan_is_the_nodelets_conversion():
         nav.laser_scan(1.06, a0, da, 0.1, 8.0, np.ones((2, 2)), 1.06)
 
 
+# --- IPT channels: extract packs bag messages through the nodelet's functions -----------------------
+
+def test_extract_packs_ipt_messages_with_the_core_rules():
+    """extract's IMU, legs and feet channels from ROS messages, and its refusals, are the core's
+    (core/ipt_channels.hpp, the IPT nodelet's): values by name, statuses and reasons."""
+    from geometry_msgs.msg import Point
+    from sensor_msgs.msg import Imu, JointState
+
+    from sterling.data import extract
+    from sterling.msg import FootStates
+    from sterling.robot import FEET, LEG_JOINTS, STREAM_CHANNELS
+
+    assert LEG_JOINTS[0] == "fl_hip_x" and len(LEG_JOINTS) == core.LEG_JOINT_COUNT == 12
+    assert FEET == ["front_left", "front_right", "rear_left", "rear_right"]
+    assert STREAM_CHANNELS == {"imu": core.IMU_CHANNELS, "legs": core.LEG_CHANNELS, "feet": core.FOOT_CHANNELS}
+    imu = Imu()
+    imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z = 0.1, -0.2, 9.0
+    imu.linear_acceleration.x, imu.linear_acceleration.z = 9.0, 9.81
+    assert list(extract.imu_channels(imu)) == [0.1, -0.2, 9.81]
+
+    rev = list(reversed(LEG_JOINTS))
+    js = JointState(name=["arm_sh0"] + rev, position=[-9.0] + [11.0 - j for j in range(12)],
+                    velocity=[-9.0] + [111.0 - j for j in range(12)], effort=[-9.0] + [211.0 - j for j in range(12)])
+    values, status, why = extract.joint_channels(js, LEG_JOINTS)
+    assert status == "ok" and why == ""
+    assert values == [float(j) for j in range(12)] + [100.0 + j for j in range(12)] + [200.0 + j for j in range(12)]
+    arm = JointState(name=["arm0.sh0"], position=[0.3])  # no velocity or effort: legal for another publisher
+    assert extract.joint_channels(arm, LEG_JOINTS)[:2] == (None, "other_publisher")
+    js.effort = js.effort[:-1]
+    values, status, why = extract.joint_channels(js, LEG_JOINTS)
+    assert (values, status) == (None, "size_mismatch") and "13 velocities and 12 efforts" in why
+    js.name[1] = "renamed"
+    assert extract.joint_channels(js, LEG_JOINTS)[1:] == (
+        "missing_joint", "joint 'hr_knee' is missing (1 of 12 configured joints; the message names 'arm_sh0', "
+        "'renamed', 'hr_hip_y', 'hr_hip_x', ... (13 names))")
+
+    feet = FootStates(names=["rear_right", "front_left", "front_right", "rear_left"],
+                      position=[Point(10.0 * k + 1, 10.0 * k + 2, 10.0 * k + 3) for k in range(4)],
+                      penetration_mean=[0.25 * k for k in range(4)], penetration_std=[0.125 * k for k in range(4)])
+    values, why = extract.feet_channels(feet)
+    first = [11.0, 12.0, 13.0, 0.25, 0.125]  # front_left is the message's entry 1
+    assert why == "" and len(values) == core.FOOT_CHANNELS and values[:5] == first
+    feet.names[0] = "hind_right"
+    assert extract.feet_channels(feet) == (None, "feet named hind_right, front_left, front_right, rear_left; expected "
+                                                 "front_left, front_right, rear_left, rear_right")
+
+
+def test_robot_joint_list_is_checked_by_the_core_rule(tmp_path):
+    from sterling.robot import load_robot
+
+    src = open(os.path.join(os.path.dirname(__file__), "..", "..", "config", "spot.yaml")).read()
+    for joints, match in ((["a"] * 12, "joint 'a' is named twice"), (["a", "b"], "expected 12 distinct joint names, got 2"),
+                          ("a b c", "expected a list of 12 joint names")):
+        y = tmp_path / "robot.yaml"
+        y.write_text(src.replace("ipt:\n", f"ipt:\n  joints: {joints!r}\n".replace("'", '"'), 1))
+        with pytest.raises(Exception, match=match):
+            load_robot(str(y))
+
+
 # --- spectral window ---------------------------------------------------------------------------------
 
 def test_spectral_window_equals_scipy_on_the_last_window():

@@ -128,7 +128,7 @@ def test_joint_states_without_effort_are_refused_naming_the_empty_array(base):
         return [(topic, msg, t)]
 
     why = refused(base, write_variant(base, "no_effort", no_effort))
-    assert "12 velocities, 0 efforts" in why, why
+    assert "12 velocities and 0 efforts" in why, why
 
 
 def test_an_unsupported_image_encoding_is_named(base):

@@ -27,6 +27,7 @@
 #include "sterling/IptFeatures.h"
 #include "sterling/core/camera_model.hpp"
 #include "sterling/core/costmap_tiler.hpp"
+#include "sterling/core/ipt_channels.hpp"
 #include "sterling/core/laser_scan.hpp"
 #include "sterling/core/se2.hpp"
 #include "sterling/core/spectral_window.hpp"
@@ -89,44 +90,26 @@ bool checkScan(const sensor_msgs::LaserScan& scan, int max_points, std::string& 
 core::ScanPoints scanToPoints(const sensor_msgs::LaserScan& scan, const Eigen::Isometry3d& base_from_scanner);
 
 // --- IPT channel packing: messages -> the SpectralWindow's channels ----------------------------
-// The same selection and order as the offline extraction (training/sterling/data/extract.py):
-//   imu:  angular velocity x, y and linear acceleration z
-//   legs: positions, then velocities, then efforts of the joints in ~ipt/joints order
-//   feet: per foot position x, y, z, penetration mean, penetration std
+// The selection and order are core::ipt_channels.hpp's, which the offline extraction calls too
+// (training/sterling/data/extract.py through sterling._core); these only unpack the messages.
 
-constexpr int kImuChannels = 3;
-constexpr int kLegJoints = 12;
-constexpr int kLegChannels = 3 * kLegJoints;
-constexpr int kFeet = 4;
-constexpr int kFootChannels = 5 * kFeet;
+using core::iptChannels;
+using core::JointPacking;
+using core::kFeet;
+using core::kFootChannels;
+using core::kFootNames;
+using core::kImuChannels;
+using core::kLegChannels;
+using core::kLegJoints;
 
-/// Channel count of an IPT stream by name (imu, legs, feet); 0 for an unknown name.
-int iptChannels(const std::string& stream);
-
-/// kImuChannels values of an IMU message.
+/// kImuChannels values of an IMU message (core::imuChannels).
 std::vector<double> packImu(const sensor_msgs::Imu& imu);
 
-enum class JointPacking {
-  kOk,
-  kSizeMismatch,  ///< position, velocity or effort has not one entry per name
-  kMissingJoint,  ///< some joints of `joints` are in the message, not all
-  /// None of `joints` is in the message: another publisher on the topic (an arm, a gripper), not a
-  /// fault of the legs stream (`extract` skips these too).
-  kOtherPublisher,
-};
-/// 3 * joints.size() values into `channels` (kLegChannels for the 12 joints the nodelet requires),
-/// looked up by name so the message's joint order does not matter. The names are checked first,
-/// then the sizes, in the order `extract` checks them (training/sterling/data/extract.py JointOrder).
-/// Anything but kOk leaves the reason in `why` and `channels` unusable.
+/// core::packJoints on the message's names, positions, velocities and efforts.
 JointPacking packJointStates(const sensor_msgs::JointState& msg, const std::vector<std::string>& joints,
                              std::vector<double>& channels, std::string& why);
 
-/// The feet in channel order (training/sterling/robot.py FEET, the simulator's names).
-extern const char* const kFootNames[kFeet];
-/// kFootChannels values into `channels`, foot by foot in kFootNames order: by name when the
-/// message names its feet (it says which entry is which; a driver's order is its own), else in the
-/// message's order. False (and `why`) unless the message has kFeet positions, penetration means
-/// and penetration stds, and names that are empty or exactly kFootNames in some order.
+/// core::packFeet on the message's names, positions, penetration means and stds.
 bool packFootStates(const sterling::FootStates& msg, std::vector<double>& channels, std::string& why);
 
 // --- IPT spectra -> sterling/IptFeatures -------------------------------------------------------

@@ -28,7 +28,6 @@ import sterling._core as core
 from ..config import dataclass_from_dict
 from ..io import folder_beside, publish_folder
 from ..jobs import map_jobs
-from ..robot import FEET
 
 log = logging.getLogger("sterling.extract")
 
@@ -70,59 +69,27 @@ class ExtractOptions:
         return opts
 
 
+# The IPT channels are the core's (core/ipt_channels.hpp), as the IPT nodelet packs them: which
+# values of each message, in which order, and when a message is refused.
+
 def imu_channels(msg):
-    return (msg.angular_velocity.x, msg.angular_velocity.y, msg.linear_acceleration.z)
+    w, a = msg.angular_velocity, msg.linear_acceleration
+    return core.imu_channels((w.x, w.y, w.z), (a.x, a.y, a.z))
 
 
-OTHER_PUBLISHER = "no leg joints"  # JointOrder's reason for a message of another publisher (skipped)
-
-
-class JointOrder:
-    """Maps a JointState's names onto the robot's 12 leg joints (`ipt/joints`: position, velocity,
-    effort = 36 channels). Returns (values, None) or (None, why). Names first, then sizes, as the
-    IPT nodelet checks them (ros_glue::packJointStates): a message with none of the leg joints (a
-    second publisher on the topic: an arm, a gripper) is (None, OTHER_PUBLISHER + ...), skipped."""
-
-    def __init__(self, joints):
-        self.joints = list(joints)
-        self.cache = {}
-
-    def __call__(self, msg):
-        names = tuple(msg.name)
-        idx = self.cache.get(names)
-        if idx is None:
-            lookup = {n: i for i, n in enumerate(names)}
-            missing = [j for j in self.joints if j not in lookup]
-            shown = f"(names in the message: {list(names)[:4]}{'...' if len(names) > 4 else ''})"
-            if len(missing) == len(self.joints):
-                return None, f"{OTHER_PUBLISHER}: none of ipt/joints {self.joints[:2]}... {shown}"
-            if missing:
-                return None, f"lacks joints {missing[:3]}{'...' if len(missing) > 3 else ''} of ipt/joints {shown}"
-            idx = self.cache[names] = [lookup[j] for j in self.joints]
-        n = len(names)
-        if len(msg.position) != n or len(msg.velocity) != n or len(msg.effort) != n:
-            return None, (f"{n} names but {len(msg.position)} positions, {len(msg.velocity)} velocities, "
-                          f"{len(msg.effort)} efforts (the legs stream needs all three of every joint)")
-        return [msg.position[i] for i in idx] + [msg.velocity[i] for i in idx] + [msg.effort[i] for i in idx], None
+def joint_channels(msg, joints):
+    """(values, status, why) of a JointState for the legs stream (core.pack_joints): status 'ok',
+    'size_mismatch', 'missing_joint' or 'other_publisher' (none of the leg joints: an arm's message on
+    the same topic, skipped)."""
+    status, values, why = core.pack_joints(msg.name, msg.position, msg.velocity, msg.effort, joints)
+    return values, status, why
 
 
 def feet_channels(msg):
-    """Per foot (in FEET order, by name when the message names its feet, as the IPT nodelet does):
-    position x, y, z, penetration mean and std. Returns (values, None) or (None, why)."""
-    n = len(FEET)
-    if len(msg.position) != n or len(msg.penetration_mean) != n or len(msg.penetration_std) != n:
-        return None, f"expected {n} feet, got {len(msg.position)} positions"
-    order = list(range(n))
-    if msg.names:
-        lookup = {name: k for k, name in enumerate(msg.names)}
-        if sorted(lookup) != sorted(FEET) or len(msg.names) != n:
-            return None, f"feet named {list(msg.names)}, expected {FEET}"
-        order = [lookup[f] for f in FEET]
-    out = []
-    for k in order:
-        p = msg.position[k]
-        out += [p.x, p.y, p.z, msg.penetration_mean[k], msg.penetration_std[k]]
-    return out, None
+    """(values, why) of a FootStates for the feet stream (core.pack_feet): by name when the message
+    names its feet."""
+    return core.pack_feet(msg.names, [(p.x, p.y, p.z) for p in msg.position], msg.penetration_mean,
+                          msg.penetration_std)
 
 
 def decode_image(msg, topic):
@@ -364,7 +331,6 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
     window = robot.spectral_window()
     stream_index = {s.name: i for i, s in enumerate(robot.streams.values())}
     topic_stream = {s.topic: s.name for s in robot.streams.values()}
-    joint_order = JointOrder(robot.joints)
     odom = OdomTrack()
     labels = []  # (stamp, id, overlay)
     terrain_names = None
@@ -406,14 +372,15 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
             faults.add(f"{name}_stamp_0", f"{topic} stamped 0")
             continue
         lags.setdefault(topic, []).append(bag_t.to_sec() - stamp)
+        status = None
         if name == "imu":
             values, why = imu_channels(msg), None
         elif name == "legs":
-            values, why = joint_order(msg)
+            values, status, why = joint_channels(msg, robot.joints)
         else:
             values, why = feet_channels(msg)
         if values is None:
-            faults.add("joints_other_publisher" if why.startswith(OTHER_PUBLISHER) else f"bad_{name}_message", f"{topic}: {why}")
+            faults.add("joints_other_publisher" if status == "other_publisher" else f"bad_{name}_message", f"{topic}: {why}")
             continue
         samples[name].append((stamp, values))
     for name, got in samples.items():
