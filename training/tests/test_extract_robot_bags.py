@@ -403,3 +403,50 @@ def test_several_bags_where_one_gives_no_sample_warn_and_exit_0(base, tmp_path):
     assert f"WARNING sterling: {short}: no sample: the images span" in p.stderr, p.stderr
     assert "1 shard(s)" in p.stderr and "1 without a sample" in p.stderr
     assert sorted(os.listdir(out)) == ["whole.shard"]
+
+
+def test_a_bag_failing_after_its_first_samples_leaves_the_old_shard_and_nothing_half_written(base, tmp_path):
+    """Patches go to disk as they are cut (the shard's private `.part` folder): a fault found late in
+    the bag (here the camera's resolution changes halfway) removes that folder, and a shard already
+    there from an earlier run stays as it was."""
+    from sensor_msgs.msg import CompressedImage
+
+    stamps = sorted(m.header.stamp.to_sec() for topic, m, _ in base["msgs"] if topic == CAM)
+    late = stamps[int(len(stamps) * 0.8)]
+
+    def resized(topic, msg, t):
+        if topic == CAM and msg.header.stamp.to_sec() >= late:
+            img = cv2.imdecode(np.frombuffer(msg.data, np.uint8), cv2.IMREAD_COLOR)
+            ok, jpg = cv2.imencode(".jpg", cv2.resize(img, (img.shape[1] // 2, img.shape[0] // 2)))
+            msg = CompressedImage(header=msg.header, format="jpeg", data=jpg.tobytes())
+        return [(topic, msg, t)]
+
+    bag = write_variant(base, "resized", resized)
+    out = tmp_path / "out"
+    old = out / "resized.shard"
+    old.mkdir(parents=True)
+    (old / "meta.json").write_text("{\"an earlier run\": true}")
+    with pytest.raises(ExtractError, match="images are .* px, the camera model"):
+        extract_bag(bag, base["robot"], str(out))
+    assert sorted(os.listdir(out)) == ["resized.shard"]  # no .resized.shard.*.part left
+    assert os.listdir(old) == ["meta.json"] and "earlier run" in (old / "meta.json").read_text()
+
+
+def test_streamed_patches_file_is_a_plain_npy(tmp_path):
+    from sterling.data.extract import NpyAppender
+
+    rng = np.random.default_rng(0)
+    parts = [rng.integers(0, 255, (n, 4, 4, 3), dtype=np.uint8) for n in (3, 0, 5, 1)]
+    a = NpyAppender(str(tmp_path / "p.npy"), np.uint8, (4, 4, 3))
+    for p in parts:
+        a.append(p[..., ::-1])  # a view with negative strides, as extract appends
+    a.close()
+    want = np.concatenate([p[..., ::-1] for p in parts])
+    for mmap in (None, "r"):
+        got = np.load(str(tmp_path / "p.npy"), mmap_mode=mmap)
+        assert got.shape == (9, 4, 4, 3) and got.dtype == np.uint8 and np.array_equal(got, want)
+    with pytest.raises(ValueError, match="rows of shape"):
+        NpyAppender(str(tmp_path / "q.npy"), np.uint8, (4, 4, 3)).append(np.zeros((1, 4, 4, 1), np.uint8))
+    empty = NpyAppender(str(tmp_path / "e.npy"), np.uint8, (4, 4, 3))
+    empty.close()
+    assert np.load(str(tmp_path / "e.npy")).shape == (0, 4, 4, 3)

@@ -1,15 +1,17 @@
 """`extract`: rosbags -> dataset shards (one per bag) of multi-viewpoint patches and IPT spectra.
 
 All featurization is the C++ core's (`sterling._core`): the BEV warp, the viewpoint buffer and its
-patch extraction, and the spectral window, i.e. the code the runtime nodelets run. This module only
-reads bags, picks the channels, and writes arrays.
+patch extraction, the spectral window and the IPT channels of each message, i.e. the code the
+runtime nodelets run. This module only reads bags and writes arrays.
 
 A shard is a folder `<bag name>.shard/` (written under a temporary name, then renamed, so a shard
-that exists is complete): `meta.json`, `patches.npy` (P, px, px, 3) uint8 RGB, `patch_offsets.npy`
+that exists is complete; its patches go to disk as they are cut, so memory does not grow with the
+bag's length): `meta.json`, `patches.npy` (P, px, px, 3) uint8 RGB, `patch_offsets.npy`
 (N + 1,), `psd_<stream>.npy` (N, bins, channels) float32, `pose.npy` (N, 3) odometry x, y, yaw,
 `stamp.npy` (N,), `speed.npy` (N,), `label.npy` (N,) int16 ground-truth terrain id or -1,
 `overlay.npy` (N,) bool (leaves on top), `n_patches.npy` (N,).
 """
+import array
 import bisect
 import dataclasses
 import hashlib
@@ -196,7 +198,12 @@ def extract_bag(bag_path, robot, out_dir, options=None, progress=None):
             if info[topic].msg_type not in types:
                 raise ExtractError(f"{bag_path}: {topic} carries {info[topic].msg_type}, expected {' or '.join(types)} "
                                    f"(robot config {robot.path})")
-        result = _extract(bag, bag_path, robot, image_topic, out_dir, options, progress, info)
+        writer = ShardWriter(shard_path(out_dir, bag_path))
+        try:
+            result = _extract(bag, bag_path, robot, image_topic, writer, options, progress, info)
+        except BaseException:
+            writer.abort()  # no half-written shard: its private folder goes
+            raise
     except ExtractError:
         raise
     except Exception as exc:
@@ -291,7 +298,7 @@ def _static_extrinsics(bag, info, base_frame, camera_frame):
     return np.linalg.inv(T_root_base) @ T_root_cam
 
 
-def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
+def _extract(bag, bag_path, robot, image_topic, writer, opt, progress, info):
     cam = robot.camera
     K, T = cam.K, cam.T_base_camera()
     extrinsics_from = intrinsics_from = "robot config"
@@ -349,7 +356,7 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
                 faults.add("odometry_stamp_0", f"{topic} stamped 0")
                 continue
             odom_stamps.append(t)
-            lags.setdefault(topic, []).append(bag_t.to_sec() - t)
+            lags.setdefault(topic, array.array("d")).append(bag_t.to_sec() - t)
             odom.add(t, p.position.x, p.position.y, _quat_yaw(p.orientation))
         elif topic == TERRAIN_TOPIC:
             labels.append((msg.header.stamp.to_sec(), msg.id, bool(msg.overlay)))
@@ -364,14 +371,16 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
     # The IPT streams, read whole (small next to the images) and pushed in stamp order up to each
     # image's stamp: offline every sample is there, so a stream that arrives late in the bag (a
     # driver that buffers) is not "stale" as it would be live.
-    samples = {name: [] for name in robot.streams}
+    # Flat float64 arrays, not lists of Python floats: an hour of Spot's streams is about 60 MB so,
+    # five times that as lists.
+    raw = {name: (array.array("d"), array.array("d")) for name in robot.streams}
     for topic, msg, bag_t in bag.read_messages(topics=list(topic_stream)):
         name = topic_stream[topic]
         stamp = msg.header.stamp.to_sec()
         if stamp == 0.0:
             faults.add(f"{name}_stamp_0", f"{topic} stamped 0")
             continue
-        lags.setdefault(topic, []).append(bag_t.to_sec() - stamp)
+        lags.setdefault(topic, array.array("d")).append(bag_t.to_sec() - stamp)
         status = None
         if name == "imu":
             values, why = imu_channels(msg), None
@@ -382,22 +391,26 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
         if values is None:
             faults.add("joints_other_publisher" if status == "other_publisher" else f"bad_{name}_message", f"{topic}: {why}")
             continue
-        samples[name].append((stamp, values))
-    for name, got in samples.items():
+        raw[name][0].append(stamp)
+        raw[name][1].extend(values)
+    samples = {}  # name -> (stamps, values (n, channels)) in stamp order
+    for name, (stamps, values) in raw.items():
         topic = robot.streams[name].topic
-        if not got:
+        if not stamps:
             kinds = [f"{name}_stamp_0", f"bad_{name}_message"] + (["joints_other_publisher"] if name == "legs" else [])
             why = next((faults.text(k) for k in kinds if faults.get(k)), "no message")
             raise ExtractError(f"{bag_path}: IPT stream '{name}' ({topic}) has no usable message: {why}")
-        got.sort(key=lambda sv: sv[0])
-        _check_rate(bag_path, name, topic, [t for t, _ in got], robot.streams[name].rate, measured_rates)
+        t = np.frombuffer(stamps, np.float64)
+        order = np.argsort(t, kind="stable")
+        samples[name] = (t[order], np.frombuffer(values, np.float64).reshape(len(t), -1)[order])
+        _check_rate(bag_path, name, topic, samples[name][0], robot.streams[name].rate, measured_rates)
+    del raw
     pending = {name: 0 for name in samples}
     for topic, values in lags.items():
         _check_clock(bag_path, topic, values, clock_checked)
 
     out = {k: [] for k in ("pose", "stamp", "speed", "label", "overlay", "n_patches")}
     psd = {name: [] for name in robot.streams}
-    patches = []
     ipt_reasons = {}
     t_first = t_last = None
     last_sample_pose = None
@@ -413,11 +426,11 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
         if t_first is None:
             t_first = stamp
         t_last = stamp
-        for name, got in samples.items():
+        for name, (st, values) in samples.items():
             k = pending[name]
-            while k < len(got) and got[k][0] <= stamp:
-                if window.push(stream_index[name], got[k][0], got[k][1]) == "rejected":
-                    faults.add(f"bad_{name}_message", f"{robot.streams[name].topic}: sample at {got[k][0]:.3f} s refused "
+            while k < len(st) and st[k] <= stamp:
+                if window.push(stream_index[name], float(st[k]), values[k]) == "rejected":
+                    faults.add(f"bad_{name}_message", f"{robot.streams[name].topic}: sample at {st[k]:.3f} s refused "
                                                       "(non-finite, or a stamp repeated)")
                 k += 1
             pending[name] = k
@@ -447,7 +460,7 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
                     ipt_reasons[f"{w['stream']}:{w['status']}"] = ipt_reasons.get(f"{w['stream']}:{w['status']}", 0) + 1
             else:
                 k = min(len(found["patches"]), opt.max_patches)
-                patches.append(found["patches"][:k][..., ::-1])  # BGR -> RGB
+                writer.append_patches(found["patches"][:k][..., ::-1])  # BGR -> RGB, to disk as they come
                 for s in robot.streams:
                     psd[s].append(ws[s]["psd"].astype(np.float32))
                 out["pose"].append(pose)
@@ -484,7 +497,6 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
         "config_digest": config_digest(robot, opt), "format": SHARD_FORMAT,
     }
     arrays = {
-        "patches": np.concatenate(patches),
         "patch_offsets": np.concatenate([[0], np.cumsum(out["n_patches"])]).astype(np.int64),
         "pose": np.array(out["pose"], np.float64).reshape(-1, 3),
         "stamp": np.array(out["stamp"], np.float64),
@@ -495,7 +507,7 @@ def _extract(bag, bag_path, robot, image_topic, out_dir, opt, progress, info):
     }
     for s, v in psd.items():
         arrays[f"psd_{s}"] = np.stack(v)
-    write_shard(shard_path(out_dir, bag_path), meta, arrays)
+    writer.publish(meta, arrays)
     return meta
 
 
@@ -560,31 +572,91 @@ def _why_no_sample(faults, odom, t_first, t_last, opt):
             "travel after skip_start): it must move")
 
 
+class NpyAppender:
+    """A .npy file of rows (one dtype and row shape) written as they come: the header is reserved at
+    a fixed length and rewritten with the final row count on close, so that a shard's patches (about
+    1 GB per hour of driving) never have to be held in memory at once."""
+
+    HEADER_BYTES = 256  # magic, version, length and the dict, space-padded ('\n' last), 64-aligned
+
+    def __init__(self, path, dtype, row_shape):
+        self.path, self.dtype, self.row_shape, self.rows = path, np.dtype(dtype), tuple(row_shape), 0
+        self.file = open(path, "wb")
+        self.file.write(self._header())
+
+    def _header(self):
+        d = {"descr": np.lib.format.dtype_to_descr(self.dtype), "fortran_order": False,
+             "shape": (self.rows, *self.row_shape)}
+        text = repr(d).encode("latin1")
+        prefix = np.lib.format.MAGIC_PREFIX + bytes([1, 0])
+        room = self.HEADER_BYTES - len(prefix) - 2
+        if len(text) + 1 > room:
+            raise ValueError(f"{self.path}: .npy header {text!r} longer than {room} bytes")
+        return prefix + room.to_bytes(2, "little") + text + b" " * (room - len(text) - 1) + b"\n"
+
+    def append(self, rows):
+        rows = np.ascontiguousarray(rows, self.dtype)
+        if rows.shape[1:] != self.row_shape:
+            raise ValueError(f"{self.path}: rows of shape {rows.shape[1:]}, the file holds {self.row_shape}")
+        self.file.write(rows.data)
+        self.rows += rows.shape[0]
+
+    def close(self):
+        self.file.seek(0)
+        self.file.write(self._header())
+        self.file.close()
+
+
+class ShardWriter:
+    """Writes a shard folder atomically: everything goes into a private folder beside `path`
+    (`.NAME.shard.XXXX.part`), which takes the shard's name only when complete (publish); on any
+    error (abort) it is removed, and a shard already at `path` stays as it was. Patches are streamed
+    to disk as samples come (NpyAppender); the small arrays are written at publish."""
+
+    def __init__(self, path):
+        self.path, self.tmp, self.patches = path, folder_beside(path), None
+
+    def append_patches(self, patches):
+        if self.patches is None:
+            self.patches = NpyAppender(os.path.join(self.tmp, "patches.npy"), np.uint8, patches.shape[1:])
+        self.patches.append(patches)
+
+    def abort(self):
+        if self.patches is not None and not self.patches.file.closed:
+            self.patches.file.close()
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+    def publish(self, meta, arrays):
+        path, tmp = self.path, self.tmp
+        old = None  # where the shard this one replaces was moved aside, while it is there
+        try:
+            if self.patches is not None:
+                self.patches.close()
+            for k, a in arrays.items():
+                np.save(os.path.join(tmp, k + ".npy"), np.ascontiguousarray(a))
+            with open(os.path.join(tmp, "meta.json"), "w") as f:
+                json.dump(meta, f, indent=1)
+            publish_folder(tmp)
+            if os.path.exists(path):
+                # The old shard is moved aside before the new one takes its name and deleted after, so
+                # that an interruption leaves the old or the new shard at `path`, never neither.
+                aside = folder_beside(path, ".old")
+                os.rmdir(aside)
+                old = aside
+                os.rename(path, old)
+            os.rename(tmp, path)
+        except BaseException:
+            if old is not None and os.path.isdir(old) and not os.path.exists(path):
+                os.rename(old, path)  # the new shard never took its place: the old one goes back
+            self.abort()
+            raise
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+
+
 def write_shard(path, meta, arrays):
-    """Writes a shard folder atomically (temporary folder, then rename)."""
-    tmp = folder_beside(path)
-    old = None  # where the shard this one replaces was moved aside, while it is there
-    try:
-        for k, a in arrays.items():
-            np.save(os.path.join(tmp, k + ".npy"), np.ascontiguousarray(a))
-        with open(os.path.join(tmp, "meta.json"), "w") as f:
-            json.dump(meta, f, indent=1)
-        publish_folder(tmp)
-        if os.path.exists(path):
-            # The old shard is moved aside before the new one takes its name and deleted after, so
-            # that an interruption leaves the old or the new shard at `path`, never neither.
-            aside = folder_beside(path, ".old")
-            os.rmdir(aside)
-            old = aside
-            os.rename(path, old)
-        os.rename(tmp, path)
-    except BaseException:
-        if old is not None and os.path.isdir(old) and not os.path.exists(path):
-            os.rename(old, path)  # the new shard never took its place: the old one goes back
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
+    """Writes a shard folder of in-memory arrays atomically (ShardWriter)."""
+    ShardWriter(path).publish(meta, arrays)
 
 
 def extract_bags(bags, robot, out_dir, options=None, overwrite=False, progress_factory=None, workers=1,
