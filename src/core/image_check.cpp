@@ -94,6 +94,15 @@ bool inspectCompressedImage(const std::uint8_t* data, std::size_t size, Compress
   return false;
 }
 
+int cameraEncodingChannels(const std::string& encoding) {
+  if (encoding == "bgr8" || encoding == "rgb8") return 3;
+  if (encoding == "bgra8" || encoding == "rgba8") return 4;
+  if (encoding == "mono8") return 1;
+  return 0;
+}
+
+const char* acceptedCameraEncodings() { return "bgr8, rgb8, mono8, bgra8, rgba8"; }
+
 bool checkRawImageLayout(std::uint64_t width, std::uint64_t height, std::uint64_t step, std::uint64_t channels,
                          std::uint64_t data_size, std::uint64_t max_pixels, std::string& error) {
   if (width == 0 || height == 0 || channels == 0) {

@@ -20,7 +20,6 @@
 #include <chrono>
 #include <memory>
 #include <mutex>
-#include <set>
 
 #include "sterling/Bev.h"
 #include "sterling/core/bev_projector.hpp"
@@ -54,7 +53,7 @@ class BevNodelet : public nodelet::Nodelet {
     try {
       spec_ = ros_glue::loadBevSpec(pnh_);
       tf_tolerance_ = ros_glue::paramInRange(pnh_, "tf_tolerance", 0.5, 0.0, 60.0);
-      max_image_pixels_ = ros_glue::paramInRange(pnh_, "max_image_pixels", 16777216.0, 1.0, 1e9);
+      max_image_pixels_ = ros_glue::paramInRange(pnh_, "max_image_pixels", static_cast<double>(core::kDefaultMaxImagePixels), 1.0, 1e9);
       base_frame_ = ros_glue::frameParam(pnh_, "base_frame", "base_link");
       transport_ = ros_glue::paramString(pnh_, "image_transport", "raw");
       // The intrinsics rule depends on it (core::intrinsicsFromCameraInfo): P for image_rect, K for image_raw.
@@ -187,15 +186,15 @@ class BevNodelet : public nodelet::Nodelet {
 
   std::string image(const sensor_msgs::ImageConstPtr& msg) {
     namespace enc = sensor_msgs::image_encodings;
-    static const std::set<std::string> kAccepted{enc::BGR8, enc::RGB8, enc::MONO8, enc::BGRA8, enc::RGBA8};
     const std::string topic = sub_image_.getTopic();
-    if (!kAccepted.count(msg->encoding)) {
-      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: unsupported image encoding '%s' (accepted: bgr8, rgb8, mono8, bgra8, rgba8)",
-                             topic.c_str(), msg->encoding.c_str());
+    const int channels = core::cameraEncodingChannels(msg->encoding);
+    if (channels == 0) {
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: unsupported image encoding '%s' (accepted: %s)", topic.c_str(),
+                         msg->encoding.c_str(), core::acceptedCameraEncodings());
       return "unsupported image encoding";
     }
     std::string why;
-    if (!core::checkRawImageLayout(msg->width, msg->height, msg->step, enc::numChannels(msg->encoding), msg->data.size(),
+    if (!core::checkRawImageLayout(msg->width, msg->height, msg->step, static_cast<std::uint64_t>(channels), msg->data.size(),
                                    static_cast<std::uint64_t>(max_image_pixels_), why)) {
       STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: %s image refused: %s", topic.c_str(), msg->encoding.c_str(), why.c_str());
       return "image layout refused";
@@ -212,11 +211,16 @@ class BevNodelet : public nodelet::Nodelet {
     if (encoding == enc::BGRA8 || encoding == enc::RGBA8) {  // drop alpha
       cv::cvtColor(cv->image, img, cv::COLOR_BGRA2BGR);
       encoding = encoding == enc::BGRA8 ? enc::BGR8 : enc::RGB8;
+    } else if (encoding == enc::MONO8) {
+      // Grey in all three channels, as `extract` trains on a mono camera's images (and as a grey
+      // JPEG decodes): the cost model takes colour patches, so a mono8 BEV could not be costed.
+      cv::cvtColor(cv->image, img, cv::COLOR_GRAY2BGR);
+      encoding = enc::BGR8;
     }
     return process(msg->header, img, encoding, topic);
   }
 
-  // Both transports end here with an 8-bit image in `encoding` (bgr8, rgb8 or mono8).
+  // Both transports end here with an 8-bit colour image in `encoding` (bgr8 or rgb8).
   std::string process(const std_msgs::Header& in_header, const cv::Mat& img, const std::string& out_encoding,
                const std::string& topic) {
     namespace enc = sensor_msgs::image_encodings;

@@ -209,4 +209,17 @@ void sterling::python::bindNavigator(py::module_& m) {
         return py::make_tuple(info.format, info.width, info.height);
       },
       py::arg("data"), "(format, width, height) of a complete JPEG/PNG; ValueError naming the fault otherwise.");
+  m.def("camera_encoding_channels", &cameraEncodingChannels, py::arg("encoding"),
+        "Channels of a raw camera encoding the BEV nodelet and extract take; 0 for any other.");
+  m.def("accepted_camera_encodings", &acceptedCameraEncodings);
+  m.attr("DEFAULT_MAX_IMAGE_PIXELS") = kDefaultMaxImagePixels;
+  m.def(
+      "check_raw_image_layout",
+      [](std::uint64_t width, std::uint64_t height, std::uint64_t step, std::uint64_t channels, std::uint64_t data_size,
+         std::uint64_t max_pixels) {
+        std::string error;
+        return checkRawImageLayout(width, height, step, channels, data_size, max_pixels, error) ? std::string() : error;
+      },
+      py::arg("width"), py::arg("height"), py::arg("step"), py::arg("channels"), py::arg("data_size"),
+      py::arg("max_pixels") = kDefaultMaxImagePixels, "'' when a raw image's layout is sound, else the fault.");
 }

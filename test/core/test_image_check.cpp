@@ -85,3 +85,14 @@ TEST(ImageCheck, RawLayoutProductsThatWrapAround64BitsAreRefused) {
   EXPECT_FALSE(checkRawImageLayout(2, 1ull << 62, 1ull << 3, 1, 0, ~0ull, error));  // step * height wraps
   EXPECT_NE(error.find("shorter than"), std::string::npos) << error;
 }
+
+TEST(ImageCheck, CameraEncodingsAreTheAcceptedListOnly) {
+  EXPECT_EQ(cameraEncodingChannels("bgr8"), 3);
+  EXPECT_EQ(cameraEncodingChannels("rgb8"), 3);
+  EXPECT_EQ(cameraEncodingChannels("mono8"), 1);
+  EXPECT_EQ(cameraEncodingChannels("bgra8"), 4);
+  EXPECT_EQ(cameraEncodingChannels("rgba8"), 4);
+  for (const char* e : {"16UC1", "32FC1", "bayer_rggb8", "rgb16", "mono16", "BGR8", ""}) EXPECT_EQ(cameraEncodingChannels(e), 0) << e;
+  EXPECT_STREQ(acceptedCameraEncodings(), "bgr8, rgb8, mono8, bgra8, rgba8");
+  EXPECT_EQ(kDefaultMaxImagePixels, 4096u * 4096u);
+}

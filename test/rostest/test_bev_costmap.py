@@ -92,7 +92,7 @@ class TestBevCostmap(unittest.TestCase):
         m.header.stamp = rospy.Time.now()
         m.header.frame_id = self.robot.camera.frame
         m.height, m.width, m.encoding = height, width, encoding
-        m.step = width * 3 if encoding in ("bgr8", "rgb8") else width * 4
+        m.step = width * {"bgr8": 3, "rgb8": 3, "mono8": 1}.get(encoding, 4)
         m.data = self.frame.tobytes() if data is None else data
         return m
 
@@ -333,6 +333,17 @@ class TestBevCostmap(unittest.TestCase):
                         "no error for a BEV stamped 0")
         self.assertIsNotNone(self.output_of(self.grids, rospy.Time(0)), "the base_link costmap of that BEV is placed")
         self.assertFalse([m for m in self.odom_grids[n_odom:] if m.header.stamp.is_zero()], "a costmap placed at stamp 0")
+
+        # 4f. A mono8 camera: its grey goes into all three channels of a bgr8 BEV, as `extract` trains on
+        # it, and the costmap nodelet costs it (it needs a colour BEV; a mono8 BEV was refused).
+        grey = cv2.cvtColor(self.frame, cv2.COLOR_BGR2GRAY)
+        b = self.output_of(self.bevs, self.publish_frame(encoding="mono8", data=grey.tobytes()))
+        self.assertIsNotNone(b, "no BEV for a mono8 image")
+        self.assertEqual(b.image.encoding, "bgr8")
+        px = np.frombuffer(b.image.data, np.uint8).reshape(640, 640, 3)
+        self.assertTrue((px[..., 0] == px[..., 1]).all() and (px[..., 1] == px[..., 2]).all())
+        self.assertGreater(px.max(), 0)
+        self.assertIsNotNone(self.output_of(self.grids, b.header.stamp), "no costmap of a mono8 camera's BEV")
 
         # 5. A broken model file: the reload is refused, naming the file, and the model in use goes on
         # publishing (a half-copied file must not take the robot's costmap away).

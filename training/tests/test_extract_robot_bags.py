@@ -159,6 +159,55 @@ def test_raw_rgb8_images_give_the_same_shard_as_jpeg(base):
     extract_same(base, write_variant(base, "rgb8", raw))
 
 
+def test_truncated_jpegs_are_skipped_as_the_bev_nodelet_refuses_them(base):
+    """OpenCV decodes half a JPEG into a full frame padded with grey; the robot's BEV nodelet refuses
+    it (core inspect_compressed_image), and so does extract: such frames are counted, not trained on."""
+    n = [0]
+
+    def cut(topic, msg, t):
+        if topic == CAM:
+            n[0] += 1
+            if n[0] % 5 == 0:
+                half = msg.data[: len(msg.data) // 2]
+                assert cv2.imdecode(np.frombuffer(half, np.uint8), cv2.IMREAD_COLOR) is not None  # "decodes"
+                msg.data = half
+        return [(topic, msg, t)]
+
+    out = base["root"] / "truncated_out"
+    meta = extract_bag(write_variant(base, "truncated", cut), base["robot"], str(out))
+    assert meta["skipped"]["bad_image"] == n[0] // 5
+    assert "JPEG data is truncated" in meta["skipped_first"]["bad_image"]
+
+
+def test_mono8_images_give_grey_patches_as_the_bev_nodelet_passes_them_on(base):
+    from sensor_msgs.msg import Image
+
+    def mono(topic, msg, t):
+        if topic == CAM:
+            g = cv2.cvtColor(cv2.imdecode(np.frombuffer(msg.data, np.uint8), cv2.IMREAD_COLOR), cv2.COLOR_BGR2GRAY)
+            return [("/camera/image_raw", Image(header=msg.header, height=g.shape[0], width=g.shape[1], encoding="mono8",
+                                                step=g.shape[1], data=g.tobytes()), t)]
+        return [(topic, msg, t)]
+
+    out = base["root"] / "mono_out"
+    meta = extract_bag(write_variant(base, "mono", mono), base["robot"], str(out))
+    p = np.load(out / "mono.shard" / "patches.npy")
+    assert meta["samples"] >= 20 and (p[..., 0] == p[..., 1]).all() and (p[..., 1] == p[..., 2]).all()
+
+
+def test_a_raw_image_shorter_than_its_step_says_is_refused_by_the_core_rule(base):
+    from sensor_msgs.msg import Image
+
+    def short(topic, msg, t):
+        if topic == CAM:
+            return [("/camera/image_raw", Image(header=msg.header, height=480, width=640, encoding="bgr8", step=1920,
+                                                data=b"\0" * 1000), t)]
+        return [(topic, msg, t)]
+
+    why = refused(base, write_variant(base, "short_raw", short))
+    assert "bgr8 image refused: image data (1000 bytes) is shorter than 480 rows of 1920 bytes" in why, why
+
+
 def test_a_bag_without_a_sample_is_an_error_with_the_reason_and_writes_nothing(base):
     """A robot standing still, and a bag shorter than skip_start: exit 1, the reason on one line."""
     first = {}

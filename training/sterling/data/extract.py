@@ -95,16 +95,27 @@ def feet_channels(msg):
 
 
 def decode_image(msg, topic):
-    """BGR uint8 image of a sensor_msgs/Image or CompressedImage; None (with a reason) if unusable."""
+    """BGR uint8 image of a sensor_msgs/Image or CompressedImage; None (with a reason) if unusable.
+    Checked by the BEV nodelet's rules (core image_check) before decoding: a truncated JPEG, which
+    OpenCV decodes "successfully" with grey padding, is refused as the robot refuses it; the raw
+    encodings are the nodelet's, mono8 as grey in three channels as the nodelet passes it on."""
     if hasattr(msg, "format"):  # CompressedImage
-        img = cv2.imdecode(np.frombuffer(msg.data, np.uint8), cv2.IMREAD_COLOR)
+        data = bytes(msg.data)
+        try:
+            fmt, width, height = core.inspect_compressed_image(data)
+        except ValueError as e:
+            return None, f"{topic}: compressed image refused (format {msg.format!r}, {len(data)} bytes): {e}"
+        if width * height > core.DEFAULT_MAX_IMAGE_PIXELS:
+            return None, f"{topic}: {fmt} of {width} x {height} px is larger than {core.DEFAULT_MAX_IMAGE_PIXELS} px"
+        img = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)
         return (img, None) if img is not None else (None, f"{topic}: undecodable {msg.format!r} image")
     enc = msg.encoding
-    channels = {"rgb8": 3, "bgr8": 3, "mono8": 1, "rgba8": 4, "bgra8": 4}.get(enc)
-    if channels is None:
-        return None, f"{topic}: unsupported encoding {enc!r} (rgb8, bgr8, mono8, rgba8, bgra8)"
-    if msg.step < msg.width * channels or len(msg.data) < msg.step * msg.height:
-        return None, f"{topic}: image data shorter than step x height"
+    channels = core.camera_encoding_channels(enc)
+    if channels == 0:
+        return None, f"{topic}: unsupported encoding {enc!r} ({core.accepted_camera_encodings()})"
+    why = core.check_raw_image_layout(msg.width, msg.height, msg.step, channels, len(msg.data))
+    if why:
+        return None, f"{topic}: {enc} image refused: {why}"
     a = np.frombuffer(msg.data, np.uint8, count=msg.step * msg.height).reshape(msg.height, msg.step)
     a = a[:, : msg.width * channels].reshape(msg.height, msg.width, channels)
     conv = {"rgb8": cv2.COLOR_RGB2BGR, "mono8": cv2.COLOR_GRAY2BGR, "rgba8": cv2.COLOR_RGBA2BGR, "bgra8": cv2.COLOR_BGRA2BGR}
