@@ -3,6 +3,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <stdexcept>
 
@@ -40,6 +41,16 @@ void TilerParams::validate() const {
                                 std::to_string(patch_px) + "), got " + std::to_string(stride_px));
   if (!(min_valid_fraction >= 0.0 && min_valid_fraction <= 1.0))
     throw std::invalid_argument("TilerParams.min_valid_fraction must be in [0, 1]");
+}
+
+bool bevMatchesModelResolution(double bev_px_per_m, double model_px_per_m, std::string& why) {
+  if (std::isfinite(bev_px_per_m) && std::isfinite(model_px_per_m) &&
+      std::abs(bev_px_per_m - model_px_per_m) <= 1e-6 * std::abs(model_px_per_m))
+    return true;
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "the BEV has %.3f px/m but the model expects %.3f px/m", bev_px_per_m, model_px_per_m);
+  why = buf;
+  return false;
 }
 
 TilerParams tilerParamsFor(const TilerParams& requested, int model_dense_stride_px, std::string& why) {

@@ -273,9 +273,10 @@ class CostmapNodelet : public nodelet::Nodelet {
       STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: bad BEV geometry: %s", topic.c_str(), e.what());
       return "bad BEV geometry";
     }
-    if (std::abs(spec.resolution - info.px_per_m) > 1e-6 * info.px_per_m) {
-      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: the BEV has %.3f px/m but the model %s expects %.3f px/m (patch %d px = %.3f m)",
-                             topic.c_str(), spec.resolution, model_path_.c_str(), info.px_per_m, info.patch_px, info.patch_m);
+    std::string why;
+    if (!core::bevMatchesModelResolution(spec.resolution, info.px_per_m, why)) {
+      STERLING_THROTTLED(throttle_, NODELET_ERROR, "%s: %s (model %s: patch %d px = %.3f m)", topic.c_str(), why.c_str(),
+                         model_path_.c_str(), info.patch_px, info.patch_m);
       return "BEV resolution differs from the model's";
     }
     namespace enc = sensor_msgs::image_encodings;
@@ -309,7 +310,6 @@ class CostmapNodelet : public nodelet::Nodelet {
                              spec.width(), spec.height());
       return "BEV size does not match its geometry";
     }
-    std::string why;
     const std::uint64_t max_px = static_cast<std::uint64_t>(spec.width()) * spec.height();
     if (!core::checkRawImageLayout(msg->image.width, msg->image.height, msg->image.step, 3, msg->image.data.size(), max_px,
                                    why) ||

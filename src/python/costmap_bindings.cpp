@@ -191,6 +191,15 @@ void sterling::python::bindCostmap(py::module_& m) {
       py::arg("requested_stride_px"), py::arg("patch_px"), py::arg("model_dense_stride_px"),
       "(stride_px the costmap uses, why the request was not honoured or '') as the costmap nodelet decides.");
 
+  m.def(
+      "bev_matches_model_resolution",
+      [](double bev_px_per_m, double model_px_per_m) {
+        std::string why;
+        return bevMatchesModelResolution(bev_px_per_m, model_px_per_m, why) ? std::string() : why;
+      },
+      py::arg("bev_px_per_m"), py::arg("model_px_per_m"),
+      "'' when the costmap nodelet costs a BEV of this resolution with the model, else why it refuses it.");
+
   py::class_<NoveltyParams>(m, "NoveltyParams", "What a costmap does with novel terrain (~costmap/novelty, novel_cost).")
       .def(py::init([](bool enabled, double novel_cost) {
              NoveltyParams p{enabled, novel_cost};

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <string>
 
 #include "sterling/core/costmap_tiler.hpp"
 #include "fixtures.hpp"
@@ -230,4 +232,15 @@ TEST(CostmapTiler, StrideThatDoesNotDivideTheModelsPatchFallsBackToTiling) {
   want.stride_px = 32;  // divides it and is a multiple of the dense stride: used
   EXPECT_EQ(tilerParamsFor(want, 16, why).stride(), 32);
   EXPECT_TRUE(why.empty()) << why;
+}
+
+TEST(CostmapTiler, ABevOfAnotherScaleThanTheModelsPatchesIsRefused) {
+  std::string why;
+  EXPECT_TRUE(bevMatchesModelResolution(128.0, 128.0, why));
+  EXPECT_TRUE(bevMatchesModelResolution(128.0 * (1 + 1e-7), 128.0, why));
+  EXPECT_TRUE(why.empty());
+  EXPECT_FALSE(bevMatchesModelResolution(100.0, 128.0, why));
+  EXPECT_EQ(why, "the BEV has 100.000 px/m but the model expects 128.000 px/m");
+  EXPECT_FALSE(bevMatchesModelResolution(std::nan(""), 128.0, why));
+  EXPECT_FALSE(bevMatchesModelResolution(128.0, std::numeric_limits<double>::infinity(), why));
 }

@@ -326,6 +326,42 @@ def test_costmap_stride_from_the_robot_yaml_as_the_nodelet_decides(tmp_path, cap
         costmap_tiler(load_robot(str(tmp_path / "bad.yaml")), CostSource("fully-supervised", gt_costs={}))
 
 
+def test_a_model_of_another_patch_scale_is_refused_as_the_costmap_nodelet_refuses_its_bevs(tmp_path):
+    """A model exported at another px/m than the robot's BEV: the costmap nodelet publishes no costmap
+    at all with it (core bevMatchesModelResolution), so the benchmark refuses it for that robot file
+    instead of measuring a costmap the robot never has."""
+    import torch
+
+    from sterling.bench.trial import CostSource, costmap_tiler
+    from sterling.export import export_model
+    from sterling.models import RankHead, VisualEncoder
+    from sterling.robot import load_robot
+
+    spot = load_robot("spot")
+    torch.manual_seed(0)
+    export_model(VisualEncoder().eval(), RankHead().eval(), str(tmp_path / "m.pt"),
+                 {"patch_px": 64, "patch_m": 0.4, "method": "test"}, np.zeros((2, 64, 64, 3), np.uint8))  # 160 px/m
+    with pytest.raises(ConfigError, match=r"bev.resolution: the BEV has 128.000 px/m but the model expects 160.000 px/m"):
+        costmap_tiler(spot, CostSource("sterling", str(tmp_path / "m.pt")))
+    import sterling._core as core
+
+    assert core.bev_matches_model_resolution(128.0, 128.0) == ""
+
+
+def test_novel_cells_are_counted_as_the_nodelet_counts_them_seen_cells_only():
+    """The benchmark's novel-cell count goes through the costs' layout, as model::Costmapper counts
+    them: a flagged square that the assembled costmap leaves unseen is not a novel cell."""
+    from sterling.bench.trial import CostSource
+
+    class Flags:
+        def __init__(self, cost):
+            self.cost = np.asarray(cost, np.float32)
+
+    s = CostSource("sterling")
+    s._count_novel(Flags([[0.3, -1.0, 1.0], [-1.0, 0.5, 0.5]]), Flags([[1.0, 1.0, 1.0], [0.0, 0.0, 1.0]]))
+    assert s.novel_cells == 3  # the flagged unseen cell (-1) is not counted
+
+
 def _fake_steps(calls, fail_with=None):
     """A stand-in for prepare._run_step (the `python3 -m sterling <step>` processes of the benchmark's preparation): it
     writes the file each step promises (an empty placeholder) and exits 0, except fit-utility of

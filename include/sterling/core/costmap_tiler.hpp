@@ -62,6 +62,12 @@ struct TilerParams {
 /// both decide through this.
 TilerParams tilerParamsFor(const TilerParams& requested, int model_dense_stride_px, std::string& why);
 
+/// True when a BEV of `bev_px_per_m` can be costed by a model whose patches are `model_px_per_m`
+/// (patch_px / patch_m; equal within 1e-6 relative): a patch of another scale is another terrain
+/// size to the model. False with `why` (both resolutions) otherwise: the costmap nodelet refuses
+/// such BEVs, and the benchmark such a model for the robot file.
+bool bevMatchesModelResolution(double bev_px_per_m, double model_px_per_m, std::string& why);
+
 /// The cells of one BEV frame that go to the model, as a contiguous uint8 RGB [N, 3, px, px] batch
 /// (in dense layout the squares overlap: the exact per-patch reference of the dense costs).
 struct TileBatch {

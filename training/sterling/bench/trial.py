@@ -52,6 +52,10 @@ def costmap_tiler(robot, source):
     dense mode, decided by the same core function as the nodelet (tiling, with a warning, otherwise)."""
     requested = robot.costmap["stride_px"]
     if source.model is not None:
+        why = core.bev_matches_model_resolution(robot.bev_spec().resolution, float(source.meta["px_per_m"]))
+        if why:  # the robot would publish no costmap at all with this model
+            raise ConfigError(robot.path, "bev.resolution", f"{why} ({source.model_path}): the costmap nodelet "
+                                                            "refuses every BEV of this robot file with this model")
         patch_px, model_stride = source.meta["patch_px"], int(source.meta.get("dense_stride_px", 0))
     else:  # ground truth costs any square: its cells are cut as overlapping tiles
         patch_px, model_stride = robot.patch["px"], requested or robot.patch["px"]
@@ -75,7 +79,7 @@ class CostSource:
     def __init__(self, method, model_path=None, gt_costs=None, threads=1, preference_order=None, novelty=None):
         self.meta = None
         self.method = method
-        self.model = None
+        self.model, self.model_path = None, model_path
         self.gt = gt_costs
         self._centres = None
         if model_path is not None:
@@ -104,7 +108,8 @@ class CostSource:
         if novelty is not None and novelty.enabled and nov:
             self.detector = core.NoveltyDetector(self.model.novelty_bank_features().numpy(), int(nov["k"]),
                                                  float(nov["threshold"]))
-        self.novel_cells = 0  # cells costed as novel so far
+        self.novel_cells = 0  # seen costmap cells costed as novel so far (as the nodelet's diagnostics count)
+        self._novel = None  # the current frame's novelty flags per costed square
 
     @property
     def uses_terrain(self):
@@ -114,6 +119,7 @@ class CostSource:
         """The frame's core.TerrainCostmap as the costmap nodelet (model::Costmapper) computes it: tiled
         patches, or the whole BEV through the model's dense methods when the tiler is dense; with a
         runtime order or novelty, features first and their costs from them (one encoder pass)."""
+        self._novel = None
         if self.model is not None and tiler.dense:
             x = self.torch.from_numpy(tiler.whole_image(bev, True))
             with self.torch.no_grad():
@@ -123,13 +129,26 @@ class CostSource:
                 else:
                     dense = self.model.dense(x)[0].numpy()
                     dense = core.mark_invalid_costs_unseen(dense.ravel().astype(np.float32))[0].reshape(dense.shape)
-            return tiler.assemble_dense(dense, int(self.meta["dense_stride_px"]), valid)
+            stride = int(self.meta["dense_stride_px"])
+            cm = tiler.assemble_dense(dense, stride, valid)
+            if self._novel is not None:
+                self._count_novel(cm, tiler.assemble_dense(self._novel.reshape(dense.shape), stride, valid))
+            return cm
         chw, cells = tiler.tile(bev, valid, True)
         costs = self.costs(chw, cells, tiler, world, true_pose) if len(cells) else np.zeros(0, np.float32)
-        return tiler.assemble(cells.tolist(), costs.tolist())
+        cm = tiler.assemble(cells.tolist(), costs.tolist())
+        if self._novel is not None:
+            self._count_novel(cm, tiler.assemble(cells.tolist(), self._novel.tolist()))
+        return cm
+
+    def _count_novel(self, costmap, flags):
+        """As model::Costmapper: the flags go through the costs' layout, and a novel cell is one that
+        is flagged and seen (dense: the assembled squares only, unseen masked)."""
+        self.novel_cells += int(((np.asarray(flags.cost) > 0.5) & (np.asarray(costmap.cost) >= 0.0)).sum())
 
     def _costs_of(self, features):
-        """Costs of encoder features: the runtime order's cluster costs or the model's head, then novelty."""
+        """Costs of encoder features: the runtime order's cluster costs or the model's head, then novelty
+        (its flags kept for _count_novel)."""
         if self.runtime_costs is not None:
             costs = core.costs_by_cluster(features, self.centers, self.runtime_costs)
         else:
@@ -138,7 +157,7 @@ class CostSource:
         costs, _ = core.mark_invalid_costs_unseen(costs)
         if self.detector is not None:
             costs, novel = self.detector.apply(features, costs, self.novelty.novel_cost)
-            self.novel_cells += int(novel.sum())
+            self._novel = np.asarray(novel, np.float32)
         return costs
 
     def costs(self, chw, cells, tiler, world, true_pose):
