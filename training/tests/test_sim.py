@@ -1,5 +1,6 @@
 """Simulator: determinism, geometry, configured feel, look-alikes, bag contents, bad world files."""
 import hashlib
+import math
 import os
 import subprocess
 import textwrap
@@ -614,21 +615,27 @@ regions:
                           "feel: {vibration_gain: -1}\n", "feel_bad2"))
 
 
-@pytest.mark.parametrize("name, value, kind, lo, hi, match", [
-    ("~scan", "false", bool, None, None, r"~scan must be true or false, got 'false'"),  # bool("false") was True
-    ("~speed", "fast", float, 0.01, 100.0, r"~speed must be a finite number, got 'fast'"),
-    ("~speed", float("nan"), float, 0.01, 100.0, r"~speed must be a finite number"),
-    ("~speed", 0.0, float, 0.01, 100.0, r"~speed must be in \[0.01, 100.0\], got 0.0"),
-    ("~seed", 1.5, int, 0, None, r"~seed must be an integer, got 1.5"),
-    ("~seed", 2**32, int, 0, 2**32 - 1, r"~seed must be in \[0, 4294967295\]"),
-    ("~duration", -1.0, float, 0.0, None, r"~duration must be >= 0.0, got -1.0"),
-    ("~cmd_timeout", True, float, 0.01, 60.0, r"~cmd_timeout must be a finite number, got True"),
+@pytest.mark.parametrize("name, value, match", [
+    ("scan", "false", r"/sim: scan: expected true or false, got 'false'"),  # bool("false") was True
+    ("speed", "fast", r"/sim: speed: expected a number, got 'fast'"),
+    ("speed", float("nan"), r"/sim: speed: must be finite"),
+    ("speed", 0.0, r"/sim: speed: must be >= 0.01, got 0.0"),
+    ("seed", 1.5, r"/sim: seed: expected an integer, got 1.5"),
+    ("seed", 2**32, r"/sim: seed: must be <= 4294967295"),
+    ("duration", -1.0, r"/sim: duration: must be >= 0.0, got -1.0"),
+    ("cmd_timeout", True, r"/sim: cmd_timeout: expected a number, got True"),
+    ("start", [1.0, 2.0], r"/sim: start: expected \[x m, y m, yaw deg\]"),
+    ("start", [1.0, True, 0.0], r"/sim: start: expected a list of numbers"),
+    ("world", 3, r"/sim: world: expected a string, got 3"),
+    ("cmd_timout", 1.0, r"/sim: cmd_timout: unknown key"),  # a typo kept the default silently
 ])
-def test_the_sim_nodes_parameters_are_typed_and_bounded(monkeypatch, name, value, kind, lo, hi, match):
-    import sterling.sim.node as node
+def test_the_sim_nodes_parameters_are_typed_and_bounded(name, value, match):
+    from sterling.config import ConfigError
+    from sterling.sim.node import node_params
 
-    monkeypatch.setattr(node.rospy, "get_param", lambda key, default=None: value if key == name else default)
-    with pytest.raises(ValueError, match=match):
-        node._param(name, None, kind, lo, hi)
-    monkeypatch.setattr(node.rospy, "get_param", lambda key, default=None: default)
-    assert node._param("~scan", True, bool) is True and node._param("~seed", 3, int, 0) == 3
+    with pytest.raises(ConfigError, match=match):
+        node_params({name: value}, "/sim")
+    p = node_params({"seed": 3, "start": [1, 2, 90], "speed": 2.0}, "/sim")
+    assert p["seed"] == 3 and p["scan"] is True and p["publish_clock"] is True  # speed != 1: its own /clock
+    assert p["start"] == (1.0, 2.0, pytest.approx(math.pi / 2)) and p["world"] == "campus"
+    assert node_params({}, "/sim")["publish_clock"] is False and node_params({}, "/sim")["start"] is None

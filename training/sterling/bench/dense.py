@@ -6,6 +6,8 @@ import numpy as np
 
 import sterling._core as core
 
+from .trial import min_valid_fraction
+
 
 def square_terrains(world, pose, centres, half):
     """The terrain id of each square (base_link centres [N, 2], `half` m from centre to just inside its
@@ -36,7 +38,7 @@ def dense_agreement(model, meta, robot, world, frames, seed, stride=16, progress
     rng = np.random.default_rng(seed + 1)
     projector = core.BevProjector(robot.camera.model(), robot.bev_spec())
     px = meta["patch_px"]
-    tiler = core.CostmapTiler(robot.bev_spec(), px, robot.patch["min_valid_fraction"], stride)
+    tiler = core.CostmapTiler(robot.bev_spec(), px, min_valid_fraction(robot), stride)  # the costmap nodelet's, not the training patches'
     empty = tiler.assemble([], [])
     centres = np.array([empty.cell_centre(k // tiler.cols, k % tiler.cols) for k in range(tiler.rows * tiler.cols)])
     half = 0.5 * px / robot.bev_spec().resolution - 0.05  # m, the square's corners, just inside

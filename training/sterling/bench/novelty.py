@@ -8,6 +8,7 @@ import numpy as np
 import sterling._core as core
 
 from .dense import square_terrains
+from .trial import min_valid_fraction
 
 
 def novelty_by_terrain(model, meta, robot, world, frames, seed, progress=None):
@@ -25,7 +26,7 @@ def novelty_by_terrain(model, meta, robot, world, frames, seed, progress=None):
     rng = np.random.default_rng(seed + 1)
     projector = core.BevProjector(robot.camera.model(), robot.bev_spec())
     px = meta["patch_px"]
-    tiler = core.CostmapTiler(robot.bev_spec(), px, robot.patch["min_valid_fraction"], 0)
+    tiler = core.CostmapTiler(robot.bev_spec(), px, min_valid_fraction(robot), 0)  # the costmap nodelet's
     empty = tiler.assemble([], [])
     centres = np.array([empty.cell_centre(k // tiler.cols, k % tiler.cols) for k in range(tiler.rows * tiler.cols)])
     half = 0.5 * px / robot.bev_spec().resolution - 0.05

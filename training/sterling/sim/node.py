@@ -28,48 +28,41 @@ from sensor_msgs.msg import Image
 from std_msgs.msg import String
 from tf2_msgs.msg import TFMessage
 
-from ..config import SEED_MAX
+from ..config import SEED_MAX, Section
 from ..robot import load_robot
 from .rosio import POSE_TOPIC, TERRAIN_MAP_TOPIC, MessageFactory, stamp, yaw_quat
 from .simulator import Simulator, world_start
 from .world import World
 
 
-def _param(name, default, kind, lo=None, hi=None):
-    """~name as `kind` (bool, int or float) within [lo, hi]: a ValueError naming it otherwise (bool("false")
-    was True; float("fast") a bare traceback)."""
-    value = rospy.get_param(name, default)
-    if kind is bool:
-        if not isinstance(value, bool):
-            raise ValueError(f"{name} must be true or false, got {value!r}")
-        return value
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
-    if kind is int and value != int(value):
-        raise ValueError(f"{name} must be an integer, got {value!r}")
-    if (lo is not None and value < lo) or (hi is not None and value > hi):
-        bound = f">= {lo}" if hi is None else f"<= {hi}" if lo is None else f"in [{lo}, {hi}]"
-        raise ValueError(f"{name} must be {bound}, got {value!r}")
-    return kind(value)
+def node_params(private, node_name):
+    """The node's private parameters (`rospy.get_param("~")`), typed and bounded by config.Section as
+    every YAML of the project is: a value of the wrong type or range, or an unknown key (a typo such
+    as `~cmd_timout`), is a ConfigError naming the node and the parameter (bool("false") was True)."""
+    s = Section(private if isinstance(private, dict) else {}, node_name)
+    p = dict(world=s.string("world", "campus"), robot=s.string("robot", "spot"),
+             seed=s.number("seed", 0, lo=0, hi=SEED_MAX, integer=True),
+             speed=s.number("speed", 1.0, lo=0.01, hi=100.0))
+    start = s.vector("start", default=[])
+    if start and len(start) != 3:
+        raise s.error("start", f"expected [x m, y m, yaw deg], got {start!r}")
+    p["start"] = (start[0], start[1], math.radians(start[2])) if start else None
+    p.update(publish_clock=s.boolean("publish_clock", p["speed"] != 1.0),
+             cmd_timeout=s.number("cmd_timeout", 0.5, lo=0.01, hi=60.0),
+             duration=s.number("duration", 0.0, lo=0.0), scan=s.boolean("scan", True))
+    s.reject_unknown()
+    return p
 
 
 class SimNode:
     def __init__(self):
-        world = World(rospy.get_param("~world", "campus"))
-        robot = load_robot(rospy.get_param("~robot", "spot"))
-        start = rospy.get_param("~start", [])
-        if start:
-            if len(start) != 3 or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in start):
-                raise ValueError(f"~start must be [x m, y m, yaw deg], got {start!r}")
-            start = (float(start[0]), float(start[1]), math.radians(float(start[2])))
-        else:
-            start = tuple(world_start(world))
-        self.speed = _param("~speed", 1.0, float, 0.01, 100.0)
-        self.publish_clock = _param("~publish_clock", self.speed != 1.0, bool)
-        self.cmd_timeout = _param("~cmd_timeout", 0.5, float, 0.01, 60.0)
-        self.duration = _param("~duration", 0.0, float, 0.0, None)
-        self.sim = Simulator(world, robot, seed=_param("~seed", 0, int, 0, SEED_MAX), start=start,
-                             t0=_start_time(self.publish_clock), scan=_param("~scan", True, bool))
+        p = node_params(rospy.get_param("~", {}), rospy.get_name())
+        world = World(p["world"])
+        robot = load_robot(p["robot"])
+        start = p["start"] or tuple(world_start(world))
+        self.speed, self.publish_clock = p["speed"], p["publish_clock"]
+        self.cmd_timeout, self.duration = p["cmd_timeout"], p["duration"]
+        self.sim = Simulator(world, robot, seed=p["seed"], start=start, t0=_start_time(self.publish_clock), scan=p["scan"])
         self.factory = MessageFactory(robot)
         self.pubs = {}
         self.lock = threading.Lock()
