@@ -191,11 +191,9 @@ InputReport Navigator::odometry(double stamp, const Pose2D& pose, double speed, 
 
 InputReport Navigator::odometry(double stamp, double x, double y, double qw, double qx, double qy, double qz,
                                 double speed, double now) {
-  const double n = std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
-  if (!std::isfinite(n) || std::abs(n - 1.0) > 0.05)
-    return refuse(InputResult::kInvalid, format("odometry: orientation quaternion has norm %.3g (must be 1 +- 0.05)", n));
-  qw /= n, qx /= n, qy /= n, qz /= n;
-  const double yaw = std::atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz));
+  double yaw = 0.0;
+  std::string why;
+  if (!yawFromQuaternion(qw, qx, qy, qz, yaw, why)) return refuse(InputResult::kInvalid, "odometry: " + why);
   return odometry(stamp, Pose2D{x, y, yaw}, speed, now);
 }
 

@@ -1,6 +1,7 @@
 #include "sterling/core/se2.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 namespace sterling {
 namespace core {
@@ -32,6 +33,19 @@ double Pose2D::distanceTo(const Pose2D& o) const { return std::hypot(x - o.x, y 
 
 bool Pose2D::isFinite() const {
   return std::isfinite(x) && std::isfinite(y) && std::isfinite(theta);
+}
+
+bool yawFromQuaternion(double w, double x, double y, double z, double& yaw, std::string& why) {
+  const double n = std::sqrt(w * w + x * x + y * y + z * z);
+  if (!std::isfinite(n) || std::abs(n - 1.0) > 0.05) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "orientation quaternion has norm %.3g (must be 1 +- 0.05)", n);
+    why = buf;
+    return false;
+  }
+  w /= n, x /= n, y /= n, z /= n;
+  yaw = std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
+  return true;
 }
 
 }  // namespace core

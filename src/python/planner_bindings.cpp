@@ -18,6 +18,17 @@ using namespace sterling::python;
 
 void sterling::python::bindPlanner(py::module_& m) {
   m.def("wrap_angle", &wrapAngle, py::arg("angle"));
+  m.def(
+      "yaw_from_quaternion",
+      [](double w, double x, double y, double z) {
+        double yaw = 0.0;
+        std::string why;
+        if (!yawFromQuaternion(w, x, y, z, yaw, why)) return py::make_tuple(py::none(), why);
+        return py::make_tuple(yaw, std::string());
+      },
+      py::arg("w"), py::arg("x"), py::arg("y"), py::arg("z"),
+      "(yaw rad, '') of an orientation quaternion, or (None, why) unless its norm is 1 +- 0.05: the\n"
+      "planner's rule for odometry.");
 
   py::class_<CostGrid>(m, "CostGrid", "A cost grid in the odometry frame (OccupancyGrid layout).")
       .def_static(

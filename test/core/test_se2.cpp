@@ -1,11 +1,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "sterling/core/se2.hpp"
 
 using sterling::core::Pose2D;
 using sterling::core::wrapAngle;
+using sterling::core::yawFromQuaternion;
 
 TEST(Pose2D, ComposeWithInverseIsIdentity) {
   const Pose2D p{1.5, -2.0, 2.7};
@@ -41,4 +43,18 @@ TEST(Pose2D, FinitenessCheck) {
   EXPECT_TRUE((Pose2D{0, 0, 0}).isFinite());
   EXPECT_FALSE((Pose2D{NAN, 0, 0}).isFinite());
   EXPECT_FALSE((Pose2D{0, 0, INFINITY}).isFinite());
+}
+
+TEST(Se2, YawFromAUnitQuaternionAndRefusalOfOthers) {
+  double yaw = 0.0;
+  std::string why;
+  ASSERT_TRUE(yawFromQuaternion(std::cos(0.5), 0.0, 0.0, std::sin(0.5), yaw, why));
+  EXPECT_NEAR(yaw, 1.0, 1e-12);
+  // Slightly off unit: normalised first (the unnormalised formula gives 1.066 at norm 1.04).
+  ASSERT_TRUE(yawFromQuaternion(1.04 * std::cos(0.5), 0.0, 0.0, 1.04 * std::sin(0.5), yaw, why));
+  EXPECT_NEAR(yaw, 1.0, 1e-12);
+  EXPECT_FALSE(yawFromQuaternion(0.0, 0.0, 0.0, 0.0, yaw, why));
+  EXPECT_EQ(why, "orientation quaternion has norm 0 (must be 1 +- 0.05)");
+  EXPECT_FALSE(yawFromQuaternion(1.1, 0.0, 0.0, 0.0, yaw, why));
+  EXPECT_FALSE(yawFromQuaternion(std::nan(""), 0.0, 0.0, 1.0, yaw, why));
 }

@@ -10,6 +10,7 @@ another clock) is extracted with a warning naming the topic.
 import copy
 import json
 import logging
+import math
 import os
 import subprocess
 
@@ -499,3 +500,34 @@ def test_streamed_patches_file_is_a_plain_npy(tmp_path):
     empty = NpyAppender(str(tmp_path / "e.npy"), np.uint8, (4, 4, 3))
     empty.close()
     assert np.load(str(tmp_path / "e.npy")).shape == (0, 4, 4, 3)
+
+
+def test_odometry_with_a_non_unit_quaternion_is_skipped_as_the_planner_refuses_it(base):
+    """A driver's zero or far-from-unit orientation is refused by the planner's rule (core
+    yaw_from_quaternion), counted and bridged over; a slightly unnormalised one is normalised (the
+    formula used here before read yaw 1.0 at norm 1.04 as 1.066 rad)."""
+    import sterling._core as core
+
+    assert core.yaw_from_quaternion(1.1, 0.0, 0.0, 0.0) == (None, "orientation quaternion has norm 1.1 (must be 1 +- 0.05)")
+    yaw, why = core.yaw_from_quaternion(math.cos(0.5) * 1.04, 0.0, 0.0, math.sin(0.5) * 1.04)
+    assert why == "" and yaw == pytest.approx(1.0)
+    n = [0]
+
+    def bad_q(topic, msg, t):
+        if topic == "/odom":
+            n[0] += 1
+            if n[0] % 10 == 0:
+                msg.pose.pose.orientation.w *= 2.0
+        return [(topic, msg, t)]
+
+    meta = extract_bag(write_variant(base, "bad_q", bad_q), base["robot"], str(base["root"] / "bad_q_out"))
+    assert meta["skipped"]["odometry_invalid"] == n[0] // 10
+    assert "quaternion has norm" in meta["skipped_first"]["odometry_invalid"]
+
+    def zero_q(topic, msg, t):
+        if topic == "/odom":
+            msg.pose.pose.orientation.w = msg.pose.pose.orientation.z = 0.0
+        return [(topic, msg, t)]
+
+    why = refused(base, write_variant(base, "zero_q", zero_q))
+    assert "/odom has no usable message: odometry_invalid" in why and "quaternion has norm 0" in why, why

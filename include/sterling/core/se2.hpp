@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 
 namespace sterling {
 namespace core {
@@ -25,6 +26,12 @@ struct Pose2D {
 
 /// Wraps an angle to (-pi, pi].
 double wrapAngle(double angle);
+
+/// Heading (rad) of an orientation quaternion (w, x, y, z) about the vertical: false, and `why`
+/// naming the norm, unless the quaternion's norm is 1 +- 0.05 (a driver's uninitialised or
+/// unnormalised orientation: its yaw would be wrong). The planner's odometry and `extract` both read
+/// odometry's heading through this.
+bool yawFromQuaternion(double w, double x, double y, double z, double& yaw, std::string& why);
 
 }  // namespace core
 }  // namespace sterling

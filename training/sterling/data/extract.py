@@ -122,10 +122,6 @@ def decode_image(msg, topic):
     return (cv2.cvtColor(a, conv[enc]) if enc in conv else a.copy()), None
 
 
-def _quat_yaw(q):
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-
-
 def _T_from_tf(tf):
     t, q = tf.transform.translation, tf.transform.rotation
     x, y, z, w = q.x, q.y, q.z, q.w
@@ -366,16 +362,23 @@ def _extract(bag, bag_path, robot, image_topic, writer, opt, progress, info):
             if t == 0.0:
                 faults.add("odometry_stamp_0", f"{topic} stamped 0")
                 continue
+            q = p.orientation
+            yaw, why = core.yaw_from_quaternion(q.w, q.x, q.y, q.z)  # the planner's rule
+            if yaw is None or not (math.isfinite(p.position.x) and math.isfinite(p.position.y)):
+                faults.add("odometry_invalid", f"{topic} at {t:.3f} s: {why or 'non-finite position'} (the planner "
+                                               "refuses such odometry)")
+                continue
             odom_stamps.append(t)
             lags.setdefault(topic, array.array("d")).append(bag_t.to_sec() - t)
-            odom.add(t, p.position.x, p.position.y, _quat_yaw(p.orientation))
+            odom.add(t, p.position.x, p.position.y, yaw)
         elif topic == TERRAIN_TOPIC:
             labels.append((msg.header.stamp.to_sec(), msg.id, bool(msg.overlay)))
         else:
             terrain_names = list(msg.names)
     label_t = [l[0] for l in labels]
     if not odom.t:
-        raise ExtractError(f"{bag_path}: {robot.odom_topic}: every message is stamped 0 (header.stamp)")
+        why = next((faults.text(k) for k in ("odometry_invalid", "odometry_stamp_0") if faults.get(k)), "no message")
+        raise ExtractError(f"{bag_path}: {robot.odom_topic} has no usable message: {why}")
     _check_rate(bag_path, "odometry", robot.odom_topic, odom_stamps, robot.odom_rate, measured_rates)
     odom_gap = max(0.2, 4.0 / robot.odom_rate)  # s: an image between poses further apart has no pose
 
