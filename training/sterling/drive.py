@@ -169,9 +169,13 @@ def _restore_logging(saved):
 def check_model(model, use_terrain):
     """Refuses, before anything starts, a run whose planner would wait for costmaps forever."""
     if model:
-        from .export import check_exported
+        from .export import check_exported, cpp_loader_refusal
+        from .io import InputError
 
         check_exported(model)
+        why = cpp_loader_refusal(model)
+        if why:
+            raise InputError(model, f"the costmap nodelet's loader refuses it: {why}")
     elif use_terrain:
         raise ValueError("drive: --model is required (an exported TorchScript cost model from `python3 -m sterling "
                          "export`), or --geometric for the planner without its terrain term")

@@ -110,8 +110,42 @@ def export_model(visual, head, out_path, metadata, sample_patches, threads=0, no
                                f"or leaves [0, 1]")
         if json.loads(extra[METADATA])["format_version"] != FORMAT_VERSION:
             raise RuntimeError(f"{out_path}: metadata did not round-trip")
+        why = cpp_loader_refusal(tmp).replace(tmp, out_path)  # the nodelet's own loader, before publishing
+        if why:
+            raise RuntimeError(f"{out_path}: the costmap nodelet's loader refuses the export: {why}")
     log.info("exported %s (max |TorchScript - eager| = %.2e on %d patches)", out_path, diff, len(x))
     return diff
+
+
+def model_check_path():
+    """The C++ loader's check tool (`model_check`, the costmap nodelet's TorchCostModel) of the build
+    or install space this `sterling._core` comes from (PREFIX/lib/sterling/model_check beside
+    PREFIX/lib/python3/dist-packages/sterling), or None."""
+    from pathlib import Path
+
+    import sterling._core as core
+
+    tool = Path(core.__file__).resolve().parents[3] / "sterling" / "model_check"
+    return str(tool) if os.access(tool, os.X_OK) else None
+
+
+def cpp_loader_refusal(path):
+    """'' when the costmap nodelet's loader (libtorch, through `model_check`) accepts the model file,
+    else its reason. Its contract is stricter than what Python reads (patch_px in [8, 512], a dense
+    stride dividing the patch, px_per_m consistent, a probe batch): a file `export` wrote or `drive`
+    starts with must be one the robot loads. Without the tool (a Python-only checkout) '' with a
+    warning: nothing to compare with."""
+    import subprocess
+
+    tool = model_check_path()
+    if tool is None:
+        log.warning("%s: not checked by the C++ loader (no model_check beside sterling._core)", path)
+        return ""
+    p = subprocess.run([tool, path], capture_output=True, text=True, timeout=300)
+    if p.returncode == 0:
+        return ""
+    lines = [line for line in (p.stderr + p.stdout).splitlines() if line.strip()]
+    return lines[-1] if lines else f"model_check exited {p.returncode}"
 
 
 def load_exported(path):

@@ -205,9 +205,15 @@ def test_simulate_refuses_nonsensical_numbers(tmp_path, option, args):
 @pytest.fixture
 def no_roslaunch(monkeypatch):
     import sterling.drive
+    from sterling.export import model_check_path
+
+    popen = sterling.drive.subprocess.Popen
 
     def refuse(*a, **k):
-        raise AssertionError(f"drive started a process: {a[0] if a else k}")
+        argv = a[0] if a else k.get("args")
+        if argv and argv[0] == model_check_path():  # the C++ loader's check, before anything is launched
+            return popen(*a, **k)
+        raise AssertionError(f"drive started a process: {argv}")
 
     monkeypatch.setattr(sterling.drive.subprocess, "Popen", refuse)
 
@@ -226,6 +232,36 @@ def test_drive_refuses_a_missing_or_invalid_model_before_roslaunch(files, cli, n
     else:
         assert f"{model}:" in line, line
         assert {"missing model": "no such file"}.get(case, "not an exported TorchScript cost model") in line, line
+    assert not out.exists()
+
+
+def test_export_and_drive_refuse_a_model_the_costmap_nodelets_loader_refuses(cli, no_roslaunch, tmp_path):
+    """The C++ loader (model_check, the costmap nodelet's TorchCostModel) checks more than Python
+    reads (here patch_m > 0): export refuses and writes nothing; an export whose metadata was edited
+    afterwards passes Python's check but not the robot's, and drive refuses it before roslaunch."""
+    import torch
+
+    from sterling.export import METADATA, export_model
+    from sterling.models import RankHead, VisualEncoder
+
+    torch.manual_seed(0)
+    with pytest.raises(RuntimeError, match=r"bad.pt: the costmap nodelet's loader refuses the export: .*patch_m must be > 0"):
+        export_model(VisualEncoder().eval(), RankHead().eval(), str(tmp_path / "bad.pt"),
+                     {"patch_px": 64, "patch_m": -0.5, "method": "test"}, np.zeros((2, 64, 64, 3), np.uint8))
+    assert os.listdir(tmp_path) == []  # no output, no .part left
+    good = str(tmp_path / "good.pt")
+    export_model(VisualEncoder().eval(), RankHead().eval(), good, {"patch_px": 64, "patch_m": 0.5, "method": "test"},
+                 np.zeros((2, 64, 64, 3), np.uint8))
+    extra = {METADATA: ""}
+    m = torch.jit.load(good, _extra_files=extra)
+    meta = json.loads(extra[METADATA])
+    meta["patch_m"] = -0.5
+    edited = str(tmp_path / "edited.pt")
+    torch.jit.save(m, edited, _extra_files={METADATA: json.dumps(meta)})
+    out = tmp_path / "drive"
+    rc, text = cli("drive", "--world", "env1", "--out", str(out), "--model", edited)
+    line = one_error_line(text)
+    assert rc == 2 and f"{edited}: the costmap nodelet's loader refuses it" in line and "patch_m must be > 0" in line, line
     assert not out.exists()
 
 
