@@ -64,11 +64,15 @@ RCA_BAND_HZ = (1.0, 30.0)  # Hz, the vibration band of Castro et al.
 RCA_MIN_SPEED = 0.2        # m/s, slower samples (standing, turning in place) carry no vibration target
 
 
-def imu_roughness(psd_imu, speed, rate=200.0, band=RCA_BAND_HZ, min_speed=RCA_MIN_SPEED):
+def imu_roughness(psd_imu, speed, rate=200.0, band=RCA_BAND_HZ, min_speed=RCA_MIN_SPEED, window_length=None):
     """log10 of the vertical acceleration's (channel 2) power in `band` per m/s of `speed`, per sample;
-    NaN where the robot moved slower than `min_speed` (no vibration to normalise)."""
+    NaN where the robot moved slower than `min_speed` (no vibration to normalise). Bin k is at
+    k * rate / window_length Hz, as the core's periodogram puts it (the shard's streams.imu.
+    window_length; a configured `bins` keeps the lowest bins of that axis); without it (shards before
+    2026-12-24) the window is taken as the full spectrum's, 2 * (bins - 1) samples."""
     n_bins = psd_imu.shape[1]
-    freqs = np.arange(n_bins) * rate / (2 * (n_bins - 1))
+    n = window_length if window_length else 2 * (n_bins - 1)
+    freqs = np.arange(n_bins) * rate / n
     sel = (freqs >= band[0]) & (freqs <= band[1])
     speed = np.asarray(speed, np.float64)
     power = psd_imu[:, sel, 2].sum(axis=1) / np.maximum(speed, min_speed)
@@ -89,7 +93,9 @@ def targets(data, method, order, scale_from=None):
         y = np.array([rank[data.terrain_names[l]] / max(n - 1, 1) if l >= 0 else np.nan for l in data.label], np.float32)
         return y
     if method == "rca":
-        rough = lambda d: imu_roughness(d.psd["imu"], d.speed, float(d.shards[0].meta["streams"]["imu"]["rate"]))
+        def rough(d):
+            imu = d.shards[0].meta["streams"]["imu"]
+            return imu_roughness(d.psd["imu"], d.speed, float(imu["rate"]), window_length=imu.get("window_length"))
         r = rough(data)
         ref = r if scale_from is None else rough(scale_from)
         ref = ref[np.isfinite(ref)]

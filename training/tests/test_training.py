@@ -518,6 +518,12 @@ def test_rca_vibration_is_the_1_to_30_hz_power_per_metre_per_second():
     r = imu_roughness(psd, np.array([1.0, 2.0, 1.0, RCA_MIN_SPEED / 2]), rate=200.0)
     assert r[0] == pytest.approx(0.0, abs=1e-6) and r[1] == pytest.approx(r[0]) and r[2] == pytest.approx(r[0])
     assert np.isnan(r[3])
+    # A configured `bins` keeps the lowest bins of the window's axis: 50 bins of a 400-sample window
+    # at 200 Hz are 0..24.5 Hz in 0.5 Hz steps (the full spectrum's axis put bin 50 at 102 Hz).
+    short = np.zeros((1, 50, 3))
+    short[0, 40, 2] = 1.0  # 20 Hz: in the band
+    assert imu_roughness(short, np.array([1.0]), rate=200.0, window_length=400)[0] == pytest.approx(0.0, abs=1e-6)
+    assert imu_roughness(short, np.array([1.0]), rate=200.0)[0] < -8  # the old axis: 81.6 Hz, outside
 
 
 def test_two_ranks_under_torchrun_follow_the_loss_curve_of_one_process(data, tmp_path):

@@ -502,8 +502,8 @@ def _extract(bag, bag_path, robot, image_topic, writer, opt, progress, info):
     meta = {
         "bag": os.path.abspath(bag_path), "robot": robot.name, "robot_config": robot.path, "samples": n,
         "patch_px": robot.patch["px"], "patch_m": robot.patch["m"], "bev": robot.bev,
-        "streams": {s.name: {"topic": s.topic, "rate": s.rate, "channels": s.channels,
-                             "bins": window.bin_count(s.name)} for s in robot.streams.values()},
+        "streams": {s.name: {"topic": s.topic, "rate": s.rate, "channels": s.channels, "bins": window.bin_count(s.name),
+                             "window_length": window.window_length(s.name)} for s in robot.streams.values()},
         "terrain_names": terrain_names, "skipped": dict(faults.count), "skipped_first": dict(faults.first),
         "ipt_not_ok": ipt_reasons, "measured_rates": measured_rates,
         "extrinsics_from": extrinsics_from, "intrinsics_from": intrinsics_from, "camera_frame": camera_frame,
