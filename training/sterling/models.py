@@ -147,7 +147,12 @@ class TierHead(nn.Module):
         self.register_buffer("costs", costs)
 
     def forward(self, phi):
-        return self.costs[torch.cdist(phi, self.centers).argmin(dim=1)]
+        # As core::costsByCluster: exact distances (cdist's matrix-product shortcut for larger batches
+        # can break near-ties the other way), and a non-finite feature has no cost (NaN, which the
+        # nodelet makes an unseen cell).
+        d = torch.cdist(phi, self.centers, compute_mode="donot_use_mm_for_euclid_dist")
+        cost = self.costs[d.argmin(dim=1)]
+        return torch.where(torch.isfinite(phi).all(dim=1), cost, torch.full_like(cost, float("nan")))
 
 
 class Decoder(nn.Module):

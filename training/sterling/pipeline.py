@@ -240,6 +240,8 @@ def export_tiers(model_path, clusters_path, prefs_path, data_paths, out):
     import numpy as np
     import torch
 
+    import sterling._core as core
+
     from .cluster import load_clusters
     from .data.dataset import Dataset
     from .export import export_model
@@ -250,10 +252,9 @@ def export_tiers(model_path, clusters_path, prefs_path, data_paths, out):
     model, info = load_model(model_path)
     clusters = load_clusters(clusters_path)
     prefs = load_preferences(prefs_path, clusters["k"])
-    n = len(prefs["tiers"])
-    cost = np.zeros(clusters["k"], np.float32)
-    for i, tier in enumerate(prefs["tiers"]):
-        cost[tier] = i / max(n - 1, 1)
+    # The cluster costs of this order as the costmap nodelet's runtime re-ranking computes them.
+    order = core.PreferenceOrder(prefs["order"], np.asarray(clusters["centers"], np.float32))
+    cost = np.asarray(order.cluster_costs, np.float32)
     head = TierHead(torch.tensor(clusters["centers"], dtype=torch.float32), torch.from_numpy(cost))
     data = Dataset.load(data_paths)
     meta = ExportMetadata.of_run(info, "sterling-tiers", prefs["order"], clusters=feature_clusters(clusters))
