@@ -200,6 +200,12 @@ void sterling::python::bindCostmap(py::module_& m) {
       py::arg("bev_px_per_m"), py::arg("model_px_per_m"),
       "'' when the costmap nodelet costs a BEV of this resolution with the model, else why it refuses it.");
 
+  py::class_<TilerParams>(m, "TilerParams", "The costmap's tiling defaults (~costmap/min_valid_fraction, stride_px).")
+      .def(py::init<>())
+      .def_readonly("patch_px", &TilerParams::patch_px)
+      .def_readonly("min_valid_fraction", &TilerParams::min_valid_fraction)
+      .def_readonly("stride_px", &TilerParams::stride_px);
+
   py::class_<NoveltyParams>(m, "NoveltyParams", "What a costmap does with novel terrain (~costmap/novelty, novel_cost).")
       .def(py::init([](bool enabled, double novel_cost) {
              NoveltyParams p{enabled, novel_cost};

@@ -170,6 +170,16 @@ void sterling::python::bindIpt(py::module_& m) {
                              })
       .def("clear", &SpectralWindow::clear);
 
+  py::class_<SpectralWindowParams>(m, "SpectralWindowParams",
+                                   "The IPT window's defaults (robot YAML ipt/window, max_latency, max_gap_periods, "
+                                   "max_future; history is the core's).")
+      .def(py::init<>())
+      .def_readonly("window", &SpectralWindowParams::window)
+      .def_readonly("max_latency", &SpectralWindowParams::max_latency)
+      .def_readonly("max_gap_periods", &SpectralWindowParams::max_gap_periods)
+      .def_readonly("history", &SpectralWindowParams::history)
+      .def_readonly("max_future", &SpectralWindowParams::max_future);
+
   // The IPT channels (ipt_channels.hpp): extract packs a bag's messages with these, the IPT nodelet
   // with the same functions through the message types.
   m.attr("IMU_CHANNELS") = kImuChannels;

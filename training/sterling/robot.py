@@ -125,10 +125,10 @@ def _costmap_section(s, base_frame, odom_frame):
     key checked and defaulted when the robot is loaded, as the plain dict the benchmark reads: a
     malformed key fails every command that loads the robot, naming the file, even one that never
     builds a costmap (geometric-only), as the nodelet would refuse it."""
-    novelty = core.NoveltyParams()
+    novelty, tiler = core.NoveltyParams(), core.TilerParams()  # the defaults live in the core structs
     out = dict(threads=s.number("threads", 2, lo=0, hi=64, integer=True),
-               min_valid_fraction=s.number("min_valid_fraction", 0.5, lo=0.0, hi=1.0),
-               stride_px=s.number("stride_px", 0, lo=0, hi=1024, integer=True),
+               min_valid_fraction=s.number("min_valid_fraction", tiler.min_valid_fraction, lo=0.0, hi=1.0),
+               stride_px=s.number("stride_px", tiler.stride_px, lo=0, hi=1024, integer=True),
                novelty=s.boolean("novelty", novelty.enabled),
                novel_cost=s.number("novel_cost", novelty.novel_cost, lo=0.0, hi=1.0),
                # "" = the BEV's own frame (the robot's base frame); the nodelet takes any tf frame,
@@ -209,12 +209,13 @@ def load_robot(name_or_path):
     v.reject_unknown()
     ipt = d.section("ipt")
     window = ipt.number("window", lo=0.1, hi=60.0)
-    window_params = {"max_latency": ipt.number("max_latency", 0.2, lo=0.0, hi=10.0),
-                     "max_gap_periods": ipt.number("max_gap_periods", 4.0, lo=1.0, hi=1000.0)}
+    wp = core.SpectralWindowParams()  # the defaults live in the core struct
+    window_params = {"max_latency": ipt.number("max_latency", wp.max_latency, lo=0.0, hi=10.0),
+                     "max_gap_periods": ipt.number("max_gap_periods", wp.max_gap_periods, lo=1.0, hi=1000.0)}
     # The runtime nodelet's keys (src/nodelets/ipt_nodelet.cpp), checked here as there, so that one
     # robot file is accepted or refused by both.
     ipt.number("publish_rate", 10.0, lo=0.1, hi=200.0)
-    ipt.number("max_future", 0.5, lo=0.0, hi=10.0)
+    ipt.number("max_future", wp.max_future, lo=0.0, hi=10.0)
     joints = ipt.raw("joints", None)
     if joints is not None and not (isinstance(joints, list) and all(isinstance(j, str) for j in joints)):
         raise ipt.error("joints", f"expected a list of {core.LEG_JOINT_COUNT} joint names")

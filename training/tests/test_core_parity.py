@@ -387,3 +387,22 @@ def test_import_from_any_directory(tmp_path):
         cwd=tmp_path, env=os.environ.copy(), capture_output=True, text=True, check=True,
     )
     assert "periodogram" in out.stdout
+
+
+def test_robot_yaml_defaults_are_the_core_structs(tmp_path):
+    """A robot YAML that omits a key gets the core struct's default, as the nodelets do."""
+    import yaml
+
+    from sterling.robot import load_robot
+
+    d = yaml.safe_load(open(os.path.join(os.path.dirname(__file__), "..", "..", "config", "spot.yaml")))
+    for key in ("max_latency", "max_gap_periods", "max_future"):
+        d["ipt"].pop(key, None)
+    for key in ("min_valid_fraction", "stride_px", "novelty", "novel_cost"):
+        d["costmap"].pop(key, None)
+    (tmp_path / "r.yaml").write_text(yaml.safe_dump(d))
+    r = load_robot(str(tmp_path / "r.yaml"))
+    wp, tp, nv = core.SpectralWindowParams(), core.TilerParams(), core.NoveltyParams()
+    assert (r.ipt_params["max_latency"], r.ipt_params["max_gap_periods"]) == (wp.max_latency, wp.max_gap_periods)
+    assert (r.costmap["min_valid_fraction"], r.costmap["stride_px"]) == (tp.min_valid_fraction, tp.stride_px)
+    assert (r.costmap["novelty"], r.costmap["novel_cost"]) == (nv.enabled, nv.novel_cost)
