@@ -5,6 +5,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <array>
 #include <stdexcept>
 #include <vector>
 
@@ -18,6 +19,22 @@ using namespace sterling::python;
 
 void sterling::python::bindPlanner(py::module_& m) {
   m.def("wrap_angle", &wrapAngle, py::arg("angle"));
+  // SE(2) on (x, y, theta) tuples: what tf composes for the planner on the robot (a goal in the
+  // world re-read through localisation), for the benchmark's lockstep.
+  m.def(
+      "se2_compose",
+      [](const std::array<double, 3>& a, const std::array<double, 3>& b) {
+        const Pose2D p = Pose2D{a[0], a[1], a[2]}.compose(Pose2D{b[0], b[1], b[2]});
+        return py::make_tuple(p.x, p.y, p.theta);
+      },
+      py::arg("a"), py::arg("b"), "a * b: pose b given in the frame of pose a, as (x, y, theta).");
+  m.def(
+      "se2_inverse",
+      [](const std::array<double, 3>& a) {
+        const Pose2D p = Pose2D{a[0], a[1], a[2]}.inverse();
+        return py::make_tuple(p.x, p.y, p.theta);
+      },
+      py::arg("a"), "The inverse transform of pose a, as (x, y, theta).");
   m.def(
       "yaw_from_quaternion",
       [](double w, double x, double y, double z) {

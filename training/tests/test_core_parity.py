@@ -406,3 +406,13 @@ def test_robot_yaml_defaults_are_the_core_structs(tmp_path):
     assert (r.ipt_params["max_latency"], r.ipt_params["max_gap_periods"]) == (wp.max_latency, wp.max_gap_periods)
     assert (r.costmap["min_valid_fraction"], r.costmap["stride_px"]) == (tp.min_valid_fraction, tp.stride_px)
     assert (r.costmap["novelty"], r.costmap["novel_cost"]) == (nv.enabled, nv.novel_cost)
+
+
+def test_se2_compose_and_inverse_are_the_cores_pose2d():
+    """The benchmark places a world goal in odom through these (tf's composition on the robot)."""
+    import math
+
+    a, b = (1.0, 2.0, math.pi / 2), (1.0, 0.0, 0.3)
+    assert core.se2_compose(a, b) == pytest.approx((1.0, 3.0, math.pi / 2 + 0.3))
+    assert core.se2_compose(a, core.se2_inverse(a)) == pytest.approx((0.0, 0.0, 0.0), abs=1e-12)
+    assert core.se2_compose((0.0, 0.0, 3.0), (0.0, 0.0, 0.5))[2] == pytest.approx(3.5 - 2 * math.pi)  # wrapped

@@ -197,17 +197,6 @@ def method_cost_source(method, robot, model_path=None, order=None, gt_costs=None
                       preference_order=order if method == "sterling-runtime" else None, novelty=novelty)
 
 
-def _se2_inv(p):
-    x, y, t = p
-    c, s = math.cos(t), math.sin(t)
-    return (-c * x - s * y, s * x - c * y, -t)
-
-
-def _se2_mul(a, b):
-    c, s = math.cos(a[2]), math.sin(a[2])
-    return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], math.atan2(math.sin(a[2] + b[2]), math.cos(a[2] + b[2])))
-
-
 class Lockstep:
     """The runtime's logic (core.Navigator) in lockstep with the simulator, fed as the nodelets feed
     it: odometry at its rate, the costmap as the OccupancyGrid cells the costmap nodelet publishes
@@ -269,7 +258,8 @@ class Lockstep:
         sim = self.sim
         self.next_tick += self.dt
         odom = tuple(sim.odom_pose())
-        goal_odom = _se2_mul(odom, _se2_mul(_se2_inv(tuple(sim.pose)), (float(goal_world[0]), float(goal_world[1]), 0.0)))
+        goal_odom = core.se2_compose(odom, core.se2_compose(core.se2_inverse(tuple(sim.pose)),
+                                                             (float(goal_world[0]), float(goal_world[1]), 0.0)))
         self.nav.set_goal(np.array(goal_odom[:2]))
         cmd = self.nav.step(sim.t)
         self.v, self.w = cmd["linear"], cmd["angular"]
