@@ -22,6 +22,10 @@ using namespace sterling::python;
 
 namespace {
 
+// The core's colour defaults as the binding's argument type.
+std::array<int, 3> toRgbArray(const cv::Vec3b& c) { return {c[0], c[1], c[2]}; }
+
+
 Eigen::Matrix3d checkedMatrix3(const Eigen::MatrixXd& m, const char* what) {
   if (m.rows() != 3 || m.cols() != 3)
     throw std::invalid_argument(std::string(what) + " must be 3x3, got " + std::to_string(m.rows()) + "x" +
@@ -160,9 +164,9 @@ void sterling::python::bindBev(py::module_& m) {
              };
              return GroundRenderer(RenderOptions{vec(zenith), vec(horizon), vec(outside), max_range});
            }),
-           py::arg("sky_zenith") = std::array<int, 3>{235, 200, 150},
-           py::arg("sky_horizon") = std::array<int, 3>{250, 235, 220},
-           py::arg("outside") = std::array<int, 3>{90, 90, 90}, py::arg("max_range") = RenderOptions{}.max_range)
+           py::arg("sky_zenith") = toRgbArray(RenderOptions{}.sky_zenith),
+           py::arg("sky_horizon") = toRgbArray(RenderOptions{}.sky_horizon),
+           py::arg("outside") = toRgbArray(RenderOptions{}.outside), py::arg("max_range") = RenderOptions{}.max_range)
       .def(
           "render",
           [](const GroundRenderer& r, const GroundPlaneCamera& cam, const GroundTexture& tex, const PoseTuple& pose) {
