@@ -371,7 +371,7 @@ def test_cluster_rank_utility_export_and_cpp_load(data, tmp_path):
     with torch.no_grad():
         s = core.NoveltyDetector(bank, nov["k"], nov["threshold"]).scores(m.embed(torch.from_numpy(chw2)).numpy())
     np.testing.assert_allclose(c_novel, np.where(s > 1, 0.7, c_plain), atol=1e-6)
-    assert novel.novel_cells == int((s > 1).sum()) and plain.novel_cells == 0
+    assert int(novel.last_novel.sum()) == int((s > 1).sum()) > 0 and plain.last_novel is None
     # Table 1's trials and the hike build their sources through one function: sterling-novelty is
     # STERLING's export with novelty on at the robot YAML's novel_cost (config/spot.yaml ships it
     # off, so plain sterling scores none), sterling-runtime applies the order it is given.

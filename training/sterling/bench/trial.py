@@ -109,7 +109,7 @@ class CostSource:
             self.detector = core.NoveltyDetector(self.model.novelty_bank_features().numpy(), int(nov["k"]),
                                                  float(nov["threshold"]))
         self.novel_cells = 0  # seen costmap cells costed as novel so far (as the nodelet's diagnostics count)
-        self._novel = None  # the current frame's novelty flags per costed square
+        self.last_novel = None  # novelty flags (1.0 / 0.0) of the squares of the last costs() call, or None
 
     @property
     def uses_terrain(self):
@@ -119,7 +119,7 @@ class CostSource:
         """The frame's core.TerrainCostmap as the costmap nodelet (model::Costmapper) computes it: tiled
         patches, or the whole BEV through the model's dense methods when the tiler is dense; with a
         runtime order or novelty, features first and their costs from them (one encoder pass)."""
-        self._novel = None
+        self.last_novel = None
         if self.model is not None and tiler.dense:
             x = self.torch.from_numpy(tiler.whole_image(bev, True))
             with self.torch.no_grad():
@@ -131,14 +131,14 @@ class CostSource:
                     dense = core.mark_invalid_costs_unseen(dense.ravel().astype(np.float32))[0].reshape(dense.shape)
             stride = int(self.meta["dense_stride_px"])
             cm = tiler.assemble_dense(dense, stride, valid)
-            if self._novel is not None:
-                self._count_novel(cm, tiler.assemble_dense(self._novel.reshape(dense.shape), stride, valid))
+            if self.last_novel is not None:
+                self._count_novel(cm, tiler.assemble_dense(self.last_novel.reshape(dense.shape), stride, valid))
             return cm
         chw, cells = tiler.tile(bev, valid, True)
         costs = self.costs(chw, cells, tiler, world, true_pose) if len(cells) else np.zeros(0, np.float32)
         cm = tiler.assemble(cells.tolist(), costs.tolist())
-        if self._novel is not None:
-            self._count_novel(cm, tiler.assemble(cells.tolist(), self._novel.tolist()))
+        if self.last_novel is not None:
+            self._count_novel(cm, tiler.assemble(cells.tolist(), self.last_novel.tolist()))
         return cm
 
     def _count_novel(self, costmap, flags):
@@ -149,6 +149,7 @@ class CostSource:
     def _costs_of(self, features):
         """Costs of encoder features: the runtime order's cluster costs or the model's head, then novelty
         (its flags kept for _count_novel)."""
+        self.last_novel = None
         if self.runtime_costs is not None:
             costs = core.costs_by_cluster(features, self.centers, self.runtime_costs)
         else:
@@ -157,7 +158,7 @@ class CostSource:
         costs, _ = core.mark_invalid_costs_unseen(costs)
         if self.detector is not None:
             costs, novel = self.detector.apply(features, costs, self.novelty.novel_cost)
-            self._novel = np.asarray(novel, np.float32)
+            self.last_novel = np.asarray(novel, np.float32)
         return costs
 
     def costs(self, chw, cells, tiler, world, true_pose):
