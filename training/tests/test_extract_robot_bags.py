@@ -531,3 +531,39 @@ def test_odometry_with_a_non_unit_quaternion_is_skipped_as_the_planner_refuses_i
 
     why = refused(base, write_variant(base, "zero_q", zero_q))
     assert "/odom has no usable message: odometry_invalid" in why and "quaternion has norm 0" in why, why
+
+
+def test_a_split_recording_continues_across_its_pieces(base, tmp_path):
+    """`rosbag record --split` writes NAME_0.bag, NAME_1.bag, ... with the latched /tf_static in the
+    first piece only: a later piece that starts where the previous one ended takes the camera pose
+    from the first piece's /tf_static (not the robot config's) and is sampled from its start (no
+    skip_start again); a piece whose predecessor is missing, or ends long before, is a recording of
+    its own."""
+    import rosbag
+
+    t = [m[2].to_sec() for m in base["msgs"]]
+    cut = t[0] + 0.55 * (t[-1] - t[0])
+    folder = tmp_path / "split"
+    folder.mkdir()
+    with rosbag.Bag(str(folder / "rec_0.bag"), "w") as a, rosbag.Bag(str(folder / "rec_1.bag"), "w") as b:
+        for topic, msg, stamp in base["msgs"]:
+            if stamp.to_sec() < cut:
+                a.write(topic, msg, stamp)
+            elif topic != "/tf_static":
+                b.write(topic, msg, stamp)
+    out = tmp_path / "out"
+    first = extract_bag(str(folder / "rec_0.bag"), base["robot"], str(out))
+    second = extract_bag(str(folder / "rec_1.bag"), base["robot"], str(out))
+    assert first["continues"] is None and first["extrinsics_from"] == "/tf_static" and first["skip_start"] == 5.0
+    assert second["continues"] == "rec_0.bag" and second["extrinsics_from"] == "/tf_static of rec_0.bag"
+    assert second["skip_start"] == 0.0
+    stamps = np.load(out / "rec_1.shard" / "stamp.npy")
+    with rosbag.Bag(str(folder / "rec_1.bag")) as b:
+        start = b.get_start_time()
+    assert stamps[0] - start < 5.0  # sampled before skip_start
+    # Alone (no rec_0.bag beside it) the same piece is a recording of its own.
+    alone = tmp_path / "alone"
+    alone.mkdir()
+    os.link(folder / "rec_1.bag", alone / "rec_1.bag")
+    meta = extract_bag(str(alone / "rec_1.bag"), base["robot"], str(tmp_path / "out_alone"))
+    assert meta["continues"] is None and meta["extrinsics_from"] == "robot config" and meta["skip_start"] == 5.0

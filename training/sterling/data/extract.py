@@ -19,6 +19,7 @@ import json
 import logging
 import math
 import os
+import re
 import shutil
 import time
 
@@ -305,6 +306,35 @@ def _static_extrinsics(bag, info, base_frame, camera_frame):
     return np.linalg.inv(T_root_base) @ T_root_cam
 
 
+SPLIT_PIECE = re.compile(r"^(?P<stem>.+)_(?P<n>\d+)\.bag$")  # rosbag record --split: NAME_0.bag, NAME_1.bag, ...
+CONTINUATION_GAP = 1.0  # s: a piece starting this close after the previous piece's end continues its recording
+
+
+def earlier_pieces(bag_path, bag):
+    """The pieces of a `rosbag record --split` recording before this one, newest first, while each
+    continues the next (NAME_{N-1}.bag in the same folder, ending within CONTINUATION_GAP s of where
+    the later one starts): [] for a bag that starts a recording."""
+    import rosbag
+
+    out, path, start = [], bag_path, bag.get_start_time()
+    while True:
+        m = SPLIT_PIECE.match(os.path.basename(path))
+        if not m or int(m["n"]) == 0:
+            return out
+        prev = os.path.join(os.path.dirname(os.path.abspath(path)), f"{m['stem']}_{int(m['n']) - 1}.bag")
+        if not os.path.isfile(prev):
+            return out
+        try:
+            with rosbag.Bag(prev, "r") as b:
+                end, prev_start = b.get_end_time(), b.get_start_time()
+        except Exception:  # noqa: BLE001 - an unreadable earlier piece is that piece's fault, reported when it is extracted
+            return out
+        if not -CONTINUATION_GAP <= start - end <= CONTINUATION_GAP:
+            return out
+        out.append(prev)
+        path, start = prev, prev_start
+
+
 def _extract(bag, bag_path, robot, image_topic, writer, opt, progress, info):
     cam = robot.camera
     K, T = cam.K, cam.T_base_camera()
@@ -314,10 +344,22 @@ def _extract(bag, bag_path, robot, image_topic, writer, opt, progress, info):
     for _, msg, _ in bag.read_messages(topics=[image_topic]):
         camera_frame = msg.header.frame_id or cam.frame
         break
+    # A later piece of a split recording continues the earlier one: no skip_start again, and
+    # /tf_static (latched: recorded once, in the first piece, unless --repeat-latched) from there.
+    earlier = earlier_pieces(bag_path, bag)
+    skip_start = 0.0 if earlier else opt.skip_start
     T_static = _static_extrinsics(bag, info, robot.base_frame, camera_frame)
     if T_static is not None:
         T, extrinsics_from = T_static, "/tf_static"
-    else:
+    for piece in earlier if T_static is None else []:
+        import rosbag
+
+        with rosbag.Bag(piece, "r") as b:
+            T_static = _static_extrinsics(b, b.get_type_and_topic_info().topics, robot.base_frame, camera_frame)
+        if T_static is not None:
+            T, extrinsics_from = T_static, f"/tf_static of {os.path.basename(piece)}"
+            break
+    if T_static is None:
         log.warning("%s: /tf_static does not connect %s and %s (the images' frame): the camera pose comes from the robot "
                     "config (camera.position, pitch_deg, yaw_deg); the BEV nodelet will use tf's", bag_path,
                     robot.base_frame, camera_frame)
@@ -461,7 +503,7 @@ def _extract(bag, bag_path, robot, image_topic, writer, opt, progress, info):
             raise ExtractError(f"{bag_path}: {topic} images are {img.shape[1]}x{img.shape[0]} px, the camera model "
                                f"{cam.width}x{cam.height}")
         # A sample at this pose: the ground under it from the earlier frames, and the IPT window.
-        if stamp - t_first >= opt.skip_start and (
+        if stamp - t_first >= skip_start and (
                 last_sample_pose is None or math.hypot(pose[0] - last_sample_pose[0], pose[1] - last_sample_pose[1]) >= opt.sample_spacing):
             found = buffer.patches_at(pose)
             ws = window.windows(stamp)
@@ -496,7 +538,7 @@ def _extract(bag, bag_path, robot, image_topic, writer, opt, progress, info):
 
     n = len(out["stamp"])
     if n == 0:
-        raise NoSampleError(f"{bag_path}: no sample: {_why_no_sample(faults, odom, t_first, t_last, opt)}")
+        raise NoSampleError(f"{bag_path}: no sample: {_why_no_sample(faults, odom, t_first, t_last, opt, skip_start)}")
     if faults.count:
         log.info("%s: skipped %s", bag_path, "; ".join(faults.text(k) for k in faults.count))
     meta = {
@@ -507,6 +549,7 @@ def _extract(bag, bag_path, robot, image_topic, writer, opt, progress, info):
         "terrain_names": terrain_names, "skipped": dict(faults.count), "skipped_first": dict(faults.first),
         "ipt_not_ok": ipt_reasons, "measured_rates": measured_rates,
         "extrinsics_from": extrinsics_from, "intrinsics_from": intrinsics_from, "camera_frame": camera_frame,
+        "continues": os.path.basename(earlier[0]) if earlier else None, "skip_start": skip_start,
         "options": dataclasses.asdict(opt), "image_topic": image_topic,
         "config_digest": config_digest(robot, opt), "format": SHARD_FORMAT,
     }
@@ -564,7 +607,7 @@ def _frames_in_stamp_order(bag, topic, depth, faults, lags):
             yield out
 
 
-def _why_no_sample(faults, odom, t_first, t_last, opt):
+def _why_no_sample(faults, odom, t_first, t_last, opt, skip_start):
     """The main reason a bag gave no sample, in the user's terms."""
     if t_first is None:
         return faults.text("image_stamp_0") if faults.get("image_stamp_0") else "no image"
@@ -579,8 +622,8 @@ def _why_no_sample(faults, odom, t_first, t_last, opt):
                 "ipt_not_ok": "the IPT window was incomplete at every sample",
                 "bad_image": "no image could be used"}[main]
         return f"{hint}; skipped {'; '.join(faults.text(k) for k in faults.count)}"
-    if span < opt.skip_start:
-        return (f"the images span {span:.1f} s, and sampling starts {opt.skip_start:g} s into the bag "
+    if span < skip_start:
+        return (f"the images span {span:.1f} s, and sampling starts {skip_start:g} s into the bag "
                 "(extract.skip_start)")
     return (f"the robot drove {path:.2f} m in {span:.1f} s of images (a sample every {opt.sample_spacing:g} m of "
             "travel after skip_start): it must move")
