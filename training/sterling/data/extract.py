@@ -427,8 +427,8 @@ def _extract(bag, bag_path, robot, image_topic, writer, opt, progress, info):
     # The IPT streams, read whole (small next to the images) and pushed in stamp order up to each
     # image's stamp: offline every sample is there, so a stream that arrives late in the bag (a
     # driver that buffers) is not "stale" as it would be live.
-    # Flat float64 arrays, not lists of Python floats: an hour of Spot's streams is about 60 MB so,
-    # five times that as lists.
+    # Flat float64 arrays, not lists of Python floats: an hour of Spot's streams is about 65 MB so,
+    # four to five times that as lists (measured with tracemalloc on a 10-minute bag: 45 MB as lists).
     raw = {name: (array.array("d"), array.array("d")) for name in robot.streams}
     for topic, msg, bag_t in bag.read_messages(topics=list(topic_stream)):
         name = topic_stream[topic]
