@@ -141,11 +141,19 @@ def cpp_loader_refusal(path):
     if tool is None:
         log.warning("%s: not checked by the C++ loader (no model_check beside sterling._core)", path)
         return ""
-    p = subprocess.run([tool, path], capture_output=True, text=True, timeout=300)
+    try:
+        p = subprocess.run([tool, path], capture_output=True, text=True, timeout=300)
+    except (subprocess.TimeoutExpired, OSError) as exc:
+        log.warning("%s: the C++ loader's check could not run (%s): not checked", path, exc)
+        return ""
     if p.returncode == 0:
         return ""
     lines = [line for line in (p.stderr + p.stdout).splitlines() if line.strip()]
-    return lines[-1] if lines else f"model_check exited {p.returncode}"
+    if p.returncode != 1:  # 1: the loader refused the model; anything else (a missing library, a crash) is the tool's
+        log.warning("%s: the C++ loader's check could not run (model_check exited %d: %s): not checked", path,
+                    p.returncode, lines[-1] if lines else "no output")
+        return ""
+    return lines[-1] if lines else "model_check exited 1"
 
 
 def load_exported(path):

@@ -533,37 +533,74 @@ def test_odometry_with_a_non_unit_quaternion_is_skipped_as_the_planner_refuses_i
     assert "/odom has no usable message: odometry_invalid" in why and "quaternion has norm 0" in why, why
 
 
-def test_a_split_recording_continues_across_its_pieces(base, tmp_path):
-    """`rosbag record --split` writes NAME_0.bag, NAME_1.bag, ... with the latched /tf_static in the
-    first piece only: a later piece that starts where the previous one ended takes the camera pose
-    from the first piece's /tf_static (not the robot config's) and is sampled from its start (no
-    skip_start again); a piece whose predecessor is missing, or ends long before, is a recording of
-    its own."""
+def _split(base, folder, names):
+    """base's messages cut at 55 % of its span into two pieces named `names`, /tf_static in the first only."""
     import rosbag
 
     t = [m[2].to_sec() for m in base["msgs"]]
     cut = t[0] + 0.55 * (t[-1] - t[0])
-    folder = tmp_path / "split"
-    folder.mkdir()
-    with rosbag.Bag(str(folder / "rec_0.bag"), "w") as a, rosbag.Bag(str(folder / "rec_1.bag"), "w") as b:
+    folder.mkdir(exist_ok=True)
+    with rosbag.Bag(str(folder / names[0]), "w") as a, rosbag.Bag(str(folder / names[1]), "w") as b:
         for topic, msg, stamp in base["msgs"]:
             if stamp.to_sec() < cut:
                 a.write(topic, msg, stamp)
             elif topic != "/tf_static":
                 b.write(topic, msg, stamp)
+    return [str(folder / n) for n in names]
+
+
+@pytest.mark.parametrize("names", [("rec_0.bag", "rec_1.bag"),  # rosbag record -O rec --split
+                                   ("run_2026-12-24-10-00-00_0.bag", "run_2026-12-24-10-00-17_1.bag"),  # -o run
+                                   ("2026-12-24-10-00-00_0.bag", "2026-12-24-10-00-17_1.bag")],  # neither
+                         ids=["-O", "-o", "dated"])
+def test_a_split_recording_continues_across_its_pieces(base, tmp_path, names):
+    """`rosbag record --split` writes pieces with the latched /tf_static in the first only (each piece
+    dated anew unless -O names them): a later piece that starts where the previous one ended takes the
+    camera pose from the first piece's /tf_static (not the robot config's) and is sampled from its
+    start (no skip_start again); a piece whose predecessor is missing is a recording of its own."""
+    import rosbag
+
+    first_bag, second_bag = _split(base, tmp_path / "split", names)
     out = tmp_path / "out"
-    first = extract_bag(str(folder / "rec_0.bag"), base["robot"], str(out))
-    second = extract_bag(str(folder / "rec_1.bag"), base["robot"], str(out))
+    first = extract_bag(first_bag, base["robot"], str(out))
+    second = extract_bag(second_bag, base["robot"], str(out))
     assert first["continues"] is None and first["extrinsics_from"] == "/tf_static" and first["skip_start"] == 5.0
-    assert second["continues"] == "rec_0.bag" and second["extrinsics_from"] == "/tf_static of rec_0.bag"
+    assert second["continues"] == names[0] and second["extrinsics_from"] == f"/tf_static of {names[0]}"
     assert second["skip_start"] == 0.0
-    stamps = np.load(out / "rec_1.shard" / "stamp.npy")
-    with rosbag.Bag(str(folder / "rec_1.bag")) as b:
+    stamps = np.load(out / (names[1][:-4] + ".shard") / "stamp.npy")
+    with rosbag.Bag(second_bag) as b:
         start = b.get_start_time()
     assert stamps[0] - start < 5.0  # sampled before skip_start
-    # Alone (no rec_0.bag beside it) the same piece is a recording of its own.
+    if names[0] != "rec_0.bag":
+        return
+    # Alone (no rec_0.bag beside it) the same piece is a recording of its own; when its first piece
+    # turns up, a re-run extracts it again instead of keeping the shard as done.
     alone = tmp_path / "alone"
     alone.mkdir()
-    os.link(folder / "rec_1.bag", alone / "rec_1.bag")
+    os.link(second_bag, alone / "rec_1.bag")
     meta = extract_bag(str(alone / "rec_1.bag"), base["robot"], str(tmp_path / "out_alone"))
     assert meta["continues"] is None and meta["extrinsics_from"] == "robot config" and meta["skip_start"] == 5.0
+    done, failed, empty = extract_bags([str(alone / "rec_1.bag")], base["robot"], str(tmp_path / "out_alone"))
+    assert len(done) == 1 and not failed  # unchanged: skipped as done
+    os.link(first_bag, alone / "rec_0.bag")
+    done, failed, empty = extract_bags([str(alone / "rec_1.bag")], base["robot"], str(tmp_path / "out_alone"))
+    with open(tmp_path / "out_alone" / "rec_1.shard" / "meta.json") as f:
+        assert json.load(f)["continues"] == "rec_0.bag"
+
+
+def test_a_killed_runs_part_folder_is_removed_when_the_shard_is_written_again(base, tmp_path):
+    """A run killed by SIGKILL or the OOM killer leaves its private `.NAME.shard.XXXX.PID.part`;
+    the next extraction of that bag removes it (its PID is gone) and leaves a live process's alone."""
+    out = tmp_path / "out"
+    out.mkdir()
+    dead = subprocess.Popen(["true"])
+    dead.wait()
+    stale = out / f".base.shard.abcd1234.{dead.pid}.part"
+    live = out / f".base.shard.efgh5678.{os.getpid()}.part"
+    for d in (stale, live):
+        d.mkdir()
+        (d / "patches.npy").write_bytes(b"\0" * 1000)
+    bag = str(base["root"] / "base.bag")
+    extract_bag(bag, base["robot"], str(out))
+    assert not stale.exists() and live.exists()
+    assert sorted(p.name for p in out.iterdir()) == sorted(["base.shard", live.name])

@@ -306,33 +306,37 @@ def _static_extrinsics(bag, info, base_frame, camera_frame):
     return np.linalg.inv(T_root_base) @ T_root_cam
 
 
-SPLIT_PIECE = re.compile(r"^(?P<stem>.+)_(?P<n>\d+)\.bag$")  # rosbag record --split: NAME_0.bag, NAME_1.bag, ...
+# rosbag record --split names its pieces NAME_0.bag, NAME_1.bag, ... with -O NAME, and
+# PREFIX_<date>_0.bag, PREFIX_<date>_1.bag, ... (each piece its own date) with -o PREFIX or neither.
+SPLIT_PIECE = re.compile(r"^(?P<prefix>.*?)_?(?P<date>\d{4}(?:-\d\d){5})?_(?P<n>\d+)\.bag$")
 CONTINUATION_GAP = 1.0  # s: a piece starting this close after the previous piece's end continues its recording
 
 
-def earlier_pieces(bag_path, bag):
-    """The pieces of a `rosbag record --split` recording before this one, newest first, while each
-    continues the next (NAME_{N-1}.bag in the same folder, ending within CONTINUATION_GAP s of where
-    the later one starts): [] for a bag that starts a recording."""
+def previous_piece(bag_path, start):
+    """(path, start time) of the piece of a `rosbag record --split` recording that this bag, starting
+    at `start` (s), continues: the piece numbered one lower, of the same prefix and naming, in the same
+    folder, that ends within CONTINUATION_GAP s of `start` (the nearest if several do); else None."""
     import rosbag
 
-    out, path, start = [], bag_path, bag.get_start_time()
-    while True:
-        m = SPLIT_PIECE.match(os.path.basename(path))
-        if not m or int(m["n"]) == 0:
-            return out
-        prev = os.path.join(os.path.dirname(os.path.abspath(path)), f"{m['stem']}_{int(m['n']) - 1}.bag")
-        if not os.path.isfile(prev):
-            return out
+    m = SPLIT_PIECE.match(os.path.basename(bag_path))
+    if not m or int(m["n"]) == 0:
+        return None
+    folder = os.path.dirname(os.path.abspath(bag_path))
+    best = None
+    for name in sorted(os.listdir(folder)):
+        p = SPLIT_PIECE.match(name)
+        if not p or p["prefix"] != m["prefix"] or bool(p["date"]) != bool(m["date"]) or int(p["n"]) != int(m["n"]) - 1:
+            continue
+        path = os.path.join(folder, name)
         try:
-            with rosbag.Bag(prev, "r") as b:
+            with rosbag.Bag(path, "r") as b:
                 end, prev_start = b.get_end_time(), b.get_start_time()
-        except Exception:  # noqa: BLE001 - an unreadable earlier piece is that piece's fault, reported when it is extracted
-            return out
-        if not -CONTINUATION_GAP <= start - end <= CONTINUATION_GAP:
-            return out
-        out.append(prev)
-        path, start = prev, prev_start
+        except Exception:  # noqa: BLE001 - an unreadable piece is that piece's fault, reported when it is extracted
+            continue
+        gap = abs(start - end)
+        if gap <= CONTINUATION_GAP and (best is None or gap < best[0]):
+            best = (gap, path, prev_start)
+    return best[1:] if best else None
 
 
 def _extract(bag, bag_path, robot, image_topic, writer, opt, progress, info):
@@ -346,19 +350,20 @@ def _extract(bag, bag_path, robot, image_topic, writer, opt, progress, info):
         break
     # A later piece of a split recording continues the earlier one: no skip_start again, and
     # /tf_static (latched: recorded once, in the first piece, unless --repeat-latched) from there.
-    earlier = earlier_pieces(bag_path, bag)
-    skip_start = 0.0 if earlier else opt.skip_start
+    previous = previous_piece(bag_path, bag.get_start_time())
+    skip_start = 0.0 if previous else opt.skip_start
     T_static = _static_extrinsics(bag, info, robot.base_frame, camera_frame)
     if T_static is not None:
         T, extrinsics_from = T_static, "/tf_static"
-    for piece in earlier if T_static is None else []:
+    piece = previous
+    while T_static is None and piece is not None:  # back through the pieces, only as far as needed
         import rosbag
 
-        with rosbag.Bag(piece, "r") as b:
+        with rosbag.Bag(piece[0], "r") as b:
             T_static = _static_extrinsics(b, b.get_type_and_topic_info().topics, robot.base_frame, camera_frame)
         if T_static is not None:
-            T, extrinsics_from = T_static, f"/tf_static of {os.path.basename(piece)}"
-            break
+            T, extrinsics_from = T_static, f"/tf_static of {os.path.basename(piece[0])}"
+        piece = previous_piece(*piece)
     if T_static is None:
         log.warning("%s: /tf_static does not connect %s and %s (the images' frame): the camera pose comes from the robot "
                     "config (camera.position, pitch_deg, yaw_deg); the BEV nodelet will use tf's", bag_path,
@@ -549,7 +554,7 @@ def _extract(bag, bag_path, robot, image_topic, writer, opt, progress, info):
         "terrain_names": terrain_names, "skipped": dict(faults.count), "skipped_first": dict(faults.first),
         "ipt_not_ok": ipt_reasons, "measured_rates": measured_rates,
         "extrinsics_from": extrinsics_from, "intrinsics_from": intrinsics_from, "camera_frame": camera_frame,
-        "continues": os.path.basename(earlier[0]) if earlier else None, "skip_start": skip_start,
+        "continues": os.path.basename(previous[0]) if previous else None, "skip_start": skip_start,
         "options": dataclasses.asdict(opt), "image_topic": image_topic,
         "config_digest": config_digest(robot, opt), "format": SHARD_FORMAT,
     }
@@ -666,25 +671,34 @@ class NpyAppender:
 
 class ShardWriter:
     """Writes a shard folder atomically: everything goes into a private folder beside `path`
-    (`.NAME.shard.XXXX.part`), which takes the shard's name only when complete (publish); on any
-    error (abort) it is removed, and a shard already at `path` stays as it was. Patches are streamed
-    to disk as samples come (NpyAppender); the small arrays are written at publish."""
+    (`.NAME.shard.XXXX.PID.part`, made at the first write), which takes the shard's name only when
+    complete (publish); on any error (abort) it is removed, and a shard already at `path` stays as it
+    was. Patches are streamed to disk as samples come (NpyAppender); the small arrays are written at
+    publish. A folder a killed run left (its PID no longer running: SIGKILL, the OOM killer, a power
+    cut) is removed when the shard is written again."""
 
     def __init__(self, path):
-        self.path, self.tmp, self.patches = path, folder_beside(path), None
+        self.path, self.tmp, self.patches = path, None, None
+
+    def _folder(self):
+        if self.tmp is None:
+            _remove_stale_parts(self.path)
+            self.tmp = folder_beside(self.path, f".{os.getpid()}.part")
+        return self.tmp
 
     def append_patches(self, patches):
         if self.patches is None:
-            self.patches = NpyAppender(os.path.join(self.tmp, "patches.npy"), np.uint8, patches.shape[1:])
+            self.patches = NpyAppender(os.path.join(self._folder(), "patches.npy"), np.uint8, patches.shape[1:])
         self.patches.append(patches)
 
     def abort(self):
         if self.patches is not None and not self.patches.file.closed:
             self.patches.file.close()
-        shutil.rmtree(self.tmp, ignore_errors=True)
+        if self.tmp is not None:
+            shutil.rmtree(self.tmp, ignore_errors=True)
 
     def publish(self, meta, arrays):
-        path, tmp = self.path, self.tmp
+        path, tmp = self.path, self._folder()
         old = None  # where the shard this one replaces was moved aside, while it is there
         try:
             if self.patches is not None:
@@ -709,6 +723,29 @@ class ShardWriter:
             raise
         if old is not None:
             shutil.rmtree(old, ignore_errors=True)
+
+
+def _remove_stale_parts(path):
+    """Removes the private folders of `path`'s shard (`.NAME.shard.XXXX.PID.part`) whose process is
+    no longer running; those of a live process (another extraction of the same bag) are left alone."""
+    parent, base = os.path.dirname(os.path.abspath(path)), os.path.basename(path)
+    try:
+        names = os.listdir(parent)
+    except OSError:
+        return
+    for name in names:
+        if not (name.startswith(f".{base}.") and name.endswith(".part")):
+            continue
+        pid = name[: -len(".part")].rsplit(".", 1)[-1]
+        if not pid.isdigit():
+            continue
+        try:
+            os.kill(int(pid), 0)
+        except ProcessLookupError:
+            log.info("%s: removing %s, left by a run that was killed (pid %s)", path, name, pid)
+            shutil.rmtree(os.path.join(parent, name), ignore_errors=True)
+        except OSError:
+            pass  # PermissionError: alive, another user's
 
 
 def write_shard(path, meta, arrays):
@@ -745,9 +782,12 @@ def extract_bags(bags, robot, out_dir, options=None, overwrite=False, progress_f
                 log.error("[%d/%d] %s", i + 1, len(bags), fault)
                 failed.append((bag, fault))
                 continue
-            log.info("[%d/%d] %s: shard exists, skipped", i + 1, len(bags), target)
-            done.append(target)
-            continue
+            moved = _continuation_changed(target, bag)
+            if moved is None:
+                log.info("[%d/%d] %s: shard exists, skipped", i + 1, len(bags), target)
+                done.append(target)
+                continue
+            log.info("[%d/%d] %s: %s: extracted again", i + 1, len(bags), target, moved)
         todo.append((i, bag))
     parallel = workers > 1 and len(todo) > 1
     jobs = [(i, bag, robot, out_dir, options, None if parallel else progress_factory) for i, bag in todo]
@@ -766,6 +806,27 @@ def extract_bags(bags, robot, out_dir, options=None, overwrite=False, progress_f
         if parallel and bag_done is not None:
             bag_done(len(done) + len(failed) + len(empty), len(bags))
     return sorted(done), sorted(failed), sorted(empty)
+
+
+def _continuation_changed(shard, bag_path):
+    """None when a finished shard was extracted with the split-recording context the bag has now
+    (which piece it continues, if any: it sets skip_start and may give the camera pose); else what
+    changed. Only bags named like a later piece are opened."""
+    m = SPLIT_PIECE.match(os.path.basename(bag_path))
+    if not m or int(m["n"]) == 0:
+        return None
+    import rosbag
+
+    try:
+        with open(os.path.join(shard, "meta.json")) as f:
+            had = json.load(f).get("continues")
+        with rosbag.Bag(bag_path, "r") as b:
+            start = b.get_start_time()
+    except Exception:  # noqa: BLE001 - a damaged shard or bag is named where it is read
+        return None
+    now = previous_piece(bag_path, start)
+    now = os.path.basename(now[0]) if now else None
+    return None if now == had else f"it continues {now or 'no earlier piece'} now, {had or 'none'} when extracted"
 
 
 def _shard_digest(shard):
