@@ -362,6 +362,55 @@ def test_novel_cells_are_counted_as_the_nodelet_counts_them_seen_cells_only():
     assert s.novel_cells == 3  # the flagged unseen cell (-1) is not counted
 
 
+def test_novel_cells_of_a_costmap_are_its_seen_novel_cells_through_the_tiler(tmp_path):
+    """The whole path of CostSource.costmap (tiled): a model whose novelty bank lies far from any
+    BEV patch, so every costed square is novel; only the seen cells of the assembled costmap count,
+    and they cost novel_cost. Half the BEV unseen halves the count."""
+    import torch
+
+    import sterling._core as core
+    from sterling.bench.trial import CostSource, costmap_tiler
+    from sterling.export import export_model
+    from sterling.models import RankHead, VisualEncoder
+    from sterling.robot import load_robot
+
+    torch.manual_seed(0)
+    bank = np.zeros((8, 64), np.float32)
+    bank[:, 0] = 1.0  # unit features, all the same: every real patch's distance to them is large
+    export_model(VisualEncoder().eval(), RankHead().eval(), str(tmp_path / "m.pt"),
+                 {"patch_px": 64, "patch_m": 0.5, "method": "test", "novelty": {"k": 1, "threshold": 1e-6}},
+                 np.zeros((2, 64, 64, 3), np.uint8), novelty_bank=bank)
+    spot = load_robot("spot")
+    source = CostSource("sterling", str(tmp_path / "m.pt"), novelty=core.NoveltyParams(True, 0.7))
+    tiler = costmap_tiler(spot, source)
+    bev = np.random.default_rng(0).integers(0, 256, (tiler.rows * 64, tiler.cols * 64, 3), dtype=np.uint8)
+    valid = np.full(bev.shape[:2], 255, np.uint8)
+    m = source.costmap(tiler, bev, valid, None, (0.0, 0.0, 0.0))
+    cost = np.asarray(m.cost)
+    assert (cost >= 0).all() and np.allclose(cost, 0.7) and source.novel_cells == cost.size
+    valid[: bev.shape[0] // 2] = 0  # the far half unseen
+    m = source.costmap(tiler, bev, valid, None, (0.0, 0.0, 0.0))
+    seen = int((np.asarray(m.cost) >= 0).sum())
+    assert 0 < seen < cost.size and source.novel_cells == cost.size + seen
+    # Dense (stride 16 px): every square is costed, seen or not; only the seen cells count (the count
+    # took every flagged square before 2026-12-24).
+    import yaml
+
+    cfg = yaml.safe_load(open(spot.path))
+    cfg["costmap"]["stride_px"] = 16
+    (tmp_path / "dense.yaml").write_text(yaml.safe_dump(cfg))
+    dense_source = CostSource("sterling", str(tmp_path / "m.pt"), novelty=core.NoveltyParams(True, 0.7))
+    dense = costmap_tiler(load_robot(str(tmp_path / "dense.yaml")), dense_source)
+    assert dense.dense
+    bev = np.random.default_rng(1).integers(0, 256, (640, 640, 3), dtype=np.uint8)
+    valid = np.full((640, 640), 255, np.uint8)
+    valid[:320] = 0
+    m = dense_source.costmap(dense, bev, valid, None, (0.0, 0.0, 0.0))
+    seen = int((np.asarray(m.cost) >= 0).sum())
+    assert 0 < seen < dense.rows * dense.cols and dense_source.novel_cells == seen
+    assert int(dense_source.last_novel.sum()) > seen  # the squares flagged, unseen ones included
+
+
 def _fake_steps(calls, fail_with=None):
     """A stand-in for prepare._run_step (the `python3 -m sterling <step>` processes of the benchmark's preparation): it
     writes the file each step promises (an empty placeholder) and exits 0, except fit-utility of
