@@ -219,8 +219,9 @@ def load_robot(name_or_path):
     joints = ipt.raw("joints", None)
     if joints is not None and not (isinstance(joints, list) and all(isinstance(j, str) for j in joints)):
         raise ipt.error("joints", f"expected a list of {core.LEG_JOINT_COUNT} joint names")
-    if joints is not None and core.check_leg_joints(joints):
-        raise ipt.error("joints", core.check_leg_joints(joints))
+    fault = core.check_leg_joints(joints) if joints is not None else ""
+    if fault:
+        raise ipt.error("joints", fault)
     joints = list(joints) if joints is not None else list(LEG_JOINTS)
     streams_sec = ipt.section("streams")
     streams = {}

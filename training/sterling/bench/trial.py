@@ -119,7 +119,7 @@ class CostSource:
         """The frame's core.TerrainCostmap as the costmap nodelet (model::Costmapper) computes it: tiled
         patches, or the whole BEV through the model's dense methods when the tiler is dense; with a
         runtime order or novelty, features first and their costs from them (one encoder pass)."""
-        self.last_novel = None
+        self.last_novel = None  # a frame without a seen cell costs nothing: no flags of an earlier frame
         if self.model is not None and tiler.dense:
             x = self.torch.from_numpy(tiler.whole_image(bev, True))
             with self.torch.no_grad():

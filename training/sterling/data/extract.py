@@ -356,9 +356,9 @@ def _extract(bag, bag_path, robot, image_topic, writer, opt, progress, info):
     if T_static is not None:
         T, extrinsics_from = T_static, "/tf_static"
     piece = previous
-    while T_static is None and piece is not None:  # back through the pieces, only as far as needed
+    if piece is not None:
         import rosbag
-
+    while T_static is None and piece is not None:  # back through the pieces, only as far as needed
         with rosbag.Bag(piece[0], "r") as b:
             T_static = _static_extrinsics(b, b.get_type_and_topic_info().topics, robot.base_frame, camera_frame)
         if T_static is not None:
@@ -635,26 +635,20 @@ def _why_no_sample(faults, odom, t_first, t_last, opt, skip_start):
 
 
 class NpyAppender:
-    """A .npy file of rows (one dtype and row shape) written as they come: the header is reserved at
-    a fixed length and rewritten with the final row count on close, so that a shard's patches (about
-    1 GB per hour of driving) never have to be held in memory at once."""
-
-    HEADER_BYTES = 256  # magic, version, length and the dict, space-padded ('\n' last), 64-aligned
+    """A .npy file of rows (one dtype and row shape) written as they come: numpy's own header, which
+    numpy pads so that the row count can grow in place (numpy.lib.format.GROWTH_AXIS_MAX_DIGITS), is
+    rewritten with the final count on close, so that a shard's patches (about 1 GB per hour of driving)
+    never have to be held in memory at once. The file is the one np.save writes."""
 
     def __init__(self, path, dtype, row_shape):
         self.path, self.dtype, self.row_shape, self.rows = path, np.dtype(dtype), tuple(row_shape), 0
         self.file = open(path, "wb")
-        self.file.write(self._header())
+        self._write_header()
+        self.header_bytes = self.file.tell()
 
-    def _header(self):
-        d = {"descr": np.lib.format.dtype_to_descr(self.dtype), "fortran_order": False,
-             "shape": (self.rows, *self.row_shape)}
-        text = repr(d).encode("latin1")
-        prefix = np.lib.format.MAGIC_PREFIX + bytes([1, 0])
-        room = self.HEADER_BYTES - len(prefix) - 2
-        if len(text) + 1 > room:
-            raise ValueError(f"{self.path}: .npy header {text!r} longer than {room} bytes")
-        return prefix + room.to_bytes(2, "little") + text + b" " * (room - len(text) - 1) + b"\n"
+    def _write_header(self):
+        np.lib.format.write_array_header_1_0(self.file, {"descr": np.lib.format.dtype_to_descr(self.dtype),
+                                                         "fortran_order": False, "shape": (self.rows, *self.row_shape)})
 
     def append(self, rows):
         rows = np.ascontiguousarray(rows, self.dtype)
@@ -665,8 +659,11 @@ class NpyAppender:
 
     def close(self):
         self.file.seek(0)
-        self.file.write(self._header())
+        self._write_header()
+        written = self.file.tell()
         self.file.close()
+        if written != self.header_bytes:  # a numpy without the growth padding: the header ran into the rows
+            raise ValueError(f"{self.path}: the .npy header grew from {self.header_bytes} to {written} bytes")
 
 
 class ShardWriter:
@@ -775,14 +772,15 @@ def extract_bags(bags, robot, out_dir, options=None, overwrite=False, progress_f
     digest = config_digest(robot, options or ExtractOptions())
     for i, (target, bag) in enumerate(targets.items()):  # in the order of `bags`
         if os.path.isdir(target) and not overwrite:
-            earlier = _shard_digest(target)
+            meta = _shard_meta(target)
+            earlier = meta.get("config_digest")
             if earlier is not None and earlier != digest:
                 fault = (f"{target} exists but was extracted with another robot config or other options than "
                          f"{robot.path} and these: --overwrite redoes it, or extract to another --out")
                 log.error("[%d/%d] %s", i + 1, len(bags), fault)
                 failed.append((bag, fault))
                 continue
-            moved = _continuation_changed(target, bag)
+            moved = _continuation_changed(meta, bag)
             if moved is None:
                 log.info("[%d/%d] %s: shard exists, skipped", i + 1, len(bags), target)
                 done.append(target)
@@ -808,34 +806,35 @@ def extract_bags(bags, robot, out_dir, options=None, overwrite=False, progress_f
     return sorted(done), sorted(failed), sorted(empty)
 
 
-def _continuation_changed(shard, bag_path):
-    """None when a finished shard was extracted with the split-recording context the bag has now
-    (which piece it continues, if any: it sets skip_start and may give the camera pose); else what
-    changed. Only bags named like a later piece are opened."""
+def _continuation_changed(meta, bag_path):
+    """None when a finished shard (its `meta`) was extracted with the split-recording context the bag
+    has now (which piece it continues, if any: it sets skip_start and may give the camera pose); else
+    what changed. Only bags named like a later piece are opened."""
     m = SPLIT_PIECE.match(os.path.basename(bag_path))
-    if not m or int(m["n"]) == 0:
+    if not meta or not m or int(m["n"]) == 0:  # an unreadable meta.json: named by the dataset reader
         return None
     import rosbag
 
     try:
-        with open(os.path.join(shard, "meta.json")) as f:
-            had = json.load(f).get("continues")
         with rosbag.Bag(bag_path, "r") as b:
             start = b.get_start_time()
-    except Exception:  # noqa: BLE001 - a damaged shard or bag is named where it is read
+    except Exception:  # noqa: BLE001 - a damaged bag is named where it is read
         return None
+    had = meta.get("continues")
     now = previous_piece(bag_path, start)
     now = os.path.basename(now[0]) if now else None
     return None if now == had else f"it continues {now or 'no earlier piece'} now, {had or 'none'} when extracted"
 
 
-def _shard_digest(shard):
-    """The config digest a finished shard records; None for shards of format 1 (which did not)."""
+def _shard_meta(shard):
+    """A finished shard's meta.json as a dict; {} when it cannot be read (a damaged shard is named by
+    the dataset reader, with its fault). Shards of format 1 have no config_digest."""
     try:
         with open(os.path.join(shard, "meta.json")) as f:
-            return json.load(f).get("config_digest")
-    except (OSError, ValueError, AttributeError):
-        return None  # a damaged shard is named by the dataset reader, with its fault
+            meta = json.load(f)
+    except (OSError, ValueError):
+        return {}
+    return meta if isinstance(meta, dict) else {}
 
 
 def _extract_job(job):
