@@ -3,9 +3,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
-#include <cstdio>
 #include <sstream>
 #include <stdexcept>
+
+#include "format.hpp"
 
 namespace sterling {
 namespace core {
@@ -47,9 +48,7 @@ bool bevMatchesModelResolution(double bev_px_per_m, double model_px_per_m, std::
   if (std::isfinite(bev_px_per_m) && std::isfinite(model_px_per_m) &&
       std::abs(bev_px_per_m - model_px_per_m) <= 1e-6 * std::abs(model_px_per_m))
     return true;
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "the BEV has %.3f px/m but the model expects %.3f px/m", bev_px_per_m, model_px_per_m);
-  why = buf;
+  why = detail::format("the BEV has %.3f px/m but the model expects %.3f px/m", bev_px_per_m, model_px_per_m);
   return false;
 }
 

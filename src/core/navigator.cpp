@@ -2,10 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <string>
+
+#include "format.hpp"
 
 namespace sterling {
 namespace core {
@@ -15,11 +16,7 @@ namespace {
   throw std::invalid_argument(std::string("NavigatorParams.") + field + " must be " + range);
 }
 
-std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0, double d = 0.0) {
-  char buf[256];
-  std::snprintf(buf, sizeof(buf), fmt, a, b, c, d);
-  return buf;
-}
+using detail::format;
 
 constexpr double kNever = -std::numeric_limits<double>::infinity();
 constexpr double kMaxPlausibleSpeed = 50.0;  // m/s; a legged or wheeled robot reporting more is broken

@@ -1,7 +1,8 @@
 #include "sterling/core/se2.hpp"
 
 #include <cmath>
-#include <cstdio>
+
+#include "format.hpp"
 
 namespace sterling {
 namespace core {
@@ -38,9 +39,7 @@ bool Pose2D::isFinite() const {
 bool yawFromQuaternion(double w, double x, double y, double z, double& yaw, std::string& why) {
   const double n = std::sqrt(w * w + x * x + y * y + z * z);
   if (!std::isfinite(n) || std::abs(n - 1.0) > 0.05) {
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "orientation quaternion has norm %.3g (must be 1 +- 0.05)", n);
-    why = buf;
+    why = detail::format("orientation quaternion has norm %.3g (must be 1 +- 0.05)", n);
     return false;
   }
   w /= n, x /= n, y /= n, z /= n;
