@@ -100,6 +100,13 @@ target_link_libraries(sterling_core_python PRIVATE sterling_core)
 set_target_properties(sterling_core_python PROPERTIES
   OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_PYTHON_DESTINATION}/sterling)
+# sterling._model: the costmap nodelet's model step (TorchCostModel, Costmapper) for the benchmark and
+# the hike, in its own module so that importing sterling._core does not load libtorch.
+pybind11_add_module(sterling_model_python MODULE src/python/model_module.cpp)
+target_link_libraries(sterling_model_python PRIVATE sterling_model)
+set_target_properties(sterling_model_python PROPERTIES
+  OUTPUT_NAME _model
+  LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_PYTHON_DESTINATION}/sterling)
 
 # 4. Install rules: `cmake --build _build --target install` gives a working install space (the Python
 #    package and its subpackages come from setup.py through catkin_python_setup(); config/ and
@@ -107,7 +114,7 @@ set_target_properties(sterling_core_python PROPERTIES
 install(TARGETS sterling_core LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS bag_check model_check RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS sterling_model sterling_nodelets LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
-install(TARGETS sterling_core_python LIBRARY DESTINATION ${CATKIN_GLOBAL_PYTHON_DESTINATION}/sterling)
+install(TARGETS sterling_core_python sterling_model_python LIBRARY DESTINATION ${CATKIN_GLOBAL_PYTHON_DESTINATION}/sterling)
 install(DIRECTORY include/sterling/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION}/sterling)
 install(FILES nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

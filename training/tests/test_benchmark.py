@@ -273,9 +273,25 @@ def test_the_reconfigure_ranges_are_the_cores():
                 core.NavigatorParams.from_dict({name: v})
 
 
+def _without_dense_mode(src, dst):
+    """A copy of the exported model `src` whose metadata.json gives no dense_stride_px (an export of a
+    model without a dense mode, as the loader sees it)."""
+    import json
+
+    import torch
+
+    extra = {"metadata.json": ""}
+    m = torch.jit.load(src, _extra_files=extra)
+    meta = json.loads(extra["metadata.json"])
+    del meta["dense_stride_px"]
+    torch.jit.save(m, dst, _extra_files={"metadata.json": json.dumps(meta)})
+
+
 def test_costmap_stride_from_the_robot_yaml_as_the_nodelet_decides(tmp_path, caplog):
     """`costmap: stride_px` of the robot YAML: dense where the model has a dense mode (0.125 m cells,
-    costs from dense()), tiling with a warning where it has none, a bad value refused with the file."""
+    costs from dense()), tiling with a warning where it has none, a bad value refused with the file.
+    The costs come from the nodelet's model::Costmapper (sterling._model); a square seen whole holds
+    what Python's torch gives for the exported module's dense() there."""
     import torch
     import yaml
 
@@ -298,19 +314,19 @@ def test_costmap_stride_from_the_robot_yaml_as_the_nodelet_decides(tmp_path, cap
     bev = np.random.default_rng(0).integers(0, 256, (640, 640, 3), dtype=np.uint8)
     valid = np.full((640, 640), 255, np.uint8)
     valid[:200] = 0
-    m = source.costmap(tiler, bev, valid, None, (0.0, 0.0, 0.0))
+    m = source.costmap(bev, valid, None, (0.0, 0.0, 0.0))
     assert m.cell_m == 0.125 and m.offset_m == 0.1875
     cost = m.cost
     assert (cost[:9] == -1).all() and (cost[13:] >= 0).all()  # squares reaching into the far 200 px: unseen
+    assert source.last_frame.evaluated == 37 * 37 and source.last_frame.invalid == 0
     with torch.no_grad():  # a square seen whole is the dense() output there
-        d = source.model.dense(torch.from_numpy(tiler.whole_image(bev, True)))[0].numpy()
-    assert cost[20, 7] == pytest.approx(d[20, 7])
+        d = torch.jit.load(str(tmp_path / "m.pt")).dense(torch.from_numpy(tiler.whole_image(bev, True)))[0].numpy()
+    assert cost[20, 7] == pytest.approx(d[20, 7], abs=1e-6)
     assert not costmap_tiler(spot, source).dense  # the default (0): tiling
     # A model without a dense mode: tiling, and a warning that says why.
-    meta = dict(source.meta)
-    del meta["dense_stride_px"]
-    source.meta = meta
-    tiler = costmap_tiler(robot, source)
+    _without_dense_mode(str(tmp_path / "m.pt"), str(tmp_path / "tiled.pt"))
+    tiled = CostSource("sterling", str(tmp_path / "tiled.pt"))
+    tiler = costmap_tiler(robot, tiled)
     assert not tiler.dense and tiler.cell_m == 0.5
     assert "no dense mode" in caplog.text
     # A stride that does not divide the model's 64 px patch: tiling and a warning naming both, as the
@@ -324,6 +340,42 @@ def test_costmap_stride_from_the_robot_yaml_as_the_nodelet_decides(tmp_path, cap
     # Ground truth has no model whose patch could differ: the robot file itself is wrong.
     with pytest.raises(ConfigError, match=r"costmap.stride_px: stride_px 24 does not divide .*\(patch.px 64\)"):
         costmap_tiler(load_robot(str(tmp_path / "bad.yaml")), CostSource("fully-supervised", gt_costs={}))
+
+
+def test_the_benchmark_costs_frames_with_the_nodelets_costmapper_as_python_torch_runs_the_export(tmp_path):
+    """CostSource runs the exported model through the costmap nodelet's model::Costmapper
+    (sterling._model, libtorch), not through Python: on a BEV with an unseen band, the costmap is
+    the one Python's torch gives for the same TorchScript file on the core tiler's patches (C++/Python
+    parity on the same inputs), a model the loader refuses is named, and a source costs nothing
+    before it is bound to a robot."""
+    import torch
+
+    from sterling.bench.trial import CostSource, costmap_tiler
+    from sterling.export import export_model
+    from sterling.models import RankHead, VisualEncoder
+    from sterling.robot import load_robot
+
+    torch.manual_seed(3)
+    export_model(VisualEncoder().eval(), RankHead().eval(), str(tmp_path / "m.pt"),
+                 {"patch_px": 64, "patch_m": 0.5, "method": "test"}, np.zeros((2, 64, 64, 3), np.uint8))
+    spot = load_robot("spot")
+    source = CostSource("sterling", str(tmp_path / "m.pt"))
+    assert type(source.model).__module__ == "sterling._model"
+    with pytest.raises(RuntimeError, match="before bind"):
+        source.costmap(np.zeros((640, 640, 3), np.uint8), np.zeros((640, 640), np.uint8), None, (0.0, 0.0, 0.0))
+    tiler = costmap_tiler(spot, source)
+    rng = np.random.default_rng(5)
+    bev = rng.integers(0, 256, (tiler.rows * 64, tiler.cols * 64, 3), dtype=np.uint8)
+    valid = np.full(bev.shape[:2], 255, np.uint8)
+    valid[:150] = 0
+    got = np.asarray(source.costmap(bev, valid, None, (0.0, 0.0, 0.0)).cost)
+    chw, cells = tiler.tile(bev, valid, True)
+    with torch.no_grad():
+        ref = torch.jit.load(str(tmp_path / "m.pt"))(torch.from_numpy(chw)).numpy()
+    want = np.asarray(tiler.assemble(cells.tolist(), ref.astype(np.float32).tolist()).cost)
+    assert 0 < len(cells) < tiler.rows * tiler.cols and (want >= 0).sum() == len(cells)
+    np.testing.assert_allclose(got, want, atol=1e-6)
+    assert source.last_frame.evaluated == len(cells) and source.last_frame.novel == 0 == source.novel_cells
 
 
 def test_a_model_of_another_patch_scale_is_refused_as_the_costmap_nodelet_refuses_its_bevs(tmp_path):
@@ -346,20 +398,6 @@ def test_a_model_of_another_patch_scale_is_refused_as_the_costmap_nodelet_refuse
     import sterling._core as core
 
     assert core.bev_matches_model_resolution(128.0, 128.0) == ""
-
-
-def test_novel_cells_are_counted_as_the_nodelet_counts_them_seen_cells_only():
-    """The benchmark's novel-cell count goes through the costs' layout, as model::Costmapper counts
-    them: a flagged square that the assembled costmap leaves unseen is not a novel cell."""
-    from sterling.bench.trial import CostSource
-
-    class Flags:
-        def __init__(self, cost):
-            self.cost = np.asarray(cost, np.float32)
-
-    s = CostSource("sterling")
-    s._count_novel(Flags([[0.3, -1.0, 1.0], [-1.0, 0.5, 0.5]]), Flags([[1.0, 1.0, 1.0], [0.0, 0.0, 1.0]]))
-    assert s.novel_cells == 3  # the flagged unseen cell (-1) is not counted
 
 
 def test_novel_cells_of_a_costmap_are_its_seen_novel_cells_through_the_tiler(tmp_path):
@@ -385,11 +423,12 @@ def test_novel_cells_of_a_costmap_are_its_seen_novel_cells_through_the_tiler(tmp
     tiler = costmap_tiler(spot, source)
     bev = np.random.default_rng(0).integers(0, 256, (tiler.rows * 64, tiler.cols * 64, 3), dtype=np.uint8)
     valid = np.full(bev.shape[:2], 255, np.uint8)
-    m = source.costmap(tiler, bev, valid, None, (0.0, 0.0, 0.0))
+    m = source.costmap(bev, valid, None, (0.0, 0.0, 0.0))
     cost = np.asarray(m.cost)
     assert (cost >= 0).all() and np.allclose(cost, 0.7) and source.novel_cells == cost.size
+    assert np.asarray(m.novel).all()
     valid[: bev.shape[0] // 2] = 0  # the far half unseen
-    m = source.costmap(tiler, bev, valid, None, (0.0, 0.0, 0.0))
+    m = source.costmap(bev, valid, None, (0.0, 0.0, 0.0))
     seen = int((np.asarray(m.cost) >= 0).sum())
     assert 0 < seen < cost.size and source.novel_cells == cost.size + seen
     # Dense (stride 16 px): every square is costed, seen or not; only the seen cells count (the count
@@ -405,10 +444,10 @@ def test_novel_cells_of_a_costmap_are_its_seen_novel_cells_through_the_tiler(tmp
     bev = np.random.default_rng(1).integers(0, 256, (640, 640, 3), dtype=np.uint8)
     valid = np.full((640, 640), 255, np.uint8)
     valid[:320] = 0
-    m = dense_source.costmap(dense, bev, valid, None, (0.0, 0.0, 0.0))
+    m = dense_source.costmap(bev, valid, None, (0.0, 0.0, 0.0))
     seen = int((np.asarray(m.cost) >= 0).sum())
-    assert 0 < seen < dense.rows * dense.cols and dense_source.novel_cells == seen
-    assert int(dense_source.last_novel.sum()) > seen  # the squares flagged, unseen ones included
+    assert 0 < seen < dense.rows * dense.cols and dense_source.novel_cells == seen == int(np.asarray(m.novel).sum())
+    assert dense_source.last_frame.evaluated == dense.rows * dense.cols > seen  # every square costed and flagged
 
 
 def _fake_steps(calls, fail_with=None):

@@ -107,10 +107,10 @@ def test_environment_points_into_the_install_space_only(install):
 
 def test_python_package_and_subpackages_import_from_the_install_space(install):
     prefix, run = install
-    code = ("import sterling, sterling.sim, sterling.data, sterling._core, sterling.msg, sterling.cfg\n"
+    code = ("import sterling, sterling.sim, sterling.data, sterling._core, sterling._model, sterling.msg, sterling.cfg\n"
             "import sterling.sim.simulator, sterling.data.extract, sterling.cli\n"
             "from sterling.config import CONFIG_DIR\n"
-            "for m in (sterling, sterling.sim, sterling.data, sterling._core, sterling.msg): print(m.__file__)\n"
+            "for m in (sterling, sterling.sim, sterling.data, sterling._core, sterling._model, sterling.msg): print(m.__file__)\n"
             "print(CONFIG_DIR)")
     p = run(PY, "-c", code)
     assert p.returncode == 0, p.stderr

@@ -260,6 +260,26 @@ def test_short_training_clusters_terrains_well_above_chance(data, tmp_path):
     assert (out / "evaluate.md").read_text().count("|") > 10
 
 
+def _costs_of_patches(source, chw):
+    """The costs a CostSource's costmap (the nodelet's model::Costmapper) gives `chw` (uint8 RGB
+    [N, 3, px, px]) laid out in the first N cells of a spot BEV, the rest unseen: the patches it
+    tiles are these patches, one per cell."""
+    from sterling.robot import load_robot
+
+    tiler = source.bind(load_robot("spot"))
+    n, px = len(chw), chw.shape[-1]
+    assert not tiler.dense and n <= tiler.rows * tiler.cols
+    bev = np.zeros((tiler.rows * px, tiler.cols * px, 3), np.uint8)
+    valid = np.zeros(bev.shape[:2], np.uint8)
+    for k in range(n):
+        r, c = divmod(k, tiler.cols)
+        bev[r * px:(r + 1) * px, c * px:(c + 1) * px] = chw[k].transpose(1, 2, 0)[..., ::-1]  # RGB -> BGR
+        valid[r * px:(r + 1) * px, c * px:(c + 1) * px] = 255
+    patches, cells = tiler.tile(bev, valid, True)
+    assert cells.tolist() == list(range(n)) and np.array_equal(patches, chw)
+    return np.asarray(source.costmap(bev, valid, None, (0.0, 0.0, 0.0)).cost).ravel()[:n]
+
+
 def test_cluster_rank_utility_export_and_cpp_load(data, tmp_path):
     run_dir = tmp_path / "run"
     run("train", str(data / "train"), "--out", str(run_dir), "--epochs", "4", "--batch-size", "32")
@@ -340,10 +360,10 @@ def test_cluster_rank_utility_export_and_cpp_load(data, tmp_path):
     runtime = CostSource("sterling-runtime", str(tmp_path / "sterling.pt"), preference_order=prefs["order"])
     tiers = CostSource("sterling-tiers", str(tmp_path / "tiers.pt"))
     chw = x.numpy()
-    np.testing.assert_array_equal(runtime.costs(chw, None, None, None, None), tiers.costs(chw, None, None, None, None))
+    np.testing.assert_array_equal(_costs_of_patches(runtime, chw), _costs_of_patches(tiers, chw))
     reversed_order = ">".join(reversed(prefs["order"].split(">")))
     flipped = CostSource("sterling-runtime", str(tmp_path / "sterling.pt"), preference_order=reversed_order)
-    np.testing.assert_allclose(flipped.costs(chw, None, None, None, None), 1 - tiers.costs(chw, None, None, None, None),
+    np.testing.assert_allclose(_costs_of_patches(flipped, chw), 1 - _costs_of_patches(tiers, chw),
                                atol=1e-6)
     # Novelty: the export carries a bank of training features and a threshold calibrated on patches
     # outside it; the C++ loader reads both. Sand, in no training world, scores higher than each
@@ -367,11 +387,12 @@ def test_cluster_rank_utility_export_and_cpp_load(data, tmp_path):
     far = np.full((4, 3, 64, 64), 255, np.uint8)
     far[:, 1:] = 0  # saturated red: far from every bank feature of sidewalk, grass and bush
     chw2 = np.concatenate([chw, far])
-    c_novel, c_plain = novel.costs(chw2, None, None, None, None), plain.costs(chw2, None, None, None, None)
+    c_novel, c_plain = _costs_of_patches(novel, chw2), _costs_of_patches(plain, chw2)
     with torch.no_grad():
         s = core.NoveltyDetector(bank, nov["k"], nov["threshold"]).scores(m.embed(torch.from_numpy(chw2)).numpy())
     np.testing.assert_allclose(c_novel, np.where(s > 1, 0.7, c_plain), atol=1e-6)
-    assert int(novel.last_novel.sum()) == int((s > 1).sum()) > 0 and plain.last_novel is None
+    assert novel.last_frame.novel == novel.novel_cells == int((s > 1).sum()) > 0 and plain.last_frame.novel == 0
+    assert novel.scores_novelty and not plain.scores_novelty
     # Table 1's trials and the hike build their sources through one function: sterling-novelty is
     # STERLING's export with novelty on at the robot YAML's novel_cost (config/spot.yaml ships it
     # off, so plain sterling scores none), sterling-runtime applies the order it is given.
@@ -381,13 +402,16 @@ def test_cluster_rank_utility_export_and_cpp_load(data, tmp_path):
     assert not novelty_params(spot).enabled
     by_method = {mth: method_cost_source(mth, spot, str(tmp_path / "sterling.pt"), order=reversed_order)
                  for mth in ("sterling", "sterling-novelty", "sterling-runtime")}
-    assert by_method["sterling"].detector is None and by_method["sterling-runtime"].detector is None
+    for src in by_method.values():
+        src.bind(spot)
+    assert not by_method["sterling"].scores_novelty and not by_method["sterling-runtime"].scores_novelty
+    assert by_method["sterling-novelty"].scores_novelty
     assert by_method["sterling-novelty"].novelty.enabled
     assert by_method["sterling-novelty"].novelty.novel_cost == novelty_params(spot).novel_cost
-    by_costs = {mth: src.costs(chw2, None, None, None, None) for mth, src in by_method.items()}
+    by_costs = {mth: _costs_of_patches(src, chw2) for mth, src in by_method.items()}
     np.testing.assert_allclose(by_costs["sterling-novelty"],
                                np.where(s > 1, novelty_params(spot).novel_cost, by_costs["sterling"]), atol=1e-6)
-    np.testing.assert_array_equal(by_costs["sterling-runtime"], flipped.costs(chw2, None, None, None, None))
+    np.testing.assert_array_equal(by_costs["sterling-runtime"], _costs_of_patches(flipped, chw2))
     with pytest.raises(ValueError, match="supervised: no exported model"):
         method_cost_source("supervised", spot)
     # A file that is not a model is refused with its name.

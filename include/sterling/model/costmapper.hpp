@@ -1,6 +1,7 @@
 // The costmap nodelet's per-frame step, ROS-free: a BEV image and its validity mask -> a
 // TerrainCostmap, tiled (one batched forward over the model's patches) or dense (the model's fully
-// convolutional `dense` over the whole BEV). The nodelet and bench/runtime_bench drive this class,
+// convolutional `dense` over the whole BEV). The nodelet, bench/runtime_bench and (through the pybind11
+// module sterling._model) the closed-loop benchmark and the hike drive this class,
 // so the benchmark measures the robot's code.
 #pragma once
 

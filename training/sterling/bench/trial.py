@@ -48,131 +48,135 @@ def novelty_params(robot):
 
 def costmap_tiler(robot, source):
     """The core.CostmapTiler the costmap nodelet would use for this robot YAML (`costmap:
-    min_valid_fraction, stride_px`) and cost source: a stride below the patch size needs the model's
-    dense mode, decided by the same core function as the nodelet (tiling, with a warning, otherwise)."""
-    requested = robot.costmap["stride_px"]
-    if source.model is not None:
-        why = core.bev_matches_model_resolution(robot.bev_spec().resolution, float(source.meta["px_per_m"]))
-        if why:  # the robot would publish no costmap at all with this model
-            raise ConfigError(robot.path, "bev.resolution", f"{why} ({source.model_path}): the costmap nodelet "
-                                                            "refuses every BEV of this robot file with this model")
-        patch_px, model_stride = source.meta["patch_px"], int(source.meta.get("dense_stride_px", 0))
-    else:  # ground truth costs any square: its cells are cut as overlapping tiles
-        patch_px, model_stride = robot.patch["px"], requested or robot.patch["px"]
-    try:
-        stride, why = core.tiler_stride_for(requested, patch_px, model_stride)
-    except ValueError as e:
-        raise ConfigError(robot.path, "costmap.stride_px", str(e)) from None
-    if why and source.model is None:  # ground truth has no model to fall back for: the robot file is wrong
-        raise ConfigError(robot.path, "costmap.stride_px", f"{why} (patch.px {patch_px})")
-    if why:
-        import logging
+    min_valid_fraction, stride_px, novelty, novel_cost`) and cost source, after which
+    `source.costmap` costs this robot's BEVs (CostSource.bind)."""
+    return source.bind(robot)
 
-        logging.getLogger("sterling.bench").warning("%s: costmap.stride_px %d: %s; tiling", robot.path, requested, why)
-    return core.CostmapTiler(robot.bev_spec(), patch_px, min_valid_fraction(robot), stride)
 
+def load_cost_model(path, threads=1):
+    """The exported model at `path` loaded by the costmap nodelet's own loader (model::TorchCostModel
+    through sterling._model, its contract checks included); a file it refuses is an InputError naming
+    the file and the loader's reason."""
+    from .. import _model
+    from ..io import InputError, check_input_file
+
+    from ..threads import default_threads
+
+    check_input_file(path)
+    try:  # 0 threads: the training side's default for one process, not libtorch's (every core)
+        return _model.CostModel(path, int(threads) if threads and threads > 0 else default_threads())
+    except (RuntimeError, ValueError) as e:
+        problem = str(e)
+        problem = problem[len(f"{path}: "):] if problem.startswith(f"{path}: ") else problem
+        raise InputError(path, "not an exported TorchScript cost model (write one with `python3 -m sterling "
+                               f"export`): the costmap nodelet's loader refuses it: {problem}") from None
 
 
 class CostSource:
-    """Per camera frame: terrain costs of the tiled BEV cells (a TorchScript model or ground truth)."""
+    """Per camera frame: the terrain costmap of the BEV, from an exported model or from ground truth.
+
+    A model is run by the costmap nodelet's own classes (model::TorchCostModel and model::Costmapper,
+    through sterling._model): the same loader, tiling or dense mode, runtime preference order, novelty
+    and invalid-cost handling as on the robot, so the benchmark measures the robot's costmap and not a
+    copy of it. Ground truth (the demonstration) costs each cell by the terrain at its centre."""
 
     def __init__(self, method, model_path=None, gt_costs=None, threads=1, preference_order=None, novelty=None):
-        self.meta = None
         self.method = method
-        self.model, self.model_path = None, model_path
+        self.model, self.model_path, self.meta = None, model_path, None
         self.gt = gt_costs
         self._centres = None
+        self._mapper, self.tiler = None, None
         if model_path is not None:
-            import torch
+            import json
 
-            from ..export import check_exported
-            from ..threads import set_torch_threads
+            from .. import _model
 
-            set_torch_threads(threads)
-            self.model, self.meta = check_exported(model_path)  # a damaged file: InputError naming it
-            self.torch = torch
-        clusters = (self.meta or {}).get("clusters") if self.model is not None else None
-        self.centers = np.asarray(clusters["centers"], np.float32) if clusters else None
+            self.model = load_cost_model(model_path, threads)
+            self.meta = json.loads(self.model.metadata_json)
+            if preference_order is not None:  # checked now, as the nodelet checks a request before applying it
+                try:
+                    _model.parse_order(self.model, preference_order)
+                except ValueError as e:
+                    raise ValueError(f"{model_path}: {e}" if model_path not in str(e) else str(e)) from None
         # A preference order applied at runtime (the costmap nodelet's ~set_preference_order): each
         # square costs its nearest feature cluster's tier instead of the model's fitted head.
-        self.runtime_costs = None
-        if preference_order is not None:
-            if not clusters:
-                raise ValueError(f"{model_path}: carries no feature clusters; it cannot be re-ranked at runtime")
-            order = core.PreferenceOrder(preference_order, self.centers, clusters.get("terrains") or [])
-            self.runtime_costs = list(order.cluster_costs)
+        self.preference_order = preference_order
         # Novel terrain (the costmap nodelet's ~costmap/novelty): when asked for (`novelty`, a
         # core.NoveltyParams) and the model carries a bank, novel squares cost novelty.novel_cost.
-        self.novelty, self.detector = novelty, None
-        nov = (self.meta or {}).get("novelty") if self.model is not None else None
-        if novelty is not None and novelty.enabled and nov:
-            self.detector = core.NoveltyDetector(self.model.novelty_bank_features().numpy(), int(nov["k"]),
-                                                 float(nov["threshold"]))
+        self.novelty = novelty if novelty is not None else core.NoveltyParams()
         self.novel_cells = 0  # seen costmap cells costed as novel so far (as the nodelet's diagnostics count)
-        self.last_novel = None  # novelty flags (1.0 / 0.0) of the squares of the last costs() call, or None
+        self.last_frame = None  # the model's last CostmapFrame (map, evaluated, invalid, novel)
 
     @property
     def uses_terrain(self):
         return self.model is not None or self.gt is not None
 
-    def costmap(self, tiler, bev, valid, world, true_pose):
-        """The frame's core.TerrainCostmap as the costmap nodelet (model::Costmapper) computes it: tiled
-        patches, or the whole BEV through the model's dense methods when the tiler is dense; with a
-        runtime order or novelty, features first and their costs from them (one encoder pass)."""
-        self.last_novel = None  # a frame without a seen cell costs nothing: no flags of an earlier frame
-        if self.model is not None and tiler.dense:
-            x = self.torch.from_numpy(tiler.whole_image(bev, True))
-            with self.torch.no_grad():
-                if self.runtime_costs is not None or self.detector is not None:
-                    f = self.model.dense_embed(x)[0].numpy()
-                    dense = self._costs_of(f.reshape(-1, f.shape[-1])).reshape(f.shape[:2])
-                else:
-                    dense = self.model.dense(x)[0].numpy()
-                    dense = core.mark_invalid_costs_unseen(dense.ravel().astype(np.float32))[0].reshape(dense.shape)
-            stride = int(self.meta["dense_stride_px"])
-            cm = tiler.assemble_dense(dense, stride, valid)
-            if self.last_novel is not None:
-                self._count_novel(cm, tiler.assemble_dense(self.last_novel.reshape(dense.shape), stride, valid))
-            return cm
-        chw, cells = tiler.tile(bev, valid, True)
-        costs = self.costs(chw, cells, tiler, world, true_pose) if len(cells) else np.zeros(0, np.float32)
-        cm = tiler.assemble(cells.tolist(), costs.tolist())
-        if self.last_novel is not None:
-            self._count_novel(cm, tiler.assemble(cells.tolist(), self.last_novel.tolist()))
-        return cm
+    @property
+    def scores_novelty(self):
+        """Whether the bound costmap costs novel terrain (novelty asked for and a bank in the model)."""
+        return self._mapper is not None and self._mapper.scores_novelty
 
-    def _count_novel(self, costmap, flags):
-        """As model::Costmapper: the flags go through the costs' layout, and a novel cell is one that
-        is flagged and seen (dense: the assembled squares only, unseen masked)."""
-        self.novel_cells += int(((np.asarray(flags.cost) > 0.5) & (np.asarray(costmap.cost) >= 0.0)).sum())
+    def bind(self, robot):
+        """Sets the source up for `robot`'s costmap, as the costmap nodelet does when it loads the model,
+        and returns the core.CostmapTiler it uses: a model through model::Costmapper (a stride below the
+        patch needs the model's dense mode; tiling, with a warning saying why, otherwise), ground truth
+        through a tiler of the robot's patch size (overlapping tiles for a smaller stride)."""
+        import logging
 
-    def _costs_of(self, features):
-        """Costs of encoder features: the runtime order's cluster costs or the model's head, then novelty
-        (its flags kept for _count_novel)."""
-        self.last_novel = None
-        if self.runtime_costs is not None:
-            costs = core.costs_by_cluster(features, self.centers, self.runtime_costs)
-        else:
-            costs = self.model.cost_of_features(self.torch.from_numpy(features)).numpy().astype(np.float32)
-        # As the nodelet: invalid costs are unseen before novelty, which leaves unseen cells alone.
-        costs, _ = core.mark_invalid_costs_unseen(costs)
-        if self.detector is not None:
-            costs, novel = self.detector.apply(features, costs, self.novelty.novel_cost)
-            self.last_novel = np.asarray(novel, np.float32)
-        return costs
-
-    def costs(self, chw, cells, tiler, world, true_pose):
+        log = logging.getLogger("sterling.bench")
+        requested = robot.costmap["stride_px"]
         if self.model is not None:
-            with self.torch.no_grad():
-                if self.runtime_costs is not None or self.detector is not None:
-                    return self._costs_of(self.model.embed(self.torch.from_numpy(chw)).numpy())
-                # As model::Costmapper: a cost outside [0, 1] (or NaN) is an unseen cell.
-                return core.mark_invalid_costs_unseen(self.model(self.torch.from_numpy(chw)).numpy().astype(np.float32))[0]
-        # Ground truth: the terrain at each cell's centre, seen from the true pose at the frame.
+            from .. import _model
+
+            why = core.bev_matches_model_resolution(robot.bev_spec().resolution, self.model.px_per_m)
+            if why:  # the robot would publish no costmap at all with this model
+                raise ConfigError(robot.path, "bev.resolution", f"{why} ({self.model_path}): the costmap nodelet "
+                                                                "refuses every BEV of this robot file with this model")
+            try:
+                mapper = _model.Costmapper(self.model, robot.bev_spec(), min_valid_fraction(robot), requested,
+                                           self.novelty)
+            except ValueError as e:
+                raise ConfigError(robot.path, "bev", f"{e} ({self.model_path})") from None
+            if mapper.stride_refusal:
+                log.warning("%s: costmap.stride_px %d: %s; tiling", robot.path, requested, mapper.stride_refusal)
+            if self.novelty.enabled and mapper.novelty_refusal:
+                log.warning("%s: costmap.novelty: %s", robot.path, mapper.novelty_refusal)
+            if self.preference_order is not None:
+                mapper.set_preference_order(self.preference_order)
+            self._mapper, self.tiler = mapper, mapper.tiler
+            return self.tiler
+        # Ground truth costs any square: its cells are cut as overlapping tiles.
+        patch_px = robot.patch["px"]
+        try:
+            stride, why = core.tiler_stride_for(requested, patch_px, requested or patch_px)
+        except ValueError as e:
+            raise ConfigError(robot.path, "costmap.stride_px", str(e)) from None
+        if why:  # no model to fall back for: the robot file is wrong
+            raise ConfigError(robot.path, "costmap.stride_px", f"{why} (patch.px {patch_px})")
+        self._mapper, self._centres = None, None
+        self.tiler = core.CostmapTiler(robot.bev_spec(), patch_px, min_valid_fraction(robot), stride)
+        return self.tiler
+
+    def costmap(self, bev, valid, world, true_pose):
+        """The frame's core.TerrainCostmap as the costmap nodelet publishes it (bind() first): the
+        model's through model::Costmapper, or ground truth seen from the true pose."""
+        if self.tiler is None:
+            raise RuntimeError("CostSource.costmap before bind(robot)")
+        if self._mapper is not None:
+            frame = self._mapper.compute(bev, valid, True)
+            self.novel_cells += frame.novel
+            self.last_frame = frame
+            return frame.map
+        chw, cells = self.tiler.tile(bev, valid, True)
+        return self.tiler.assemble(cells.tolist(), self._true_costs(cells, world, true_pose).tolist())
+
+    def _true_costs(self, cells, world, true_pose):
+        """Ground truth: the terrain at each cell's centre, seen from the true pose at the frame."""
+        tiler = self.tiler
         if self._centres is None:
             empty = tiler.assemble([], [])
             self._centres = np.array([empty.cell_centre(k // tiler.cols, k % tiler.cols)
-                                      for k in range(tiler.rows * tiler.cols)])
+                                      for k in range(tiler.rows * tiler.cols)]).reshape(-1, 2)
         bx, by = self._centres[cells, 0], self._centres[cells, 1]
         x, y, yaw = true_pose
         c, s = math.cos(yaw), math.sin(yaw)
@@ -208,7 +212,7 @@ class Lockstep:
         self.world, self.source = world, source
         self.sim = Simulator(world, robot, seed=sim_seed, start=start, scan=bool(world.obstacles))
         self.projector = core.BevProjector(robot.camera.model(), robot.bev_spec())
-        self.tiler = costmap_tiler(robot, source)
+        self.tiler = source.bind(robot)
         self.use_terrain = source.uses_terrain
         self.nav = core.Navigator(navigator_params(robot, self.use_terrain, overrides))
         self.dt = self.nav.params.planner.dt
@@ -235,7 +239,7 @@ class Lockstep:
                 jpeg = np.frombuffer(sim.camera.encode(e.data), np.uint8)
                 img = cv2.imdecode(jpeg, cv2.IMREAD_COLOR)
                 bev, valid = self.projector.warp(img)
-                grid = core.to_occupancy(self.source.costmap(self.tiler, bev, valid, self.world, sim.pose))
+                grid = core.to_occupancy(self.source.costmap(bev, valid, self.world, sim.pose))
                 self._note(nav.costmap_from_occupancy(grid["origin"], False, grid["resolution"], grid["width"],
                                                       grid["height"], grid["data"], e.stamp, sim.t))
                 self.frames += 1
