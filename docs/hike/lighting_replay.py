@@ -23,7 +23,7 @@ import cv2
 import numpy as np
 
 from sterling.bench.hike import HikeConfig, run_hike
-from sterling.bench.trial import CostSource, costmap_tiler, novelty_params
+from sterling.bench.trial import CostSource, novelty_params
 from sterling.io import atomic_write_csv, atomic_write_text
 from sterling.robot import load_robot
 from sterling.sim.simulator import Simulator
@@ -67,8 +67,8 @@ frames = []  # (true pose, cost per terrain), one per camera frame, in order
 drive_costmap = source.costmap
 
 
-def recording(tiler, bev, valid, world_, true_pose):
-    cm = drive_costmap(tiler, bev, valid, world_, true_pose)
+def recording(bev, valid, world_, true_pose):
+    cm = drive_costmap(bev, valid, world_, true_pose)
     frames.append((np.array(true_pose, float), cost_per_terrain(cm, true_pose)))
     return cm
 
@@ -83,15 +83,14 @@ print(f"hike: {len(res['interventions'])} interventions in {res['covered_m']:.0f
 sim = Simulator(world, robot, seed=args.sim_seed, start=(0.0, 0.0, 0.0))
 cam, rate = sim.camera, robot.camera.rate
 t_first = sim.k_cam / rate  # the hike's first frame: both simulators start at the same t0
-projector = core.BevProjector(robot.camera.model(), robot.bev_spec())
-tiler = costmap_tiler(robot, source)
+projector = core.BevProjector(robot.camera.model(), robot.bev_spec())  # the source: bound by run_hike
 windows = [(i[0] - args.window, i[0], n, i) for n, i in enumerate(res["interventions"])]
 
 
 def costs_of(img, pose):
     jpeg = np.frombuffer(cam.encode(img), np.uint8)
     bev, valid = projector.warp(cv2.imdecode(jpeg, cv2.IMREAD_COLOR))
-    return cost_per_terrain(drive_costmap(tiler, bev, valid, world, tuple(pose)), pose)
+    return cost_per_terrain(drive_costmap(bev, valid, world, tuple(pose)), pose)
 
 
 def render_neutral(pose, stamp):

@@ -94,7 +94,8 @@ PYBIND11_MODULE(_model, m) {
           "compute",
           [](const model::Costmapper& c, const py::array& bev, const py::array& valid, bool bgr) {
             const MatView img = matFromArray(bev, "bev"), mask = matFromArray(valid, "valid");
-            py::gil_scoped_release release;
+            // The GIL stays held: set_preference_order replaces the order compute() reads, and the
+            // nodelet serialises the two with its model mutex; here the GIL does that.
             return c.compute(img.mat, mask.mat, bgr);
           },
           py::arg("bev"), py::arg("valid"), py::arg("bgr") = true,

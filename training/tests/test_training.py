@@ -260,13 +260,13 @@ def test_short_training_clusters_terrains_well_above_chance(data, tmp_path):
     assert (out / "evaluate.md").read_text().count("|") > 10
 
 
-def _costs_of_patches(source, chw):
+def _costs_of_patches(source, chw, robot=None):
     """The costs a CostSource's costmap (the nodelet's model::Costmapper) gives `chw` (uint8 RGB
-    [N, 3, px, px]) laid out in the first N cells of a spot BEV, the rest unseen: the patches it
-    tiles are these patches, one per cell."""
+    [N, 3, px, px]) laid out in the first N cells of a BEV of `robot` (spot by default), the rest
+    unseen: the patches it tiles are these patches, one per cell."""
     from sterling.robot import load_robot
 
-    tiler = source.bind(load_robot("spot"))
+    tiler = source.bind(robot or load_robot("spot"))
     n, px = len(chw), chw.shape[-1]
     assert not tiler.dense and n <= tiler.rows * tiler.cols
     bev = np.zeros((tiler.rows * px, tiler.cols * px, 3), np.uint8)
@@ -280,7 +280,7 @@ def _costs_of_patches(source, chw):
     return np.asarray(source.costmap(bev, valid, None, (0.0, 0.0, 0.0)).cost).ravel()[:n]
 
 
-def test_cluster_rank_utility_export_and_cpp_load(data, tmp_path):
+def test_cluster_rank_utility_export_and_cpp_load(data, tmp_path, caplog):
     run_dir = tmp_path / "run"
     run("train", str(data / "train"), "--out", str(run_dir), "--epochs", "4", "--batch-size", "32")
     model = str(run_dir / "model.pt")
@@ -368,8 +368,8 @@ def test_cluster_rank_utility_export_and_cpp_load(data, tmp_path):
     # Novelty: the export carries a bank of training features and a threshold calibrated on patches
     # outside it; the C++ loader reads both. Sand, in no training world, scores higher than each
     # known terrain seen the same way (BEV squares rendered in test_sand: the training world with a
-    # block of sand), and CostSource (the
-    # benchmark's, through the core's NoveltyDetector) costs novel squares at novel_cost.
+    # block of sand), and CostSource (the benchmark's, through the nodelet's model::Costmapper and
+    # its core::NoveltyDetector) costs novel squares at novel_cost.
     nov = meta["novelty"]
     assert nov["k"] == 5 and nov["threshold"] > 0 and nov["quantile"] == 0.99 and not nov["held_out"]
     bank = m.novelty_bank_features().numpy()
@@ -412,6 +412,26 @@ def test_cluster_rank_utility_export_and_cpp_load(data, tmp_path):
     np.testing.assert_allclose(by_costs["sterling-novelty"],
                                np.where(s > 1, novelty_params(spot).novel_cost, by_costs["sterling"]), atol=1e-6)
     np.testing.assert_array_equal(by_costs["sterling-runtime"], _costs_of_patches(flipped, chw2))
+    # The robot YAML's costmap.preference_order applies as the nodelet applies ~costmap/preference_order;
+    # one the clusters refuse leaves the model's own costs, with an error naming it (the nodelet's fallback).
+    import logging
+
+    import yaml
+
+    for name, order in (("reranked", reversed_order), ("typo", "0>0")):
+        cfg = yaml.safe_load(open(spot.path))
+        cfg["costmap"]["preference_order"] = order
+        (tmp_path / f"{name}.yaml").write_text(yaml.safe_dump(cfg))
+    caplog.clear()
+    with caplog.at_level(logging.ERROR, logger="sterling.bench"):
+        reranked = _costs_of_patches(CostSource("sterling", str(tmp_path / "sterling.pt")), chw2,
+                                     load_robot(str(tmp_path / "reranked.yaml")))
+        assert not caplog.text
+        typo = _costs_of_patches(CostSource("sterling", str(tmp_path / "sterling.pt")), chw2,
+                                 load_robot(str(tmp_path / "typo.yaml")))
+    np.testing.assert_array_equal(reranked, by_costs["sterling-runtime"])
+    np.testing.assert_array_equal(typo, by_costs["sterling"])
+    assert "costmap.preference_order '0>0' not applied" in caplog.text and "typo.yaml" in caplog.text
     with pytest.raises(ValueError, match="supervised: no exported model"):
         method_cost_source("supervised", spot)
     # A file that is not a model is refused with its name.

@@ -14,7 +14,7 @@ for env_i, env in enumerate(["env1", "env2", "env3", "env4", "env5", "env6", "en
     try:
         world = World(env)
     except Exception as e:
-        print(env, "skip", e); continue
+        print(env, "skip", e, file=sys.stderr); continue
     for method in ("sterling", "sterling-novelty", "sterling-runtime"):
         start, sim_seed = trial_start(world, 0, env_i, 0)
         src = method_cost_source(method, robot, model, order=order, threads=1)

@@ -30,7 +30,7 @@ def _job(args):
     out = {}
     for method in ["demonstration", *cfg.methods]:
         if isinstance(models.get((method, order, seed)), NoModel):
-            out[method] = dict(no_model_trial(world, start), wall=0.0, novel_cells=0)
+            out[method] = dict(no_model_trial(world, start), wall=0.0, novel_cells=0, invalid_cells=0)
             continue
         source = method_cost_source(method, robot, model_path=models.get((method, order, seed)), order=order,
                                     gt_costs=ground_truth_costs(world, tiers) if method == "demonstration" else None,
@@ -39,6 +39,10 @@ def _job(args):
         res = run_trial(world, robot, source, start, sim_seed, limit)
         res["wall"] = time.monotonic() - t
         res["novel_cells"] = source.novel_cells
+        res["invalid_cells"] = source.invalid_cells
+        if source.invalid_cells:  # the nodelet's diagnostics warn "model returned invalid costs (cells unseen)"
+            log.warning("%s, %s trial %d seed %d: the model returned %d invalid costs in %d frames (cells unseen)",
+                        method, env.name, trial, seed, source.invalid_cells, source.invalid_frames)
         out[method] = res
     return env_index, trial, seed, start, sim_seed, out
 

@@ -105,6 +105,7 @@ class CostSource:
         # core.NoveltyParams) and the model carries a bank, novel squares cost novelty.novel_cost.
         self.novelty = novelty if novelty is not None else core.NoveltyParams()
         self.novel_cells = 0  # seen costmap cells costed as novel so far (as the nodelet's diagnostics count)
+        self.invalid_cells = self.invalid_frames = 0  # model outputs not finite or outside [0, 1]: unseen
         self.last_frame = None  # the model's last CostmapFrame (map, evaluated, invalid, novel)
 
     @property
@@ -119,8 +120,10 @@ class CostSource:
     def bind(self, robot):
         """Sets the source up for `robot`'s costmap, as the costmap nodelet does when it loads the model,
         and returns the core.CostmapTiler it uses: a model through model::Costmapper (a stride below the
-        patch needs the model's dense mode; tiling, with a warning saying why, otherwise), ground truth
-        through a tiler of the robot's patch size (overlapping tiles for a smaller stride)."""
+        patch needs the model's dense mode; tiling, with a warning saying why, otherwise; the YAML's
+        costmap.preference_order unless the source has its own), ground truth through a tiler of the
+        robot's patch size (overlapping tiles for a smaller stride). Not the YAML's costmap.threads:
+        the benchmark gives each worker process its own (`threads` of the source)."""
         import logging
 
         log = logging.getLogger("sterling.bench")
@@ -135,14 +138,20 @@ class CostSource:
             try:
                 mapper = _model.Costmapper(self.model, robot.bev_spec(), min_valid_fraction(robot), requested,
                                            self.novelty)
-            except ValueError as e:
+            except ValueError as e:  # the BEV does not split into the model's patches (the rest robot.py checks)
                 raise ConfigError(robot.path, "bev", f"{e} ({self.model_path})") from None
             if mapper.stride_refusal:
                 log.warning("%s: costmap.stride_px %d: %s; tiling", robot.path, requested, mapper.stride_refusal)
             if self.novelty.enabled and mapper.novelty_refusal:
                 log.warning("%s: costmap.novelty: %s", robot.path, mapper.novelty_refusal)
-            if self.preference_order is not None:
+            if self.preference_order is not None:  # the run's own (sterling-runtime), checked at construction
                 mapper.set_preference_order(self.preference_order)
+            elif robot.costmap["preference_order"]:  # the YAML's ~costmap/preference_order, as the nodelet applies it
+                try:
+                    mapper.set_preference_order(robot.costmap["preference_order"])
+                except ValueError as e:  # the nodelet's fallback: the model's own costs, and an error saying so
+                    log.error("%s: costmap.preference_order %r not applied: %s; using the model's own costs",
+                              robot.path, robot.costmap["preference_order"], e)
             self._mapper, self.tiler = mapper, mapper.tiler
             return self.tiler
         # Ground truth costs any square: its cells are cut as overlapping tiles.
@@ -165,6 +174,9 @@ class CostSource:
         if self._mapper is not None:
             frame = self._mapper.compute(bev, valid, True)
             self.novel_cells += frame.novel
+            if frame.invalid:  # as the nodelet's diagnostics: the cells are unseen, and it is counted
+                self.invalid_cells += frame.invalid
+                self.invalid_frames += 1
             self.last_frame = frame
             return frame.map
         chw, cells = self.tiler.tile(bev, valid, True)
