@@ -376,6 +376,12 @@ def test_the_benchmark_costs_frames_with_the_nodelets_costmapper_as_python_torch
     assert 0 < len(cells) < tiler.rows * tiler.cols and (want >= 0).sum() == len(cells)
     np.testing.assert_allclose(got, want, atol=1e-6)
     assert source.last_frame.evaluated == len(cells) and source.last_frame.novel == 0 == source.novel_cells
+    # Bad frames raise ValueError with the Costmapper's message; they never take the interpreter down.
+    for bad_bev, bad_valid in ((bev[:-64], valid[:-64]), (bev, valid[:-1]), (bev.astype(np.float32), valid),
+                               (bev[..., :1], valid), (np.zeros((0, 0, 3), np.uint8), valid)):
+        with pytest.raises(ValueError):
+            source.costmap(bad_bev, bad_valid, None, (0.0, 0.0, 0.0))
+    np.testing.assert_allclose(np.asarray(source.costmap(bev, valid, None, (0.0, 0.0, 0.0)).cost), want, atol=1e-6)
 
 
 def test_a_model_of_another_patch_scale_is_refused_as_the_costmap_nodelet_refuses_its_bevs(tmp_path):
