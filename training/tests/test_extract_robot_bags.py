@@ -279,7 +279,62 @@ def test_without_a_tf_path_the_config_pose_is_used_and_said(base, caplog):
     bag = write_variant(base, "no_tf", lambda topic, msg, t: [] if topic == "/tf_static" else [(topic, msg, t)])
     meta = extract_bag(bag, base["robot"], str(base["root"] / "no_tf_out"))
     assert meta["extrinsics_from"] == "robot config"
-    assert any("/tf_static does not connect base_link and camera_optical" in r.message for r in caplog.records)
+    assert any("neither /tf_static nor /tf connects base_link and camera_optical" in r.message for r in caplog.records)
+
+
+def _mount_on_tf(base, pitch_drift_deg=0.0):
+    """base's camera mounting moved from /tf_static to /tf, sent with every /tf message (odom ->
+    base_link, which moves) as spot_ros sends the body's camera frames; its pitch turned by up to
+    `pitch_drift_deg` over the bag."""
+    cam_frame = base["robot"].camera.frame
+    mount = next(tf for topic, msg, _ in base["msgs"] if topic == "/tf_static" for tf in msg.transforms
+                 if tf.child_frame_id == cam_frame)
+    stamps = [t.to_sec() for topic, _, t in base["msgs"] if topic == "/tf"]
+    t0, t1 = stamps[0], stamps[-1]
+
+    def change(topic, msg, t):
+        if topic == "/tf_static":
+            msg.transforms = [tf for tf in msg.transforms if tf.child_frame_id != cam_frame]
+        elif topic == "/tf":
+            tf = copy.deepcopy(mount)
+            tf.header.stamp = msg.transforms[0].header.stamp
+            if pitch_drift_deg:
+                # about the optical frame's x axis (its horizontal): the camera tilts down
+                a = math.radians(pitch_drift_deg) * (t.to_sec() - t0) / (t1 - t0) / 2.0
+                r = tf.transform.rotation
+                w, x, y, z = r.w, r.x, r.y, r.z
+                c, s_ = math.cos(a), math.sin(a)
+                r.w, r.x, r.y, r.z = w * c - x * s_, x * c + w * s_, y * c + z * s_, z * c - y * s_
+            msg.transforms.append(tf)
+        return [(topic, msg, t)]
+
+    return change
+
+
+def test_a_camera_mounting_on_tf_only_is_placed_as_tf_would(base):
+    """spot_ros publishes the camera frames on /tf, not /tf_static: the mounting composed from /tf
+    gives the shard the original gives, array for array; odom -> base_link moves, but it is not on the
+    path from base_link to the camera (tf's lowest common ancestor is base_link)."""
+    meta = extract_bag(write_variant(base, "tf_mount", _mount_on_tf(base)), base["robot"], str(base["root"] / "tf_mount_out"))
+    assert meta["extrinsics_from"] == "/tf"
+    got, want = arrays(base["root"] / "tf_mount_out" / "tf_mount.shard"), arrays(base["shard"])
+    for key in want:
+        np.testing.assert_array_equal(got[key], want[key], err_msg=key)
+
+
+def test_a_moving_camera_mounting_on_tf_is_warned_of(base, caplog):
+    """A mounting that turns over the bag (a pan-tilt unit): extract places every image with the first
+    pose and says so, naming how far it moves."""
+    caplog.set_level(logging.WARNING, "sterling.extract")
+    bag = write_variant(base, "tf_moving", _mount_on_tf(base, pitch_drift_deg=3.0))
+    meta = extract_bag(bag, base["robot"], str(base["root"] / "tf_moving_out"))
+    assert meta["extrinsics_from"] == "/tf (first pose of a moving mount)"
+    line = next(r.message for r in caplog.records if "moves by up to" in r.message)
+    import re
+
+    m = re.search(r"moves by up to ([\d.]+) m and ([\d.]+) deg", line)
+    assert bag in line and "base_link <- camera_optical" in line and m, line
+    assert float(m[1]) == 0.0 and 2.9 <= float(m[2]) <= 3.0, line
 
 
 def test_imu_recorded_late_gives_the_same_shard(base):

@@ -279,6 +279,31 @@ def _check_clock(bag_path, topic, lags, checked):
                     "other topics? Streams are paired by stamp", bag_path, topic, -lag)
 
 
+def _compose(parent, base_frame, camera_frame):
+    """(base_frame <- camera_frame, the child frames of the edges it went through) through their
+    lowest common ancestor in `parent` (child -> (parent frame, T parent <- child)), as tf composes
+    a lookup; None when the two are not connected."""
+    base_frame, camera_frame = base_frame.lstrip("/"), camera_frame.lstrip("/")
+    up_from_base, frame, T, seen = {}, base_frame, np.eye(4), set()
+    while frame not in seen:  # frame <- base for every ancestor of the base (itself included)
+        seen.add(frame)
+        up_from_base[frame] = (T, list(seen - {frame}))
+        if frame not in parent:
+            break
+        up, T_up = parent[frame]
+        T, frame = T_up @ T, up
+    frame, T, used, seen = camera_frame, np.eye(4), [], set()
+    while frame not in up_from_base:
+        if frame not in parent or frame in seen:
+            return None
+        seen.add(frame)
+        used.append(frame)
+        up, T_up = parent[frame]
+        T, frame = T_up @ T, up
+    T_lca_base, base_side = up_from_base[frame]
+    return np.linalg.inv(T_lca_base) @ T, used + base_side
+
+
 def _static_extrinsics(bag, info, base_frame, camera_frame):
     """base_frame <- camera_frame composed from every /tf_static edge (a chain base_link -> body ->
     camera_link -> optical frame, or any tree holding both), as the BEV nodelet looks it up through
@@ -289,21 +314,53 @@ def _static_extrinsics(bag, info, base_frame, camera_frame):
     for _, msg, _ in bag.read_messages(topics=["/tf_static"]):
         for tf in msg.transforms:
             parent[tf.child_frame_id.lstrip("/")] = (tf.header.frame_id.lstrip("/"), _T_from_tf(tf))
+    got = _compose(parent, base_frame, camera_frame)
+    return None if got is None else got[0]
 
-    def to_root(frame):
-        T, seen = np.eye(4), set()
-        while frame in parent and frame not in seen:
-            seen.add(frame)
-            up, T_up = parent[frame]
-            T = T_up @ T
-            frame = up
-        return frame, T
 
-    root_c, T_root_cam = to_root(camera_frame.lstrip("/"))
-    root_b, T_root_base = to_root(base_frame.lstrip("/"))
-    if root_c != root_b:
+MOUNT_TOLERANCE = (0.001, 0.1)  # m, deg: a /tf edge that moves less over a bag is a fixed mount
+
+
+def _tf_extrinsics(bag, info, base_frame, camera_frame):
+    """(base_frame <- camera_frame, how far it moves over the bag: (m, deg)) from /tf, with this bag's
+    /tf_static edges, for drivers that publish the camera's mounting on /tf (spot_ros sends the body's
+    camera frames with every tf update); each /tf edge at its first value. None when they do not
+    connect the two. The BEV nodelet looks the pose up through tf at each image's stamp."""
+    if "/tf" not in info:
         return None
-    return np.linalg.inv(T_root_base) @ T_root_cam
+    first, moved = {}, {}  # child -> (parent, T, unit quaternion, translation); child -> (m, deg)
+    for _, msg, _ in bag.read_messages(topics=["/tf"]):
+        for tf in msg.transforms:
+            child = tf.child_frame_id.lstrip("/")
+            r, t = tf.transform.rotation, tf.transform.translation
+            q = np.array([r.w, r.x, r.y, r.z], float)
+            if not (np.isfinite(q).all() and np.linalg.norm(q) > 0.5):
+                continue  # the nodelet's tf refuses it as well; the camera model checks what is used
+            q /= np.linalg.norm(q)
+            p = np.array([t.x, t.y, t.z], float)
+            if child not in first:
+                first[child] = (tf.header.frame_id.lstrip("/"), _T_from_tf(tf), q, p)
+                moved[child] = (0.0, 0.0)
+                continue
+            _, _, q0, p0 = first[child]
+            dm = float(np.linalg.norm(p - p0))
+            deg = math.degrees(2.0 * math.acos(min(1.0, abs(float(q @ q0)))))
+            moved[child] = (max(moved[child][0], dm), max(moved[child][1], deg))
+    if not first:
+        return None
+    parent = {child: (up, T) for child, (up, T, _, _) in first.items()}
+    if "/tf_static" in info:  # a frame on both: tf2 keeps the static edge
+        for _, msg, _ in bag.read_messages(topics=["/tf_static"]):
+            for tf in msg.transforms:
+                child = tf.child_frame_id.lstrip("/")
+                parent[child] = (tf.header.frame_id.lstrip("/"), _T_from_tf(tf))
+                moved.pop(child, None)
+    got = _compose(parent, base_frame, camera_frame)
+    if got is None:
+        return None
+    T, used = got
+    motion = [moved[c] for c in used if c in moved]
+    return T, (max((m for m, _ in motion), default=0.0), max((d for _, d in motion), default=0.0))
 
 
 # rosbag record --split names its pieces NAME_0.bag, NAME_1.bag, ... with -O NAME, and
@@ -365,8 +422,18 @@ def _extract(bag, bag_path, robot, image_topic, writer, opt, progress, info):
             T, extrinsics_from = T_static, f"/tf_static of {os.path.basename(piece[0])}"
         piece = previous_piece(*piece)
     if T_static is None:
-        log.warning("%s: /tf_static does not connect %s and %s (the images' frame): the camera pose comes from the robot "
-                    "config (camera.position, pitch_deg, yaw_deg); the BEV nodelet will use tf's", bag_path,
+        got = _tf_extrinsics(bag, info, robot.base_frame, camera_frame)
+        if got is not None:
+            T, (metres, degrees) = got
+            extrinsics_from = "/tf"
+            if metres > MOUNT_TOLERANCE[0] or degrees > MOUNT_TOLERANCE[1]:
+                extrinsics_from = "/tf (first pose of a moving mount)"
+                log.warning("%s: the camera's pose on /tf (%s <- %s) moves by up to %.3f m and %.2f deg over the bag (a "
+                            "pan-tilt unit?): every image is placed with its first pose, the BEV nodelet follows tf per "
+                            "image", bag_path, robot.base_frame, camera_frame, metres, degrees)
+    if extrinsics_from == "robot config":
+        log.warning("%s: neither /tf_static nor /tf connects %s and %s (the images' frame): the camera pose comes from "
+                    "the robot config (camera.position, pitch_deg, yaw_deg); the BEV nodelet will use tf's", bag_path,
                     robot.base_frame, camera_frame)
     rectified = core.is_rectified_topic(cam.topic)  # the BEV nodelet's rule, by the image topic's name
     if cam.info_topic in info:
