@@ -322,6 +322,27 @@ def test_a_camera_mounting_on_tf_only_is_placed_as_tf_would(base):
         np.testing.assert_array_equal(got[key], want[key], err_msg=key)
 
 
+def test_a_shard_placed_by_the_config_pose_before_tf_was_read_is_extracted_again(base, tmp_path, caplog):
+    """A shard extracted before extract read /tf (meta.json without extrinsics_tried, camera pose from
+    the robot config) of a bag with /tf is extracted again, once: the new shard says what was tried."""
+    bag = write_variant(base, "tf_again", _mount_on_tf(base))
+    out = tmp_path / "out"
+    done, failed, _ = extract_bags([bag], base["robot"], str(out))
+    shard = out / "tf_again.shard"
+    meta = json.loads((shard / "meta.json").read_text())
+    assert not failed and meta["extrinsics_from"] == "/tf" and meta["extrinsics_tried"] == ["/tf_static", "/tf"]
+    meta["extrinsics_from"] = "robot config"  # as the extract before 2026-12-24 wrote it
+    del meta["extrinsics_tried"]
+    (shard / "meta.json").write_text(json.dumps(meta))
+    caplog.set_level(logging.INFO, "sterling.extract")
+    extract_bags([bag], base["robot"], str(out))
+    assert any("the bag's /tf may give it: extracted again" in r.message for r in caplog.records)
+    assert json.loads((shard / "meta.json").read_text())["extrinsics_from"] == "/tf"
+    caplog.clear()
+    extract_bags([bag], base["robot"], str(out))  # now it is done
+    assert any("shard exists, skipped" in r.message for r in caplog.records)
+
+
 def test_a_moving_camera_mounting_on_tf_is_warned_of(base, caplog):
     """A mounting that turns over the bag (a pan-tilt unit): extract places every image with the first
     pose and says so, naming how far it moves."""

@@ -620,7 +620,7 @@ def _extract(bag, bag_path, robot, image_topic, writer, opt, progress, info):
                              "window_length": window.window_length(s.name)} for s in robot.streams.values()},
         "terrain_names": terrain_names, "skipped": dict(faults.count), "skipped_first": dict(faults.first),
         "ipt_not_ok": ipt_reasons, "measured_rates": measured_rates,
-        "extrinsics_from": extrinsics_from, "intrinsics_from": intrinsics_from, "camera_frame": camera_frame,
+        "extrinsics_from": extrinsics_from, "extrinsics_tried": EXTRINSICS_TRIED, "intrinsics_from": intrinsics_from, "camera_frame": camera_frame,
         "continues": os.path.basename(previous[0]) if previous else None, "skip_start": skip_start,
         "options": dataclasses.asdict(opt), "image_topic": image_topic,
         "config_digest": config_digest(robot, opt), "format": SHARD_FORMAT,
@@ -847,7 +847,7 @@ def extract_bags(bags, robot, out_dir, options=None, overwrite=False, progress_f
                 log.error("[%d/%d] %s", i + 1, len(bags), fault)
                 failed.append((bag, fault))
                 continue
-            moved = _continuation_changed(meta, bag)
+            moved = _continuation_changed(meta, bag) or _extrinsics_may_change(meta, bag)
             if moved is None:
                 log.info("[%d/%d] %s: shard exists, skipped", i + 1, len(bags), target)
                 done.append(target)
@@ -891,6 +891,25 @@ def _continuation_changed(meta, bag_path):
     now = previous_piece(bag_path, start)
     now = os.path.basename(now[0]) if now else None
     return None if now == had else f"it continues {now or 'no earlier piece'} now, {had or 'none'} when extracted"
+
+
+EXTRINSICS_TRIED = ["/tf_static", "/tf"]  # where extract looks for the camera pose, in order (meta.json)
+
+
+def _extrinsics_may_change(meta, bag_path):
+    """Why a finished shard is extracted again for its camera pose: it was placed with the robot
+    config's pose by an extract that did not look at /tf yet (before 2026-12-24), and the bag has /tf;
+    else None."""
+    if not meta or meta.get("extrinsics_from") != "robot config" or "/tf" in meta.get("extrinsics_tried", []):
+        return None
+    import rosbag
+
+    try:
+        with rosbag.Bag(bag_path, "r") as b:
+            has_tf = "/tf" in b.get_type_and_topic_info().topics
+    except Exception:  # noqa: BLE001 - a damaged bag is named where it is read
+        return None
+    return "its camera pose came from the robot config and the bag's /tf may give it" if has_tf else None
 
 
 def _shard_meta(shard):
