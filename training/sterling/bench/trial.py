@@ -59,7 +59,6 @@ def load_cost_model(path, threads=1):
     the file and the loader's reason."""
     from .. import _model
     from ..io import InputError, check_input_file
-
     from ..threads import default_threads
 
     check_input_file(path)
@@ -82,17 +81,14 @@ class CostSource:
 
     def __init__(self, method, model_path=None, gt_costs=None, threads=1, preference_order=None, novelty=None):
         self.method = method
-        self.model, self.model_path, self.meta = None, model_path, None
+        self.model, self.model_path = None, model_path  # the model: a sterling._model.CostModel
         self.gt = gt_costs
         self._centres = None
         self._mapper, self.tiler = None, None
         if model_path is not None:
-            import json
-
             from .. import _model
 
             self.model = load_cost_model(model_path, threads)
-            self.meta = json.loads(self.model.metadata_json)
             if preference_order is not None:  # checked now, as the nodelet checks a request before applying it
                 try:
                     _model.parse_order(self.model, preference_order)
