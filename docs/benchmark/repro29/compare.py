@@ -1,6 +1,7 @@
 """Compares a benchmark's trials.csv, field by field (wall_s aside), with the committed Table 1 trials
-of the same seed: Envs. 1-4 and 6 from trials_geomfix_seed{S}.csv, Env. 5 from
-env5d/trials_env5_seed{S}.csv. Usage: compare.py TRIALS.csv SEED"""
+of the same seed: Envs. 1-4 and 6 from {PREFIX}_seed{S}.csv (PREFIX trials_geomfix, or
+trials_geomfix_ser_rca for those two methods), Env. 5 from env5d/trials_env5_seed{S}.csv.
+Usage: compare.py TRIALS.csv SEED [PREFIX]"""
 import collections
 import csv
 import os
@@ -14,7 +15,8 @@ def load(path):
 
 
 new, seed = load(sys.argv[1]), sys.argv[2]
-old = load(os.path.join(D, f"trials_geomfix_seed{seed}.csv"))
+prefix = sys.argv[3] if len(sys.argv) > 3 else "trials_geomfix"
+old = load(os.path.join(D, f"{prefix}_seed{seed}.csv"))
 old.update({k: v for k, v in load(os.path.join(D, "env5d", f"trials_env5_seed{seed}.csv")).items() if k[0] == "5"})
 fields = [k for k in next(iter(new.values())) if k != "wall_s"]
 same, success, worst = collections.Counter(), collections.Counter(), collections.defaultdict(float)
