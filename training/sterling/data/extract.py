@@ -304,26 +304,30 @@ def _compose(parent, base_frame, camera_frame):
     return np.linalg.inv(T_lca_base) @ T, used + base_side
 
 
-def _static_extrinsics(bag, info, base_frame, camera_frame):
-    """base_frame <- camera_frame composed from every /tf_static edge (a chain base_link -> body ->
-    camera_link -> optical frame, or any tree holding both), as the BEV nodelet looks it up through
-    tf; None when /tf_static does not connect them."""
-    if "/tf_static" not in info:
-        return None
+def _static_edges(bag, info):
+    """Every /tf_static edge of the bag: child -> (parent frame, T parent <- child)."""
     parent = {}
-    for _, msg, _ in bag.read_messages(topics=["/tf_static"]):
-        for tf in msg.transforms:
-            parent[tf.child_frame_id.lstrip("/")] = (tf.header.frame_id.lstrip("/"), _T_from_tf(tf))
-    got = _compose(parent, base_frame, camera_frame)
+    if "/tf_static" in info:
+        for _, msg, _ in bag.read_messages(topics=["/tf_static"]):
+            for tf in msg.transforms:
+                parent[tf.child_frame_id.lstrip("/")] = (tf.header.frame_id.lstrip("/"), _T_from_tf(tf))
+    return parent
+
+
+def _static_extrinsics(static, base_frame, camera_frame):
+    """base_frame <- camera_frame composed from the /tf_static edges `static` (_static_edges: a chain
+    base_link -> body -> camera_link -> optical frame, or any tree holding both), as the BEV nodelet
+    looks it up through tf; None when they do not connect them."""
+    got = _compose(static, base_frame, camera_frame)
     return None if got is None else got[0]
 
 
 MOUNT_TOLERANCE = (0.001, 0.1)  # m, deg: a /tf edge that moves less over a bag is a fixed mount
 
 
-def _tf_extrinsics(bag, info, base_frame, camera_frame):
+def _tf_extrinsics(bag, info, static, base_frame, camera_frame):
     """(base_frame <- camera_frame, how far it moves over the bag: (m, deg)) from /tf, with this bag's
-    /tf_static edges, for drivers that publish the camera's mounting on /tf (spot_ros sends the body's
+    /tf_static edges `static` (_static_edges), for drivers that publish the camera's mounting on /tf (spot_ros sends the body's
     camera frames with every tf update); each /tf edge at its first value. None when they do not
     connect the two. The BEV nodelet looks the pose up through tf at each image's stamp."""
     if "/tf" not in info:
@@ -349,17 +353,12 @@ def _tf_extrinsics(bag, info, base_frame, camera_frame):
     if not first:
         return None
     parent = {child: (up, T) for child, (up, T, _, _) in first.items()}
-    if "/tf_static" in info:  # a frame on both: tf2 keeps the static edge
-        for _, msg, _ in bag.read_messages(topics=["/tf_static"]):
-            for tf in msg.transforms:
-                child = tf.child_frame_id.lstrip("/")
-                parent[child] = (tf.header.frame_id.lstrip("/"), _T_from_tf(tf))
-                moved.pop(child, None)
+    parent.update(static)  # a frame on both: tf2 keeps the static edge, which does not move
     got = _compose(parent, base_frame, camera_frame)
     if got is None:
         return None
     T, used = got
-    motion = [moved[c] for c in used if c in moved]
+    motion = [moved[c] for c in used if c in moved and c not in static]
     return T, (max((m for m, _ in motion), default=0.0), max((d for _, d in motion), default=0.0))
 
 
@@ -409,7 +408,8 @@ def _extract(bag, bag_path, robot, image_topic, writer, opt, progress, info):
     # /tf_static (latched: recorded once, in the first piece, unless --repeat-latched) from there.
     previous = previous_piece(bag_path, bag.get_start_time())
     skip_start = 0.0 if previous else opt.skip_start
-    T_static = _static_extrinsics(bag, info, robot.base_frame, camera_frame)
+    static = _static_edges(bag, info)
+    T_static = _static_extrinsics(static, robot.base_frame, camera_frame)
     if T_static is not None:
         T, extrinsics_from = T_static, "/tf_static"
     piece = previous
@@ -417,12 +417,13 @@ def _extract(bag, bag_path, robot, image_topic, writer, opt, progress, info):
         import rosbag
     while T_static is None and piece is not None:  # back through the pieces, only as far as needed
         with rosbag.Bag(piece[0], "r") as b:
-            T_static = _static_extrinsics(b, b.get_type_and_topic_info().topics, robot.base_frame, camera_frame)
+            T_static = _static_extrinsics(_static_edges(b, b.get_type_and_topic_info().topics), robot.base_frame,
+                                          camera_frame)
         if T_static is not None:
             T, extrinsics_from = T_static, f"/tf_static of {os.path.basename(piece[0])}"
         piece = previous_piece(*piece)
     if T_static is None:
-        got = _tf_extrinsics(bag, info, robot.base_frame, camera_frame)
+        got = _tf_extrinsics(bag, info, static, robot.base_frame, camera_frame)
         if got is not None:
             T, (metres, degrees) = got
             extrinsics_from = "/tf"
