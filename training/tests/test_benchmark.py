@@ -295,7 +295,7 @@ def test_costmap_stride_from_the_robot_yaml_as_the_nodelet_decides(tmp_path, cap
     import torch
     import yaml
 
-    from sterling.bench.trial import CostSource, costmap_tiler
+    from sterling.bench.trial import CostSource
     from sterling.export import export_model
     from sterling.models import RankHead, VisualEncoder
     from sterling.robot import load_robot
@@ -309,7 +309,7 @@ def test_costmap_stride_from_the_robot_yaml_as_the_nodelet_decides(tmp_path, cap
     export_model(VisualEncoder().eval(), RankHead().eval(), str(tmp_path / "m.pt"),
                  {"patch_px": 64, "patch_m": 0.5, "method": "test"}, np.zeros((2, 64, 64, 3), np.uint8))
     source = CostSource("sterling", str(tmp_path / "m.pt"))
-    tiler = costmap_tiler(robot, source)
+    tiler = source.bind(robot)
     assert tiler.dense and tiler.stride_px == 16 and (tiler.rows, tiler.cols) == (37, 37)
     bev = np.random.default_rng(0).integers(0, 256, (640, 640, 3), dtype=np.uint8)
     valid = np.full((640, 640), 255, np.uint8)
@@ -322,11 +322,11 @@ def test_costmap_stride_from_the_robot_yaml_as_the_nodelet_decides(tmp_path, cap
     with torch.no_grad():  # a square seen whole is the dense() output there
         d = torch.jit.load(str(tmp_path / "m.pt")).dense(torch.from_numpy(tiler.whole_image(bev, True)))[0].numpy()
     assert cost[20, 7] == pytest.approx(d[20, 7], abs=1e-6)
-    assert not costmap_tiler(spot, source).dense  # the default (0): tiling
+    assert not source.bind(spot).dense  # the default (0): tiling
     # A model without a dense mode: tiling, and a warning that says why.
     _without_dense_mode(str(tmp_path / "m.pt"), str(tmp_path / "tiled.pt"))
     tiled = CostSource("sterling", str(tmp_path / "tiled.pt"))
-    tiler = costmap_tiler(robot, tiled)
+    tiler = tiled.bind(robot)
     assert not tiler.dense and tiler.cell_m == 0.5
     assert "no dense mode" in caplog.text
     # A stride that does not divide the model's 64 px patch: tiling and a warning naming both, as the
@@ -334,12 +334,12 @@ def test_costmap_stride_from_the_robot_yaml_as_the_nodelet_decides(tmp_path, cap
     cfg["costmap"]["stride_px"] = 24
     (tmp_path / "bad.yaml").write_text(yaml.safe_dump(cfg))
     caplog.clear()
-    tiler = costmap_tiler(load_robot(str(tmp_path / "bad.yaml")), source)
+    tiler = source.bind(load_robot(str(tmp_path / "bad.yaml")))
     assert not tiler.dense and tiler.cell_m == 0.5
     assert "stride_px 24 does not divide the model's patch of 64 px" in caplog.text
     # Ground truth has no model whose patch could differ: the robot file itself is wrong.
     with pytest.raises(ConfigError, match=r"costmap.stride_px: stride_px 24 does not divide .*\(patch.px 64\)"):
-        costmap_tiler(load_robot(str(tmp_path / "bad.yaml")), CostSource("fully-supervised", gt_costs={}))
+        CostSource("fully-supervised", gt_costs={}).bind(load_robot(str(tmp_path / "bad.yaml")))
 
 
 def test_the_benchmark_costs_frames_with_the_nodelets_costmapper_as_python_torch_runs_the_export(tmp_path):
@@ -350,7 +350,7 @@ def test_the_benchmark_costs_frames_with_the_nodelets_costmapper_as_python_torch
     before it is bound to a robot."""
     import torch
 
-    from sterling.bench.trial import CostSource, costmap_tiler
+    from sterling.bench.trial import CostSource
     from sterling.export import export_model
     from sterling.models import RankHead, VisualEncoder
     from sterling.robot import load_robot
@@ -363,7 +363,7 @@ def test_the_benchmark_costs_frames_with_the_nodelets_costmapper_as_python_torch
     assert type(source.model).__module__ == "sterling._model"
     with pytest.raises(RuntimeError, match="before bind"):
         source.costmap(np.zeros((640, 640, 3), np.uint8), np.zeros((640, 640), np.uint8), None, (0.0, 0.0, 0.0))
-    tiler = costmap_tiler(spot, source)
+    tiler = source.bind(spot)
     rng = np.random.default_rng(5)
     bev = rng.integers(0, 256, (tiler.rows * 64, tiler.cols * 64, 3), dtype=np.uint8)
     valid = np.full(bev.shape[:2], 255, np.uint8)
@@ -390,7 +390,7 @@ def test_a_model_of_another_patch_scale_is_refused_as_the_costmap_nodelet_refuse
     instead of measuring a costmap the robot never has."""
     import torch
 
-    from sterling.bench.trial import CostSource, costmap_tiler
+    from sterling.bench.trial import CostSource
     from sterling.export import export_model
     from sterling.models import RankHead, VisualEncoder
     from sterling.robot import load_robot
@@ -400,7 +400,7 @@ def test_a_model_of_another_patch_scale_is_refused_as_the_costmap_nodelet_refuse
     export_model(VisualEncoder().eval(), RankHead().eval(), str(tmp_path / "m.pt"),
                  {"patch_px": 64, "patch_m": 0.4, "method": "test"}, np.zeros((2, 64, 64, 3), np.uint8))  # 160 px/m
     with pytest.raises(ConfigError, match=r"bev.resolution: the BEV has 128.000 px/m but the model expects 160.000 px/m"):
-        costmap_tiler(spot, CostSource("sterling", str(tmp_path / "m.pt")))
+        CostSource("sterling", str(tmp_path / "m.pt")).bind(spot)
     import sterling._core as core
 
     assert core.bev_matches_model_resolution(128.0, 128.0) == ""
@@ -413,7 +413,7 @@ def test_novel_cells_of_a_costmap_are_its_seen_novel_cells_through_the_tiler(tmp
     import torch
 
     import sterling._core as core
-    from sterling.bench.trial import CostSource, costmap_tiler
+    from sterling.bench.trial import CostSource
     from sterling.export import export_model
     from sterling.models import RankHead, VisualEncoder
     from sterling.robot import load_robot
@@ -426,7 +426,7 @@ def test_novel_cells_of_a_costmap_are_its_seen_novel_cells_through_the_tiler(tmp
                  np.zeros((2, 64, 64, 3), np.uint8), novelty_bank=bank)
     spot = load_robot("spot")
     source = CostSource("sterling", str(tmp_path / "m.pt"), novelty=core.NoveltyParams(True, 0.7))
-    tiler = costmap_tiler(spot, source)
+    tiler = source.bind(spot)
     bev = np.random.default_rng(0).integers(0, 256, (tiler.rows * 64, tiler.cols * 64, 3), dtype=np.uint8)
     valid = np.full(bev.shape[:2], 255, np.uint8)
     m = source.costmap(bev, valid, None, (0.0, 0.0, 0.0))
@@ -445,7 +445,7 @@ def test_novel_cells_of_a_costmap_are_its_seen_novel_cells_through_the_tiler(tmp
     cfg["costmap"]["stride_px"] = 16
     (tmp_path / "dense.yaml").write_text(yaml.safe_dump(cfg))
     dense_source = CostSource("sterling", str(tmp_path / "m.pt"), novelty=core.NoveltyParams(True, 0.7))
-    dense = costmap_tiler(load_robot(str(tmp_path / "dense.yaml")), dense_source)
+    dense = dense_source.bind(load_robot(str(tmp_path / "dense.yaml")))
     assert dense.dense
     bev = np.random.default_rng(1).integers(0, 256, (640, 640, 3), dtype=np.uint8)
     valid = np.full((640, 640), 255, np.uint8)

@@ -46,13 +46,6 @@ def novelty_params(robot):
         raise ConfigError(robot.path, "costmap.novel_cost", str(e)) from None
 
 
-def costmap_tiler(robot, source):
-    """The core.CostmapTiler the costmap nodelet would use for this robot YAML (`costmap:
-    min_valid_fraction, stride_px, novelty, novel_cost`) and cost source, after which
-    `source.costmap` costs this robot's BEVs (CostSource.bind)."""
-    return source.bind(robot)
-
-
 def load_cost_model(path, threads=1):
     """The exported model at `path` loaded by the costmap nodelet's own loader (model::TorchCostModel
     through sterling._model, its contract checks included); a file it refuses is an InputError naming
