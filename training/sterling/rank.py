@@ -35,15 +35,16 @@ def _check_syntax(text, item, what, syntax):
         raise RankError(f"{what} {text!r}: not a string; {syntax}")
     if not text.strip():
         raise RankError(f"{what} {text!r}: is empty; {syntax}")
-    if not re.fullmatch(rf"\s*{item}(\s*[>=]\s*{item})*\s*", text):
+    # ASCII digits and blanks only, as core::PreferenceOrder (the costmap nodelet's parser) reads them
+    if not re.fullmatch(rf"\s*{item}(\s*[>=]\s*{item})*\s*", text, flags=re.ASCII):
         raise RankError(f"{what} {text!r}: malformed; {syntax}")
 
 
 def parse_order(text, k, what="order"):
     """'2>0=3>1' -> [[2], [0, 3], [1]]; every cluster 0..k-1 exactly once. `what` names the
     source in errors (the option or the file key)."""
-    _check_syntax(text, r"\d+", what, ORDER_SYNTAX)
-    tiers = [[int(c) for c in tier.split("=")] for tier in re.sub(r"\s+", "", text).split(">")]
+    _check_syntax(text, r"\d{1,6}", what, ORDER_SYNTAX)  # the core's longest id
+    tiers = [[int(c) for c in tier.split("=")] for tier in re.sub(r"\s+", "", text, flags=re.ASCII).split(">")]
     flat = [c for t in tiers for c in t]
     bad = sorted(set(c for c in flat if not 0 <= c < k))
     if bad:
@@ -60,7 +61,7 @@ def parse_order(text, k, what="order"):
 def parse_terrain_order(text, what="--order-terrains"):
     """'a>b=c>d' -> [['a'], ['b', 'c'], ['d']]; each terrain at most once."""
     _check_syntax(text, r"[^\s>=]+", what, TERRAIN_SYNTAX)
-    tiers = [tier.split("=") for tier in re.sub(r"\s+", "", text).split(">")]
+    tiers = [tier.split("=") for tier in re.sub(r"\s+", "", text, flags=re.ASCII).split(">")]
     flat = [t for tier in tiers for t in tier]
     dup = sorted(set(t for t in flat if flat.count(t) > 1))
     if dup:

@@ -416,3 +416,28 @@ def test_se2_compose_and_inverse_are_the_cores_pose2d():
     assert core.se2_compose(a, b) == pytest.approx((1.0, 3.0, math.pi / 2 + 0.3))
     assert core.se2_compose(a, core.se2_inverse(a)) == pytest.approx((0.0, 0.0, 0.0), abs=1e-12)
     assert core.se2_compose((0.0, 0.0, 3.0), (0.0, 0.0, 0.5))[2] == pytest.approx(3.5 - 2 * math.pi)  # wrapped
+
+
+# --- the operator's order: `rank --order` / preferences.yaml (Python) and the costmap nodelet's
+# runtime order (core::PreferenceOrder) must take and refuse the same strings, with the same tiers,
+# so an order saved at training time is one the robot accepts at runtime.
+
+@pytest.mark.parametrize("order", [
+    "2>0=3>1", " 2 > 0 = 3 > 1 ", "0>1>2>3", "0=1=2=3", "3=0>2>1", "0>1>2>3\n", "\t1=0 > 3=2",
+    "", "  ", "2>>0=1", "0>1>", "=0>1>2>3", "a>b>c", "0,1,2,3", "0>1>2", "0>1>2>3>3", "4>0>1>2",
+    "0>=1>2>3", "0 1>2>3", "+1>0>2>3", "0000001>0>2>3", "\u0661>0>2>3", "0\u00a0>1>2>3",
+])
+def test_rank_order_is_read_as_the_costmap_nodelet_reads_it(order):
+    from sterling.rank import RankError, parse_order
+
+    k = 4
+    try:
+        python = [sorted(t) for t in parse_order(order, k)]
+    except RankError:
+        python = None
+    try:
+        o = core.PreferenceOrder(order, np.zeros((k, 1), np.float32))
+        cpp = [[c for c in range(k) if o.tier_of_cluster[c] == t] for t in range(o.tiers)]
+    except ValueError:
+        cpp = None
+    assert python == cpp
