@@ -167,18 +167,21 @@ def _restore_logging(saved):
 
 
 def check_model(model, use_terrain):
-    """Refuses, before anything starts, a run whose planner would wait for costmaps forever."""
+    """Refuses, before anything starts, a run whose planner would wait for costmaps forever; returns
+    the method the trajectory picture names ("geometric", or the export's metadata `method`)."""
     if model:
         from .export import check_exported, cpp_loader_refusal
         from .io import InputError
 
-        check_exported(model)
+        _, meta = check_exported(model)
         why = cpp_loader_refusal(model)
         if why:
             raise InputError(model, f"the costmap nodelet's loader refuses it: {why}")
+        return str(meta.get("method") or "model") if use_terrain else "geometric"
     elif use_terrain:
         raise ValueError("drive: --model is required (an exported TorchScript cost model from `python3 -m sterling "
                          "export`), or --geometric for the planner without its terrain term")
+    return "geometric"
 
 
 def drive(world_name, model, out_dir, robot="spot", speed=1.0, timeout=120.0, seed=0, use_terrain=True,
@@ -189,7 +192,7 @@ def drive(world_name, model, out_dir, robot="spot", speed=1.0, timeout=120.0, se
 
     if not (speed > 0 and timeout > 0 and math.isfinite(speed) and math.isfinite(timeout)):
         raise ValueError(f"drive: speed and timeout must be positive and finite, got {speed} and {timeout}")
-    check_model(model, use_terrain)
+    method = check_model(model, use_terrain)
     world = World(world_name)
     if world.evaluation is None:
         raise ValueError(f"{world.path}: no evaluation section (start, goal) to drive to")
@@ -222,7 +225,7 @@ def drive(world_name, model, out_dir, robot="spot", speed=1.0, timeout=120.0, se
             signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
         saved = (list(logging.getLogger().handlers), logging.getLogger().level)
         try:
-            return _run(world, variant, proc, out_dir, timeout, speed, saved, preference_order)
+            return _run(world, variant, proc, out_dir, timeout, speed, saved, preference_order, method)
         finally:
             _restore_logging(saved)
             if "rospy" in sys.modules:  # unregister from the master before it stops
@@ -247,7 +250,7 @@ def _set_preference_order(order, out_dir):
     return {"order": order, "message": res.message, "clusters": res.clusters}
 
 
-def _run(world, variant, proc, out_dir, timeout, speed, saved_logging, preference_order=None):
+def _run(world, variant, proc, out_dir, timeout, speed, saved_logging, preference_order=None, method="sterling"):
     import cv2
     import rospy
     from geometry_msgs.msg import PoseStamped
@@ -361,7 +364,8 @@ def _run(world, variant, proc, out_dir, timeout, speed, saved_logging, preferenc
            "worst_traversed": max(traversed, key=lambda t: rank.get(t, len(tiers))) if traversed else None,
            "runtime_preference_order": runtime_order}
     pics = {"trajectory": os.path.join(out_dir, "trajectory.png")}
-    plot_env(world, EnvSpec(world.name, world.name, variant), tiers, {"sterling": [xy]}, pics["trajectory"])
+    plot_env(world, EnvSpec(world.name, world.name, "" if variant == "default" else variant), tiers, {method: [xy]},
+             pics["trajectory"])
     if "image" in snapshot:
         pics["costmap"] = os.path.join(out_dir, "costmap.png")
         ok, buf = cv2.imencode(".png", snapshot["image"])

@@ -571,3 +571,27 @@ def test_check_worlds_passes_a_kept_route_and_fails_a_forced_crossing(tmp_path):
     rep = json.loads((tmp_path / "out" / "worldcheck.json").read_text())
     assert rep["faults"]["1"] == [] and len(rep["faults"]["gap"]) == 1 and "grass" in rep["faults"]["gap"][0]
     assert "| 1 | env1:default | 1 | 1 | 1 |" in (tmp_path / "out" / "worldcheck.md").read_text()
+
+
+def test_trajectory_picture_names_the_world_and_the_method_it_shows(monkeypatch, tmp_path):
+    """A benchmark column names its world ("Env. 6 (b) (env6)"); `drive` names the world and variant,
+    and the method it drove (a geometric drive is not labelled STERLING)."""
+    import sterling.bench.plots as plots
+    from sterling.bench.config import EnvSpec
+    from sterling.drive import check_model
+    from sterling.sim.world import World
+
+    shown = {}
+
+    def capture(fig, path, dpi):
+        ax = fig.axes[0]
+        shown[os.path.basename(path)] = (ax.get_title(), [t.get_text() for t in ax.get_legend().get_texts()])
+
+    monkeypatch.setattr(plots, "save_figure", capture)
+    world = World("env6")
+    xy = np.array([world.evaluation.start[:2], world.evaluation.goal])
+    tiers = [["cement_sidewalk", "grass"], ["bush"]]
+    plots.plot_env(world, EnvSpec("6 (b)", "env6", "b"), tiers, {"sterling": [xy]}, str(tmp_path / "bench.png"))
+    plots.plot_env(world, EnvSpec("env6", "env6", "b"), tiers, {check_model(None, False): [xy]}, str(tmp_path / "drive.png"))
+    assert shown["bench.png"][0].startswith("Env. 6 (b) (env6): ") and shown["bench.png"][1] == ["STERLING (ours)"]
+    assert shown["drive.png"][0].startswith("env6 (b): ") and shown["drive.png"][1] == ["Geometric-only"]

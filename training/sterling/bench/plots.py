@@ -55,9 +55,9 @@ def plot_env(world, env, tiers, trajs, path):
     names = world.library.names
     for method, ts in trajs.items():
         for k, t in enumerate(ts):
-            ax.plot(t[:, 0], t[:, 1], color=COLOURS[method], lw=2.2 if method == "demonstration" else 1.4,
+            ax.plot(t[:, 0], t[:, 1], color=COLOURS.get(method, "#2ca02c"), lw=2.2 if method == "demonstration" else 1.4,
                     ls="--" if method == "demonstration" else "-", alpha=0.9,
-                    label=LABELS[method] if k == 0 else None)
+                    label=LABELS.get(method, method) if k == 0 else None)  # `drive` of an export: its metadata method
     ev = world.evaluation
     ax.plot(*ev.start[:2], "o", color="white", mec="black", ms=9)
     ax.plot(*ev.goal, "*", color="gold", mec="black", ms=16)
@@ -66,6 +66,8 @@ def plot_env(world, env, tiers, trajs, path):
     leg1 = ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="terrain", fontsize=8)
     ax.add_artist(leg1)
     ax.legend(loc="lower left", bbox_to_anchor=(1.01, 0.0), fontsize=8, title="method")
-    ax.set_title(f"Env. {env.name} ({env.world}): {' > '.join('='.join(t) for t in tiers if set(t) & {names[i] for i in present})}",
-                 fontsize=9)
+    # A benchmark column ("6 (a)") names its world; `drive`'s spec is the world itself ("env6", variant b).
+    head = (f"Env. {env.name} ({env.world})" if env.name != env.world
+            else env.world + (f" ({env.variant})" if env.variant else ""))
+    ax.set_title(f"{head}: {' > '.join('='.join(t) for t in tiers if set(t) & {names[i] for i in present})}", fontsize=9)
     save_figure(fig, path, 110)
