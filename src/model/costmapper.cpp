@@ -35,6 +35,16 @@ void Costmapper::setPreferenceOrder(const std::string& order) {
   order_ = order.empty() ? nullptr : parseOrder(model_, order);
 }
 
+std::string Costmapper::applyOrderOrOwnCosts(const std::string& order) {
+  try {
+    setPreferenceOrder(order);
+    return "";
+  } catch (const std::exception& e) {  // parseOrder's std::invalid_argument
+    order_.reset();
+    return e.what();
+  }
+}
+
 CostmapFrame Costmapper::compute(const cv::Mat& bev, const cv::Mat& valid, bool bgr) const {
   const bool dense = tiler_.params().dense();
   core::TileBatch batch;

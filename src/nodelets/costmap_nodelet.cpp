@@ -180,16 +180,11 @@ class CostmapNodelet : public nodelet::Nodelet {
   bool applyOrder() {
     order_error_.clear();
     if (!costmapper_) return true;
-    try {
-      costmapper_->setPreferenceOrder(order_);
-      return true;
-    } catch (const std::exception& e) {
-      order_error_ = e.what();
-      costmapper_->setPreferenceOrder("");
-      NODELET_ERROR("CostmapNodelet: preference order '%s' not applied: %s; using the model's own costs", order_.c_str(),
-                    order_error_.c_str());
-      return false;
-    }
+    order_error_ = costmapper_->applyOrderOrOwnCosts(order_);
+    if (order_error_.empty()) return true;
+    NODELET_ERROR("CostmapNodelet: preference order '%s' not applied: %s; using the model's own costs", order_.c_str(),
+                  order_error_.c_str());
+    return false;
   }
 
   // ~set_preference_order: checked against the model's clusters before it replaces the order in

@@ -86,6 +86,9 @@ PYBIND11_MODULE(_model, m) {
       .def("set_preference_order", &model::Costmapper::setPreferenceOrder, py::arg("order"),
            "Costs from another ranking of the model's clusters from the next frame on ('' = the model's own); "
            "ValueError, nothing changed, if the order does not rank each cluster once.")
+      .def("apply_order_or_own_costs", &model::Costmapper::applyOrderOrOwnCosts, py::arg("order"),
+           "A configured order (the robot YAML's costmap.preference_order) applied as the costmap nodelet "
+           "applies it: one the model refuses leaves the model's own costs. Returns why it was refused ('' if applied).")
       .def_property_readonly("preference_order",
                              [](const model::Costmapper& c) {
                                return c.preferenceOrder() ? c.preferenceOrder()->canonical() : std::string();

@@ -225,6 +225,31 @@ TEST(Costmapper, ScoresNovelTerrainWhenAskedAndTheModelCarriesABank) {
   EXPECT_EQ(none.compute(img, valid, true).novel, 0);
 }
 
+TEST(Costmapper, AConfiguredOrderTheModelRefusesLeavesItsOwnCostsNotAnEarlierOrder) {
+  using sterling::model::Costmapper;
+  const std::string path = withMetadata("ordered.pt", R"({"format_version": 1, "patch_px": 16, "patch_m": 0.5, "embedding_dim": 6,
+      "clusters": {"centers": [[1, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0]], "terrains": ["grass", "dirt"]}})");
+  {
+    const TorchCostModel m(path, 1);
+    Costmapper c(m, kSmallBev, sterling::core::TilerParams{16, 0.5, 0});
+    EXPECT_EQ(c.applyOrderOrOwnCosts("dirt>grass"), "");
+    ASSERT_NE(c.preferenceOrder(), nullptr);
+    EXPECT_EQ(c.preferenceOrder()->canonical(), "1>0");
+    // A reload keeps the order in force; this model refuses it: its own costs, and the reason.
+    const std::string why = c.applyOrderOrOwnCosts("0>0");
+    EXPECT_NE(why.find("ranked twice"), std::string::npos) << why;
+    EXPECT_EQ(c.preferenceOrder(), nullptr);
+    EXPECT_EQ(c.applyOrderOrOwnCosts(""), "");
+    EXPECT_EQ(c.preferenceOrder(), nullptr);
+    // setPreferenceOrder keeps the earlier order on a refusal (the service's rule: a typo changes nothing).
+    c.setPreferenceOrder("grass=dirt");
+    EXPECT_THROW(c.setPreferenceOrder("1>2"), std::invalid_argument);
+    ASSERT_NE(c.preferenceOrder(), nullptr);
+    EXPECT_EQ(c.preferenceOrder()->canonical(), "0=1");
+  }
+  std::remove(path.c_str());
+}
+
 TEST(TorchCostModel, RefusesNoveltyItCannotScore) {
   const std::string base = R"({"format_version": 1, "patch_px": 16, "patch_m": 0.5, "embedding_dim": 6, )";
   // metadata claiming novelty on the plain seed model: no bank method

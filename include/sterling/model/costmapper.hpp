@@ -49,6 +49,10 @@ class Costmapper {
   /// @throws std::invalid_argument (nothing changed) if the model carries no clusters or the order
   ///         does not rank each of them once.
   void setPreferenceOrder(const std::string& order);
+  /// A configured order (the robot YAML's ~costmap/preference_order, or the one in force when a new
+  /// model is loaded) applied as the costmap nodelet applies it: an order this model refuses leaves
+  /// the model's own costs in force, not an earlier order. Returns why it was refused ("" when applied).
+  std::string applyOrderOrOwnCosts(const std::string& order);
   /// The runtime order in force, or nullptr when the model's own costs are used.
   const core::PreferenceOrder* preferenceOrder() const { return order_.get(); }
   /// `order` parsed against `model`'s clusters, as setPreferenceOrder() applies it (the nodelet checks

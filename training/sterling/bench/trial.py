@@ -136,11 +136,10 @@ class CostSource:
             if self.preference_order is not None:  # the run's own (sterling-runtime), checked at construction
                 mapper.set_preference_order(self.preference_order)
             elif robot.costmap["preference_order"]:  # the YAML's ~costmap/preference_order, as the nodelet applies it
-                try:
-                    mapper.set_preference_order(robot.costmap["preference_order"])
-                except ValueError as e:  # the nodelet's fallback: the model's own costs, and an error saying so
+                why = mapper.apply_order_or_own_costs(robot.costmap["preference_order"])
+                if why:
                     log.error("%s: costmap.preference_order %r not applied: %s; using the model's own costs",
-                              robot.path, robot.costmap["preference_order"], e)
+                              robot.path, robot.costmap["preference_order"], why)
             self._mapper, self.tiler = mapper, mapper.tiler
             return self.tiler
         # Ground truth costs any square: its cells are cut as overlapping tiles.
