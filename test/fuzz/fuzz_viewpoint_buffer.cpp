@@ -72,9 +72,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       cv::Mat image(rows, cols, type, cv::Scalar::all(in.u8()));
       cv::Mat valid(rows, cols, mask_type, cv::Scalar::all(0));
       const std::uint8_t a = in.u8(), b = in.u8();
-      for (int r = 0; r < valid.rows; ++r)  // a band pattern of seen pixels
-        for (int c = 0; c < valid.cols * valid.channels(); ++c)
-          valid.ptr<std::uint8_t>(r)[c] = ((r * 7 + c * 3 + a) % 16) < (b % 17) ? 255 : 0;
+      // A band pattern of seen pixels: ((r * 7 + c * 3 + a) % 16) < (b % 17) at row r and byte c,
+      // which repeats every 16 rows and bytes, so one 16 x 16 tile is built and OpenCV repeats it.
+      // (Filled pixel by pixel under the sanitizers' comparison tracing, one 777-byte input of
+      // about a hundred frames took 15 s, and over libFuzzer's 30 s timeout on a loaded machine.)
+      if (!valid.empty()) {
+        cv::Mat tile(16, 16, CV_8UC1);
+        for (int r = 0; r < 16; ++r)
+          for (int c = 0; c < 16; ++c) tile.at<std::uint8_t>(r, c) = ((r * 7 + c * 3 + a) % 16) < (b % 17) ? 255 : 0;
+        const int bytes = valid.cols * valid.channels();
+        cv::Mat band;
+        cv::repeat(tile, (valid.rows + 15) / 16, (bytes + 15) / 16, band);
+        band(cv::Rect(0, 0, bytes, valid.rows)).copyTo(valid.reshape(1, valid.rows));
+      }
       // A frame of another type than the buffered ones (unless a time jump restarts the buffer).
       const bool other_type = !buf->frames().empty() && !(stamp < buf->frames().back().stamp) &&
                               image.type() != buf->frames().front().image.type();
