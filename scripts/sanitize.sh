@@ -175,7 +175,11 @@ run_fuzz() {  # run_fuzz TARGET -> fuzz-TARGET.xml
   local lsan=""
   [ "$f" != fuzz_model_reader ] || lsan="suppressions=$root/test/fuzz/lsan_libtorch.supp"
   s=$(date +%s%N)
-  LSAN_OPTIONS="$lsan" "$build/$f" "${args[@]}" -timeout=30 -rss_limit_mb=2048 -print_final_stats=1 \
+  # -timeout is wall time per input. The stage runs at nice 19 beside whatever else the machine
+  # does: on this session's loaded CI run the fuzzers got a fortieth of their unloaded speed, so an
+  # input of 1 s would have taken 40. Every target's slowest input takes under a second unloaded;
+  # 120 s still catches a hang.
+  LSAN_OPTIONS="$lsan" "$build/$f" "${args[@]}" -timeout=120 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$dir/" "$dir/corpus" "$root/test/fuzz/corpus/$f" >"$log" 2>&1 || rc=$?
   secs=$(elapsed "$s")
   execs=$(grep -m1 -o 'number_of_executed_units: [0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
