@@ -327,9 +327,10 @@ MOUNT_TOLERANCE = (0.001, 0.1)  # m, deg: a /tf edge that moves less over a bag 
 
 def _tf_extrinsics(bag, info, static, base_frame, camera_frame):
     """(base_frame <- camera_frame, how far it moves over the bag: (m, deg)) from /tf, with this bag's
-    /tf_static edges `static` (_static_edges), for drivers that publish the camera's mounting on /tf (spot_ros sends the body's
-    camera frames with every tf update); each /tf edge at its first value. None when they do not
-    connect the two. The BEV nodelet looks the pose up through tf at each image's stamp."""
+    /tf_static edges `static` (_static_edges), for drivers that publish the camera's mounting on /tf
+    (spot_ros sends the body's camera frames with every tf update); each /tf edge at its first value.
+    None when they do not connect the two. The BEV nodelet looks the pose up through tf at each
+    image's stamp."""
     if "/tf" not in info:
         return None
     first, moved = {}, {}  # child -> (parent, T, unit quaternion, translation); child -> (m, deg)
